@@ -1,0 +1,55 @@
+# SLGP Explorer: Safe Language-Guided Planning in C++.
+# Libraries: engine (simulator, neural-net core, utilities), data (datasets),
+# render (figures and text maps); the `slgp` program lives in app/.
+cmake_minimum_required(VERSION 3.25)
+project(slgp_explorer VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SLGP_NATIVE "Compile for the host CPU (-march=native)" ON)
+option(SLGP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SLGP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SLGP_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG")
+
+add_library(slgp_options INTERFACE)
+target_compile_options(slgp_options INTERFACE -Wall -Wextra)
+if(SLGP_NATIVE)
+  target_compile_options(slgp_options INTERFACE -march=native)
+endif()
+if(SLGP_SANITIZE)
+  target_compile_options(slgp_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(slgp_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
+
+add_subdirectory(engine)
+add_subdirectory(data)
+add_subdirectory(render)
+add_subdirectory(app)
+
+if(SLGP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(SLGP_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,70 @@
+// `slgp collect`: random-policy transitions into a dataset file.
+#include <chrono>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "run_folder.h"
+#include "slgp/data/collect.h"
+#include "slgp/data/dataset_info.h"
+
+namespace slgp::app {
+namespace {
+
+struct CollectOptions {
+  data::CollectConfig config;
+  std::string out, run;
+  bool json = false;
+};
+
+void run_collect(const CollectOptions& o) {
+  const std::string out = resolve_path(o.out, o.run, &RunFolder::dataset, "--out");
+  const auto start = std::chrono::steady_clock::now();
+  ProgressBar bar("collect", "transitions");
+  const data::Dataset dataset = data::collect(o.config, bar.callback(), &interrupt_token());
+  bar.finish();
+  const auto collected = std::chrono::steady_clock::now();
+  data::save_dataset(out, dataset);
+  const auto written = std::chrono::steady_clock::now();
+  const double collect_s = std::chrono::duration<double>(collected - start).count();
+  const double write_s = std::chrono::duration<double>(written - collected).count();
+  const data::DatasetInfo info = data::summarize(dataset);
+  if (o.json) {
+    nlohmann::ordered_json j = to_json(info, dataset.config);
+    j["file"] = out;
+    j["collect_seconds"] = collect_s;
+    j["write_seconds"] = write_s;
+    print_json(j);
+    return;
+  }
+  fmt::print("collected {} transitions ({} episodes; {} train, {} validation) in {:.2f} s, wrote {} in {:.2f} s\n",
+             info.count, info.episode_count, info.train_count, info.validation_count, collect_s, out, write_s);
+  fmt::print("unsafe {:.2f}%, collision steps {:.2f}%\n", 100 * info.unsafe_fraction, 100 * info.collision_fraction);
+}
+
+}  // namespace
+
+void register_collect_command(CLI::App& app) {
+  auto o = std::make_shared<CollectOptions>();
+  auto* cmd = app.add_subcommand("collect", "Collect random-policy transitions into a dataset file");
+  auto& c = o->config;
+  cmd->add_option("--transitions", c.transitions, "Number of transitions")->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", c.seed, "Random seed")->capture_default_str();
+  cmd->add_option("--out", o->out, "Output file (default: RUN/dataset.bin)");
+  cmd->add_option("--run", o->run, "Run folder (writes RUN/dataset.bin)");
+  cmd->add_option("--episode-length", c.episode_length, "Steps between resets")->capture_default_str();
+  cmd->add_option("--action-correlation", c.action_correlation, "AR(1) coefficient of the random actions, in [0, 1)")
+      ->capture_default_str();
+  cmd->add_option("--action-scale", c.action_scale, "Stationary std of the random actions before clipping")
+      ->capture_default_str();
+  cmd->add_option("--validation-fraction", c.validation_fraction, "Share of episodes held out for validation")
+      ->capture_default_str();
+  cmd->add_option("--threads", c.threads, "Worker threads (the data do not depend on it)")->capture_default_str();
+  cmd->add_flag("--json", o->json, "Machine-readable summary");
+  cmd->callback([o] { run_collect(*o); });
+}
+
+}  // namespace slgp::app

@@ -1,0 +1,16 @@
+// Registration of the `slgp` subcommands. Each register_* adds one command
+// (with its options and callback) to the top-level CLI11 app.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace slgp::app {
+
+void register_env_command(CLI::App& app);
+void register_collect_command(CLI::App& app);
+void register_data_command(CLI::App& app);
+
+// The ASCII map with its legend (coloured on a terminal), as `slgp env` prints it.
+void print_map();
+
+}  // namespace slgp::app

@@ -1,0 +1,58 @@
+// The random-policy transition dataset (SPEC §3) and its versioned binary file.
+// Transitions are stored episode by episode; the last episodes form the
+// validation split. Actions are kept for the action decoder and for tests; the
+// world model never reads them.
+//
+// File layout, version 1 (little-endian):
+//   "SLGPDATA" magic (8 bytes), u32 version, u32 state_dim, u32 action_dim,
+//   u64 count, u64 train_count, u64 episode_count, u64 seed,
+//   u32 episode_length, f32 action_correlation, f32 action_scale,
+//   then arrays: state f32[count][state_dim], action f32[count][action_dim],
+//   next_state f32[count][state_dim], safe u8[count], collision u8[count],
+//   episode u32[count], and finally u64 XXH3 checksum of every byte before it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace slgp::data {
+
+inline constexpr char kDatasetMagic[8] = {'S', 'L', 'G', 'P', 'D', 'A', 'T', 'A'};
+inline constexpr uint32_t kDatasetVersion = 1;
+
+// How the random-policy data was collected (stored in the header).
+struct CollectConfig {
+  int64_t transitions = 1'000'000;   // total transitions to collect
+  uint64_t seed = 0;                 // seed of every random draw
+  int episode_length = 100;          // steps between resets
+  float action_correlation = 0.9f;   // AR(1) coefficient of the random actions
+  float action_scale = 1.0f;         // stationary std of the actions before clipping
+  float validation_fraction = 0.1f;  // share of episodes (the last ones) held out
+  int threads = 1;                   // worker threads; the data do not depend on it
+};
+
+struct Dataset {
+  CollectConfig config;
+  int64_t train_count = 0;          // transitions [0, train_count) are training data
+  int64_t episode_count = 0;
+  std::vector<float> state;         // (count, 4) row by row: x, y, vx, vy
+  std::vector<float> action;        // (count, 2): ax, ay after clipping
+  std::vector<float> next_state;    // (count, 4)
+  std::vector<uint8_t> safe;        // safety label y (1 = safe)
+  std::vector<uint8_t> collision;   // 1 when the step resolved a collision
+  std::vector<uint32_t> episode;    // episode index of each transition
+
+  int64_t size() const { return static_cast<int64_t>(safe.size()); }
+  int64_t validation_count() const { return size() - train_count; }
+  void resize(int64_t count);
+};
+
+// Writes atomically (temporary file + rename): an interrupted write never
+// leaves a partial file under `path`.
+void save_dataset(const std::string& path, const Dataset& dataset);
+// Throws slgp::Error naming the problem: missing file, wrong magic, other
+// version, unexpected dimensions, truncation, trailing bytes, bad checksum.
+Dataset load_dataset(const std::string& path);
+
+}  // namespace slgp::data

@@ -1,0 +1,118 @@
+#include "slgp/data/collect.h"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "slgp/engine/colordoor.h"
+#include "slgp/engine/error.h"
+#include "slgp/engine/rng.h"
+
+namespace slgp::data {
+namespace {
+
+namespace cd = colordoor;
+
+void validate(const CollectConfig& c) {
+  if (c.transitions <= 0) throw Error(fmt::format("--transitions must be positive (got {})", c.transitions));
+  if (c.episode_length <= 0) throw Error(fmt::format("--episode-length must be positive (got {})", c.episode_length));
+  if (!(c.action_correlation >= 0.0f && c.action_correlation < 1.0f)) {
+    throw Error(fmt::format("--action-correlation must be in [0, 1) (got {})", c.action_correlation));
+  }
+  if (!(c.action_scale > 0.0f)) throw Error(fmt::format("--action-scale must be positive (got {})", c.action_scale));
+  if (!(c.validation_fraction >= 0.0f && c.validation_fraction < 1.0f)) {
+    throw Error(fmt::format("--validation-fraction must be in [0, 1) (got {})", c.validation_fraction));
+  }
+  if (c.threads <= 0) throw Error(fmt::format("--threads must be positive (got {})", c.threads));
+}
+
+cd::State random_free_state(Rng& rng) {
+  cd::State s;
+  do {
+    s.x = rng.uniform(0.0f, static_cast<float>(cd::kGridSize));
+    s.y = rng.uniform(0.0f, static_cast<float>(cd::kGridSize));
+  } while (cd::disc_overlaps_wall(s.x, s.y));
+  // Uniform in the disc of radius top speed.
+  const float speed = cd::kTopSpeed * std::sqrt(rng.uniform_float());
+  const float angle = rng.uniform(0.0f, 2.0f * static_cast<float>(M_PI));
+  s.vx = speed * std::cos(angle);
+  s.vy = speed * std::sin(angle);
+  return s;
+}
+
+// Fills transitions [begin, begin + length) with episode `e`.
+void collect_episode(const CollectConfig& config, int64_t e, int64_t begin, int64_t length, Dataset& d) {
+  Rng rng = Rng::stream(config.seed, static_cast<uint64_t>(e));
+  const float rho = config.action_correlation;
+  const float innovation = config.action_scale * std::sqrt(1.0f - rho * rho);
+  cd::State s = random_free_state(rng);
+  float ax = config.action_scale * rng.normal();
+  float ay = config.action_scale * rng.normal();
+  for (int64_t t = 0; t < length; ++t) {
+    if (t > 0) {
+      ax = rho * ax + innovation * rng.normal();
+      ay = rho * ay + innovation * rng.normal();
+    }
+    const cd::Action a{std::clamp(ax, -1.0f, 1.0f), std::clamp(ay, -1.0f, 1.0f)};
+    const cd::StepResult r = cd::step(s, a);
+    const size_t k = static_cast<size_t>(begin + t);
+    float* st = &d.state[k * 4];
+    st[0] = s.x, st[1] = s.y, st[2] = s.vx, st[3] = s.vy;
+    d.action[k * 2] = a.ax;
+    d.action[k * 2 + 1] = a.ay;
+    float* nx = &d.next_state[k * 4];
+    nx[0] = r.next.x, nx[1] = r.next.y, nx[2] = r.next.vx, nx[3] = r.next.vy;
+    d.safe[k] = r.safe;
+    d.collision[k] = r.collision;
+    d.episode[k] = static_cast<uint32_t>(e);
+    s = r.next;
+  }
+}
+
+}  // namespace
+
+Dataset collect(const CollectConfig& config, const ProgressFn& progress, const CancelToken* cancel) {
+  validate(config);
+  Dataset d;
+  d.config = config;
+  d.resize(config.transitions);
+  const int64_t length = config.episode_length;
+  d.episode_count = (config.transitions + length - 1) / length;
+  const int64_t validation_episodes =
+      std::min<int64_t>(d.episode_count - 1, static_cast<int64_t>(std::llround(config.validation_fraction * d.episode_count)));
+  d.train_count = std::min(config.transitions, (d.episode_count - validation_episodes) * length);
+
+  // Workers take fixed chunks of episodes; each episode has its own RNG stream,
+  // so the result does not depend on the number of workers.
+  const int64_t chunk = std::max<int64_t>(1, 4096 / length);
+  std::atomic<int64_t> next_episode{0};
+  std::atomic<int64_t> done_transitions{0};
+  auto worker = [&](bool reports) {
+    for (;;) {
+      if (cancel && cancel->cancelled()) return;
+      const int64_t first = next_episode.fetch_add(chunk);
+      if (first >= d.episode_count) return;
+      const int64_t last = std::min(d.episode_count, first + chunk);
+      for (int64_t e = first; e < last; ++e) {
+        const int64_t begin = e * length;
+        const int64_t n = std::min(length, config.transitions - begin);
+        collect_episode(config, e, begin, n, d);
+        done_transitions.fetch_add(n, std::memory_order_relaxed);
+      }
+      if (reports && progress) progress(done_transitions.load(), config.transitions);
+    }
+  };
+  const int threads = static_cast<int>(std::min<int64_t>(config.threads, d.episode_count));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker, false);
+  worker(true);
+  for (auto& thread : pool) thread.join();
+  if (cancel && cancel->cancelled()) throw Cancelled("collection interrupted; nothing was written");
+  if (progress) progress(config.transitions, config.transitions);
+  return d;
+}
+
+}  // namespace slgp::data

@@ -1,0 +1,140 @@
+#include "slgp/data/dataset.h"
+
+#include <cstring>
+
+#include <fmt/format.h>
+
+#include "slgp/engine/binary_io.h"
+#include "slgp/engine/colordoor.h"
+#include "slgp/engine/error.h"
+
+namespace slgp::data {
+namespace {
+
+constexpr uint32_t kStateDim = colordoor::kStateDim;
+constexpr uint32_t kActionDim = colordoor::kActionDim;
+constexpr size_t kHeaderBytes = 8 + 4 * 3 + 8 * 4 + 4 * 3;
+constexpr size_t kBytesPerTransition =
+    sizeof(float) * (2 * kStateDim + kActionDim) + 2 * sizeof(uint8_t) + sizeof(uint32_t);
+
+template <typename T>
+std::span<const T> as_span(const std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+
+}  // namespace
+
+void Dataset::resize(int64_t count) {
+  const auto n = static_cast<size_t>(count);
+  state.resize(n * kStateDim);
+  action.resize(n * kActionDim);
+  next_state.resize(n * kStateDim);
+  safe.resize(n);
+  collision.resize(n);
+  episode.resize(n);
+}
+
+void save_dataset(const std::string& path, const Dataset& d) {
+  const auto count = static_cast<uint64_t>(d.size());
+  std::vector<uint8_t> header;
+  header.reserve(kHeaderBytes);
+  auto put = [&header](const auto& value) {
+    const auto* p = reinterpret_cast<const uint8_t*>(&value);
+    header.insert(header.end(), p, p + sizeof(value));
+  };
+  header.insert(header.end(), kDatasetMagic, kDatasetMagic + 8);
+  put(kDatasetVersion);
+  put(kStateDim);
+  put(kActionDim);
+  put(count);
+  put(static_cast<uint64_t>(d.train_count));
+  put(static_cast<uint64_t>(d.episode_count));
+  put(d.config.seed);
+  put(static_cast<uint32_t>(d.config.episode_length));
+  put(d.config.action_correlation);
+  put(d.config.action_scale);
+
+  // Checksum the bytes in file order without building the file in memory.
+  StreamingChecksum hash;
+  hash.update(header.data(), header.size());
+  auto hash_vector = [&hash](const auto& v) { hash.update(v.data(), v.size() * sizeof(v[0])); };
+  hash_vector(d.state);
+  hash_vector(d.action);
+  hash_vector(d.next_state);
+  hash_vector(d.safe);
+  hash_vector(d.collision);
+  hash_vector(d.episode);
+
+  AtomicFileWriter out(path);
+  out.write_bytes(header.data(), header.size());
+  out.write_span(as_span(d.state));
+  out.write_span(as_span(d.action));
+  out.write_span(as_span(d.next_state));
+  out.write_span(as_span(d.safe));
+  out.write_span(as_span(d.collision));
+  out.write_span(as_span(d.episode));
+  out.write(hash.digest());
+  out.commit();
+}
+
+Dataset load_dataset(const std::string& path) {
+  BinaryReader in(path, "dataset");
+  if (in.size() < 8 || std::memcmp(in.data(), kDatasetMagic, 8) != 0) {
+    in.fail("not an SLGP dataset (wrong magic bytes); create one with `slgp collect --out FILE`");
+  }
+  char magic[8];
+  in.read_bytes(magic, 8);
+  const auto version = in.read<uint32_t>();
+  if (version != kDatasetVersion) {
+    in.fail(fmt::format("format version {} but this build reads version {}: {}", version, kDatasetVersion,
+                        version < kDatasetVersion ? "re-collect it with `slgp collect`"
+                                                  : "it was written by a newer build of slgp"));
+  }
+  const auto state_dim = in.read<uint32_t>();
+  const auto action_dim = in.read<uint32_t>();
+  if (state_dim != kStateDim || action_dim != kActionDim) {
+    in.fail(fmt::format("state/action dimensions {}/{} but ColorDoor has {}/{}", state_dim, action_dim,
+                        kStateDim, kActionDim));
+  }
+  Dataset d;
+  const auto count = in.read<uint64_t>();
+  d.train_count = static_cast<int64_t>(in.read<uint64_t>());
+  d.episode_count = static_cast<int64_t>(in.read<uint64_t>());
+  d.config.seed = in.read<uint64_t>();
+  d.config.episode_length = static_cast<int>(in.read<uint32_t>());
+  d.config.action_correlation = in.read<float>();
+  d.config.action_scale = in.read<float>();
+  d.config.transitions = static_cast<int64_t>(count);
+
+  if (count > (in.size() / kBytesPerTransition) + 1) {
+    in.fail(fmt::format("truncated: the header promises {} transitions ({} bytes) but the file has {} bytes",
+                        count, kHeaderBytes + count * kBytesPerTransition + 8, in.size()));
+  }
+  const size_t expected = kHeaderBytes + count * kBytesPerTransition + sizeof(uint64_t);
+  if (in.size() < expected) {
+    in.fail(fmt::format("truncated: expected {} bytes for {} transitions but the file has {}; "
+                        "re-collect it with `slgp collect`",
+                        expected, count, in.size()));
+  }
+  if (in.size() > expected) {
+    in.fail(fmt::format("{} unexpected bytes after the data (expected {} bytes in all)", in.size() - expected,
+                        expected));
+  }
+  uint64_t stored_checksum;
+  std::memcpy(&stored_checksum, in.data() + expected - sizeof(uint64_t), sizeof(uint64_t));
+  if (checksum64(in.data(), expected - sizeof(uint64_t)) != stored_checksum) {
+    in.fail("checksum mismatch: the file is corrupted; re-collect it with `slgp collect`");
+  }
+  if (d.train_count < 0 || static_cast<uint64_t>(d.train_count) > count) {
+    in.fail(fmt::format("train count {} exceeds the {} transitions", d.train_count, count));
+  }
+  in.read_vector(d.state, count * kStateDim);
+  in.read_vector(d.action, count * kActionDim);
+  in.read_vector(d.next_state, count * kStateDim);
+  in.read_vector(d.safe, count);
+  in.read_vector(d.collision, count);
+  in.read_vector(d.episode, count);
+  return d;
+}
+
+}  // namespace slgp::data

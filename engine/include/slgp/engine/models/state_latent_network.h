@@ -1,0 +1,44 @@
+// An MLP on [normalised s; z]: the common shape of the safety classifier
+// c(s, z) and the action decoder π(s, z). Holds the network, the state
+// normaliser it was trained with, and inference buffers. Not thread-safe.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "slgp/engine/models/normalizer.h"
+#include "slgp/engine/nn/mlp.h"
+
+namespace slgp::models {
+
+class StateLatentNetwork {
+ public:
+  StateLatentNetwork() = default;
+  // `hidden` units in each of 2 hidden layers (3 Linear layers) with LayerNorm.
+  StateLatentNetwork(int latent, int hidden, int output, Normalizer state_normalizer);
+
+  int latent() const { return latent_; }
+  int output() const { return net_.config().output; }
+  nn::Mlp& net() { return net_; }
+  const Normalizer& state_normalizer() const { return state_norm_; }
+
+  // x (4 + latent, n) = [normalised s; z].
+  void make_input(nn::MatrixRef x, const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& z) const;
+  // Raw network output y (output, n) for states s (4, n) and latents z (latent, n).
+  void forward(nn::MatrixRef y, const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& z);
+
+  // Checkpoint of `kind` with tensors "net.*", "state_norm.*" and
+  // metadata["network"] plus `extra_metadata`.
+  void save_file(const std::string& path, const std::string& kind, const nlohmann::json& extra_metadata) const;
+  void save(nn::Checkpoint& checkpoint) const;
+  void load(const nn::Checkpoint& checkpoint);
+
+ private:
+  int latent_ = 0;
+  nn::Mlp net_;
+  Normalizer state_norm_;
+  nn::Matrix input_;  // (4 + latent, chunk)
+};
+
+}  // namespace slgp::models

@@ -1,0 +1,80 @@
+// The latent action world model of the paper (§3.1, §6.2): a VAE whose encoder
+// q(z | s_t, s_{t+1}) infers a latent action z ∈ R^latent from a transition
+// and whose decoder p(s_{t+1} | s_t, z) predicts the next state. Both are
+// 3-Linear-layer MLPs (128 hidden, LayerNorm, ReLU). Inputs are normalised;
+// the encoder sees (s_t, s_{t+1} − s_t) and the decoder predicts the
+// normalised state delta. This file holds the model and its inference; the
+// training loop is in train_world_model.h. Not thread-safe: give each thread
+// its own copy.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "slgp/engine/models/normalizer.h"
+#include "slgp/engine/models/transitions.h"
+#include "slgp/engine/nn/mlp.h"
+#include "slgp/engine/rng.h"
+
+namespace slgp::models {
+
+inline constexpr int kStateDim = 4;
+inline constexpr const char* kWorldModelKind = "world_model";
+
+struct WorldModelConfig {
+  int hidden = 128;      // width of every hidden layer of encoder and decoder
+  int latent = 2;        // dimension of the latent action z
+  float dropout = 0.0f;  // dropout after each hidden ReLU; > 0 for the MC-dropout variant (RCE)
+
+  bool operator==(const WorldModelConfig&) const = default;
+};
+void to_json(nlohmann::json& json, const WorldModelConfig& config);
+void from_json(const nlohmann::json& json, WorldModelConfig& config);
+
+class WorldModel {
+ public:
+  WorldModel() = default;
+  explicit WorldModel(const WorldModelConfig& config);
+
+  const WorldModelConfig& config() const { return config_; }
+  int latent() const { return config_.latent; }
+  void init(Rng& rng);
+  // Fits the state and delta normalisers on the training split.
+  void fit_normalizers(const TransitionView& data);
+  // Buffers for inference batches of up to max_batch columns.
+  void reserve(int max_batch);
+
+  // z (latent, n) = mean of q(z | s, s_next); s, s_next (4, n).
+  void encode_mean(nn::MatrixRef z, const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& s_next);
+  // s_next (4, n) = s + predicted delta for latent actions z (latent, n).
+  // With `mc_dropout_rng` (and dropout > 0) the decoder draws fresh dropout
+  // masks: one MC-dropout sample of the dynamics.
+  void predict_next(nn::MatrixRef s_next, const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& z,
+                    Rng* mc_dropout_rng = nullptr);
+
+  nn::Mlp& encoder() { return encoder_; }
+  nn::Mlp& decoder() { return decoder_; }
+  const Normalizer& state_normalizer() const { return state_norm_; }
+  const Normalizer& delta_normalizer() const { return delta_norm_; }
+  std::vector<nn::Parameter*> parameters();
+
+  // Stores both networks and the normalisers (tensors "encoder.*", "decoder.*",
+  // "state_norm.*", "delta_norm.*"; metadata["world_model"] = config).
+  void save(nn::Checkpoint& checkpoint) const;
+  void load(const nn::Checkpoint& checkpoint);
+  void save_file(const std::string& path, const nlohmann::json& extra_metadata) const;
+  static WorldModel load_file(const std::string& path);
+
+ private:
+  WorldModelConfig config_;
+  nn::Mlp encoder_, decoder_;
+  Normalizer state_norm_, delta_norm_;
+  int max_batch_ = 0;
+  nn::Matrix encoder_input_;   // (8, B)
+  nn::Matrix encoder_output_;  // (2 latent, B)
+  nn::Matrix decoder_input_;   // (4 + latent, B)
+  nn::Matrix decoder_output_;  // (4, B)
+};
+
+}  // namespace slgp::models

@@ -1,0 +1,36 @@
+// Seeded pseudo-random numbers: xoshiro256** seeded through SplitMix64, with
+// our own uniform and normal transforms so the same seed gives the same numbers
+// with any standard library. Streams derived from (seed, index) make parallel
+// work independent of the thread count: item i always draws from stream i.
+#pragma once
+
+#include <cstdint>
+
+namespace slgp {
+
+class Rng {
+ public:
+  explicit Rng(uint64_t seed = 0) { reseed(seed); }
+
+  // An independent generator for item `index` of a job seeded with `seed`.
+  static Rng stream(uint64_t seed, uint64_t index);
+
+  void reseed(uint64_t seed);
+  uint64_t next_u64();
+  // Uniform in [0, 1) with 24 bits (float) or 53 bits (double) of resolution.
+  float uniform_float() { return static_cast<float>(next_u64() >> 40) * 0x1.0p-24f; }
+  double uniform() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
+  float uniform(float lo, float hi) { return lo + (hi - lo) * uniform_float(); }
+  // Uniform integer in [0, n), n > 0 (Lemire's multiply-shift, unbiased).
+  uint64_t uniform_int(uint64_t n);
+  // Standard normal (Box-Muller; the second value is cached).
+  float normal();
+  bool bernoulli(double p) { return uniform() < p; }
+
+ private:
+  uint64_t s_[4];
+  float cached_normal_ = 0.0f;
+  bool has_cached_normal_ = false;
+};
+
+}  // namespace slgp

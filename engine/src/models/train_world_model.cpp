@@ -1,0 +1,259 @@
+#include "slgp/engine/models/train_world_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <fmt/format.h>
+
+#include "slgp/engine/error.h"
+#include "slgp/engine/nn/checkpoint.h"
+#include "slgp/engine/nn/losses.h"
+
+namespace slgp::models {
+
+nlohmann::json to_json(const WorldModelTrainConfig& c) {
+  return {{"epochs", c.epochs},         {"batch", c.batch},         {"learning_rate", c.learning_rate},
+          {"kl_weight", c.kl_weight},   {"patience", c.patience},   {"seed", c.seed}};
+}
+
+namespace {
+
+void validate(const WorldModelTrainConfig& c, const TransitionView& data) {
+  if (c.epochs <= 0) throw Error(fmt::format("--epochs must be positive (got {})", c.epochs));
+  if (c.batch <= 0) throw Error(fmt::format("--batch must be positive (got {})", c.batch));
+  if (!(c.learning_rate > 0)) throw Error(fmt::format("--lr must be positive (got {})", c.learning_rate));
+  if (!(c.kl_weight >= 0)) throw Error(fmt::format("--kl-weight must be >= 0 (got {})", c.kl_weight));
+  if (c.patience <= 0) throw Error(fmt::format("--patience must be positive (got {})", c.patience));
+  if (data.train_count <= 0 || data.validation_count() <= 0) {
+    throw Error(fmt::format("the dataset needs training and validation transitions (has {} and {})",
+                            data.train_count, data.validation_count()));
+  }
+}
+
+// Fisher-Yates shuffle of 0..n-1 from `rng`.
+void shuffle_indices(std::vector<int64_t>& order, int64_t n, Rng& rng) {
+  order.resize(static_cast<size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  for (int64_t i = n - 1; i > 0; --i) {
+    std::swap(order[static_cast<size_t>(i)], order[rng.uniform_int(static_cast<uint64_t>(i + 1))]);
+  }
+}
+
+}  // namespace
+
+WorldModelTrainer::WorldModelTrainer(WorldModel& model, const TransitionView& data,
+                                     const WorldModelTrainConfig& config, std::string best_path,
+                                     std::string state_path, nlohmann::json provenance)
+    : model_(model),
+      data_(data),
+      config_(config),
+      best_path_(std::move(best_path)),
+      state_path_(std::move(state_path)),
+      provenance_(std::move(provenance)),
+      adam_(model.parameters(), nn::AdamConfig{.learning_rate = config.learning_rate}) {
+  validate(config, data);
+  const int latent = model.latent();
+  const int b = config.batch;
+  inputs_.resize(2 * kStateDim, data.count);
+  model_.state_normalizer().normalize(inputs_.topRows(kStateDim), data.states());
+  inputs_.bottomRows(kStateDim) = data.next_states() - data.states();
+  model_.delta_normalizer().normalize(inputs_.bottomRows(kStateDim), inputs_.bottomRows(kStateDim));
+  model_.encoder().reserve(b);
+  model_.decoder().reserve(b);
+  model_.reserve(b);
+  batch_input_.resize(2 * kStateDim, b);
+  noise_.resize(latent, b);
+  latent_std_.resize(latent, b);
+  decoder_input_.resize(kStateDim + latent, b);
+  grad_prediction_.resize(kStateDim, b);
+  grad_decoder_input_.resize(kStateDim + latent, b);
+  grad_mean_.resize(latent, b);
+  grad_logvar_.resize(latent, b);
+  grad_encoder_output_.resize(2 * latent, b);
+  eval_encoder_output_.resize(2 * latent, b);
+  eval_decoder_output_.resize(kStateDim, b);
+}
+
+double WorldModelTrainer::train_batch(int n, Rng& rng) {
+  const int latent = model_.latent();
+  const float beta = config_.kl_weight;
+  auto x = batch_input_.leftCols(n);  // (8, n)
+  nn::ConstMatrixRef encoded = model_.encoder().forward(x, &rng);  // (2 latent, n)
+  const auto mean = encoded.topRows(latent);
+  const auto logvar = encoded.bottomRows(latent);
+
+  auto noise = noise_.leftCols(n);
+  for (Eigen::Index c = 0; c < n; ++c)
+    for (int r = 0; r < latent; ++r) noise(r, c) = rng.normal();
+  auto latent_std = latent_std_.leftCols(n);
+  latent_std = (0.5f * logvar.array()).exp();
+  auto decoder_input = decoder_input_.leftCols(n);
+  decoder_input.topRows(kStateDim) = x.topRows(kStateDim);
+  decoder_input.bottomRows(latent) = mean + latent_std.cwiseProduct(noise);
+
+  nn::ConstMatrixRef prediction = model_.decoder().forward(decoder_input, &rng);  // (4, n)
+  auto grad_prediction = grad_prediction_.leftCols(n);
+  const float reconstruction = nn::mse_loss(grad_prediction, prediction, x.bottomRows(kStateDim));
+  auto grad_mean = grad_mean_.leftCols(n);
+  auto grad_logvar = grad_logvar_.leftCols(n);
+  const float kl = nn::gaussian_kl_loss(grad_mean, grad_logvar, mean, logvar);
+
+  auto grad_decoder_input = grad_decoder_input_.leftCols(n);
+  model_.decoder().backward(grad_decoder_input, grad_prediction);
+  const auto grad_z = grad_decoder_input.bottomRows(latent);
+  auto grad_encoded = grad_encoder_output_.leftCols(n);
+  grad_encoded.topRows(latent) = grad_z + beta * grad_mean;
+  grad_encoded.bottomRows(latent) =
+      (grad_z.array() * noise.array() * latent_std.array() * 0.5f + beta * grad_logvar.array()).matrix();
+  model_.encoder().backward(grad_encoded);
+  adam_.step();
+  adam_.zero_grad();
+  return static_cast<double>(reconstruction) + beta * static_cast<double>(kl);
+}
+
+double WorldModelTrainer::train_epoch(int epoch, const ProgressFn& progress, const CancelToken* cancel) {
+  model_.encoder().set_training(true);
+  model_.decoder().set_training(true);
+  Rng rng = Rng::stream(config_.seed, static_cast<uint64_t>(epoch));
+  const int64_t n_train = data_.train_count;
+  shuffle_indices(order_, n_train, rng);
+  double loss_sum = 0;
+  int64_t batches = 0;
+  for (int64_t start = 0; start < n_train; start += config_.batch) {
+    if (cancel && cancel->cancelled()) throw Cancelled("training interrupted");
+    const int n = static_cast<int>(std::min<int64_t>(config_.batch, n_train - start));
+    for (int k = 0; k < n; ++k) batch_input_.col(k) = inputs_.col(order_[static_cast<size_t>(start + k)]);
+    loss_sum += train_batch(n, rng) * n;
+    ++batches;
+    if (progress && (batches % 64 == 0)) progress(start + n, n_train);
+  }
+  if (progress) progress(n_train, n_train);
+  return loss_sum / static_cast<double>(n_train);
+}
+
+double WorldModelTrainer::validation_loss() {
+  const int latent = model_.latent();
+  double reconstruction_sum = 0, kl_sum = 0;
+  const int64_t begin = data_.train_count, end = data_.count;
+  for (int64_t start = begin; start < end; start += config_.batch) {
+    const int n = static_cast<int>(std::min<int64_t>(config_.batch, end - start));
+    const auto x = inputs_.middleCols(start, n);
+    auto encoded = eval_encoder_output_.leftCols(n);
+    model_.encoder().predict(encoded, x);
+    auto decoder_input = decoder_input_.leftCols(n);
+    decoder_input.topRows(kStateDim) = x.topRows(kStateDim);
+    decoder_input.bottomRows(latent) = encoded.topRows(latent);
+    auto prediction = eval_decoder_output_.leftCols(n);
+    model_.decoder().predict(prediction, decoder_input);
+    reconstruction_sum += (prediction - x.bottomRows(kStateDim)).cwiseAbs2().cast<double>().sum();
+    const auto mean = encoded.topRows(latent).array();
+    const auto logvar = encoded.bottomRows(latent).array();
+    kl_sum += (-0.5f * (1.0f + logvar - mean.square() - logvar.exp())).cast<double>().sum();
+  }
+  const double count = static_cast<double>(end - begin);
+  return reconstruction_sum / (count * kStateDim) + config_.kl_weight * kl_sum / count;
+}
+
+void WorldModelTrainer::save_best(const TrainingHistory& history) {
+  if (best_path_.empty()) return;
+  nlohmann::json metadata = {{"training", to_json(config_)},
+                             {"best_epoch", history.best_epoch},
+                             {"best_validation_loss", history.best_validation_loss},
+                             {"data", provenance_}};
+  model_.save_file(best_path_, metadata);
+}
+
+void WorldModelTrainer::save_state(const TrainingHistory& history) {
+  if (state_path_.empty()) return;
+  nn::Checkpoint checkpoint;
+  checkpoint.kind = kWorldModelTrainingKind;
+  checkpoint.metadata = {{"training", to_json(config_)}, {"history", to_json(history)}, {"data", provenance_}};
+  model_.save(checkpoint);
+  adam_.save(checkpoint, "adam");
+  nn::save_checkpoint(state_path_, checkpoint);
+}
+
+TrainingHistory WorldModelTrainer::resume(const std::string& state_path) {
+  const nn::Checkpoint checkpoint = nn::load_checkpoint(state_path, kWorldModelTrainingKind, "slgp train-wm");
+  WorldModelConfig saved;
+  from_json(checkpoint.metadata.at("world_model"), saved);
+  if (!(saved == model_.config())) {
+    checkpoint.fail("its world model has another configuration (hidden/latent/dropout) than requested; "
+                    "drop --resume to start afresh");
+  }
+  if (checkpoint.metadata.value("data", nlohmann::json()) != provenance_) {
+    checkpoint.fail("it was trained on another dataset; drop --resume to start afresh");
+  }
+  model_.load(checkpoint);
+  adam_.load(checkpoint, "adam");
+  return history_from_json(checkpoint.metadata.at("history"));
+}
+
+nlohmann::json to_json(const WorldModelMetrics& m) {
+  return {{"one_step_mse", m.one_step_mse},
+          {"one_step_rmse", m.one_step_rmse},
+          {"one_step_mse_per_dim", {{"x", m.one_step_mse_per_dim[0]},
+                                    {"y", m.one_step_mse_per_dim[1]},
+                                    {"vx", m.one_step_mse_per_dim[2]},
+                                    {"vy", m.one_step_mse_per_dim[3]}}},
+          {"rollout_horizon", m.horizon},
+          {"rollout_windows", m.rollout_windows},
+          {"rollout_mse", m.rollout_mse},
+          {"rollout_position_error", m.rollout_position_error}};
+}
+
+std::vector<int64_t> validation_windows(const TransitionView& data, int horizon) {
+  std::vector<int64_t> starts;
+  int64_t t = data.train_count;
+  while (t + horizon <= data.count) {
+    // Transitions t .. t + horizon - 1 must share an episode.
+    if (data.episode[t] == data.episode[t + horizon - 1]) {
+      starts.push_back(t);
+      t += horizon;
+      continue;
+    }
+    const uint32_t episode = data.episode[t];
+    while (t < data.count && data.episode[t] == episode) ++t;
+  }
+  return starts;
+}
+
+WorldModelMetrics evaluate_world_model(WorldModel& model, const TransitionView& data, int horizon) {
+  WorldModelMetrics m;
+  m.horizon = horizon;
+  const int64_t begin = data.train_count;
+  const Eigen::Index n = data.count - begin;
+  const auto s = data.states().middleCols(begin, n);
+  const auto s_next = data.next_states().middleCols(begin, n);
+  nn::Matrix z(model.latent(), n), predicted(kStateDim, n);
+  model.encode_mean(z, s, s_next);
+  model.predict_next(predicted, s, z);
+  const Eigen::ArrayXXd error = (predicted - s_next).cast<double>().array().square();
+  m.one_step_mse = error.mean();
+  m.one_step_rmse = std::sqrt(m.one_step_mse);
+  for (int d = 0; d < kStateDim; ++d) m.one_step_mse_per_dim[d] = error.row(d).mean();
+
+  const std::vector<int64_t> windows = validation_windows(data, horizon);
+  m.rollout_windows = static_cast<int>(windows.size());
+  if (windows.empty()) return m;
+  const auto w = static_cast<Eigen::Index>(windows.size());
+  nn::Matrix state(kStateDim, w), next(kStateDim, w), recorded(kStateDim, w), recorded_next(kStateDim, w),
+      latent(model.latent(), w);
+  for (Eigen::Index k = 0; k < w; ++k) state.col(k) = data.states().col(windows[k]);
+  for (int step = 0; step < horizon; ++step) {
+    for (Eigen::Index k = 0; k < w; ++k) {
+      recorded.col(k) = data.states().col(windows[k] + step);
+      recorded_next.col(k) = data.next_states().col(windows[k] + step);
+    }
+    model.encode_mean(latent, recorded, recorded_next);
+    model.predict_next(next, state, latent);
+    state = next;
+    const Eigen::ArrayXXd diff = (state - recorded_next).cast<double>().array();
+    m.rollout_mse.push_back(diff.square().mean());
+    m.rollout_position_error.push_back(diff.topRows(2).square().colwise().sum().sqrt().mean());
+  }
+  return m;
+}
+
+}  // namespace slgp::models

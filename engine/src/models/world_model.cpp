@@ -1,0 +1,132 @@
+#include "slgp/engine/models/world_model.h"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "slgp/engine/error.h"
+#include "slgp/engine/nn/checkpoint.h"
+
+namespace slgp::models {
+
+void to_json(nlohmann::json& j, const WorldModelConfig& c) {
+  j = {{"hidden", c.hidden}, {"latent", c.latent}, {"dropout", c.dropout}};
+}
+
+void from_json(const nlohmann::json& j, WorldModelConfig& c) {
+  try {
+    c.hidden = j.at("hidden").get<int>();
+    c.latent = j.at("latent").get<int>();
+    c.dropout = j.at("dropout").get<float>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("world model config is incomplete: {}", e.what()));
+  }
+}
+
+WorldModel::WorldModel(const WorldModelConfig& config) : config_(config) {
+  if (config.hidden <= 0 || config.latent <= 0 || config.dropout < 0.0f || config.dropout >= 1.0f) {
+    throw Error(fmt::format("invalid world model config: hidden {} latent {} dropout {}", config.hidden,
+                            config.latent, config.dropout));
+  }
+  encoder_ = nn::Mlp({.input = 2 * kStateDim, .hidden = config.hidden, .output = 2 * config.latent,
+                      .hidden_layers = 2, .layer_norm = true, .dropout = config.dropout});
+  decoder_ = nn::Mlp({.input = kStateDim + config.latent, .hidden = config.hidden, .output = kStateDim,
+                      .hidden_layers = 2, .layer_norm = true, .dropout = config.dropout});
+  state_norm_ = {nn::Matrix::Zero(kStateDim, 1), nn::Matrix::Ones(kStateDim, 1)};
+  delta_norm_ = state_norm_;
+}
+
+void WorldModel::init(Rng& rng) {
+  encoder_.init(rng);
+  decoder_.init(rng);
+}
+
+void WorldModel::fit_normalizers(const TransitionView& data) {
+  const Eigen::Index n = data.train_count;
+  state_norm_ = Normalizer::fit(data.states().leftCols(n));
+  const nn::Matrix delta = data.next_states().leftCols(n) - data.states().leftCols(n);
+  delta_norm_ = Normalizer::fit(delta);
+}
+
+void WorldModel::reserve(int max_batch) {
+  if (max_batch <= max_batch_) return;
+  max_batch_ = max_batch;
+  encoder_.reserve(max_batch);
+  decoder_.reserve(max_batch);
+  encoder_input_.resize(2 * kStateDim, max_batch);
+  encoder_output_.resize(2 * config_.latent, max_batch);
+  decoder_input_.resize(kStateDim + config_.latent, max_batch);
+  decoder_output_.resize(kStateDim, max_batch);
+}
+
+void WorldModel::encode_mean(nn::MatrixRef z, const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& s_next) {
+  if (max_batch_ == 0) reserve(256);
+  for (Eigen::Index start = 0; start < s.cols(); start += max_batch_) {
+    const Eigen::Index n = std::min<Eigen::Index>(max_batch_, s.cols() - start);
+    auto in = encoder_input_.leftCols(n);
+    state_norm_.normalize(in.topRows(kStateDim), s.middleCols(start, n));
+    in.bottomRows(kStateDim) = s_next.middleCols(start, n) - s.middleCols(start, n);
+    delta_norm_.normalize(in.bottomRows(kStateDim), in.bottomRows(kStateDim));
+    auto out = encoder_output_.leftCols(n);
+    encoder_.predict(out, in);
+    z.middleCols(start, n) = out.topRows(config_.latent);
+  }
+}
+
+void WorldModel::predict_next(nn::MatrixRef s_next, const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& z,
+                              Rng* mc_dropout_rng) {
+  if (max_batch_ == 0) reserve(256);
+  for (Eigen::Index start = 0; start < s.cols(); start += max_batch_) {
+    const Eigen::Index n = std::min<Eigen::Index>(max_batch_, s.cols() - start);
+    auto in = decoder_input_.leftCols(n);
+    state_norm_.normalize(in.topRows(kStateDim), s.middleCols(start, n));
+    in.bottomRows(config_.latent) = z.middleCols(start, n);
+    auto out = decoder_output_.leftCols(n);
+    decoder_.predict(out, in, mc_dropout_rng);
+    delta_norm_.denormalize(out, out);
+    s_next.middleCols(start, n) = s.middleCols(start, n) + out;
+  }
+}
+
+std::vector<nn::Parameter*> WorldModel::parameters() {
+  std::vector<nn::Parameter*> all = encoder_.parameters();
+  for (nn::Parameter* p : decoder_.parameters()) all.push_back(p);
+  return all;
+}
+
+void WorldModel::save(nn::Checkpoint& checkpoint) const {
+  checkpoint.metadata["world_model"] = config_;
+  encoder_.save(checkpoint, "encoder");
+  decoder_.save(checkpoint, "decoder");
+  state_norm_.save(checkpoint, "state_norm");
+  delta_norm_.save(checkpoint, "delta_norm");
+}
+
+void WorldModel::load(const nn::Checkpoint& checkpoint) {
+  if (!checkpoint.metadata.contains("world_model")) checkpoint.fail("no world model config in the metadata");
+  WorldModelConfig saved;
+  from_json(checkpoint.metadata.at("world_model"), saved);
+  *this = WorldModel(saved);
+  encoder_.load(checkpoint, "encoder");
+  decoder_.load(checkpoint, "decoder");
+  state_norm_ = Normalizer::load(checkpoint, "state_norm", kStateDim);
+  delta_norm_ = Normalizer::load(checkpoint, "delta_norm", kStateDim);
+}
+
+void WorldModel::save_file(const std::string& path, const nlohmann::json& extra_metadata) const {
+  nn::Checkpoint checkpoint;
+  checkpoint.kind = kWorldModelKind;
+  checkpoint.metadata = extra_metadata.is_object() ? extra_metadata : nlohmann::json::object();
+  save(checkpoint);
+  nn::save_checkpoint(path, checkpoint);
+}
+
+WorldModel WorldModel::load_file(const std::string& path) {
+  const nn::Checkpoint checkpoint = nn::load_checkpoint(path, kWorldModelKind, "slgp train-wm");
+  WorldModel model;
+  model.load(checkpoint);
+  return model;
+}
+
+}  // namespace slgp::models

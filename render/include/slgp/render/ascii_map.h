@@ -1,0 +1,59 @@
+// A text rendering of the ColorDoor maze: a grid of character cells, each with
+// a glyph and an ink (what it depicts), built from the simulator's geometry.
+// The ANSI formatter below prints it for `slgp env`; the explorer's TUI maps
+// the same inks to ncurses colours. Door glyphs are the colour's initial, so
+// the map reads without colours too.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace slgp::render {
+
+enum class MapInk : uint8_t {
+  kFloor,         // free, not wall-adjacent
+  kWallAdjacent,  // free but wall-adjacent: a step ending here is unsafe
+  kWall,
+  kGreenDoor,
+  kBlueDoor,
+  kRedDoor,
+  kStartRegion,
+  kGoalRegion,
+  kAgent,
+  kGoal,
+  kPath,
+};
+
+struct MapCell {
+  char glyph = ' ';
+  MapInk ink = MapInk::kFloor;
+};
+
+// Row 0 is the top of the maze (y = 19); each maze cell spans `cell_width`
+// character columns (2 keeps the aspect close to square on most terminals).
+class MapGrid {
+ public:
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int cell_width() const { return cell_width_; }
+  MapCell& at(int column, int row) { return cells_[row * width_ + column]; }
+  const MapCell& at(int column, int row) const { return cells_[row * width_ + column]; }
+  // Marks the character cell under maze point (x, y); points outside are ignored.
+  void mark(float x, float y, char glyph, MapInk ink);
+
+ private:
+  friend MapGrid maze_grid(int cell_width, bool show_regions);
+  int width_ = 0, height_ = 0, cell_width_ = 1;
+  std::vector<MapCell> cells_;
+};
+
+MapGrid maze_grid(int cell_width = 2, bool show_regions = true);
+
+// The grid as text lines with row (y) labels on the left and column (x)
+// labels below; ANSI colours when `color` is set.
+std::string to_ansi(const MapGrid& grid, bool color);
+// One line per door and ink, describing the glyphs.
+std::string map_legend(bool color);
+
+}  // namespace slgp::render

@@ -1,0 +1,56 @@
+// Shared test helpers: temporary folders, running the `slgp` program, and
+// named tolerances.
+#pragma once
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace slgp::test {
+
+// Exact arithmetic of the simulator's float updates (a few ulps of ~20).
+inline constexpr float kPhysicsTolerance = 1e-5f;
+
+// A fresh folder under the test binary folder, removed at destruction.
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = std::filesystem::path(SLGP_TEST_BINARY_DIR) / "tmp" /
+            (std::string(info ? info->test_suite_name() : "suite") + "." + (info ? info->name() : "test"));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+// Runs `slgp ARGS` through the shell, capturing stdout and stderr.
+inline CommandResult run_slgp(const std::string& args) {
+  const std::string command = std::string("'") + SLGP_SLGP_EXE + "' " + args + " 2>&1";
+  CommandResult result;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe) return result;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+}  // namespace slgp::test
