@@ -6,5 +6,6 @@ add_executable(slgp
   env_command.cpp
   collect_command.cpp
   data_command.cpp
+  train_commands.cpp
 )
 target_link_libraries(slgp PRIVATE slgp_engine slgp_data slgp_render CLI11::CLI11)

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "slgp/engine/binary_io.h"
 #include "slgp/engine/error.h"
 
 namespace slgp::app {
@@ -47,6 +48,21 @@ bool stdout_is_terminal() { return ::isatty(STDOUT_FILENO) == 1; }
 bool use_color() { return stdout_is_terminal() && std::getenv("NO_COLOR") == nullptr; }
 
 void print_json(const nlohmann::ordered_json& j) { std::cout << j.dump(2) << std::endl; }
+
+void write_json_file(const std::string& path, const nlohmann::ordered_json& j) {
+  const std::string text = j.dump(2) + "\n";
+  AtomicFileWriter out(path);
+  out.write_bytes(text.data(), text.size());
+  out.commit();
+}
+
+std::string format_duration(double seconds) {
+  if (seconds < 1.0) return fmt::format("{:.0f} ms", seconds * 1000);
+  if (seconds < 60.0) return fmt::format("{:.1f} s", seconds);
+  const auto total = static_cast<long>(seconds + 0.5);
+  if (total < 3600) return fmt::format("{}m {:02}s", total / 60, total % 60);
+  return fmt::format("{}h {:02}m", total / 3600, (total % 3600) / 60);
+}
 
 ProgressBar::ProgressBar(std::string label, std::string unit)
     : label_(std::move(label)),

@@ -24,6 +24,10 @@ bool stdout_is_terminal();
 bool use_color();
 
 void print_json(const nlohmann::ordered_json& j);
+// Writes JSON (indented) atomically: temporary file, then rename.
+void write_json_file(const std::string& path, const nlohmann::ordered_json& j);
+// "1m 05s", "42.0 s", "850 ms".
+std::string format_duration(double seconds);
 
 // A one-line progress bar on stderr, drawn only when stdout and stderr are
 // terminals; otherwise every call is a no-op.

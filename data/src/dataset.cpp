@@ -137,4 +137,27 @@ Dataset load_dataset(const std::string& path) {
   return d;
 }
 
+models::TransitionView view(const Dataset& d) {
+  return {.state = d.state.data(),
+          .next_state = d.next_state.data(),
+          .action = d.action.data(),
+          .safe = d.safe.data(),
+          .episode = d.episode.data(),
+          .count = d.size(),
+          .train_count = d.train_count};
+}
+
+nlohmann::json provenance(const Dataset& d) {
+  StreamingChecksum hash;
+  hash.update(d.state.data(), d.state.size() * sizeof(float));
+  hash.update(d.next_state.data(), d.next_state.size() * sizeof(float));
+  return {{"transitions", d.size()},
+          {"train_transitions", d.train_count},
+          {"seed", d.config.seed},
+          {"episode_length", d.config.episode_length},
+          {"action_correlation", d.config.action_correlation},
+          {"action_scale", d.config.action_scale},
+          {"checksum", fmt::format("{:016x}", hash.digest())}};
+}
+
 }  // namespace slgp::data

@@ -24,8 +24,7 @@ void ActionDecoder::save_file(const std::string& path, const nlohmann::json& ext
 
 ActionDecoder ActionDecoder::load_file(const std::string& path) {
   const nn::Checkpoint checkpoint = nn::load_checkpoint(path, kActionDecoderKind, "slgp train-wm");
-  StateLatentNetwork network;
-  network.load(checkpoint);
+  StateLatentNetwork network = StateLatentNetwork::from_checkpoint(checkpoint);
   if (network.output() != kActionDim) checkpoint.fail("an action decoder has 2 outputs; " + checkpoint.retrain_hint());
   return ActionDecoder(std::move(network));
 }

@@ -23,8 +23,7 @@ void SafetyClassifier::save_file(const std::string& path, const nlohmann::json& 
 
 SafetyClassifier SafetyClassifier::load_file(const std::string& path) {
   const nn::Checkpoint checkpoint = nn::load_checkpoint(path, kSafetyClassifierKind, "slgp train-clf");
-  StateLatentNetwork network;
-  network.load(checkpoint);
+  StateLatentNetwork network = StateLatentNetwork::from_checkpoint(checkpoint);
   if (network.output() != 1) checkpoint.fail("a safety classifier has one output; " + checkpoint.retrain_hint());
   return SafetyClassifier(std::move(network));
 }

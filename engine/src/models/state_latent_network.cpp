@@ -25,7 +25,10 @@ void StateLatentNetwork::make_input(nn::MatrixRef x, const nn::ConstMatrixRef& s
 }
 
 void StateLatentNetwork::forward(nn::MatrixRef y, const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& z) {
-  if (input_.cols() < kChunk) input_.resize(kStateDim + latent_, kChunk);
+  if (input_.cols() < kChunk) {
+    input_.resize(kStateDim + latent_, kChunk);
+    net_.reserve(kChunk);
+  }
   for (Eigen::Index start = 0; start < s.cols(); start += kChunk) {
     const Eigen::Index n = std::min<Eigen::Index>(kChunk, s.cols() - start);
     auto x = input_.leftCols(n);
@@ -49,7 +52,7 @@ void StateLatentNetwork::save_file(const std::string& path, const std::string& k
   nn::save_checkpoint(path, checkpoint);
 }
 
-void StateLatentNetwork::load(const nn::Checkpoint& checkpoint) {
+StateLatentNetwork StateLatentNetwork::from_checkpoint(const nn::Checkpoint& checkpoint) {
   if (!checkpoint.metadata.contains("network")) checkpoint.fail("no network description in the metadata");
   const nn::MlpConfig config = nn::Mlp::saved_config(checkpoint, "net");
   const int latent = checkpoint.metadata["network"].value("latent", 0);
@@ -57,10 +60,14 @@ void StateLatentNetwork::load(const nn::Checkpoint& checkpoint) {
     checkpoint.fail("its network input does not match a 4-dimensional state and its latent size; " +
                     checkpoint.retrain_hint());
   }
-  *this = StateLatentNetwork(latent, config.hidden, config.output,
-                             Normalizer::load(checkpoint, "state_norm", kStateDim));
-  net_ = nn::Mlp(config);
+  StateLatentNetwork network(latent, config.hidden, config.output, Normalizer::load(checkpoint, "state_norm", kStateDim));
+  network.net_.load(checkpoint, "net");
+  return network;
+}
+
+void StateLatentNetwork::load(const nn::Checkpoint& checkpoint) {
   net_.load(checkpoint, "net");
+  state_norm_ = Normalizer::load(checkpoint, "state_norm", kStateDim);
 }
 
 }  // namespace slgp::models

@@ -103,11 +103,28 @@ void WorldModel::save(nn::Checkpoint& checkpoint) const {
   delta_norm_.save(checkpoint, "delta_norm");
 }
 
-void WorldModel::load(const nn::Checkpoint& checkpoint) {
+namespace {
+WorldModelConfig saved_config(const nn::Checkpoint& checkpoint) {
   if (!checkpoint.metadata.contains("world_model")) checkpoint.fail("no world model config in the metadata");
   WorldModelConfig saved;
   from_json(checkpoint.metadata.at("world_model"), saved);
-  *this = WorldModel(saved);
+  return saved;
+}
+}  // namespace
+
+WorldModel WorldModel::from_checkpoint(const nn::Checkpoint& checkpoint) {
+  WorldModel model(saved_config(checkpoint));
+  model.load(checkpoint);
+  return model;
+}
+
+void WorldModel::load(const nn::Checkpoint& checkpoint) {
+  const WorldModelConfig saved = saved_config(checkpoint);
+  if (!(saved == config_)) {
+    checkpoint.fail(fmt::format("its world model has hidden {} latent {} dropout {} but {} {} {} was requested",
+                                saved.hidden, saved.latent, saved.dropout, config_.hidden, config_.latent,
+                                config_.dropout));
+  }
   encoder_.load(checkpoint, "encoder");
   decoder_.load(checkpoint, "decoder");
   state_norm_ = Normalizer::load(checkpoint, "state_norm", kStateDim);
@@ -124,9 +141,7 @@ void WorldModel::save_file(const std::string& path, const nlohmann::json& extra_
 
 WorldModel WorldModel::load_file(const std::string& path) {
   const nn::Checkpoint checkpoint = nn::load_checkpoint(path, kWorldModelKind, "slgp train-wm");
-  WorldModel model;
-  model.load(checkpoint);
-  return model;
+  return from_checkpoint(checkpoint);
 }
 
 }  // namespace slgp::models

@@ -16,6 +16,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "slgp/engine/models/transitions.h"
+
 namespace slgp::data {
 
 inline constexpr char kDatasetMagic[8] = {'S', 'L', 'G', 'P', 'D', 'A', 'T', 'A'};
@@ -54,5 +58,11 @@ void save_dataset(const std::string& path, const Dataset& dataset);
 // Throws slgp::Error naming the problem: missing file, wrong magic, other
 // version, unexpected dimensions, truncation, trailing bytes, bad checksum.
 Dataset load_dataset(const std::string& path);
+
+// The models' view of a dataset (no copy; valid while `dataset` lives).
+models::TransitionView view(const Dataset& dataset);
+// What identifies a dataset in model checkpoints: counts, seed, collection
+// parameters and a checksum of the data, so a resume on other data is refused.
+nlohmann::json provenance(const Dataset& dataset);
 
 }  // namespace slgp::data

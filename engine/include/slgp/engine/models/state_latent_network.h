@@ -32,7 +32,11 @@ class StateLatentNetwork {
   // metadata["network"] plus `extra_metadata`.
   void save_file(const std::string& path, const std::string& kind, const nlohmann::json& extra_metadata) const;
   void save(nn::Checkpoint& checkpoint) const;
+  // Loads weights and normaliser into this network (shapes must match; the
+  // parameters keep their addresses).
   void load(const nn::Checkpoint& checkpoint);
+  // A network shaped as saved in the checkpoint, then loaded.
+  static StateLatentNetwork from_checkpoint(const nn::Checkpoint& checkpoint);
 
  private:
   int latent_ = 0;

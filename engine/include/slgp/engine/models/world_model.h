@@ -62,7 +62,12 @@ class WorldModel {
   // Stores both networks and the normalisers (tensors "encoder.*", "decoder.*",
   // "state_norm.*", "delta_norm.*"; metadata["world_model"] = config).
   void save(nn::Checkpoint& checkpoint) const;
+  // Loads weights and normalisers into this model, whose config must match
+  // the saved one; parameters keep their addresses (an optimiser holding them
+  // stays valid).
   void load(const nn::Checkpoint& checkpoint);
+  // A model built from the config saved in the checkpoint, then loaded.
+  static WorldModel from_checkpoint(const nn::Checkpoint& checkpoint);
   void save_file(const std::string& path, const nlohmann::json& extra_metadata) const;
   static WorldModel load_file(const std::string& path);
 
