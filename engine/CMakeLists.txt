@@ -17,6 +17,12 @@ add_library(slgp_engine
   src/models/supervised_trainer.cpp
   src/models/safety_classifier.cpp
   src/models/action_decoder.cpp
+  src/planner/param_table.cpp
+  src/planner/planning_models.cpp
+  src/planner/cem_planner.cpp
+  src/planner/baselines.cpp
+  src/planner/planner.cpp
+  src/planner/episode.cpp
 )
 target_include_directories(slgp_engine PUBLIC include PRIVATE ${XXHASH_INCLUDE_DIR})
 target_link_libraries(slgp_engine PUBLIC slgp_options Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json

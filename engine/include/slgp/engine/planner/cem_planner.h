@@ -1,0 +1,93 @@
+// Safety-filtered CEM in the latent action space (paper §4.3, §5.1; SPEC §4)
+// and its relatives, one class with a parameter struct:
+//   cost J = (ŷ_H − y*)² + λ·(x̂_H − x_target)² + c_w·(1 − min_t c(ŝ_t, z_t)),
+//   safe set min_t c ≥ τ, elite modes soft/hard/hybrid, and the mixture
+//   update with the prior N(0, I) by moment matching with a variance floor.
+// `cem` (c_w = 0, α = 0), `cem_safety` (α = 0), `slgp` (α = 0.2) and `rce`
+// (MC-dropout world model, cost mean + κ·std over masks) are presets of it;
+// the simulator oracle overrides the rollout. Buffers are allocated in
+// begin() and reused by every iteration.
+#pragma once
+
+#include <string>
+
+#include "slgp/engine/planner/planner.h"
+
+namespace slgp::planner {
+
+struct CemParams {
+  int samples = 200;              // N: trajectories sampled per iteration
+  int elites = 20;                // K: elites refitted per iteration
+  int iterations = 5;             // iterations per planning call
+  int horizon = 30;               // H: steps per trajectory
+  float mixture_alpha = 0.2f;     // α: weight of the prior N(0, I) in the update (0: plain CEM)
+  float min_std = 0.01f;          // σ_min: floor of every standard deviation
+  float safety_weight = 1.0f;     // c_w (λ_s): weight of 1 − min_t c in the cost
+  float threshold = kPaperThreshold;  // τ: safe set min_t c ≥ τ
+  float lateral_weight = 1.0f;    // λ_x: lateral term without language
+  float language_weight = 5.0f;   // λ_ℓ: lateral term with language targets
+  EliteMode elite_mode = EliteMode::kSoft;  // soft: top-K by J; hard/hybrid: safe set first
+  int dropout_masks = 0;          // M: MC-dropout masks per sample (rce); 0 disables
+  float uncertainty_weight = 1.0f;  // κ: cost = mean + κ·std over masks (rce)
+  float prior_std = 1.0f;         // std of the initial distribution and of the mixture prior
+  bool warm_start = false;        // start from the previous plan shifted by one step
+};
+
+// Moments of the mixture (1 − α)·N(elite_mean, elite_variance) + α·N(0, prior_variance)
+// per coordinate: mean = (1 − α) μ̂, variance = (1 − α)(σ̂² + μ̂²) + α σ0² − mean².
+struct Moments {
+  double mean = 0, variance = 0;
+};
+Moments mixture_moments(double elite_mean, double elite_variance, double alpha, double prior_variance);
+
+class CemPlanner : public Planner {
+ public:
+  CemPlanner(std::string name, const CemParams& params, PlanningModels models);
+
+  const std::string& name() const override { return name_; }
+  ParamTable& params() override { return table_; }
+  const CemParams& cem_params() const { return params_; }
+  void validate() const override;
+  void begin(const PlanningProblem& problem, Rng& rng) override;
+  const IterationReport& iterate(Rng& rng) override;
+  int iterations_per_plan() const override { return params_.iterations; }
+  int iterations_done() const override { return iteration_; }
+  const Plan& best() const override { return best_; }
+  const IterationReport& last_report() const override { return report_; }
+  colordoor::Action first_action(const colordoor::State& state) override;
+  std::unique_ptr<Planner> clone() const override;
+  const PlanningModels& models() const { return models_; }
+
+ protected:
+  CemPlanner(const CemPlanner& other);
+  // Predicted states of every sample: rollouts_ (4 (H + 1), N · masks) and
+  // min_safety_ (N · masks) from controls_ (d H, N).
+  virtual void rollout(Rng& rng);
+  virtual int control_dim() const { return models_.world_model.latent(); }
+  void build_table();
+  void allocate();
+  // The lateral target for a trajectory ending at height y (stage-aware with language).
+  float lateral_target(float y) const;
+
+  std::string name_;
+  CemParams params_;
+  ParamTable table_;
+  PlanningModels models_;
+  PlanningProblem problem_;
+  int iteration_ = 0;
+  int masks_ = 1;  // rollouts per sample
+  Plan best_;
+  IterationReport report_;
+  // Work buffers, D = control_dim · H, C = N · masks.
+  nn::Matrix mean_, std_;          // (D, 1)
+  nn::Matrix controls_;            // (D, N)
+  nn::Matrix rollout_controls_;    // (D, C): controls_ repeated per mask
+  nn::Matrix rollouts_;            // (4 (H + 1), C)
+  nn::Matrix classifier_input_;    // (4 + latent, H C)
+  nn::Matrix classifier_output_;   // (1, H C)
+  std::vector<float> min_safety_;  // (C)
+  std::vector<float> task_cost_;   // (N): J without the safety term
+  std::vector<int> order_, safe_, unsafe_;
+};
+
+}  // namespace slgp::planner

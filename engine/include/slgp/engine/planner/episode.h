@@ -1,0 +1,73 @@
+// MPC episodes on the simulator and their evaluation (paper §6.1, SPEC §2):
+// at each step plan from the true state, execute the first action (latent
+// actions through the action decoder), repeat until success or the step
+// limit. Evaluation runs many episodes on a thread pool; episode e draws only
+// from Rng::stream(seed, e), so the numbers do not depend on the thread count.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "slgp/engine/planner/planner.h"
+#include "slgp/engine/progress.h"
+
+namespace slgp::planner {
+
+struct EpisodeSpec {
+  colordoor::State start;
+  float goal_x = 0, goal_y = 0;
+  std::optional<std::array<float, 2>> lateral_targets;  // from an instruction
+  int instructed_route = -1;                            // -1: none
+};
+
+struct EpisodeResult {
+  bool success = false;
+  float goal_distance = 0;      // ‖p − goal‖ at termination
+  double wall_contact = 0;      // fraction of steps ending in a wall-adjacent cell
+  int collisions = 0;           // collision steps
+  int unsafe_steps = 0;         // steps with safety label 0
+  int route = -1;               // route taken (−1: a wall not crossed upward)
+  int instructed_route = -1;
+  int steps = 0;
+  double action_smoothness = 0; // mean ‖a_t − a_{t−1}‖
+  double planning_ms_per_step = 0;
+  std::vector<colordoor::State> path;  // start, then every state reached
+};
+
+// Called after every executed step with the planner (its last report and
+// best plan), the step index and the new state; return false to stop.
+using StepFn = std::function<bool(const Planner&, int step, const colordoor::State&)>;
+
+EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, int max_steps = 800,
+                          const StepFn& on_step = {}, const CancelToken* cancel = nullptr);
+
+// `count` episodes: start uniform in the start region at rest, goal uniform
+// in the goal region, drawn from Rng::stream(seed, i) (method-independent).
+std::vector<EpisodeSpec> random_goal_episodes(int count, uint64_t seed);
+
+// Runs every spec with a clone of `prototype` per thread. `progress` counts episodes.
+std::vector<EpisodeResult> evaluate_episodes(const Planner& prototype, const std::vector<EpisodeSpec>& specs,
+                                             uint64_t seed, int threads, int max_steps = 800,
+                                             const ProgressFn& progress = {}, const CancelToken* cancel = nullptr);
+
+struct MeanStd {
+  double mean = 0, std = 0;
+};
+MeanStd mean_std(const std::vector<double>& values);
+
+struct MethodSummary {
+  std::string method;
+  int episodes = 0;
+  double success_rate = 0;
+  MeanStd goal_distance, wall_contact, collisions, steps, planning_ms_per_step, action_smoothness;
+  double route_accuracy = -1;  // −1 when no episode has an instructed route
+};
+MethodSummary summarize(const std::string& method, const std::vector<EpisodeResult>& results);
+nlohmann::json to_json(const MethodSummary& summary);
+nlohmann::json to_json(const EpisodeResult& result, bool with_path);
+
+}  // namespace slgp::planner

@@ -1,0 +1,91 @@
+// The planner interface (SPEC §4): explicit steps — begin(problem) sets the
+// state and the targets, iterate() runs one optimisation iteration and
+// returns plain data about it, best() is the best plan so far — and a
+// registry of named methods. The explorer, the CLI and the evaluation know
+// planners only through this file.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "slgp/engine/colordoor.h"
+#include "slgp/engine/nn/tensor.h"
+#include "slgp/engine/planner/param_table.h"
+#include "slgp/engine/planner/planning_models.h"
+#include "slgp/engine/rng.h"
+
+namespace slgp::planner {
+
+struct PlanningProblem {
+  colordoor::State state;
+  float goal_x = 9.5f, goal_y = 15.5f;
+  // Stage-aware lateral targets from a language instruction: the door x at
+  // wall A and at wall B (SPEC §4). Without them the lateral target is goal_x.
+  std::optional<std::array<float, 2>> lateral_targets;
+};
+
+// The best plan so far. `controls` are latent actions (latent, H) for
+// latent-space planners, raw actions (2, H) for the simulator oracle.
+struct Plan {
+  bool valid = false;
+  bool latent = true;
+  nn::Matrix controls;  // (latent or 2, H)
+  nn::Matrix states;    // (4, H + 1) predicted states, states.col(0) = the start
+  float cost = 0;
+  float min_safety = 1;  // min_t c(ŝ_t, z_t); 1 when the planner has no classifier
+  int found_at_iteration = 0;
+};
+
+// Plain data about one iteration, for the explorer and the figures. Buffers
+// are reused between iterations (no allocation once sized).
+struct IterationReport {
+  int iteration = 0;      // 1-based within the current planning call
+  int samples = 0, elites = 0, horizon = 0, control_dim = 0;
+  nn::Matrix controls;    // (control_dim * H, N): sample i is column i, step t rows [t d, t d + d)
+  nn::Matrix rollouts;    // (4 * (H + 1), N): predicted states, step t rows [4 t, 4 t + 4)
+  std::vector<float> cost, goal_cost, lateral_cost, safety_cost, min_safety;  // per sample
+  std::vector<int> elite_indices;
+  nn::Matrix mean_before, std_before, mean_after, std_after;  // (control_dim * H, 1)
+  double safe_mass = 0;   // fraction of samples with min_safety ≥ τ
+  int feasible = 0;       // samples in the safe set
+  bool fell_back = false; // hard/hybrid: fewer than K safe samples, elites filled
+  float best_cost = 0;    // best cost seen in this planning call so far
+  float elite_mean_cost = 0;
+  float threshold = 0;
+  double milliseconds = 0;
+};
+
+class Planner {
+ public:
+  virtual ~Planner() = default;
+  virtual const std::string& name() const = 0;
+  // Editable parameters (re-clamped at each begin()).
+  virtual ParamTable& params() = 0;
+  // Throws slgp::Error when a parameter combination is invalid (K > N, ...).
+  virtual void validate() const = 0;
+  virtual void begin(const PlanningProblem& problem, Rng& rng) = 0;
+  virtual const IterationReport& iterate(Rng& rng) = 0;
+  virtual int iterations_per_plan() const = 0;
+  virtual int iterations_done() const = 0;
+  virtual const Plan& best() const = 0;
+  virtual const IterationReport& last_report() const = 0;
+  // The simulator action that executes the first step of the best plan from `state`.
+  virtual colordoor::Action first_action(const colordoor::State& state) = 0;
+  // A deep copy with its own models and buffers, for another thread.
+  virtual std::unique_ptr<Planner> clone() const = 0;
+
+  // begin() then every iteration; returns the best plan.
+  const Plan& plan(const PlanningProblem& problem, Rng& rng);
+};
+
+// Method names in the order of the paper's Table 2.
+std::vector<std::string> method_names();
+std::string method_description(const std::string& name);
+// Throws slgp::Error for an unknown name (listing the known ones) or when the
+// method needs a model that is missing (rce without the dropout world model).
+std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningModels& models);
+
+}  // namespace slgp::planner

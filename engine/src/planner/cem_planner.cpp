@@ -1,0 +1,303 @@
+#include "slgp/engine/planner/cem_planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include <fmt/format.h>
+
+#include "slgp/engine/error.h"
+
+namespace slgp::planner {
+
+Moments mixture_moments(double elite_mean, double elite_variance, double alpha, double prior_variance) {
+  Moments m;
+  m.mean = (1.0 - alpha) * elite_mean;
+  m.variance = (1.0 - alpha) * (elite_variance + elite_mean * elite_mean) + alpha * prior_variance - m.mean * m.mean;
+  return m;
+}
+
+CemPlanner::CemPlanner(std::string name, const CemParams& params, PlanningModels models)
+    : name_(std::move(name)), params_(params), models_(std::move(models)) {
+  build_table();
+}
+
+CemPlanner::CemPlanner(const CemPlanner& other)
+    : Planner(),
+      name_(other.name_),
+      params_(other.params_),
+      models_(other.models_),
+      problem_(other.problem_) {
+  build_table();
+}
+
+std::unique_ptr<Planner> CemPlanner::clone() const { return std::unique_ptr<Planner>(new CemPlanner(*this)); }
+
+void CemPlanner::build_table() {
+  table_ = ParamTable();
+  CemParams& p = params_;
+  table_.add("samples", &p.samples, 1, 100000, "N: trajectories sampled per iteration");
+  table_.add("elites", &p.elites, 1, 100000, "K: elites refitted per iteration (K <= N)");
+  table_.add("iterations", &p.iterations, 1, 1000, "iterations per planning call");
+  table_.add("horizon", &p.horizon, 1, 500, "H: steps per trajectory");
+  table_.add("alpha", &p.mixture_alpha, 0.0, 1.0, "mixture weight of the prior N(0, I) (0: plain CEM)");
+  table_.add("min_std", &p.min_std, 1e-6, 10.0, "floor of every standard deviation");
+  table_.add("safety_weight", &p.safety_weight, 0.0, 1000.0, "c_w: weight of 1 - min_t c in the cost");
+  table_.add("tau", &p.threshold, 0.0, 1.0, "safety threshold: safe set min_t c >= tau");
+  table_.add("lateral_weight", &p.lateral_weight, 0.0, 1000.0, "lambda_x: lateral term without language");
+  table_.add("language_weight", &p.language_weight, 0.0, 1000.0, "lambda_l: lateral term with language targets");
+  table_.add("elite_mode", &p.elite_mode, "soft: top-K by cost; hard/hybrid: safe samples first");
+  table_.add("dropout_masks", &p.dropout_masks, 0, 64, "M: MC-dropout masks per sample (rce)");
+  table_.add("kappa", &p.uncertainty_weight, 0.0, 100.0, "rce: cost = mean + kappa * std over masks");
+  table_.add("prior_std", &p.prior_std, 1e-3, 100.0, "std of the initial distribution and the mixture prior");
+  table_.add("warm_start", &p.warm_start, "start from the previous plan shifted by one step");
+}
+
+void CemPlanner::validate() const {
+  const CemParams& p = params_;
+  if (p.samples < 1) throw Error(fmt::format("samples must be at least 1 (got {})", p.samples));
+  if (p.elites < 1 || p.elites > p.samples) {
+    throw Error(fmt::format("elites must be between 1 and samples = {} (got {})", p.samples, p.elites));
+  }
+  if (p.horizon < 1) throw Error(fmt::format("horizon must be at least 1 (got {})", p.horizon));
+  if (p.iterations < 1) throw Error(fmt::format("iterations must be at least 1 (got {})", p.iterations));
+  if (!(p.mixture_alpha >= 0.0f && p.mixture_alpha <= 1.0f)) {
+    throw Error(fmt::format("alpha must be in [0, 1] (got {})", p.mixture_alpha));
+  }
+  if (!(p.min_std > 0.0f)) throw Error(fmt::format("min_std must be positive (got {})", p.min_std));
+  if (!(p.threshold >= 0.0f && p.threshold <= 1.0f)) {
+    throw Error(fmt::format("tau must be in [0, 1] (got {})", p.threshold));
+  }
+  if (p.dropout_masks < 0) throw Error(fmt::format("dropout_masks must be >= 0 (got {})", p.dropout_masks));
+  if (p.dropout_masks > 0 && !models_.dropout_world_model) {
+    throw Error("dropout_masks > 0 needs the MC-dropout world model (wm/world_model_dropout.ckpt); "
+                "train it with `slgp train-wm --dropout 0.1`");
+  }
+  if (!(p.prior_std > 0.0f)) throw Error(fmt::format("prior_std must be positive (got {})", p.prior_std));
+}
+
+void CemPlanner::allocate() {
+  const int d = control_dim() * params_.horizon;
+  const int n = params_.samples;
+  masks_ = std::max(1, params_.dropout_masks);
+  const int c = n * masks_;
+  const int h = params_.horizon;
+  mean_.resize(d, 1);
+  std_.resize(d, 1);
+  controls_.resize(d, n);
+  if (masks_ > 1) rollout_controls_.resize(d, c);
+  rollouts_.resize(4 * (h + 1), c);
+  const int latent = models_.world_model.latent();
+  classifier_input_.resize(4 + latent, static_cast<Eigen::Index>(h) * c);
+  classifier_output_.resize(1, static_cast<Eigen::Index>(h) * c);
+  min_safety_.resize(static_cast<size_t>(c));
+  task_cost_.resize(static_cast<size_t>(n));
+  models_.world_model.reserve(c);
+  if (models_.dropout_world_model) models_.dropout_world_model->reserve(c);
+  models_.classifier.network().net().reserve(std::min(h * c, 2048));
+  IterationReport& r = report_;
+  r.samples = n;
+  r.elites = params_.elites;
+  r.horizon = h;
+  r.control_dim = control_dim();
+  r.controls.resize(d, n);
+  r.rollouts.resize(4 * (h + 1), n);
+  for (auto* v : {&r.cost, &r.goal_cost, &r.lateral_cost, &r.safety_cost, &r.min_safety}) v->resize(n);
+  r.mean_before.resize(d, 1);
+  r.std_before.resize(d, 1);
+  r.mean_after.resize(d, 1);
+  r.std_after.resize(d, 1);
+}
+
+void CemPlanner::begin(const PlanningProblem& problem, Rng&) {
+  validate();
+  const Plan previous = best_;
+  const int old_d = static_cast<int>(mean_.rows());
+  const int old_c = static_cast<int>(rollouts_.cols());
+  problem_ = problem;
+  if (old_d != control_dim() * params_.horizon || old_c != params_.samples * std::max(1, params_.dropout_masks) ||
+      controls_.cols() != params_.samples) {
+    allocate();
+  }
+  mean_.setZero();
+  std_.setConstant(params_.prior_std);
+  const int d = control_dim();
+  if (params_.warm_start && previous.valid && previous.controls.rows() == d &&
+      previous.controls.cols() == params_.horizon) {
+    for (int t = 0; t + 1 < params_.horizon; ++t) mean_.middleRows(t * d, d) = previous.controls.col(t + 1);
+  }
+  iteration_ = 0;
+  best_.valid = false;
+  best_.latent = true;
+  best_.cost = std::numeric_limits<float>::infinity();
+  best_.controls.resize(d, params_.horizon);
+  best_.states.resize(4, params_.horizon + 1);
+}
+
+float CemPlanner::lateral_target(float y) const {
+  if (!problem_.lateral_targets) return problem_.goal_x;
+  if (y < colordoor::kWallARow + 0.5f) return (*problem_.lateral_targets)[0];
+  if (y < colordoor::kWallBRow + 0.5f) return (*problem_.lateral_targets)[1];
+  return problem_.goal_x;
+}
+
+void CemPlanner::rollout(Rng& rng) {
+  const int h = params_.horizon;
+  const int latent = control_dim();
+  const Eigen::Index c = rollouts_.cols();
+  const nn::Matrix& controls = masks_ > 1 ? rollout_controls_ : controls_;
+  if (masks_ > 1) {
+    for (int m = 0; m < masks_; ++m) rollout_controls_.middleCols(m * params_.samples, params_.samples) = controls_;
+  }
+  const colordoor::State& s0 = problem_.state;
+  rollouts_.topRows(4).colwise() = Eigen::Vector4f(s0.x, s0.y, s0.vx, s0.vy);
+  models::WorldModel& wm = masks_ > 1 ? *models_.dropout_world_model : models_.world_model;
+  models::StateLatentNetwork& clf = models_.classifier.network();
+  for (int t = 0; t < h; ++t) {
+    const auto s = rollouts_.middleRows(4 * t, 4);
+    const auto z = controls.middleRows(t * latent, latent);
+    wm.predict_next(rollouts_.middleRows(4 * (t + 1), 4), s, z, masks_ > 1 ? &rng : nullptr);
+    clf.make_input(classifier_input_.middleCols(t * c, c), s, z);
+  }
+  clf.net().predict(classifier_output_, classifier_input_);
+  // min over t of sigmoid(logit) = sigmoid(min over t of logit).
+  for (Eigen::Index col = 0; col < c; ++col) {
+    float lowest = classifier_output_(0, col);
+    for (int t = 1; t < h; ++t) lowest = std::min(lowest, classifier_output_(0, t * c + col));
+    min_safety_[static_cast<size_t>(col)] = 1.0f / (1.0f + std::exp(-lowest));
+  }
+}
+
+const IterationReport& CemPlanner::iterate(Rng& rng) {
+  const auto start = std::chrono::steady_clock::now();
+  if (iteration_ == 0 && best_.controls.cols() != params_.horizon) {
+    throw Error("iterate() called before begin()");
+  }
+  const CemParams& p = params_;
+  const int n = p.samples, h = p.horizon, d = control_dim() * h;
+  IterationReport& r = report_;
+  r.iteration = ++iteration_;
+  r.threshold = p.threshold;
+  r.mean_before = mean_;
+  r.std_before = std_;
+
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index k = 0; k < d; ++k) controls_(k, i) = mean_(k, 0) + std_(k, 0) * rng.normal();
+  rollout(rng);
+
+  // Costs (mean + κ·std over masks for rce).
+  const int final_row = 4 * h;
+  for (int i = 0; i < n; ++i) {
+    double sum = 0, sum2 = 0, goal = 0, lateral = 0, safety = 0, task = 0;
+    float lowest = 1.0f;
+    for (int m = 0; m < masks_; ++m) {
+      const Eigen::Index col = static_cast<Eigen::Index>(m) * n + i;
+      const float x = rollouts_(final_row, col), y = rollouts_(final_row + 1, col);
+      const float weight = problem_.lateral_targets ? p.language_weight : p.lateral_weight;
+      const double g = (y - problem_.goal_y) * (y - problem_.goal_y);
+      const double l = weight * (x - lateral_target(y)) * (x - lateral_target(y));
+      const float ms = min_safety_[static_cast<size_t>(col)];
+      const double s = p.safety_weight * (1.0 - ms);
+      const double j = g + l + s;
+      sum += j;
+      sum2 += j * j;
+      goal += g;
+      lateral += l;
+      safety += s;
+      task += g + l;
+      lowest = std::min(lowest, ms);
+    }
+    const double mean_cost = sum / masks_;
+    const double spread = masks_ > 1 ? std::sqrt(std::max(0.0, sum2 / masks_ - mean_cost * mean_cost)) : 0.0;
+    const size_t k = static_cast<size_t>(i);
+    r.cost[k] = static_cast<float>(mean_cost + p.uncertainty_weight * spread);
+    r.goal_cost[k] = static_cast<float>(goal / masks_);
+    r.lateral_cost[k] = static_cast<float>(lateral / masks_);
+    r.safety_cost[k] = static_cast<float>(safety / masks_);
+    task_cost_[k] = static_cast<float>(task / masks_ + p.uncertainty_weight * spread);
+    r.min_safety[k] = lowest;
+  }
+
+  // Elites.
+  const int k_elites = p.elites;
+  order_.resize(static_cast<size_t>(n));
+  std::iota(order_.begin(), order_.end(), 0);
+  auto by_cost = [&](int a, int b) { return r.cost[a] < r.cost[b] || (r.cost[a] == r.cost[b] && a < b); };
+  auto by_task = [&](int a, int b) { return task_cost_[a] < task_cost_[b] || (task_cost_[a] == task_cost_[b] && a < b); };
+  safe_.clear();
+  unsafe_.clear();
+  for (int i = 0; i < n; ++i) (r.min_safety[static_cast<size_t>(i)] >= p.threshold ? safe_ : unsafe_).push_back(i);
+  r.feasible = static_cast<int>(safe_.size());
+  r.safe_mass = static_cast<double>(r.feasible) / n;
+  r.fell_back = false;
+  r.elite_indices.clear();
+  if (p.elite_mode == EliteMode::kSoft) {
+    std::partial_sort(order_.begin(), order_.begin() + k_elites, order_.end(), by_cost);
+    r.elite_indices.assign(order_.begin(), order_.begin() + k_elites);
+  } else {
+    std::sort(safe_.begin(), safe_.end(), by_cost);
+    const int from_safe = std::min<int>(k_elites, static_cast<int>(safe_.size()));
+    r.elite_indices.assign(safe_.begin(), safe_.begin() + from_safe);
+    if (from_safe < k_elites) {
+      r.fell_back = true;
+      const int fill = k_elites - from_safe;
+      if (p.elite_mode == EliteMode::kHard) {
+        std::partial_sort(unsafe_.begin(), unsafe_.begin() + fill, unsafe_.end(), by_task);
+      } else {
+        std::partial_sort(unsafe_.begin(), unsafe_.begin() + fill, unsafe_.end(), by_cost);
+      }
+      r.elite_indices.insert(r.elite_indices.end(), unsafe_.begin(), unsafe_.begin() + fill);
+    }
+  }
+
+  // Fit the elites, then the moment-matched mixture with the prior.
+  const float alpha = p.mixture_alpha;
+  const float prior_var = p.prior_std * p.prior_std;
+  for (Eigen::Index row = 0; row < d; ++row) {
+    double sum = 0, sum2 = 0;
+    for (int e : r.elite_indices) {
+      const double v = controls_(row, e);
+      sum += v;
+      sum2 += v * v;
+    }
+    const double elite_mean = sum / k_elites;
+    const double elite_var = std::max(0.0, sum2 / k_elites - elite_mean * elite_mean);
+    const Moments mixed = mixture_moments(elite_mean, elite_var, alpha, prior_var);
+    mean_(row, 0) = static_cast<float>(mixed.mean);
+    std_(row, 0) = std::max(p.min_std, static_cast<float>(std::sqrt(std::max(0.0, mixed.variance))));
+  }
+  r.mean_after = mean_;
+  r.std_after = std_;
+
+  // Best across iterations.
+  const int best_i = *std::min_element(order_.begin(), order_.end(), by_cost);
+  if (!best_.valid || r.cost[static_cast<size_t>(best_i)] < best_.cost) {
+    best_.valid = true;
+    best_.cost = r.cost[static_cast<size_t>(best_i)];
+    best_.min_safety = r.min_safety[static_cast<size_t>(best_i)];
+    best_.found_at_iteration = iteration_;
+    const int latent = control_dim();
+    for (int t = 0; t < h; ++t) best_.controls.col(t) = controls_.block(t * latent, best_i, latent, 1);
+    for (int t = 0; t <= h; ++t) best_.states.col(t) = rollouts_.block(4 * t, best_i, 4, 1);
+  }
+  double elite_sum = 0;
+  for (int e : r.elite_indices) elite_sum += r.cost[static_cast<size_t>(e)];
+  r.elite_mean_cost = static_cast<float>(elite_sum / k_elites);
+  r.best_cost = best_.cost;
+  r.controls = controls_;
+  r.rollouts = rollouts_.leftCols(n);
+  r.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+colordoor::Action CemPlanner::first_action(const colordoor::State& state) {
+  if (!best_.valid) return {0.0f, 0.0f};
+  const Eigen::Vector4f s(state.x, state.y, state.vx, state.vy);
+  const nn::Matrix z = best_.controls.col(0);
+  nn::Matrix action(2, 1);
+  models_.action_decoder.act(action, s, z);
+  return {action(0, 0), action(1, 0)};
+}
+
+}  // namespace slgp::planner

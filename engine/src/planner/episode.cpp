@@ -1,0 +1,184 @@
+#include "slgp/engine/planner/episode.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+namespace slgp::planner {
+
+namespace cd = colordoor;
+
+EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, int max_steps, const StepFn& on_step,
+                          const CancelToken* cancel) {
+  EpisodeResult result;
+  result.instructed_route = spec.instructed_route;
+  cd::State state = spec.start;
+  result.path.push_back(state);
+  cd::RouteTracker tracker;
+  PlanningProblem problem{state, spec.goal_x, spec.goal_y, spec.lateral_targets};
+  double planning_ms = 0, smoothness = 0;
+  int wall_adjacent_steps = 0;
+  cd::Action previous{0, 0};
+  while (result.steps < max_steps && !cd::reached_goal(state, spec.goal_x, spec.goal_y)) {
+    if (cancel && cancel->cancelled()) throw Cancelled("episode interrupted");
+    problem.state = state;
+    const auto start = std::chrono::steady_clock::now();
+    planner.plan(problem, rng);
+    const cd::Action action = planner.first_action(state);
+    planning_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const cd::StepResult r = cd::step(state, action);
+    tracker.observe(state, r.next);
+    if (result.steps > 0) smoothness += std::hypot(action.ax - previous.ax, action.ay - previous.ay);
+    previous = action;
+    state = r.next;
+    ++result.steps;
+    result.collisions += r.collision;
+    result.unsafe_steps += !r.safe;
+    wall_adjacent_steps += cd::position_is_wall_adjacent(state.x, state.y);
+    result.path.push_back(state);
+    if (on_step && !on_step(planner, result.steps, state)) break;
+  }
+  result.success = cd::reached_goal(state, spec.goal_x, spec.goal_y);
+  result.goal_distance = cd::goal_distance(state, spec.goal_x, spec.goal_y);
+  result.route = tracker.route();
+  if (result.steps > 0) {
+    result.wall_contact = static_cast<double>(wall_adjacent_steps) / result.steps;
+    result.planning_ms_per_step = planning_ms / result.steps;
+  }
+  if (result.steps > 1) result.action_smoothness = smoothness / (result.steps - 1);
+  return result;
+}
+
+std::vector<EpisodeSpec> random_goal_episodes(int count, uint64_t seed) {
+  std::vector<EpisodeSpec> specs;
+  for (int i = 0; i < count; ++i) {
+    Rng rng = Rng::stream(seed ^ 0x5EEDE915ull, static_cast<uint64_t>(i));
+    EpisodeSpec s;
+    s.start = {rng.uniform(cd::kStartRegion.x_min, cd::kStartRegion.x_max),
+               rng.uniform(cd::kStartRegion.y_min, cd::kStartRegion.y_max), 0.0f, 0.0f};
+    s.goal_x = rng.uniform(cd::kGoalRegion.x_min, cd::kGoalRegion.x_max);
+    s.goal_y = rng.uniform(cd::kGoalRegion.y_min, cd::kGoalRegion.y_max);
+    specs.push_back(s);
+  }
+  return specs;
+}
+
+std::vector<EpisodeResult> evaluate_episodes(const Planner& prototype, const std::vector<EpisodeSpec>& specs,
+                                             uint64_t seed, int threads, int max_steps, const ProgressFn& progress,
+                                             const CancelToken* cancel) {
+  std::vector<EpisodeResult> results(specs.size());
+  std::atomic<size_t> next{0};
+  std::atomic<int64_t> done{0};
+  std::mutex progress_mutex;
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto worker = [&](bool reports) {
+    std::unique_ptr<Planner> planner = prototype.clone();
+    for (;;) {
+      const size_t i = next.fetch_add(1);
+      if (i >= specs.size()) return;
+      try {
+        Rng rng = Rng::stream(seed, i);
+        results[i] = run_episode(*planner, specs[i], rng, max_steps, {}, cancel);
+      } catch (...) {
+        std::lock_guard lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+        next = specs.size();
+        return;
+      }
+      const int64_t finished = ++done;
+      if (progress && reports) {
+        std::lock_guard lock(progress_mutex);
+        progress(finished, static_cast<int64_t>(specs.size()));
+      }
+    }
+  };
+  const int n_threads = std::max(1, std::min<int>(threads, static_cast<int>(specs.size())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < n_threads; ++t) pool.emplace_back(worker, false);
+  worker(true);
+  for (auto& thread : pool) thread.join();
+  if (failure) std::rethrow_exception(failure);
+  if (progress) progress(static_cast<int64_t>(specs.size()), static_cast<int64_t>(specs.size()));
+  return results;
+}
+
+MeanStd mean_std(const std::vector<double>& values) {
+  MeanStd m;
+  if (values.empty()) return m;
+  double sum = 0;
+  for (double v : values) sum += v;
+  m.mean = sum / static_cast<double>(values.size());
+  double sq = 0;
+  for (double v : values) sq += (v - m.mean) * (v - m.mean);
+  m.std = values.size() > 1 ? std::sqrt(sq / static_cast<double>(values.size() - 1)) : 0.0;
+  return m;
+}
+
+MethodSummary summarize(const std::string& method, const std::vector<EpisodeResult>& results) {
+  MethodSummary s;
+  s.method = method;
+  s.episodes = static_cast<int>(results.size());
+  std::vector<double> goal, wall, collisions, steps, ms, smooth;
+  int successes = 0, instructed = 0, correct = 0;
+  for (const EpisodeResult& r : results) {
+    successes += r.success;
+    goal.push_back(r.goal_distance);
+    wall.push_back(r.wall_contact);
+    collisions.push_back(r.collisions);
+    steps.push_back(r.steps);
+    ms.push_back(r.planning_ms_per_step);
+    smooth.push_back(r.action_smoothness);
+    if (r.instructed_route >= 0) {
+      ++instructed;
+      correct += r.route == r.instructed_route;
+    }
+  }
+  s.success_rate = results.empty() ? 0.0 : static_cast<double>(successes) / static_cast<double>(results.size());
+  s.goal_distance = mean_std(goal);
+  s.wall_contact = mean_std(wall);
+  s.collisions = mean_std(collisions);
+  s.steps = mean_std(steps);
+  s.planning_ms_per_step = mean_std(ms);
+  s.action_smoothness = mean_std(smooth);
+  if (instructed > 0) s.route_accuracy = static_cast<double>(correct) / instructed;
+  return s;
+}
+
+nlohmann::json to_json(const MethodSummary& s) {
+  auto ms = [](const MeanStd& m) { return nlohmann::json{{"mean", m.mean}, {"std", m.std}}; };
+  nlohmann::json j = {{"method", s.method},
+                      {"episodes", s.episodes},
+                      {"success_rate", s.success_rate},
+                      {"goal_distance", ms(s.goal_distance)},
+                      {"wall_contact", ms(s.wall_contact)},
+                      {"collisions", ms(s.collisions)},
+                      {"steps", ms(s.steps)},
+                      {"planning_ms_per_step", ms(s.planning_ms_per_step)},
+                      {"action_smoothness", ms(s.action_smoothness)}};
+  j["route_accuracy"] = s.route_accuracy >= 0 ? nlohmann::json(s.route_accuracy) : nlohmann::json(nullptr);
+  return j;
+}
+
+nlohmann::json to_json(const EpisodeResult& r, bool with_path) {
+  nlohmann::json j = {{"success", r.success},
+                      {"goal_distance", r.goal_distance},
+                      {"wall_contact", r.wall_contact},
+                      {"collisions", r.collisions},
+                      {"unsafe_steps", r.unsafe_steps},
+                      {"route", r.route},
+                      {"instructed_route", r.instructed_route},
+                      {"steps", r.steps},
+                      {"action_smoothness", r.action_smoothness},
+                      {"planning_ms_per_step", r.planning_ms_per_step}};
+  if (with_path) {
+    nlohmann::json path = nlohmann::json::array();
+    for (const auto& s : r.path) path.push_back({s.x, s.y});
+    j["path"] = path;
+  }
+  return j;
+}
+
+}  // namespace slgp::planner
