@@ -23,6 +23,11 @@ set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG")
 
 add_library(slgp_options INTERFACE)
 target_compile_options(slgp_options INTERFACE -Wall -Wextra)
+# GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 kernels
+# (GCC bug 105593); the warning is off for the whole project, not per file.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(slgp_options INTERFACE -Wno-maybe-uninitialized)
+endif()
 if(SLGP_NATIVE)
   target_compile_options(slgp_options INTERFACE -march=native)
 endif()

@@ -6,6 +6,13 @@
 // Counters: samples = samples per second; GFLOP = 1e9 FLOP per second, where a
 // forward costs Mlp::flops_per_sample() (2 * in * out per Linear) and a
 // forward + backward three times that.
+
+// GCC 12 flags Eigen's AVX-512 packet code with false -Wmaybe-uninitialized
+// warnings (GCC bug 105593, fixed in GCC 13).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include <benchmark/benchmark.h>
 
 #include "slgp/engine/nn/adam.h"
@@ -56,6 +63,7 @@ void BM_MlpForwardBackward(benchmark::State& state) {
 BENCHMARK(BM_MlpForwardBackward);
 
 // zero_grad, forward, MSE loss, backward without the input gradient, Adam step.
+// FLOPs: forward + backward less the first layer's input gradient (2 * 8 * 128).
 void BM_MlpTrainStepAdam(benchmark::State& state) {
   Mlp mlp = make_world_model(kBatch);
   Adam adam(mlp.parameters());
@@ -70,7 +78,8 @@ void BM_MlpTrainStepAdam(benchmark::State& state) {
     mlp.backward(dy);
     adam.step();
   }
-  set_counters(state, kBatch, 3 * mlp.flops_per_sample() * kBatch);
+  const int64_t skipped_input_grad_flops = 2 * int64_t{kWorldModelConfig.input} * kWorldModelConfig.hidden;
+  set_counters(state, kBatch, (3 * mlp.flops_per_sample() - skipped_input_grad_flops) * kBatch);
 }
 BENCHMARK(BM_MlpTrainStepAdam);
 

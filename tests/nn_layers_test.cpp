@@ -24,6 +24,13 @@
 // Counting malloc for the no-allocation tests: the executable's malloc
 // replaces glibc's for the whole process (Eigen's aligned allocations and
 // operator new both go through it) and forwards to glibc's implementation.
+// AddressSanitizer replaces malloc itself, so those builds skip the tests.
+#if defined(__SANITIZE_ADDRESS__)
+#define SLGP_COUNT_MALLOC 0
+#else
+#define SLGP_COUNT_MALLOC 1
+#endif
+
 namespace {
 std::atomic<bool> count_allocations{false};
 std::atomic<long> allocation_count{0};
@@ -31,11 +38,13 @@ std::atomic<long> allocation_count{0};
 void* volatile escaped_pointer = nullptr;
 }  // namespace
 
+#if SLGP_COUNT_MALLOC
 extern "C" void* __libc_malloc(size_t size);
 extern "C" void* malloc(size_t size) {
   if (count_allocations.load(std::memory_order_relaxed)) allocation_count.fetch_add(1, std::memory_order_relaxed);
   return __libc_malloc(size);
 }
+#endif
 
 namespace slgp::nn {
 namespace {
@@ -561,6 +570,7 @@ TEST(Mlp, WorldModelSizeCounts) {
 }
 
 TEST(Mlp, ForwardBackwardPredictAndAdamDoNotAllocate) {
+  if (!SLGP_COUNT_MALLOC) GTEST_SKIP() << "malloc cannot be counted under AddressSanitizer";
   MlpConfig config{.input = 8, .hidden = 128, .output = 4, .dropout = 0.1f};
   Mlp mlp = make_mlp(config, 41, 256);
   Adam adam(mlp.parameters());

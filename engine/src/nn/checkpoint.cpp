@@ -21,9 +21,10 @@ constexpr size_t kHeaderBytes = sizeof(kCheckpointMagic) + sizeof(uint32_t) + 2 
 constexpr uint32_t kMaxNameBytes = 4096;
 constexpr int64_t kMaxDimension = int64_t{1} << 31;
 
-std::string make_retrain_hint(const std::string& retrain_command) {
-  if (retrain_command.empty()) return "retrain it";
-  return fmt::format("retrain it (e.g. re-run `{}`)", retrain_command);
+// "retrain it[QUALIFIER] (e.g. re-run `COMMAND`)".
+std::string make_retrain_hint(const std::string& retrain_command, const std::string& qualifier = "") {
+  if (retrain_command.empty()) return "retrain it" + qualifier;
+  return fmt::format("retrain it{} (e.g. re-run `{}`)", qualifier, retrain_command);
 }
 
 std::string shape_text(Eigen::Index rows, Eigen::Index cols) { return fmt::format("({}, {})", rows, cols); }
@@ -128,7 +129,9 @@ Checkpoint load_checkpoint(const std::string& path, const std::string& expected_
   BinaryReader reader(path, "checkpoint");
   const std::string hint = make_retrain_hint(retrain_command);
 
-  if (reader.size() == 0) reader.fail(fmt::format("the file is empty (an interrupted copy?): copy it again or {}", hint));
+  if (reader.size() == 0) {
+    reader.fail(fmt::format("the file is empty (an interrupted copy?): copy it again or {}", hint));
+  }
   const size_t magic_bytes = std::min(reader.size(), sizeof(kCheckpointMagic));
   if (std::memcmp(reader.data(), kCheckpointMagic, magic_bytes) != 0) {
     reader.fail("not an SLGP checkpoint (it does not start with \"SLGPCKPT\"): check the path");
@@ -137,7 +140,7 @@ Checkpoint load_checkpoint(const std::string& path, const std::string& expected_
     reader.fail(fmt::format("truncated: the file has {} bytes, fewer than the {}-byte header: copy it again or {}",
                             reader.size(), kHeaderBytes, hint));
   }
-  char magic[sizeof(kCheckpointMagic)];
+  char magic[sizeof(kCheckpointMagic)];  // compared above
   reader.read_bytes(magic, sizeof(magic));
   const auto version = reader.read<uint32_t>();
   if (version < kCheckpointVersion) {
@@ -145,9 +148,9 @@ Checkpoint load_checkpoint(const std::string& path, const std::string& expected_
                             kCheckpointVersion, hint));
   }
   if (version > kCheckpointVersion) {
-    reader.fail(fmt::format("checkpoint v{} from a newer build (this build reads v{}): use that build, or {} "
-                            "with this one",
-                            version, kCheckpointVersion, hint));
+    reader.fail(fmt::format("checkpoint v{} from a newer build (this build reads v{}): open it with that build, or "
+                            "{}",
+                            version, kCheckpointVersion, make_retrain_hint(retrain_command, " with this one")));
   }
   const auto payload_bytes = reader.read<uint64_t>();
   const auto stored_checksum = reader.read<uint64_t>();
@@ -192,7 +195,7 @@ Checkpoint load_checkpoint(const std::string& path, const std::string& expected_
     const size_t data_bytes = static_cast<size_t>(rows) * static_cast<size_t>(cols) * sizeof(float);
     reader.require(data_bytes, fmt::format("tensor '{}'", name));
     Matrix value(rows, cols);
-    reader.read_bytes(value.data(), data_bytes);
+    if (data_bytes > 0) reader.read_bytes(value.data(), data_bytes);
     checkpoint.tensors.push_back(NamedTensor{std::move(name), std::move(value)});
   }
   if (reader.remaining() != 0) {

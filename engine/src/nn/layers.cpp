@@ -33,8 +33,10 @@ void Linear::init(Rng& rng) {
 
 void Linear::forward(MatrixRef y, const ConstMatrixRef& x) const {
   assert(x.rows() == input() && y.rows() == output() && y.cols() == x.cols());
-  y.noalias() = weight.value * x;
-  y.colwise() += bias.value.col(0);
+  // Eigen's `y = W x` zero-fills y before accumulating; filling it with b instead
+  // saves a pass.
+  y.colwise() = bias.value.col(0);
+  y.noalias() += weight.value * x;
 }
 
 void Linear::backward_parameters(const ConstMatrixRef& dy, const ConstMatrixRef& x) {
@@ -62,9 +64,9 @@ void LayerNorm::forward(MatrixRef y, MatrixRef normalized, MatrixRef inverse_std
   for (Eigen::Index j = 0; j < x.cols(); ++j) {
     const float mean = x.col(j).mean();
     const float variance = (x.col(j).array() - mean).square().mean();
-    const float rstd = 1.0f / std::sqrt(variance + kEpsilon);
-    inverse_std(0, j) = rstd;
-    normalized.col(j).array() = (x.col(j).array() - mean) * rstd;
+    const float column_inverse_std = 1.0f / std::sqrt(variance + kEpsilon);
+    inverse_std(0, j) = column_inverse_std;
+    normalized.col(j).array() = (x.col(j).array() - mean) * column_inverse_std;
     y.col(j).array() = gain_column * normalized.col(j).array() + bias_column;
   }
 }
@@ -74,15 +76,13 @@ void LayerNorm::backward(MatrixRef dx, const ConstMatrixRef& dy, const ConstMatr
   assert(dy.rows() == features() && dx.rows() == features() && normalized.rows() == features());
   const auto gain_column = gain.value.col(0).array();
   const float inverse_features = 1.0f / static_cast<float>(features());
-  // Parameter gradients first: dx may overwrite dy below.
-  for (Eigen::Index j = 0; j < dy.cols(); ++j) {
-    gain.grad.col(0).array() += dy.col(j).array() * normalized.col(j).array();
-    bias.grad.col(0) += dy.col(j);
-  }
-  // With g = gain * dy: dx = rstd * (g - mean(g) - x̂ * mean(g * x̂)).
   for (Eigen::Index j = 0; j < dy.cols(); ++j) {
     const auto dy_column = dy.col(j).array();
     const auto normalized_column = normalized.col(j).array();
+    // Parameter gradients first: dx may overwrite dy.
+    gain.grad.col(0).array() += dy_column * normalized_column;
+    bias.grad.col(0).array() += dy_column;
+    // With g = gain * dy: dx = inverse_std * (g - mean(g) - x̂ * mean(g * x̂)).
     const float mean_scaled = (gain_column * dy_column).sum() * inverse_features;
     const float mean_scaled_times_normalized = (gain_column * dy_column * normalized_column).sum() * inverse_features;
     dx.col(j).array() = inverse_std(0, j) * (gain_column * dy_column - mean_scaled -

@@ -7,7 +7,9 @@
 #include "slgp/engine/nn/mlp.h"
 
 #include <algorithm>
+#include <charconv>
 #include <stdexcept>
+#include <string>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -48,9 +50,14 @@ std::vector<ParameterPointer> collect_parameters(LinearList& linears, NormList& 
 }  // namespace
 
 void to_json(nlohmann::json& json, const MlpConfig& config) {
+  // The shortest decimal that reads back as the same float: 0.1, not 0.10000000149
+  // (from_chars, unlike stod, ignores the locale).
+  const std::string dropout_text = fmt::format("{}", config.dropout);
+  double dropout = 0.0;
+  std::from_chars(dropout_text.data(), dropout_text.data() + dropout_text.size(), dropout);
   json = nlohmann::json{{"input", config.input},           {"hidden", config.hidden},
                         {"output", config.output},         {"hidden_layers", config.hidden_layers},
-                        {"layer_norm", config.layer_norm}, {"dropout", config.dropout}};
+                        {"layer_norm", config.layer_norm}, {"dropout", dropout}};
 }
 
 void from_json(const nlohmann::json& json, MlpConfig& config) {
@@ -278,10 +285,17 @@ void Mlp::load(const Checkpoint& checkpoint, const std::string& name) {
     checkpoint.get(name + "." + parameter->name, parameter->value.rows(), parameter->value.cols());
   }
   if (!(saved == config_)) {
-    checkpoint.fail(fmt::format("network '{}' was saved with config {} but this model has {}: use the settings it "
-                                "was trained with, or {}",
-                                name, nlohmann::json(saved).dump(), nlohmann::json(config_).dump(),
-                                checkpoint.retrain_hint()));
+    const nlohmann::json saved_json = saved;
+    const nlohmann::json own_json = config_;
+    std::string differences;
+    for (const auto& [field, saved_value] : saved_json.items()) {
+      if (own_json.at(field) == saved_value) continue;
+      differences += fmt::format("{}{} is {} in the file but {} here", differences.empty() ? "" : ", ", field,
+                                 saved_value.dump(), own_json.at(field).dump());
+    }
+    checkpoint.fail(fmt::format("network '{}' has a different config: {}: use the settings it was trained with, "
+                                "or {}",
+                                name, differences, checkpoint.retrain_hint()));
   }
   for (Parameter* parameter : own_parameters) parameter->value = checkpoint.get(name + "." + parameter->name);
 }

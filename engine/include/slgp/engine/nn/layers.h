@@ -73,8 +73,9 @@ void sigmoid_backward(MatrixRef dx, const ConstMatrixRef& dy, const ConstMatrixR
 // Inverted dropout: each element is kept with probability 1 - p and scaled by
 // 1 / (1 - p), so the expected output equals the input and evaluation needs no
 // rescaling. Masks hold the factor per element (0 or 1 / (1 - p)), so a mask
-// drawn once can be replayed: MC-dropout draws M masks per sample by giving
-// each sample's columns their own Rng (e.g. Rng::stream(seed, sample)).
+// drawn once can be replayed with dropout_apply. Every column draws its own
+// mask, so MC-dropout gets M masks per sample by repeating the sample in M
+// columns; a fixed seed gives the same masks again.
 struct Dropout {
   float probability = 0.0f;  // chance of zeroing each element, in [0, 1)
   bool training = true;      // mode switch: when false, forward is the identity

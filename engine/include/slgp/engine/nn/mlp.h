@@ -67,7 +67,8 @@ class Mlp {
   // Inference for planning: y (output, n) from x (input, n) for any n, in
   // chunks of max_batch() columns; does not disturb a pending backward. With
   // `mc_dropout_rng` (and config().dropout > 0) each call draws fresh dropout
-  // masks (MC-dropout); without it dropout is off.
+  // masks (MC-dropout), chunk by chunk and layer by layer, so the masks depend
+  // on the Rng's state and on max_batch(); without it dropout is off.
   void predict(MatrixRef y, const ConstMatrixRef& x, Rng* mc_dropout_rng = nullptr);
 
   // All Linear weights and biases (linearI.weight, linearI.bias), then all

@@ -31,6 +31,8 @@ struct CemParams {
   float uncertainty_weight = 1.0f;  // κ: cost = mean + κ·std over masks (rce)
   float prior_std = 1.0f;         // std of the initial distribution and of the mixture prior
   bool warm_start = false;        // start from the previous plan shifted by one step
+  float noise_correlation = 0.0f; // ρ: AR(1) correlation of the sampling noise across time steps;
+                                  // marginals stay N(mean, std²); 0 is the paper's i.i.d. sampling
 };
 
 // Moments of the mixture (1 − α)·N(elite_mean, elite_variance) + α·N(0, prior_variance)
