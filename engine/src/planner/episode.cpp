@@ -29,6 +29,7 @@ EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, i
     const cd::Action action = planner.first_action(state);
     planning_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     const cd::StepResult r = cd::step(state, action);
+    const ExecutedStep executed{result.steps + 1, state, &planner.best(), action, r};
     tracker.observe(state, r.next);
     if (result.steps > 0) smoothness += std::hypot(action.ax - previous.ax, action.ay - previous.ay);
     previous = action;
@@ -38,7 +39,7 @@ EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, i
     result.unsafe_steps += !r.safe;
     wall_adjacent_steps += cd::position_is_wall_adjacent(state.x, state.y);
     result.path.push_back(state);
-    if (on_step && !on_step(planner, result.steps, state)) break;
+    if (on_step && !on_step(planner, executed)) break;
   }
   result.success = cd::reached_goal(state, spec.goal_x, spec.goal_y);
   result.goal_distance = cd::goal_distance(state, spec.goal_x, spec.goal_y);

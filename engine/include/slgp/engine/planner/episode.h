@@ -38,9 +38,20 @@ struct EpisodeResult {
   std::vector<colordoor::State> path;  // start, then every state reached
 };
 
+// What one executed MPC step did: the state it started from, the plan's first
+// control (a latent z for latent planners), the executed action, and the
+// simulator's result (next state, collision, safety label).
+struct ExecutedStep {
+  int step = 0;  // 1-based
+  colordoor::State state;
+  const Plan* plan = nullptr;  // the planner's best plan for this step
+  colordoor::Action action;
+  colordoor::StepResult result;
+};
+
 // Called after every executed step with the planner (its last report and
-// best plan), the step index and the new state; return false to stop.
-using StepFn = std::function<bool(const Planner&, int step, const colordoor::State&)>;
+// best plan) and the step; return false to stop.
+using StepFn = std::function<bool(const Planner&, const ExecutedStep&)>;
 
 EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, int max_steps = 800,
                           const StepFn& on_step = {}, const CancelToken* cancel = nullptr);
