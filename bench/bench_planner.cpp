@@ -1,0 +1,108 @@
+// One CEM iteration at the paper's size (N = 200, K = 20, H = 30; decoder and
+// classifier with 128 hidden units) on one core, next to a GEMM-only kernel
+// doing the same matrix products (the same FLOPs, no LayerNorm, ReLU,
+// sampling or bookkeeping), and MPC steps per second of a whole episode.
+// Models are randomly initialised: speed does not depend on the weights.
+#include <benchmark/benchmark.h>
+
+#include "slgp/engine/planner/cem_planner.h"
+#include "slgp/engine/planner/episode.h"
+
+namespace {
+
+using namespace slgp;
+
+planner::PlanningModels random_models() {
+  planner::PlanningModels m;
+  m.world_model = models::WorldModel(models::WorldModelConfig{});
+  Rng rng(1);
+  m.world_model.init(rng);
+  models::Normalizer norm{nn::Matrix::Zero(4, 1), nn::Matrix::Ones(4, 1)};
+  models::StateLatentNetwork clf(2, 128, 1, norm);
+  clf.net().init(rng);
+  m.classifier = models::SafetyClassifier(clf);
+  models::StateLatentNetwork decoder(2, 128, 2, norm);
+  decoder.net().init(rng);
+  m.action_decoder = models::ActionDecoder(decoder);
+  return m;
+}
+
+// Forward FLOPs of one iteration: H decoder passes and H classifier passes over N columns.
+double iteration_flops(const planner::PlanningModels& m, int n, int h) {
+  auto& models = const_cast<planner::PlanningModels&>(m);
+  return static_cast<double>(h) * n *
+         static_cast<double>(models.world_model.decoder().flops_per_sample() +
+                             models.classifier.network().net().flops_per_sample());
+}
+
+void BM_CemIteration(benchmark::State& state) {
+  const planner::PlanningModels models = random_models();
+  planner::CemPlanner planner("slgp", planner::CemParams{}, models);
+  Rng rng(2);
+  const planner::PlanningProblem problem{{9.5f, 3.0f, 0.0f, 0.0f}, 9.5f, 15.5f, std::nullopt};
+  planner.begin(problem, rng);
+  for (auto _ : state) {
+    if (planner.iterations_done() == planner.iterations_per_plan()) planner.begin(problem, rng);
+    benchmark::DoNotOptimize(planner.iterate(rng).best_cost);
+  }
+  const double flops = iteration_flops(models, 200, 30);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * flops * 1e-9, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_CemIteration)->Unit(benchmark::kMillisecond);
+
+// The same products as plain Eigen GEMMs: per step a decoder chain on 200
+// columns, and the classifier chain on all 30 · 200 columns in chunks of 1024.
+void BM_GemmOnlyIteration(benchmark::State& state) {
+  constexpr int kN = 200, kH = 30, kHidden = 128, kChunk = 1024;
+  Rng rng(3);
+  auto random = [&](int r, int c) {
+    nn::Matrix m(r, c);
+    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = rng.uniform(-0.1f, 0.1f);
+    return m;
+  };
+  const nn::Matrix d1 = random(kHidden, 6), d2 = random(kHidden, kHidden), d3 = random(4, kHidden);
+  const nn::Matrix c1 = random(kHidden, 6), c2 = random(kHidden, kHidden), c3 = random(1, kHidden);
+  nn::Matrix x = random(6, kChunk), h1(kHidden, kChunk), h2(kHidden, kChunk), y(4, kChunk);
+  for (auto _ : state) {
+    for (int t = 0; t < kH; ++t) {
+      h1.leftCols(kN).noalias() = d1 * x.leftCols(kN);
+      h2.leftCols(kN).noalias() = d2 * h1.leftCols(kN);
+      y.leftCols(kN).noalias() = d3 * h2.leftCols(kN);
+    }
+    for (int start = 0; start < kN * kH; start += kChunk) {
+      const int n = std::min(kChunk, kN * kH - start);
+      h1.leftCols(n).noalias() = c1 * x.leftCols(n);
+      h2.leftCols(n).noalias() = c2 * h1.leftCols(n);
+      y.topRows(1).leftCols(n).noalias() = c3 * h2.leftCols(n);
+    }
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  const double flops = 2.0 * kH * kN *
+                       (2.0 * (6 * kHidden + kHidden * kHidden) + 4 * kHidden + 1 * kHidden);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * flops * 1e-9, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_GemmOnlyIteration)->Unit(benchmark::kMillisecond);
+
+// MPC steps per second: 5 iterations a step, 100 steps of an episode.
+void BM_MpcSteps(benchmark::State& state) {
+  const planner::PlanningModels models = random_models();
+  planner::CemPlanner planner("slgp", planner::CemParams{}, models);
+  planner::EpisodeSpec spec;
+  spec.start = {9.5f, 3.0f, 0.0f, 0.0f};
+  spec.goal_x = 9.5f;
+  spec.goal_y = 15.5f;
+  int64_t steps = 0;
+  for (auto _ : state) {
+    Rng rng(4);
+    steps += planner::run_episode(planner, spec, rng, 100).steps;
+  }
+  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_MpcSteps)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+}  // namespace
+
+BENCHMARK_MAIN();
