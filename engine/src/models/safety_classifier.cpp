@@ -197,8 +197,14 @@ ClassifierTrainingResult train_safety_classifier(WorldModel& world_model, const 
   TrainingHistory history;
   if (resume) {
     const nn::Checkpoint state = nn::load_checkpoint(state_path, kSafetyClassifierTrainingKind, "slgp train-clf");
+    // Epoch limit and patience may change on resume; everything else must match.
+    auto fixed_part = [](nlohmann::json training) {
+      training.erase("epochs");
+      training.erase("patience");
+      return training;
+    };
     if (state.metadata.value("data", nlohmann::json()) != provenance ||
-        state.metadata.value("training", nlohmann::json()) != metadata["training"]) {
+        fixed_part(state.metadata.value("training", nlohmann::json())) != fixed_part(metadata["training"])) {
       state.fail("it belongs to another dataset or configuration; drop --resume to start afresh");
     }
     network.load(state);
