@@ -1,0 +1,104 @@
+// The training and planning commands end to end: train-wm and train-clf on a
+// small dataset, plan and evaluate on the bundled models, and their errors.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "test_util.h"
+
+namespace slgp {
+namespace {
+
+using nlohmann::json;
+using test::run_slgp;
+
+TEST(CliTraining, TrainWorldModelThenClassifierIntoARunFolder) {
+  test::TempDir dir;
+  const std::string run = "'" + dir.path().string() + "'";
+  ASSERT_EQ(run_slgp("collect --transitions 20000 --seed 1 --run " + run).exit_code, 0);
+  const auto wm = run_slgp("train-wm --run " + run + " --epochs 2 --decoder-epochs 3 --json");
+  ASSERT_EQ(wm.exit_code, 0) << wm.output;
+  const json metrics = json::parse(wm.output);
+  EXPECT_EQ(metrics["world_model"]["history"]["epochs"], 2);
+  EXPECT_GT(metrics["world_model"]["metrics"]["one_step_rmse"].get<double>(), 0.0);
+  EXPECT_EQ(metrics["world_model"]["metrics"]["rollout_mse"].size(), 30u);
+  EXPECT_TRUE(metrics.contains("action_decoder"));
+  for (const char* file : {"wm/world_model.ckpt", "wm/world_model_training.ckpt", "wm/action_decoder.ckpt",
+                           "wm/metrics.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir.path() / file)) << file;
+  }
+  const auto clf = run_slgp("train-clf --run " + run + " --epochs 2 --json");
+  ASSERT_EQ(clf.exit_code, 0) << clf.output;
+  const json c = json::parse(clf.output);
+  EXPECT_GT(c["classifier"]["validation"]["auc"].get<double>(), 0.5);
+  EXPECT_EQ(c["classifier"]["validation"]["reliability"].size(), 10u);
+  // Resuming a finished run continues to the new epoch limit.
+  const auto more = run_slgp("train-clf --run " + run + " --epochs 3 --resume --json");
+  ASSERT_EQ(more.exit_code, 0) << more.output;
+  EXPECT_EQ(json::parse(more.output)["classifier"]["history"]["epochs"], 3);
+}
+
+TEST(CliTraining, ClearErrors) {
+  test::TempDir dir;
+  const auto no_data = run_slgp("train-wm --data '" + dir.file("missing.bin") + "' --out '" + dir.file("wm") + "'");
+  EXPECT_EQ(no_data.exit_code, 1);
+  EXPECT_NE(no_data.output.find("does not exist"), std::string::npos) << no_data.output;
+  const auto no_state = run_slgp("train-wm --data x --out '" + dir.file("wm") + "' --resume");
+  EXPECT_EQ(no_state.exit_code, 1);
+  EXPECT_NE(no_state.output.find("no training state"), std::string::npos) << no_state.output;
+  const auto no_wm = run_slgp("train-clf --data x --wm '" + dir.file("nowm") + "' --out '" + dir.file("clf") + "'");
+  EXPECT_EQ(no_wm.exit_code, 1);
+}
+
+TEST(CliPlanning, PlanOnTheBundledModels) {
+  const auto r = run_slgp("plan --method slgp --set samples=60 --set elites=6 --set iterations=3 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json j = json::parse(r.output);
+  EXPECT_EQ(j["iterations"].size(), 3u);
+  EXPECT_EQ(j["best"]["states"].size(), 31u);
+  EXPECT_EQ(j["params"]["samples"], 60);
+  const double mass = j["iterations"][0]["safe_mass"].get<double>();
+  EXPECT_GE(mass, 0.0);
+  EXPECT_LE(mass, 1.0);
+}
+
+TEST(CliPlanning, BadMethodsAndParametersAreClearErrors) {
+  const auto method = run_slgp("plan --method teleport");
+  EXPECT_EQ(method.exit_code, 1);
+  EXPECT_NE(method.output.find("known methods"), std::string::npos) << method.output;
+  const auto alpha = run_slgp("plan --set alpha=2");
+  EXPECT_EQ(alpha.exit_code, 1);
+  EXPECT_NE(alpha.output.find("out of range"), std::string::npos) << alpha.output;
+  const auto k = run_slgp("plan --set elites=500");
+  EXPECT_EQ(k.exit_code, 1);
+  EXPECT_NE(k.output.find("elites"), std::string::npos) << k.output;
+  const auto state = run_slgp("plan --state 0,0,0,0");
+  EXPECT_EQ(state.exit_code, 1);
+}
+
+TEST(CliPlanning, EvaluateReportsTheTableMetrics) {
+  const auto r = run_slgp("evaluate --methods random,mpc_oracle --episodes 2 --max-steps 20 --seed 3 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json j = json::parse(r.output);
+  ASSERT_EQ(j["methods"].size(), 2u);
+  for (const auto& m : j["methods"]) {
+    EXPECT_EQ(m["episodes"], 2);
+    EXPECT_TRUE(m.contains("success_rate"));
+    EXPECT_TRUE(m.contains("wall_contact"));
+    EXPECT_EQ(m["results"].size(), 2u);
+  }
+  EXPECT_EQ(run_slgp("evaluate --methods random,bogus --episodes 1").exit_code, 1);
+}
+
+TEST(CliPlanning, SafeMassReportsTheBound) {
+  const auto r = run_slgp("safemass --iterations 5 --prior-samples 500 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json j = json::parse(r.output);
+  ASSERT_EQ(j["runs"].size(), 2u);
+  EXPECT_EQ(j["runs"][1]["safe_mass"].size(), 5u);
+  EXPECT_NEAR(j["runs"][1]["bound"].get<double>(), 0.2 * j["p_min"].get<double>(), 1e-9);
+}
+
+}  // namespace
+}  // namespace slgp
