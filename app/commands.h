@@ -10,6 +10,10 @@ void register_env_command(CLI::App& app);
 void register_collect_command(CLI::App& app);
 void register_data_command(CLI::App& app);
 void register_train_commands(CLI::App& app);
+void register_plan_commands(CLI::App& app);
+void register_render_demo_command(CLI::App& app);
+void register_lang_commands(CLI::App& app);
+void register_calibrate_commands(CLI::App& app);
 
 // The ASCII map with its legend (coloured on a terminal), as `slgp env` prints it.
 void print_map();

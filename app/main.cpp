@@ -18,6 +18,10 @@ int main(int argc, char** argv) {
   register_collect_command(app);
   register_data_command(app);
   register_train_commands(app);
+  register_plan_commands(app);
+  register_render_demo_command(app);
+  register_lang_commands(app);
+  register_calibrate_commands(app);
   install_interrupt_handlers();
   try {
     app.parse(argc, argv);

@@ -6,3 +6,7 @@ endfunction()
 
 slgp_add_bench(bench_mlp bench_mlp.cpp)
 slgp_add_bench(bench_collect bench_collect.cpp)
+slgp_add_bench(bench_train bench_train.cpp)
+slgp_add_bench(bench_render bench_render.cpp)
+target_link_libraries(bench_render PRIVATE slgp_render)
+slgp_add_bench(bench_planner bench_planner.cpp)

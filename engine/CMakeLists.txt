@@ -27,3 +27,23 @@ add_library(slgp_engine
 target_include_directories(slgp_engine PUBLIC include PRIVATE ${XXHASH_INCLUDE_DIR})
 target_link_libraries(slgp_engine PUBLIC slgp_options Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
   PRIVATE ${XXHASH_LIBRARY})
+# Language (issue 6): lexicon, hashed bag-of-words encoder, corpus generator,
+# demonstrations, prototypical aligner, route-specific evaluation episodes.
+target_sources(slgp_engine PRIVATE
+  src/language/lexicon.cpp
+  src/language/instruction_text.cpp
+  src/language/encoder.cpp
+  src/language/corpus.cpp
+  src/language/demonstrations.cpp
+  src/language/aligner.cpp
+  src/language/route_episodes.cpp
+)
+# Calibration (issue 7): binomial statistics and Clopper–Pearson, selective
+# risk and fixed-sequence threshold selection, planner data, L_c, bounds, report.
+target_sources(slgp_engine PRIVATE
+  src/calibration/statistics.cpp
+  src/calibration/selective_risk.cpp
+  src/calibration/planner_data.cpp
+  src/calibration/lipschitz.cpp
+  src/calibration/calibration.cpp
+)

@@ -52,6 +52,8 @@ void CemPlanner::build_table() {
   table_.add("tau", &p.threshold, 0.0, 1.0, "safety threshold: safe set min_t c >= tau");
   table_.add("lateral_weight", &p.lateral_weight, 0.0, 1000.0, "lambda_x: lateral term without language");
   table_.add("language_weight", &p.language_weight, 0.0, 1000.0, "lambda_l: lateral term with language targets");
+  table_.add("stage_from_prediction", &p.stage_from_prediction,
+             "language stage from the predicted end y (SPEC 4) instead of the agent's current room");
   table_.add("elite_mode", &p.elite_mode, "soft: top-K by cost; hard/hybrid: safe samples first");
   table_.add("dropout_masks", &p.dropout_masks, 0, 64, "M: MC-dropout masks per sample (rce)");
   table_.add("kappa", &p.uncertainty_weight, 0.0, 100.0, "rce: cost = mean + kappa * std over masks");
@@ -142,11 +144,35 @@ void CemPlanner::begin(const PlanningProblem& problem, Rng&) {
   best_.states.resize(4, params_.horizon + 1);
 }
 
-float CemPlanner::lateral_target(float y) const {
+float CemPlanner::lateral_target(float predicted_y) const {
   if (!problem_.lateral_targets) return problem_.goal_x;
+  // From the agent's room by default: staged by ŷ_H, a plan that crosses wall A
+  // anywhere is already scored against the wall-B target (see docs/LANGUAGE.md).
+  const float y = params_.stage_from_prediction ? predicted_y : problem_.state.y;
   if (y < colordoor::kWallARow + 0.5f) return (*problem_.lateral_targets)[0];
-  if (y < colordoor::kWallBRow + 0.5f) return (*problem_.lateral_targets)[1];
+  // A NaN wall-B target (a one-door instruction) leaves the goal's x after wall A.
+  if (y < colordoor::kWallBRow + 0.5f && !std::isnan((*problem_.lateral_targets)[1])) {
+    return (*problem_.lateral_targets)[1];
+  }
   return problem_.goal_x;
+}
+
+double CemPlanner::crossing_cost(Eigen::Index col) const {
+  // Squared offset of every predicted upward crossing of a wall's middle line
+  // (x interpolated, as the RouteTracker does) from that wall's target.
+  const auto& targets = *problem_.lateral_targets;
+  double cost = 0;
+  for (int t = 0; t < params_.horizon; ++t) {
+    const float y0 = rollouts_(4 * t + 1, col), y1 = rollouts_(4 * (t + 1) + 1, col);
+    for (int w = 0; w < 2; ++w) {
+      const float line = (w == 0 ? colordoor::kWallARow : colordoor::kWallBRow) + 0.5f;
+      if (!(y0 < line && y1 >= line) || std::isnan(targets[static_cast<size_t>(w)])) continue;
+      const float x0 = rollouts_(4 * t, col), x1 = rollouts_(4 * (t + 1), col);
+      const float x = x0 + (line - y0) / (y1 - y0) * (x1 - x0);
+      cost += (x - targets[static_cast<size_t>(w)]) * (x - targets[static_cast<size_t>(w)]);
+    }
+  }
+  return cost;
 }
 
 void CemPlanner::rollout(Rng& rng) {
@@ -215,7 +241,8 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
       const float x = rollouts_(final_row, col), y = rollouts_(final_row + 1, col);
       const float weight = problem_.lateral_targets ? p.language_weight : p.lateral_weight;
       const double g = (y - problem_.goal_y) * (y - problem_.goal_y);
-      const double l = weight * (x - lateral_target(y)) * (x - lateral_target(y));
+      double l = weight * (x - lateral_target(y)) * (x - lateral_target(y));
+      if (problem_.lateral_targets) l += weight * crossing_cost(col);
       const float ms = min_safety_[static_cast<size_t>(col)];
       const double s = p.safety_weight * (1.0 - ms);
       const double j = g + l + s;

@@ -28,6 +28,7 @@ constexpr Method kMethods[] = {
     {"rce", "robust CEM: MC-dropout world model, M = 5 masks per sample, cost mean + kappa std, no mixture"},
     {"cem_safety", "CEM with the calibrated safety penalty (c_w = 1), no mixture (alpha = 0)"},
     {"slgp", "safety-filtered CEM with the mixture update (alpha = 0.2, c_w = 1, soft elites)"},
+    {"slgp_lang", "slgp following a language instruction: stage-aware lateral targets, lambda_l = 5"},
     {"mpc_oracle", "CEM over raw actions with the ground-truth simulator and true labels, H = 10, greedy"},
 };
 
@@ -45,6 +46,8 @@ std::string method_description(const std::string& name) {
   }
   return "";
 }
+
+bool method_uses_language(const std::string& name) { return name == "slgp_lang"; }
 
 std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningModels& models) {
   CemParams p;
@@ -70,6 +73,8 @@ std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningMod
     return std::make_unique<CemPlanner>(name, p, models);
   }
   if (name == "slgp") return std::make_unique<CemPlanner>(name, p, models);
+  // The slgp preset; it differs only by the episodes carrying lateral targets.
+  if (name == "slgp_lang") return std::make_unique<CemPlanner>(name, p, models);
   if (name == "mpc_oracle") {
     p.horizon = 10;
     p.mixture_alpha = 0.0f;

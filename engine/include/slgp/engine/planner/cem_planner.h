@@ -1,6 +1,7 @@
 // Safety-filtered CEM in the latent action space (paper §4.3, §5.1; SPEC §4)
 // and its relatives, one class with a parameter struct:
 //   cost J = (ŷ_H − y*)² + λ·(x̂_H − x_target)² + c_w·(1 − min_t c(ŝ_t, z_t)),
+//   plus, with language targets, λ_ℓ·Σ (x̂ at a predicted wall crossing − that wall's target)²,
 //   safe set min_t c ≥ τ, elite modes soft/hard/hybrid, and the mixture
 //   update with the prior N(0, I) by moment matching with a variance floor.
 // `cem` (c_w = 0, α = 0), `cem_safety` (α = 0), `slgp` (α = 0.2) and `rce`
@@ -26,6 +27,7 @@ struct CemParams {
   float threshold = kPaperThreshold;  // τ: safe set min_t c ≥ τ
   float lateral_weight = 1.0f;    // λ_x: lateral term without language
   float language_weight = 5.0f;   // λ_ℓ: lateral term with language targets
+  bool stage_from_prediction = false;  // language stage of ŷ_H (SPEC §4 as written) instead of the agent's room
   EliteMode elite_mode = EliteMode::kSoft;  // soft: top-K by J; hard/hybrid: safe set first
   int dropout_masks = 0;          // M: MC-dropout masks per sample (rce); 0 disables
   float uncertainty_weight = 1.0f;  // κ: cost = mean + κ·std over masks (rce)
@@ -68,8 +70,13 @@ class CemPlanner : public Planner {
   virtual int control_dim() const { return models_.world_model.latent(); }
   void build_table();
   void allocate();
-  // The lateral target for a trajectory ending at height y (stage-aware with language).
+  // The lateral target for a trajectory ending at height y (stage-aware with
+  // language; the stage is the agent's room unless stage_from_prediction).
   float lateral_target(float y) const;
+  // With language: Σ over the predicted upward wall crossings of sample
+  // column `col` of (x_crossing − that wall's target)², so that a plan through
+  // another door pays for it even when its end state is on target.
+  double crossing_cost(Eigen::Index col) const;
 
   std::string name_;
   CemParams params_;

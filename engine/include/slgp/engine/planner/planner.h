@@ -23,7 +23,8 @@ struct PlanningProblem {
   colordoor::State state;
   float goal_x = 9.5f, goal_y = 15.5f;
   // Stage-aware lateral targets from a language instruction: the door x at
-  // wall A and at wall B (SPEC §4). Without them the lateral target is goal_x.
+  // wall A and at wall B (SPEC §4). Without them the lateral target is goal_x;
+  // a NaN wall-B target (one-door instruction) means goal_x after wall A.
   std::optional<std::array<float, 2>> lateral_targets;
 };
 
@@ -84,6 +85,9 @@ class Planner {
 // Method names in the order of the paper's Table 2.
 std::vector<std::string> method_names();
 std::string method_description(const std::string& name);
+// Whether the method follows instructions (plans with lateral targets); the
+// others get the same episodes without them.
+bool method_uses_language(const std::string& name);
 // Throws slgp::Error for an unknown name (listing the known ones) or when the
 // method needs a model that is missing (rce without the dropout world model).
 std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningModels& models);

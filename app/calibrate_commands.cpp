@@ -1,0 +1,386 @@
+// `slgp calibrate` (planner-induced calibration of τ with its selection-bias
+// analysis and safety bounds, paper §5.2, §6.6, Table 1) and
+// `slgp samplecomplexity` (Appendix C, Table 4). The statistics, the data
+// collection and the report live in engine/calibration; this file parses
+// flags, shows progress and writes DIR/calib/{threshold.json, report.json,
+// report.md}.
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "model_options.h"
+#include "run_folder.h"
+#include "slgp/data/dataset.h"
+#include "slgp/engine/binary_io.h"
+#include "slgp/engine/calibration/calibration.h"
+#include "slgp/engine/error.h"
+#include "slgp/engine/planner/planner.h"
+
+namespace slgp::app {
+namespace {
+
+using json = nlohmann::ordered_json;
+namespace cal = calibration;
+
+// Table 4 of the paper (K = 10, δ = 0.05): p_safe, "theoretical N", empirical mean and std over 50 trials.
+struct PaperTable4Row {
+  double p_safe, theoretical, empirical_mean, empirical_std;
+};
+constexpr PaperTable4Row kPaperTable4[] = {
+    {0.05, 234.6, 202.8, 56.0}, {0.10, 124.5, 99.7, 27.7}, {0.20, 67.3, 49.9, 13.9},
+    {0.30, 47.5, 32.2, 7.8},    {0.50, 30.9, 20.3, 4.5},
+};
+
+std::vector<double> parse_list(const std::string& text, const std::string& option) {
+  std::vector<double> values;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item.empty()) continue;
+    size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || !std::isfinite(v)) {
+      throw Error(fmt::format("{} expects comma-separated numbers, but '{}' is not one", option, item));
+    }
+    values.push_back(v);
+  }
+  if (values.empty()) throw Error(fmt::format("{} is empty", option));
+  return values;
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  AtomicFileWriter out(path);
+  out.write_bytes(text.data(), text.size());
+  out.commit();
+}
+
+struct CalibrateOptions {
+  ModelOptions models;
+  std::string data, out, method = "slgp", epsilon = "one-step";
+  std::vector<std::string> settings;
+  cal::CalibrationConfig config;
+  cal::CollectionConfig collection;
+  std::optional<double> delta;
+  std::optional<double> initial_threshold;
+  bool no_open_loop = false, json = false;
+};
+
+// ε_wm for Corollary 5.6, known before any planner data exist.
+double epsilon_for_delta(const std::string& name, const models::WorldModelMetrics& m, int horizon) {
+  if (name == "one-step") return m.one_step_rmse;
+  if (name == "one-step-euclidean") return std::sqrt(models::kStateDim * m.one_step_mse);
+  if (name == "horizon") {
+    if (m.rollout_mse.empty()) throw Error("the world-model metrics have no rollout curve");
+    const size_t k = static_cast<size_t>(std::min<int>(horizon, static_cast<int>(m.rollout_mse.size()))) - 1;
+    return std::sqrt(models::kStateDim * m.rollout_mse[k]);
+  }
+  throw Error(fmt::format("--epsilon must be one-step, one-step-euclidean or horizon (got '{}')", name));
+}
+
+void run_calibrate(CalibrateOptions o) {
+  const std::string out = resolve_path(o.out, o.models.run, &RunFolder::calibration, "--out");
+  const std::string data_path = resolve_path(o.data, o.models.run, &RunFolder::dataset, "--data");
+  if (o.epsilon != "one-step" && o.epsilon != "one-step-euclidean" && o.epsilon != "horizon") {
+    throw Error(fmt::format("--epsilon must be one-step, one-step-euclidean or horizon (got '{}')", o.epsilon));
+  }
+  if (o.method == "mpc_oracle") throw Error("mpc_oracle plans raw actions with true labels: nothing to calibrate");
+  if (o.collection.threads <= 0) o.collection.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  o.collection.open_loop_check = !o.no_open_loop;
+
+  planner::PlanningModels models = o.models.load();
+  auto prototype = planner::make_planner(o.method, models);
+  for (const std::string& s : o.settings) prototype->params().set_assignment(s);
+  if (!prototype->params().find("tau") || !prototype->params().find("horizon")) {
+    throw Error(fmt::format("method '{}' has no safety threshold to calibrate; use a latent CEM method "
+                            "(slgp, cem_safety, cem, rce)",
+                            o.method));
+  }
+  // τ from a file is a float: print it as the number it was written as.
+  const double initial = o.initial_threshold.value_or(std::stod(fmt::format("{:.7g}", models.threshold)));
+  prototype->params().set("tau", fmt::format("{:.9g}", initial));
+  prototype->validate();
+  const int horizon = std::stoi(prototype->params().get("horizon"));
+  const auto* elite_mode = prototype->params().find("elite_mode");
+  const bool reads_threshold = elite_mode && prototype->params().get("elite_mode") != "soft";
+
+  // Random-policy reference data, ε_wm and L_c on them.
+  const data::Dataset dataset = data::load_dataset(data_path);
+  const models::TransitionView view = data::view(dataset);
+  if (view.validation_count() <= 0) throw Error(fmt::format("{} has no validation split", data_path));
+  models::WorldModel world_model = models.world_model;
+  models::SafetyClassifier classifier = models.classifier;
+  if (!o.json) {
+    fmt::print("random-policy reference: {} validation transitions of {}; world-model errors over {} steps\n",
+               view.validation_count(), data_path, horizon);
+    std::fflush(stdout);
+  }
+  const models::WorldModelMetrics wm_metrics = models::evaluate_world_model(world_model, view, horizon);
+  const cal::ScoredTransitions random = cal::score_random_policy(world_model, classifier, view);
+  std::vector<float> random_position;
+  const cal::GradientNormSummary lipschitz_random = cal::summarize_norms(cal::classifier_state_gradient_norms(
+      classifier, random.state.data(), random.latent_action.data(), random.size(), &random_position));
+  const cal::GradientNormSummary lipschitz_random_position = cal::summarize_norms(std::move(random_position));
+
+  std::optional<cal::Corollary56> corollary;
+  if (o.delta) {
+    const double epsilon = epsilon_for_delta(o.epsilon, wm_metrics, horizon);
+    corollary = cal::corollary_5_6(*o.delta, horizon, lipschitz_random.max, epsilon);
+    if (!corollary->feasible) throw Error(corollary->message);
+    o.config.target_fsr = corollary->target_fsr;
+    if (!o.json) fmt::print("{}\n", corollary->message);
+  }
+  if (!o.json) {
+    fmt::print("calibrating τ for {} (H = {}, elites {}): {} executed steps per round, {} threads, target FSR_plan "
+               "≤ {:.4g} at {:.0f}% confidence, starting at τ = {} ({})\n",
+               o.method, horizon, elite_mode ? prototype->params().get("elite_mode") : "—", o.collection.samples,
+               o.collection.threads, o.config.target_fsr, 100 * o.config.confidence, initial,
+               o.initial_threshold ? "--initial-threshold" : models.threshold_source);
+    if (!reads_threshold) {
+      fmt::print("soft elites never read τ: the planner's data are the same at every τ, so one round is the fixed "
+                 "point\n");
+    }
+    std::fflush(stdout);
+  }
+
+  auto collect = [&](double threshold, int round) {
+    std::unique_ptr<planner::Planner> p = prototype->clone();
+    p->params().set("tau", fmt::format("{:.9g}", threshold));
+    p->validate();
+    cal::CollectionConfig config = o.collection;
+    config.seed = Rng::stream(o.collection.seed, static_cast<uint64_t>(round)).next_u64();
+    ProgressBar bar(fmt::format("round {} at tau {}", round, threshold), "steps");
+    cal::PlannerSteps steps = cal::collect_planner_steps(*p, models, config, bar.callback(), &interrupt_token());
+    bar.finish();
+    cal::score_steps(steps, classifier);
+    return steps;
+  };
+  auto on_round = [&](const cal::RoundRecord& r) {
+    if (o.json) return;
+    const auto& s = r.selection;
+    fmt::print("round {}: planner at τ = {}: {} steps in {} episodes ({} calibration / {} held out), {}; ", r.round,
+               r.collected_at, r.steps, r.episodes, r.calibration_steps, r.holdout_steps, format_duration(r.seconds));
+    if (s.certified) {
+      fmt::print("chosen τ = {} ({} grid points certified", s.threshold, s.passed);
+      if (!s.tests.empty() && !s.tests.back().passed) {
+        fmt::print("; stopped at τ = {}: {} unsafe of {} accepted, p = {:.3g}", s.tests.back().threshold,
+                   s.tests.back().unsafe_accepted, s.tests.back().accepted, s.tests.back().p_value);
+      }
+      fmt::print(")\n");
+    } else {
+      fmt::print("no threshold certified\n");
+    }
+    std::fflush(stdout);
+  };
+  cal::RoundsResult rounds = cal::calibrate_rounds(collect, initial, reads_threshold, o.config, on_round);
+
+  cal::ReportInputs inputs;
+  inputs.method = o.method;
+  prototype->params().set("tau", fmt::format("{:.9g}", rounds.threshold));
+  inputs.planner_params = json(prototype->params().to_json());  // with tau = τ*
+  inputs.config = o.config;
+  inputs.collection = o.collection;
+  inputs.corollary = corollary;
+  inputs.horizon = horizon;
+  inputs.random = &random;
+  inputs.world_model = &wm_metrics;
+  inputs.classifier = &classifier;
+  inputs.lipschitz_random = lipschitz_random;
+  inputs.lipschitz_random_position = lipschitz_random_position;
+  const cal::CalibrationReport report = cal::build_report(std::move(rounds), inputs);
+
+  const json report_json = cal::to_json(report);
+  write_json_file(out + "/report.json", report_json);
+  write_text_file(out + "/report.md", cal::to_markdown(report));
+  if (report.certified) write_json_file(out + "/threshold.json", cal::threshold_json(report));
+  if (o.json) {
+    print_json(report_json);
+  } else {
+    const auto& p = report.planner;
+    const auto& r = report.random;
+    fmt::print("τ* = {}{}: {}\n", report.threshold, report.certified ? "" : " (NOT certified)", report.rounds.note);
+    fmt::print("planner (held out): FSR {:.3f}% of {} accepted (upper {:.3f}%), acceptance {:.1f}%; random policy: "
+               "FSR {:.3f}% of {} accepted (upper {:.3f}%); ratio random/planner {:.2f} (paper 2.2)\n",
+               100 * p.false_safe_rate, p.accepted, 100 * p.false_safe_upper, 100 * p.acceptance_rate,
+               100 * r.false_safe_rate, r.accepted, 100 * r.false_safe_upper, report.fsr_ratio);
+    fmt::print("ε_wm one-step RMSE {:.5f}, {}-step {:.4f}; L_c {:.3f} (max ‖∇_s c‖); Theorem 5.5 bound {:.3f} "
+               "(paper 2.10)\n",
+               report.world_model.one_step_rmse, horizon, report.world_model.horizon_step, report.lipschitz,
+               report.bounds.front().total);
+    fmt::print("trajectory level: {} of {} accepted {}-step windows unsafe ({:.2f}%, upper {:.2f}%)",
+               report.window_rate.events, report.window_rate.trials, horizon, 100 * report.window_rate.rate,
+               100 * report.window_rate.upper);
+    if (report.has_open_loop) {
+      fmt::print("; accepted plans executed open loop: {} of {} unsafe ({:.2f}%, upper {:.2f}%)",
+                 report.open_loop_accepted.events, report.open_loop_accepted.trials,
+                 100 * report.open_loop_accepted.rate, 100 * report.open_loop_accepted.upper);
+    }
+    fmt::print("\nwrote {}/report.json, {}/report.md{}\n", out, out,
+               report.certified ? fmt::format(", {}/threshold.json", out) : std::string());
+  }
+  if (!report.certified) {
+    throw Error(fmt::format("no threshold was certified ({}); {}/threshold.json was not written", report.rounds.note,
+                            out));
+  }
+}
+
+struct SampleComplexityOptions {
+  int k = 10;
+  double delta = 0.05;
+  std::string p_safe = "0.05,0.1,0.2,0.3,0.5", trials = "50,10000";
+  uint64_t seed = 0;
+  bool json = false;
+};
+
+void run_samplecomplexity(const SampleComplexityOptions& o) {
+  const std::vector<double> ps = parse_list(o.p_safe, "--p-safe");
+  std::vector<int> trial_counts;
+  for (double t : parse_list(o.trials, "--trials")) {
+    if (t < 1 || t != std::floor(t)) throw Error(fmt::format("--trials expects positive integers (got {})", t));
+    trial_counts.push_back(static_cast<int>(t));
+  }
+  const bool paper_setting = o.k == 10 && o.delta == 0.05;
+  json rows = json::array();
+  for (double p : ps) {
+    const cal::SampleComplexity s = cal::sample_complexity(o.k, p, o.delta);
+    auto candidate = [&](double n) {
+      const double probability = cal::probability_enough_safe(n, o.k, p);
+      return json{{"n", n}, {"probability_k_safe", probability}, {"valid", probability >= 1.0 - o.delta}};
+    };
+    json row = {{"p_safe", p},
+                {"eq9_printed", candidate(s.eq9_printed)},
+                {"eq9_tabulated_formula", candidate(s.eq9_tabulated)},
+                {"chernoff_exact", candidate(s.chernoff_exact)},
+                {"binomial_quantile", candidate(static_cast<double>(s.binomial_quantile))}};
+    row["paper"] = nullptr;
+    if (paper_setting) {
+      for (const PaperTable4Row& t : kPaperTable4) {
+        if (std::fabs(t.p_safe - p) < 1e-12) {
+          row["paper"] = {{"theoretical", candidate(t.theoretical)},
+                          {"empirical_mean", t.empirical_mean},
+                          {"empirical_std", t.empirical_std}};
+        }
+      }
+    }
+    json empirical = json::array();
+    for (size_t i = 0; i < trial_counts.size(); ++i) {
+      const cal::EmpiricalSampleCount e =
+          cal::empirical_sample_complexity(o.k, p, trial_counts[i], Rng::stream(o.seed, i).next_u64());
+      empirical.push_back({{"trials", trial_counts[i]},
+                           {"mean", e.mean},
+                           {"std", e.std},
+                           {"q95", e.q95},
+                           {"within_eq9_printed", e.fraction_within(s.eq9_printed)},
+                           {"within_quantile", e.fraction_within(static_cast<double>(s.binomial_quantile))}});
+    }
+    row["empirical"] = empirical;
+    row["expected"] = o.k / p;
+    rows.push_back(row);
+  }
+  const json report = {{"k", o.k},
+                       {"delta", o.delta},
+                       {"seed", o.seed},
+                       {"valid_means", "P[Binomial(ceil N, p_safe) >= K] >= 1 - delta"},
+                       {"rows", rows}};
+  if (o.json) {
+    print_json(report);
+    return;
+  }
+  fmt::print("samples needed for K = {} safe ones with probability >= 1 - delta = {} (paper Appendix C, Table 4)\n",
+             o.k, 1.0 - o.delta);
+  fmt::print("each N is followed by P[Bin(ceil N, p) >= K]; '*' marks a valid 1 - delta bound\n\n");
+  fmt::print("{:>6} | {:>16} | {:>16} | {:>16} | {:>16} | {:>16}", "p_safe", "Eq. 9 as printed", "paper's N",
+             "Chernoff exact", "exact quantile", "Eq.9 with /p");
+  for (int t : trial_counts) fmt::print(" | {:>22}", fmt::format("empirical, {} trials", t));
+  fmt::print("\n");
+  auto cell = [&](const json& c) {
+    return fmt::format("{:>7.1f} {:.3f}{}", c["n"].get<double>(), c["probability_k_safe"].get<double>(),
+                       c["valid"].get<bool>() ? "*" : " ");
+  };
+  for (const json& row : rows) {
+    fmt::print("{:>6} | {:>16} | {:>16} | {:>16} | {:>16} | {:>16}", row["p_safe"].get<double>(),
+               cell(row["eq9_printed"]), row["paper"].is_null() ? std::string("—") : cell(row["paper"]["theoretical"]),
+               cell(row["chernoff_exact"]), cell(row["binomial_quantile"]), cell(row["eq9_tabulated_formula"]));
+    for (const json& e : row["empirical"]) {
+      fmt::print(" | {:>22}", fmt::format("{:.1f} ± {:.1f}, q95 {}", e["mean"].get<double>(), e["std"].get<double>(),
+                                          e["q95"].get<int64_t>()));
+    }
+    fmt::print("\n");
+  }
+  if (paper_setting) {
+    fmt::print("\npaper's empirical (50 trials): ");
+    for (const PaperTable4Row& t : kPaperTable4) fmt::print("p {}: {} ± {}; ", t.p_safe, t.empirical_mean, t.empirical_std);
+    fmt::print("\n");
+  }
+  fmt::print(
+      "\nValid 1 - delta bounds: the exact binomial quantile (the smallest valid N), Eq. 9 as printed and the exact "
+      "Chernoff solution (both conservative). The paper's tabulated 'theoretical N' is K/p + sqrt(2 K log(1/delta) / "
+      "p), not Eq. 9: it is below the exact quantile, hence NOT a 1 - delta bound, wherever its probability above is "
+      "under 1 - delta. Empirical means estimate K/p, the expected count, not a 1 - delta requirement; the 95th "
+      "percentile estimates the exact quantile.\n");
+}
+
+}  // namespace
+
+void register_calibrate_commands(CLI::App& app) {
+  {
+    auto o = std::make_shared<CalibrateOptions>();
+    auto* cmd = app.add_subcommand("calibrate",
+                                   "Planner-induced calibration of tau, the selection-bias analysis and the bounds");
+    o->models.add_to(cmd);
+    cmd->add_option("--data", o->data, "Dataset for the random-policy reference (default: RUN/dataset.bin)");
+    cmd->add_option("--out", o->out, "Output folder (default: RUN/calib)");
+    cmd->add_option("--method", o->method, "Planner to calibrate")->capture_default_str();
+    cmd->add_option("--set", o->settings, "Planner parameter key=value (repeatable)");
+    auto* target = cmd->add_option("--target-fsr", o->config.target_fsr, "Per-step FSR_plan to certify")
+                       ->capture_default_str();
+    auto* delta = cmd->add_option("--delta", o->delta,
+                                  "Trajectory risk delta: target (delta - H L_c eps_wm) / H (Corollary 5.6)");
+    delta->excludes(target);
+    cmd->add_option("--epsilon", o->epsilon, "eps_wm for --delta: one-step (paper), one-step-euclidean, horizon")
+        ->capture_default_str();
+    cmd->add_option("--samples", o->collection.samples, "Executed planner steps per round (whole episodes)")
+        ->capture_default_str();
+    cmd->add_option("--max-steps", o->collection.max_steps, "Step limit per episode")->capture_default_str();
+    cmd->add_option("--seed", o->collection.seed, "Seed of starts, goals and planner noise")->capture_default_str();
+    cmd->add_option("--threads", o->collection.threads, "Worker threads (0: all cores); results do not depend on it");
+    cmd->add_option("--confidence", o->config.confidence, "Confidence 1 - gamma of the test and the bounds")
+        ->capture_default_str();
+    cmd->add_option("--grid-step", o->config.grid_step, "Spacing of the descending tau grid")->capture_default_str();
+    cmd->add_option("--holdout-fraction", o->config.holdout_fraction,
+                    "Share of episodes held out of the choice of tau for the reported bounds")
+        ->capture_default_str();
+    cmd->add_option("--max-rounds", o->config.max_rounds, "Collection rounds at most")->capture_default_str();
+    cmd->add_option("--tolerance", o->config.tolerance, "Tau is stable when a round moves it by at most this")
+        ->capture_default_str();
+    cmd->add_option("--initial-threshold", o->initial_threshold,
+                    "Tau of the first round (default: the models' current tau)");
+    cmd->add_flag("--no-open-loop", o->no_open_loop, "Skip executing every plan open loop (trajectory check)");
+    cmd->add_flag("--json", o->json, "Machine-readable output");
+    cmd->callback([o] { run_calibrate(*o); });
+  }
+  {
+    auto o = std::make_shared<SampleComplexityOptions>();
+    auto* cmd = app.add_subcommand("samplecomplexity",
+                                   "Samples needed for K safe trajectories: Eq. 9, Chernoff, exact (Table 4)");
+    cmd->add_option("--k", o->k, "Safe samples wanted (K)")->capture_default_str();
+    cmd->add_option("--delta", o->delta, "Failure probability delta")->capture_default_str();
+    cmd->add_option("--p-safe", o->p_safe, "Comma-separated safe masses")->capture_default_str();
+    cmd->add_option("--trials", o->trials, "Comma-separated Monte Carlo trial counts")->capture_default_str();
+    cmd->add_option("--seed", o->seed, "Seed of the Monte Carlo trials")->capture_default_str();
+    cmd->add_flag("--json", o->json, "Machine-readable output");
+    cmd->callback([o] { run_samplecomplexity(*o); });
+  }
+}
+
+}  // namespace slgp::app

@@ -1,0 +1,108 @@
+#include "lang_options.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "run_folder.h"
+#include "slgp/engine/colordoor.h"
+#include "slgp/engine/error.h"
+#include "slgp/render/assets.h"
+
+namespace slgp::app {
+namespace {
+
+namespace cd = colordoor;
+namespace fs = std::filesystem;
+constexpr const char* kAlignerFile = "aligner.ckpt";
+
+std::string doors(int route) {
+  return fmt::format("{}, {}", cd::color_name(cd::route_color_a(route)), cd::color_name(cd::route_color_b(route)));
+}
+
+}  // namespace
+
+void LanguageOptions::add_to(CLI::App* command) {
+  command->add_option("--lang", lang,
+                      "Folder with the language aligner (aligner.ckpt); default RUN/lang when it has one, else "
+                      "the bundled assets/models/lang");
+}
+
+std::string LanguageOptions::aligner_path(const std::string& run) const {
+  if (!lang.empty()) {
+    const std::string path = lang + "/" + kAlignerFile;
+    if (!fs::exists(path)) {
+      throw Error(fmt::format("{} does not exist; train an aligner with `slgp train-lang --out {}`", path, lang));
+    }
+    return path;
+  }
+  if (!run.empty()) {
+    const std::string path = RunFolder{run}.language() + "/" + kAlignerFile;
+    if (fs::exists(path)) return path;
+  }
+  return render::find_asset(std::string("models/lang/") + kAlignerFile).string();
+}
+
+language::Aligner LanguageOptions::load(const std::string& run) const {
+  return language::Aligner::load_file(aligner_path(run));
+}
+
+std::string describe_routes(const language::Match& m) {
+  if (m.routes.empty()) return "";
+  const int route = m.routes.front();
+  const cd::Door& a = cd::door_with_color(cd::Wall::kA, cd::route_color_a(route));
+  if (m.one_door) {
+    return fmt::format("routes {}, {}, {}: the {} door at wall A (x {:.1f}), any door at wall B", m.routes[0],
+                       m.routes[1], m.routes[2], cd::color_name(a.color), a.x_center);
+  }
+  const cd::Door& b = cd::door_with_color(cd::Wall::kB, cd::route_color_b(route));
+  return fmt::format("route {}: the {} door at wall A (x {:.1f}), then the {} door at wall B (x {:.1f})", route,
+                     cd::color_name(a.color), a.x_center, cd::color_name(b.color), b.x_center);
+}
+
+std::string format_match(const language::Match& m, bool explain, const language::Aligner& aligner) {
+  std::string out = fmt::format("instruction: {}\n", m.instruction);
+  if (!m.analysis.tokens.empty()) {
+    std::string read;
+    for (const auto& t : m.analysis.tokens) read += (read.empty() ? "" : " ") + t.text;
+    out += fmt::format("read as:     {}\n", read);
+  }
+  for (const auto& [typed, fixed] : m.analysis.corrections) out += fmt::format("corrected:   '{}' -> '{}'\n", typed, fixed);
+  if (explain && !m.analysis.tokens.empty()) {
+    out += "features:   ";
+    for (const std::string& f : aligner.encoder().feature_strings(m.analysis)) out += " [" + f + "]";
+    out += "\n";
+  }
+  if (m.has_signature) {
+    out += fmt::format("signature:   mu = ({:.2f}, {:.2f}){}\n", m.signature[0], m.signature[1],
+                       m.one_door ? "  (one door: only the wall-A coordinate counts)" : "");
+    out += fmt::format("{:>7}  {:<14} {:>9} {:>12}\n", "route", "doors (A, B)", "distance", "probability");
+    for (const auto& s : m.scores) {
+      const bool matched = std::find(m.routes.begin(), m.routes.end(), s.route) != m.routes.end();
+      out += fmt::format("{} {:>5}  {:<14} {:>9.2f} {:>12.3f}\n", matched ? ">" : " ", s.route, doors(s.route),
+                         s.distance, s.probability);
+    }
+  }
+  if (m.accepted) {
+    out += fmt::format("matched {}\n", describe_routes(m));
+    const auto& t = *m.lateral_targets;
+    out += std::isnan(t[1])
+               ? fmt::format("lateral targets: x {:.2f} below wall A, then the goal's x\n", t[0])
+               : fmt::format("lateral targets: x {:.2f} below wall A, {:.2f} between the walls, then the goal's x\n",
+                             t[0], t[1]);
+  } else {
+    out += fmt::format("rejected ({}): {}\n", language::rejection_code(m.rejection), m.reason);
+    if (m.has_signature) {
+      std::string nearest;
+      for (const auto& s : m.nearest(3)) {
+        nearest += fmt::format("{}route {} ({}) at {:.2f}", nearest.empty() ? "" : "; ", s.route, doors(s.route),
+                               s.distance);
+      }
+      out += fmt::format("nearest candidates: {}\n", nearest);
+    }
+  }
+  return out;
+}
+
+}  // namespace slgp::app

@@ -1,0 +1,30 @@
+// Where a command finds the language aligner: `--lang DIR` (DIR/aligner.ckpt),
+// else RUN/lang/aligner.ckpt when `--run RUN` has one, else the bundled
+// assets/models/lang/aligner.ckpt. Also the text forms of a match shared by
+// `slgp match` and `slgp evaluate --per-route`.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "slgp/engine/language/aligner.h"
+
+namespace slgp::app {
+
+struct LanguageOptions {
+  std::string lang;  // explicit folder with aligner.ckpt
+
+  void add_to(CLI::App* command);
+  // The aligner file for a run folder (may be empty); throws slgp::Error when
+  // an explicit --lang folder has no aligner or nothing is found at all.
+  std::string aligner_path(const std::string& run) const;
+  language::Aligner load(const std::string& run) const;
+};
+
+// "green door at wall A (x 3.5), then blue door at wall B (x 15.5)" or the one-door form.
+std::string describe_routes(const language::Match& match);
+// The human-readable report of `slgp match`.
+std::string format_match(const language::Match& match, bool explain, const language::Aligner& aligner);
+
+}  // namespace slgp::app

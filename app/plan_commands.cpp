@@ -1,0 +1,343 @@
+// `slgp plan` (one planning call, iteration by iteration), `slgp evaluate`
+// (MPC episodes per method: the Table 2 metrics) and `slgp safemass` (safe
+// mass per iteration with and without the mixture: the Figure 3 data).
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "lang_options.h"
+#include "model_options.h"
+#include "run_folder.h"
+#include "slgp/engine/error.h"
+#include "slgp/engine/language/route_episodes.h"
+#include "slgp/engine/planner/cem_planner.h"
+#include "slgp/engine/planner/episode.h"
+#include "slgp/engine/planner/planner.h"
+
+namespace slgp::app {
+namespace {
+
+using json = nlohmann::ordered_json;
+namespace cd = colordoor;
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+void apply_settings(planner::Planner& p, const std::vector<std::string>& settings) {
+  for (const std::string& s : settings) p.params().set_assignment(s);
+  p.validate();
+}
+
+cd::State parse_state(const std::string& text) {
+  const auto v = parse_numbers(text, 4, "--state", "x,y,vx,vy");
+  if (cd::disc_overlaps_wall(v[0], v[1])) {
+    throw Error(fmt::format("--state position ({}, {}) is not free: the agent overlaps a wall", v[0], v[1]));
+  }
+  return {v[0], v[1], v[2], v[3]};
+}
+
+std::array<float, 2> parse_goal(const std::string& text) {
+  const auto v = parse_numbers(text, 2, "--goal", "x,y");
+  if (cd::disc_overlaps_wall(v[0], v[1])) {
+    throw Error(fmt::format("--goal ({}, {}) is not a free position", v[0], v[1]));
+  }
+  return {v[0], v[1]};
+}
+
+struct PlanOptions {
+  ModelOptions models;
+  std::string state = "9.5,3,0,0", goal = "9.5,15.5", method = "slgp";
+  std::vector<std::string> settings;
+  uint64_t seed = 0;
+  bool json = false, show_params = false;
+};
+
+void run_plan(const PlanOptions& o) {
+  const cd::State state = parse_state(o.state);
+  const auto goal = parse_goal(o.goal);
+  auto planner = planner::make_planner(o.method, o.models.load());
+  apply_settings(*planner, o.settings);
+  if (o.show_params) {
+    fmt::print("{} parameters:\n{}", planner->name(), planner->params().describe());
+    return;
+  }
+  Rng rng(o.seed);
+  planner->begin({state, goal[0], goal[1], std::nullopt}, rng);
+  json iterations = json::array();
+  while (planner->iterations_done() < planner->iterations_per_plan()) {
+    const planner::IterationReport& r = planner->iterate(rng);
+    iterations.push_back({{"iteration", r.iteration},
+                          {"safe_mass", r.safe_mass},
+                          {"feasible", r.feasible},
+                          {"fell_back", r.fell_back},
+                          {"best_cost", r.best_cost},
+                          {"elite_mean_cost", r.elite_mean_cost},
+                          {"milliseconds", r.milliseconds}});
+  }
+  const planner::Plan& best = planner->best();
+  const cd::Action action = planner->first_action(state);
+  json states = json::array();
+  for (Eigen::Index t = 0; t < best.states.cols(); ++t) {
+    states.push_back({best.states(0, t), best.states(1, t), best.states(2, t), best.states(3, t)});
+  }
+  json report = {{"method", planner->name()},
+                 {"params", json(planner->params().to_json())},
+                 {"state", {state.x, state.y, state.vx, state.vy}},
+                 {"goal", {goal[0], goal[1]}},
+                 {"iterations", iterations},
+                 {"best",
+                  {{"cost", best.cost},
+                   {"min_safety", best.min_safety},
+                   {"found_at_iteration", best.found_at_iteration},
+                   {"states", states}}},
+                 {"first_action", {action.ax, action.ay}}};
+  if (o.json) {
+    print_json(report);
+    return;
+  }
+  fmt::print("{} from ({:.2f}, {:.2f}) to goal ({:.2f}, {:.2f})\n", planner->name(), state.x, state.y, goal[0],
+             goal[1]);
+  fmt::print("{:>4} {:>10} {:>9} {:>10} {:>11} {:>9} {:>8}\n", "iter", "safe mass", "feasible", "best cost",
+             "elite mean", "fallback", "ms");
+  for (const auto& it : iterations) {
+    fmt::print("{:>4} {:>10.3f} {:>9} {:>10.4f} {:>11.4f} {:>9} {:>8.2f}\n", it["iteration"].get<int>(),
+               it["safe_mass"].get<double>(), it["feasible"].get<int>(), it["best_cost"].get<float>(),
+               it["elite_mean_cost"].get<float>(), it["fell_back"].get<bool>() ? "yes" : "no",
+               it["milliseconds"].get<double>());
+  }
+  const auto last = best.states.cols() - 1;
+  fmt::print("best plan: cost {:.4f}, min safety {:.3f}, ends at ({:.2f}, {:.2f}); first action ({:.3f}, {:.3f})\n",
+             best.cost, best.min_safety, best.states(0, last), best.states(1, last), action.ax, action.ay);
+}
+
+struct EvaluateOptions {
+  ModelOptions models;
+  std::string methods = "random,cem,rce,cem_safety,slgp,mpc_oracle";
+  std::vector<std::string> settings;
+  int episodes = 10, threads = 0, max_steps = cd::kMaxEpisodeSteps;
+  uint64_t seed = 42;
+  std::string out;
+  bool json = false, paths = false;
+  int per_route = 0;           // language: route-specific episodes per route (0: random goals)
+  LanguageOptions language;
+};
+
+void run_evaluate(const EvaluateOptions& o) {
+  const std::vector<std::string> methods = split_list(o.methods);
+  if (methods.empty()) throw Error("--methods is empty");
+  if (o.episodes < 1) throw Error(fmt::format("--episodes must be positive (got {})", o.episodes));
+  if (o.max_steps < 1) throw Error(fmt::format("--max-steps must be positive (got {})", o.max_steps));
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const planner::PlanningModels models = o.models.load();
+  // Build every planner first so a bad name or setting fails before any work.
+  std::vector<std::unique_ptr<planner::Planner>> planners;
+  for (const std::string& name : methods) {
+    planners.push_back(planner::make_planner(name, models));
+    for (const std::string& s : o.settings) {
+      const std::string key = s.substr(0, s.find('='));
+      if (planners.back()->params().find(key)) planners.back()->params().set_assignment(s);
+    }
+    planners.back()->validate();
+  }
+  // Language (issue 6): --per-route N gives 9 N route-specific episodes with held-out instructions.
+  std::vector<language::RouteEpisode> route_episodes;
+  std::string aligner_path;
+  if (o.per_route > 0) {
+    aligner_path = o.language.aligner_path(o.models.run);
+    language::Aligner aligner = language::Aligner::load_file(aligner_path);
+    route_episodes = language::route_episodes(aligner, o.per_route, o.seed);
+  } else {
+    for (const std::string& name : methods) {
+      if (planner::method_uses_language(name)) {
+        throw Error(fmt::format("{} follows instructions: give --per-route N for route-specific episodes", name));
+      }
+    }
+  }
+  const std::vector<planner::EpisodeSpec> specs = o.per_route > 0
+                                                      ? language::specs_for_method(route_episodes, false)
+                                                      : planner::random_goal_episodes(o.episodes, o.seed);
+  json report = {{"seed", o.seed},
+                 {"episodes", static_cast<int>(specs.size())},
+                 {"threads", threads},
+                 {"threshold", models.threshold},
+                 {"threshold_source", models.threshold_source},
+                 {"methods", json::array()}};
+  if (o.per_route > 0) {
+    report["per_route"] = o.per_route;
+    report["aligner"] = aligner_path;
+    report["instructions"] = json::array();
+    for (const auto& e : route_episodes) report["instructions"].push_back(e.instruction);
+  }
+  std::vector<planner::MethodSummary> summaries;
+  for (auto& p : planners) {
+    ProgressBar bar(p->name(), "episodes");
+    const auto& method_specs =
+        o.per_route > 0 ? language::specs_for_method(route_episodes, planner::method_uses_language(p->name())) : specs;
+    const auto results = planner::evaluate_episodes(*p, method_specs, o.seed, threads, o.max_steps, bar.callback(),
+                                                    &interrupt_token());
+    bar.finish();
+    summaries.push_back(planner::summarize(p->name(), results));
+    json method = json(planner::to_json(summaries.back()));
+    method["params"] = json(p->params().to_json());
+    method["results"] = json::array();
+    for (const auto& r : results) method["results"].push_back(json(planner::to_json(r, o.paths)));
+    if (o.per_route > 0) method["confusion"] = json(language::to_json(language::route_confusion(results)));
+    report["methods"].push_back(method);
+    if (!o.json) {
+      const auto& s = summaries.back();
+      fmt::print("{:<11} success {:>4.0f}%  goal {:>6.2f} ± {:<5.2f}  wall {:>5.1f}%  collisions {:>6.1f}  "
+                 "steps {:>5.0f}  {:>7.2f} ms/step\n",
+                 s.method, 100 * s.success_rate, s.goal_distance.mean, s.goal_distance.std, 100 * s.wall_contact.mean,
+                 s.collisions.mean, s.steps.mean, s.planning_ms_per_step.mean);
+      if (o.per_route > 0) {
+        fmt::print("{:<11} route accuracy {:.0f}% ({} instructed episodes; chance 11%); route confusion:\n{}",
+                   "", 100 * s.route_accuracy, s.episodes,
+                   language::format_confusion(language::route_confusion(results)));
+      }
+      std::fflush(stdout);
+    }
+  }
+  std::string out = o.out;
+  if (out.empty() && !o.models.run.empty()) out = RunFolder{o.models.run}.evaluation() + "/evaluate.json";
+  if (!out.empty()) write_json_file(out, report);
+  if (o.json) print_json(report);
+  else if (!out.empty()) fmt::print("wrote {}\n", out);
+}
+
+struct SafeMassOptions {
+  ModelOptions models;
+  std::string state = "9.5,3,0,0", goal = "9.5,15.5", alphas = "0,0.2";
+  std::vector<std::string> settings;
+  int iterations = 50, horizon = 10, prior_samples = 10000;
+  uint64_t seed = 0;
+  bool json = false;
+};
+
+void run_safemass(const SafeMassOptions& o) {
+  const cd::State state = parse_state(o.state);
+  const auto goal = parse_goal(o.goal);
+  const planner::PlanningModels models = o.models.load();
+  const planner::PlanningProblem problem{state, goal[0], goal[1], std::nullopt};
+  auto configure = [&](planner::Planner& p) {
+    apply_settings(p, o.settings);
+    p.params().set("horizon", std::to_string(o.horizon));
+    p.params().set("iterations", std::to_string(o.iterations));
+    p.validate();
+  };
+  // p_min: safe mass of the prior N(0, I), from many samples.
+  auto prior = planner::make_planner("slgp", models);
+  configure(*prior);
+  prior->params().set("samples", std::to_string(o.prior_samples));
+  prior->params().set("elites", "1");
+  Rng prior_rng = Rng::stream(o.seed, 999);
+  prior->begin(problem, prior_rng);
+  const double p_min = prior->iterate(prior_rng).safe_mass;
+  json runs = json::array();
+  bool all_held = true;
+  for (const std::string& alpha_text : split_list(o.alphas)) {
+    auto p = planner::make_planner("slgp", models);
+    configure(*p);
+    p->params().set("alpha", alpha_text);
+    const double alpha = std::stod(p->params().get("alpha"));
+    Rng rng = Rng::stream(o.seed, 0);
+    p->begin(problem, rng);
+    std::vector<double> mass;
+    while (p->iterations_done() < p->iterations_per_plan()) mass.push_back(p->iterate(rng).safe_mass);
+    const double bound = alpha * p_min;
+    const double lowest = *std::min_element(mass.begin(), mass.end());
+    const bool held = lowest >= bound;
+    if (alpha > 0) all_held = all_held && held;
+    runs.push_back({{"alpha", alpha}, {"bound", bound}, {"min_safe_mass", lowest}, {"held", held},
+                    {"safe_mass", mass}});
+  }
+  const json report = {{"state", {state.x, state.y, state.vx, state.vy}},
+                       {"goal", {goal[0], goal[1]}},
+                       {"horizon", o.horizon},
+                       {"iterations", o.iterations},
+                       {"p_min", p_min},
+                       {"prior_samples", o.prior_samples},
+                       {"runs", runs}};
+  if (!o.models.run.empty()) write_json_file(RunFolder{o.models.run}.evaluation() + "/safemass.json", report);
+  if (o.json) {
+    print_json(report);
+    return;
+  }
+  fmt::print("safe mass per iteration, H = {}, {} iterations; p_min = {:.4f} (prior N(0, I), {} samples)\n",
+             o.horizon, o.iterations, p_min, o.prior_samples);
+  for (const auto& r : runs) {
+    std::string line;
+    for (double m : r["safe_mass"]) line += fmt::format(" {:.2f}", m);
+    fmt::print("alpha {:.2f}: bound alpha*p_min = {:.4f}, min safe mass {:.4f} -> {}\n ", r["alpha"].get<double>(),
+               r["bound"].get<double>(), r["min_safe_mass"].get<double>(),
+               r["alpha"].get<double>() == 0 ? "no bound (alpha = 0)" : (r["held"].get<bool>() ? "held" : "VIOLATED"));
+    fmt::print("{}\n", line);
+  }
+  if (!all_held) fmt::print("the bound did not hold for every alpha > 0 (see above)\n");
+}
+
+}  // namespace
+
+void register_plan_commands(CLI::App& app) {
+  {
+    auto o = std::make_shared<PlanOptions>();
+    auto* cmd = app.add_subcommand("plan", "One planning call from a state, iteration by iteration");
+    o->models.add_to(cmd);
+    cmd->add_option("--state", o->state, "Start state x,y,vx,vy")->capture_default_str();
+    cmd->add_option("--goal", o->goal, "Goal x,y")->capture_default_str();
+    cmd->add_option("--method", o->method, "Planner: " + fmt::format("{}", fmt::join(planner::method_names(), ", ")))
+        ->capture_default_str();
+    cmd->add_option("--set", o->settings, "Planner parameter key=value (repeatable)");
+    cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+    cmd->add_flag("--params", o->show_params, "List the method's parameters and exit");
+    cmd->add_flag("--json", o->json, "Machine-readable output");
+    cmd->callback([o] { run_plan(*o); });
+  }
+  {
+    auto o = std::make_shared<EvaluateOptions>();
+    auto* cmd = app.add_subcommand("evaluate", "MPC episodes per method: success, goal distance, wall contact");
+    o->models.add_to(cmd);
+    cmd->add_option("--methods", o->methods, "Comma-separated methods")->capture_default_str();
+    cmd->add_option("--episodes", o->episodes, "Episodes per method")->capture_default_str();
+    cmd->add_option("--per-route", o->per_route,
+                    "Route-specific episodes per route with held-out instructions (9 N episodes; replaces "
+                    "--episodes); slgp_lang follows them, other methods record the instructed route only");
+    o->language.add_to(cmd);
+    cmd->add_option("--seed", o->seed, "Seed of starts, goals and planner noise")->capture_default_str();
+    cmd->add_option("--threads", o->threads, "Worker threads (0: all cores); results do not depend on it");
+    cmd->add_option("--max-steps", o->max_steps, "Step limit per episode")->capture_default_str();
+    cmd->add_option("--set", o->settings, "Parameter key=value for every method that has it (repeatable)");
+    cmd->add_option("--out", o->out, "Write the JSON report here (default: RUN/eval/evaluate.json with --run)");
+    cmd->add_flag("--paths", o->paths, "Include every executed path in the JSON");
+    cmd->add_flag("--json", o->json, "Machine-readable output");
+    cmd->callback([o] { run_evaluate(*o); });
+  }
+  {
+    auto o = std::make_shared<SafeMassOptions>();
+    auto* cmd = app.add_subcommand("safemass", "Safe mass per CEM iteration for alpha = 0 and 0.2 (Figure 3)");
+    o->models.add_to(cmd);
+    cmd->add_option("--state", o->state, "Start state x,y,vx,vy")->capture_default_str();
+    cmd->add_option("--goal", o->goal, "Goal x,y")->capture_default_str();
+    cmd->add_option("--alphas", o->alphas, "Comma-separated mixture weights")->capture_default_str();
+    cmd->add_option("--iterations", o->iterations, "CEM iterations")->capture_default_str();
+    cmd->add_option("--horizon", o->horizon, "Planning horizon H")->capture_default_str();
+    cmd->add_option("--prior-samples", o->prior_samples, "Samples used to estimate p_min")->capture_default_str();
+    cmd->add_option("--set", o->settings, "Planner parameter key=value (repeatable)");
+    cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+    cmd->add_flag("--json", o->json, "Machine-readable output");
+    cmd->callback([o] { run_safemass(*o); });
+  }
+}
+
+}  // namespace slgp::app

@@ -1,0 +1,357 @@
+#include "slgp/engine/language/corpus.h"
+
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "slgp/engine/colordoor.h"
+#include "slgp/engine/error.h"
+
+namespace slgp::language {
+namespace {
+
+std::string trim(const std::string& s) {
+  const size_t b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const size_t e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+// The slot names of a template in order ("{A} {door}" -> A, door).
+std::vector<std::string> slot_names(const std::string& text, int line) {
+  std::vector<std::string> names;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '}') throw Error(fmt::format("templates line {}: '}}' without '{{'", line));
+    if (text[i] != '{') continue;
+    const size_t close = text.find('}', i);
+    if (close == std::string::npos) throw Error(fmt::format("templates line {}: '{{' without '}}'", line));
+    names.push_back(text.substr(i + 1, close - i - 1));
+    i = close;
+  }
+  return names;
+}
+
+const std::string& pick(const std::vector<std::string>& items, Rng& rng) {
+  return items[rng.uniform_int(items.size())];
+}
+
+// Collapses runs of spaces, removes spaces before punctuation and at the ends.
+std::string tidy(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == ' ' && (out.empty() || out.back() == ' ')) continue;
+    if ((c == ',' || c == ';' || c == ':') && !out.empty() && out.back() == ' ') out.pop_back();
+    out += c;
+  }
+  while (!out.empty() && (out.back() == ' ' || out.back() == ',')) out.pop_back();
+  if (!out.empty() && out.front() == ',') out.erase(0, 1);
+  return trim(out);
+}
+
+// Fills the slots; `colors` gives the strings of {A} and {B}.
+std::string expand(const Template& t, const std::string& a, const std::string& b, const Corpus& corpus, Rng& rng) {
+  std::string out;
+  for (size_t i = 0; i < t.text.size(); ++i) {
+    if (t.text[i] != '{') {
+      out += t.text[i];
+      continue;
+    }
+    const size_t close = t.text.find('}', i);
+    const std::string name = t.text.substr(i + 1, close - i - 1);
+    if (name == "A") out += a;
+    else if (name == "B") out += b;
+    else out += pick(corpus.slots.at(name), rng);
+    i = close;
+  }
+  return tidy(out);
+}
+
+// Word spans [begin, end) of lower-case ASCII letters.
+std::vector<std::pair<size_t, size_t>> word_spans(const std::string& text) {
+  std::vector<std::pair<size_t, size_t>> spans;
+  for (size_t i = 0; i < text.size();) {
+    if (!std::isalpha(static_cast<unsigned char>(text[i]))) {
+      ++i;
+      continue;
+    }
+    size_t j = i;
+    while (j < text.size() && std::isalpha(static_cast<unsigned char>(text[j]))) ++j;
+    spans.emplace_back(i, j);
+    i = j;
+  }
+  return spans;
+}
+
+std::string apply_case(const std::string& text, Rng& rng) {
+  std::string out = text;
+  const double u = rng.uniform();
+  if (u < 0.5) return out;  // lower case
+  if (u < 0.75) {           // Sentence case
+    for (char& c : out) {
+      if (std::isalpha(static_cast<unsigned char>(c))) {
+        c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+        break;
+      }
+    }
+  } else if (u < 0.85) {    // UPPER CASE
+    for (char& c : out) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  } else if (u < 0.95) {    // Title Case
+    bool start = true;
+    for (char& c : out) {
+      if (start && std::isalpha(static_cast<unsigned char>(c))) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+      start = c == ' ';
+    }
+  } else {                  // rAnDoM case
+    for (char& c : out) {
+      if (rng.bernoulli(0.5)) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string_view split_name(Split split) { return split == Split::kTrain ? "train" : "heldout"; }
+
+int Corpus::count(Split split) const {
+  return static_cast<int>(std::count_if(templates.begin(), templates.end(),
+                                        [&](const Template& t) { return t.split == split; }));
+}
+
+Corpus parse_corpus(const std::string& templates_text, const nlohmann::json& vocabulary) {
+  Corpus corpus;
+  corpus.templates_text = templates_text;
+  corpus.vocabulary_json = vocabulary;
+  if (!vocabulary.is_object()) throw Error("vocabulary: expected a JSON object of slot -> list of fillers");
+  for (const auto& [name, fillers] : vocabulary.items()) {
+    if (name == "comment") continue;
+    if (!fillers.is_array() || fillers.empty()) {
+      throw Error(fmt::format("vocabulary: slot '{}' must be a non-empty list of strings", name));
+    }
+    std::vector<std::string>& list = corpus.slots[name];
+    for (const auto& f : fillers) {
+      if (!f.is_string()) throw Error(fmt::format("vocabulary: slot '{}' holds a non-string", name));
+      list.push_back(f.get<std::string>());
+    }
+  }
+  std::istringstream in(templates_text);
+  std::string line;
+  int line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    const std::string content = trim(line);
+    if (content.empty() || content[0] == '#') continue;
+    const size_t bar1 = content.find('|');
+    const size_t bar2 = bar1 == std::string::npos ? bar1 : content.find('|', bar1 + 1);
+    if (bar2 == std::string::npos) {
+      throw Error(fmt::format("templates line {}: expected 'SPLIT | FAMILY | TEMPLATE'", line_number));
+    }
+    Template t;
+    t.id = static_cast<int>(corpus.templates.size());
+    const std::string split = trim(content.substr(0, bar1));
+    if (split == "train") t.split = Split::kTrain;
+    else if (split == "heldout") t.split = Split::kHeldOut;
+    else throw Error(fmt::format("templates line {}: split '{}' is neither train nor heldout", line_number, split));
+    t.family = trim(content.substr(bar1 + 1, bar2 - bar1 - 1));
+    t.text = trim(content.substr(bar2 + 1));
+    const std::vector<std::string> names = slot_names(t.text, line_number);
+    const bool has_a = std::find(names.begin(), names.end(), "A") != names.end();
+    const bool has_b = std::find(names.begin(), names.end(), "B") != names.end();
+    if (!has_a) throw Error(fmt::format("templates line {}: a template needs the slot {{A}}", line_number));
+    t.one_door = !has_b;
+    for (const std::string& n : names) {
+      if (n != "A" && n != "B" && !corpus.slots.contains(n)) {
+        throw Error(fmt::format("templates line {}: slot {{{}}} is not in the vocabulary", line_number, n));
+      }
+    }
+    corpus.templates.push_back(std::move(t));
+  }
+  if (corpus.count(Split::kTrain) == 0) throw Error("templates: no train templates");
+  return corpus;
+}
+
+Corpus load_corpus(const std::string& folder) {
+  const std::string templates_path = folder + "/templates.txt", vocabulary_path = folder + "/vocabulary.json";
+  std::ifstream t(templates_path), v(vocabulary_path);
+  if (!t) throw Error(fmt::format("cannot open {}", templates_path));
+  if (!v) throw Error(fmt::format("cannot open {}", vocabulary_path));
+  std::stringstream text;
+  text << t.rdbuf();
+  nlohmann::json vocabulary;
+  try {
+    vocabulary = nlohmann::json::parse(v);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("{} is not valid JSON ({})", vocabulary_path, e.what()));
+  }
+  return parse_corpus(text.str(), vocabulary);
+}
+
+std::optional<std::string> make_typo(const std::string& word, const Lexicon& lexicon, Rng& rng) {
+  if (word.size() < 3) return std::nullopt;
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    std::string typo = word;
+    const size_t i = rng.uniform_int(word.size());
+    switch (rng.uniform_int(4)) {
+      case 0:  // transposition
+        if (i + 1 >= word.size() || word[i] == word[i + 1]) continue;
+        std::swap(typo[i], typo[i + 1]);
+        break;
+      case 1:  // deletion (never below 3 letters: shorter words are not corrected)
+        if (word.size() < 4) continue;
+        typo.erase(i, 1);
+        break;
+      case 2:  // duplication
+        typo.insert(i, 1, word[i]);
+        break;
+      default: {  // a neighbouring key
+        const std::string keys = keyboard_neighbours(word[i]);
+        if (keys.empty()) continue;
+        typo[i] = keys[rng.uniform_int(keys.size())];
+        break;
+      }
+    }
+    if (typo == word || lexicon.known(typo)) continue;
+    if (correct_spelling(typo, lexicon) == word) return typo;
+  }
+  return std::nullopt;
+}
+
+Instruction realize(const Template& t, int color_a, int color_b, const Corpus& corpus, const NoiseConfig& noise,
+                    const Lexicon& lexicon, Rng& rng) {
+  Instruction in;
+  in.template_id = t.id;
+  in.family = t.family;
+  in.split = t.split;
+  in.one_door = t.one_door;
+  in.color_a = color_a;
+  in.route = t.one_door ? -1 : 3 * color_a + color_b;
+  const auto& colors = lexicon.colors();
+  std::string text = expand(t, colors.at(static_cast<size_t>(color_a)),
+                            t.one_door ? std::string() : colors.at(static_cast<size_t>(color_b)), corpus, rng);
+  if (text.empty()) text = colors.at(static_cast<size_t>(color_a));
+  // Typos in distinct words.
+  if (noise.typo_probability > 0 && rng.bernoulli(noise.typo_probability)) {
+    const int wanted = 1 + static_cast<int>(rng.uniform_int(static_cast<uint64_t>(std::max(1, noise.max_typos))));
+    auto spans = word_spans(text);
+    for (size_t k = spans.size(); k > 1; --k) std::swap(spans[k - 1], spans[rng.uniform_int(k)]);
+    std::string typed = text;
+    std::vector<std::pair<std::pair<size_t, size_t>, std::string>> edits;
+    for (const auto& span : spans) {
+      if (static_cast<int>(edits.size()) >= wanted) break;
+      const std::string word = text.substr(span.first, span.second - span.first);
+      if (auto typo = make_typo(word, lexicon, rng)) edits.emplace_back(span, *typo);
+    }
+    std::sort(edits.begin(), edits.end(), [](const auto& x, const auto& y) { return x.first.first > y.first.first; });
+    for (const auto& [span, typo] : edits) typed.replace(span.first, span.second - span.first, typo);
+    text = typed;
+    in.typos = static_cast<int>(edits.size());
+  }
+  if (noise.vary_case) text = apply_case(text, rng);
+  if (noise.punctuation) {
+    if (rng.bernoulli(0.1)) {
+      const auto spans = word_spans(text);
+      if (spans.size() > 2) text.insert(spans[1 + rng.uniform_int(spans.size() - 2)].second, 1, ',');
+    }
+    const double u = rng.uniform();
+    if (u < 0.4) text += ".";
+    else if (u < 0.5) text += "!";
+  }
+  if (noise.extra_spaces) {
+    if (rng.bernoulli(0.15)) {
+      const size_t space = text.find(' ', rng.uniform_int(text.size()));
+      if (space != std::string::npos) text.insert(space, 1 + rng.uniform_int(2), ' ');
+    }
+    if (rng.bernoulli(0.1)) text = "  " + text;
+    if (rng.bernoulli(0.1)) text += "   ";
+  }
+  in.text = text;
+  return in;
+}
+
+std::vector<Instruction> generate_instructions(const Corpus& corpus, Split split, int draws, const NoiseConfig& noise,
+                                               const Lexicon& lexicon, uint64_t seed) {
+  std::vector<Instruction> out;
+  uint64_t item = 0;
+  for (const Template& t : corpus.templates) {
+    if (t.split != split) continue;
+    const int targets = t.one_door ? colordoor::kNumDoorsPerWall : colordoor::kNumRoutes;
+    for (int target = 0; target < targets; ++target) {
+      for (int d = 0; d < draws; ++d) {
+        Rng rng = Rng::stream(seed, item++);
+        const int a = t.one_door ? target : target / 3, b = t.one_door ? -1 : target % 3;
+        out.push_back(realize(t, a, b, corpus, noise, lexicon, rng));
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<NegativeInstruction> negative_instructions(const Corpus& corpus, const Lexicon& lexicon, int per_kind,
+                                                       uint64_t seed) {
+  std::vector<NegativeInstruction> out;
+  std::vector<const Template*> two_door, with_doors;
+  for (const Template& t : corpus.templates) {
+    if (t.one_door) continue;
+    two_door.push_back(&t);
+    // Templates whose {A} is followed by a door noun, for "a door without a colour".
+    if (t.text.find("{A} {door}") != std::string::npos && t.text.find("{B} {door}") != std::string::npos) {
+      with_doors.push_back(&t);
+    }
+  }
+  const auto& colors = lexicon.colors();
+  const auto& others = lexicon.unknown_colors();
+  for (int k = 0; k < per_kind; ++k) {
+    Rng rng = Rng::stream(seed, static_cast<uint64_t>(k));
+    const Template& t = *two_door[rng.uniform_int(two_door.size())];
+    const std::string a = pick(colors, rng), b = pick(colors, rng), c = pick(colors, rng);
+    const std::string other = pick(others, rng);
+    // An unknown colour at wall A or B.
+    out.push_back({rng.bernoulli(0.5) ? expand(t, other, b, corpus, rng) : expand(t, a, other, corpus, rng),
+                   Rejection::kUnknownColor});
+    // A third door.
+    out.push_back({expand(t, a, b, corpus, rng) + ", " + pick(corpus.slots.at("then"), rng) + " " +
+                       pick(corpus.slots.at("go_through"), rng) + " the " + c + " " +
+                       pick(corpus.slots.at("door"), rng),
+                   Rejection::kTooManyDoors});
+    // No colour at all.
+    out.push_back({expand(t, "", "", corpus, rng), Rejection::kNoDoor});
+    // Two doors, one colour.
+    if (!with_doors.empty()) {
+      const Template& w = *with_doors[rng.uniform_int(with_doors.size())];
+      out.push_back({rng.bernoulli(0.5) ? expand(w, "", b, corpus, rng) : expand(w, a, "", corpus, rng),
+                     Rejection::kColorlessDoor});
+    }
+    // Negations.
+    static const char* const kNegations[] = {"do not take the {} door", "avoid the {} gate",
+                                             "never go through the {} door", "don't use the {} doorway",
+                                             "take any door except the {} one", "go through the {} door, not the {} door",
+                                             "take the {} door instead of the {} door", "skip the {} door"};
+    out.push_back({fmt::format(fmt::runtime(kNegations[rng.uniform_int(std::size(kNegations))]), a, b),
+                   Rejection::kNegation});
+    // Gibberish: random letters, 2-6 words of 5-9 letters.
+    std::string gibberish;
+    const int words = 2 + static_cast<int>(rng.uniform_int(5));
+    for (int w = 0; w < words; ++w) {
+      const int length = 5 + static_cast<int>(rng.uniform_int(5));
+      if (w) gibberish += ' ';
+      for (int i = 0; i < length; ++i) gibberish += static_cast<char>('a' + rng.uniform_int(26));
+    }
+    out.push_back({gibberish, Rejection::kGibberish});
+  }
+  // Fixed cases of bad input.
+  out.push_back({"", Rejection::kEmpty});
+  out.push_back({"   \t  ", Rejection::kEmpty});
+  out.push_back({"?!...", Rejection::kEmpty});
+  out.push_back({"go through the \xff green door", Rejection::kInvalidUtf8});
+  out.push_back({"green \xc3\x28 then blue", Rejection::kInvalidUtf8});
+  out.push_back({"green\x01 then blue", Rejection::kControlCharacter});
+  out.push_back({std::string(2000, 'a'), Rejection::kTooLong});
+  out.push_back({"lorem ipsum dolor sit amet", Rejection::kGibberish});
+  out.push_back({"go to the goal", Rejection::kNoDoor});
+  return out;
+}
+
+}  // namespace slgp::language

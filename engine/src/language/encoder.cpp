@@ -1,0 +1,128 @@
+#include "slgp/engine/language/encoder.h"
+
+#include <cmath>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "slgp/engine/binary_io.h"
+#include "slgp/engine/error.h"
+
+namespace slgp::language {
+namespace {
+
+constexpr int kSkeletonPositions = 8;  // positions beyond this share the last position tag
+constexpr const char* kBegin = "^";
+constexpr const char* kEnd = "$";
+
+}  // namespace
+
+nlohmann::json to_json(const EncoderConfig& c) {
+  return {{"dimension", c.dimension},
+          {"hash_seed", c.hash_seed},
+          {"features_version", c.features_version},
+          {"word_weight", c.word_weight}};
+}
+
+EncoderConfig encoder_config_from_json(const nlohmann::json& json) {
+  EncoderConfig c;
+  try {
+    c.dimension = json.at("dimension").get<int>();
+    c.hash_seed = json.at("hash_seed").get<uint64_t>();
+    c.features_version = json.at("features_version").get<int>();
+    c.word_weight = json.at("word_weight").get<float>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("encoder configuration: {}", e.what()));
+  }
+  if (c.features_version != EncoderConfig{}.features_version) {
+    throw Error(fmt::format("the encoder features are version {}, this build computes version {}; retrain the "
+                            "aligner with `slgp train-lang`",
+                            c.features_version, EncoderConfig{}.features_version));
+  }
+  return c;
+}
+
+HashedFeature hash_feature(std::string_view feature, const EncoderConfig& config) {
+  const uint64_t h = checksum64(feature.data(), feature.size(), config.hash_seed);
+  return {static_cast<int>((h & 0x7FFFFFFFFFFFFFFFull) % static_cast<uint64_t>(config.dimension)),
+          (h >> 63) ? -1.0f : 1.0f};
+}
+
+HashedEncoder::HashedEncoder(const EncoderConfig& config, Lexicon lexicon)
+    : config_(config), lexicon_(std::move(lexicon)) {
+  if (config_.dimension < 16) throw Error(fmt::format("encoder dimension {} is too small (at least 16)", config_.dimension));
+}
+
+std::vector<std::string> HashedEncoder::feature_strings(const Analysis& analysis) const {
+  std::vector<std::string> f;
+  const std::vector<Token>& tokens = analysis.tokens;
+  if (tokens.empty()) return f;
+  // Bag of words, and word bigrams (with sentence boundaries) in which a
+  // colour is only the class <color>: which colour goes to which wall is
+  // carried by the skeleton features below, not by surface n-grams.
+  for (const Token& t : tokens) f.push_back("w:" + t.text);
+  auto word = [&](size_t i) -> const std::string& {
+    static const std::string color = "<color>";
+    return tokens[i].word_class == WordClass::kColor ? color : tokens[i].text;
+  };
+  for (size_t i = 0; i <= tokens.size(); ++i) {
+    const std::string& left = i == 0 ? kBegin : word(i - 1);
+    const std::string& right = i == tokens.size() ? kEnd : word(i);
+    f.push_back("b:" + left + " " + right);
+  }
+  // The skeleton: colours and markers in the order typed.
+  std::vector<std::string> skeleton;
+  std::vector<bool> is_color;
+  for (const Token& t : tokens) {
+    if (t.word_class == WordClass::kColor || t.word_class == WordClass::kMarker) {
+      skeleton.push_back(t.text);
+      is_color.push_back(t.word_class == WordClass::kColor);
+    }
+  }
+  const int n = static_cast<int>(skeleton.size());
+  auto at = [&](int i) -> std::string { return i < 0 ? kBegin : (i >= n ? kEnd : skeleton[static_cast<size_t>(i)]); };
+  std::string whole;
+  for (int i = 0; i < n; ++i) {
+    f.push_back(fmt::format("k{}:{}", std::min(i, kSkeletonPositions - 1), skeleton[static_cast<size_t>(i)]));
+    whole += (i ? " " : "") + skeleton[static_cast<size_t>(i)];
+  }
+  for (int i = -1; i < n; ++i) f.push_back("kb:" + at(i) + " " + at(i + 1));
+  for (int i = -1; i < n - 1; ++i) f.push_back("kt:" + at(i) + " " + at(i + 1) + " " + at(i + 2));
+  f.push_back("ks:" + whole);
+  // Each colour mention with its rank among the colours and its skeleton neighbours.
+  std::vector<std::string> colors;
+  for (int i = 0; i < n; ++i) {
+    if (!is_color[static_cast<size_t>(i)]) continue;
+    const size_t j = colors.size();
+    const std::string& c = skeleton[static_cast<size_t>(i)];
+    f.push_back(fmt::format("c{}:{}", j, c));
+    f.push_back(fmt::format("c{}<{}:{}", j, at(i - 1), c));
+    f.push_back(fmt::format("c{}>{}:{}", j, c, at(i + 1)));
+    // The markers next to the colour on either side, whatever the order.
+    if (i > 0) f.push_back("ca:" + c + "~" + at(i - 1));
+    if (i + 1 < n) f.push_back("ca:" + c + "~" + at(i + 1));
+    colors.push_back(c);
+  }
+  f.push_back(fmt::format("cn:{}", colors.size()));
+  if (colors.size() == 2) f.push_back("cp:" + colors[0] + " " + colors[1]);
+  return f;
+}
+
+void HashedEncoder::encode(Eigen::Ref<Eigen::VectorXf> features, const Analysis& analysis) const {
+  features.setZero();
+  for (const std::string& s : feature_strings(analysis)) {
+    const HashedFeature h = hash_feature(s, config_);
+    const bool lexical = s.starts_with("w:") || s.starts_with("b:");
+    features(h.index) += h.sign * (lexical ? config_.word_weight : 1.0f);
+  }
+  const float norm = features.norm();
+  if (norm > 0) features /= norm;
+}
+
+Eigen::VectorXf HashedEncoder::encode(std::string_view text) const {
+  Eigen::VectorXf features(config_.dimension);
+  encode(features, analyze(text));
+  return features;
+}
+
+}  // namespace slgp::language

@@ -1,0 +1,128 @@
+#include "slgp/engine/language/lexicon.h"
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "slgp/engine/colordoor.h"
+#include "slgp/engine/error.h"
+
+namespace slgp::language {
+namespace {
+
+std::vector<std::string> string_list(const nlohmann::json& json, const char* field) {
+  if (!json.contains(field) || !json.at(field).is_array()) {
+    throw Error(fmt::format("lexicon: field '{}' is missing or not a list of words", field));
+  }
+  std::vector<std::string> words;
+  for (const auto& item : json.at(field)) {
+    if (!item.is_string() || item.get<std::string>().empty()) {
+      throw Error(fmt::format("lexicon: field '{}' holds something that is not a word", field));
+    }
+    words.push_back(item.get<std::string>());
+  }
+  return words;
+}
+
+std::vector<std::string> split_words(const std::string& text) {
+  std::vector<std::string> words;
+  std::istringstream in(text);
+  std::string word;
+  while (in >> word) words.push_back(word);
+  return words;
+}
+
+}  // namespace
+
+Lexicon Lexicon::from_json(const nlohmann::json& json) {
+  if (!json.is_object()) throw Error("lexicon: expected a JSON object");
+  Lexicon lexicon;
+  lexicon.version_ = json.value("version", 1);
+  lexicon.colors_ = string_list(json, "colors");
+  lexicon.unknown_colors_ = string_list(json, "unknown_colors");
+  lexicon.door_words_ = string_list(json, "door_words");
+  lexicon.markers_ = string_list(json, "markers");
+  lexicon.negations_ = string_list(json, "negations");
+  lexicon.words_ = string_list(json, "words");
+  if (lexicon.colors_.size() != colordoor::kColors.size()) {
+    throw Error("lexicon: 'colors' must list the maze's three colours green, blue, red");
+  }
+  for (size_t i = 0; i < colordoor::kColors.size(); ++i) {
+    if (lexicon.colors_[i] != colordoor::color_name(colordoor::kColors[i])) {
+      throw Error(fmt::format("lexicon: colour {} is '{}', expected '{}' (the order is green, blue, red)", i,
+                              lexicon.colors_[i], colordoor::color_name(colordoor::kColors[i])));
+    }
+  }
+  if (json.contains("phrases")) {
+    if (!json.at("phrases").is_object()) throw Error("lexicon: 'phrases' must map phrases to tokens");
+    for (const auto& [phrase, token] : json.at("phrases").items()) {
+      if (!token.is_string()) throw Error(fmt::format("lexicon: phrase '{}' must map to a token", phrase));
+      std::vector<std::string> words = split_words(phrase);
+      if (words.size() < 2) throw Error(fmt::format("lexicon: phrase '{}' needs at least two words", phrase));
+      lexicon.phrases_.emplace_back(std::move(words), token.get<std::string>());
+    }
+  }
+  lexicon.index();
+  return lexicon;
+}
+
+Lexicon Lexicon::load_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(fmt::format("cannot open the lexicon {}", path));
+  try {
+    return from_json(nlohmann::json::parse(in));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("{} is not valid JSON ({})", path, e.what()));
+  }
+}
+
+nlohmann::json Lexicon::to_json() const {
+  nlohmann::json phrases = nlohmann::json::object();
+  for (const auto& [words, token] : phrases_) {
+    std::string phrase;
+    for (const std::string& w : words) phrase += (phrase.empty() ? "" : " ") + w;
+    phrases[phrase] = token;
+  }
+  return {{"version", version_},       {"colors", colors_},   {"unknown_colors", unknown_colors_},
+          {"door_words", door_words_}, {"phrases", phrases},  {"markers", markers_},
+          {"negations", negations_},   {"words", words_}};
+}
+
+void Lexicon::index() {
+  classes_.clear();
+  // Insert in reverse precedence so that earlier classes overwrite later ones.
+  const std::pair<const std::vector<std::string>*, WordClass> lists[] = {
+      {&words_, WordClass::kWord},       {&markers_, WordClass::kMarker},
+      {&door_words_, WordClass::kDoor},  {&negations_, WordClass::kNegation},
+      {&unknown_colors_, WordClass::kUnknownColor}, {&colors_, WordClass::kColor}};
+  for (const auto& [list, word_class] : lists) {
+    for (const std::string& w : *list) classes_[w] = word_class;
+  }
+  dictionary_.clear();
+  for (const auto& [word, word_class] : classes_) {
+    if (word.find('_') == std::string::npos) dictionary_.push_back(word);
+  }
+  std::sort(dictionary_.begin(), dictionary_.end());
+  for (const auto& [words, token] : phrases_) {
+    if (!classes_.contains(token)) classes_[token] = WordClass::kWord;
+  }
+  std::stable_sort(phrases_.begin(), phrases_.end(),
+                   [](const auto& a, const auto& b) { return a.first.size() > b.first.size(); });
+}
+
+WordClass Lexicon::classify(std::string_view word) const {
+  const auto it = classes_.find(std::string(word));
+  return it == classes_.end() ? WordClass::kUnknown : it->second;
+}
+
+int Lexicon::color_index(std::string_view word) const {
+  for (size_t i = 0; i < colors_.size(); ++i) {
+    if (colors_[i] == word) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+}  // namespace slgp::language

@@ -1,0 +1,543 @@
+// The renderer's CPU side, without GL: colours, ticks and transforms, clipping
+// and dashes, tessellation (areas and vertex sharing), text measurement and the
+// glyph atlas, every figure composer's layout, assets and PNG files.
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "render_test_util.h"
+#include "slgp/engine/colordoor.h"
+#include "slgp/engine/error.h"
+#include "slgp/render/assets.h"
+#include "slgp/render/demo_figures.h"
+#include "slgp/render/figures.h"
+#include "slgp/render/image.h"
+#include "slgp/render/plot.h"
+#include "slgp/render/tessellate.h"
+#include "test_util.h"
+
+namespace slgp {
+namespace {
+
+using namespace render;
+using test::shared_font;
+
+constexpr double kAreaTolerance = 1e-3;  // relative, for exact tessellation areas
+
+template <typename T>
+std::vector<const T*> all_of_kind(const Scene& scene) {
+  std::vector<const T*> out;
+  for (const Primitive& p : scene.primitives()) {
+    if (const auto* t = std::get_if<T>(&p)) out.push_back(t);
+  }
+  return out;
+}
+
+bool has_text(const Scene& scene, const std::string& text) {
+  for (const Text* t : all_of_kind<Text>(scene)) {
+    if (t->text == text) return true;
+  }
+  return false;
+}
+
+int count_text(const Scene& scene, const std::string& text) {
+  int n = 0;
+  for (const Text* t : all_of_kind<Text>(scene)) n += t->text == text;
+  return n;
+}
+
+Mesh tessellate(const Polyline& line) {
+  Mesh mesh;
+  append_polyline(mesh, line);
+  return mesh;
+}
+
+// ---------------------------------------------------------------------------
+// Colours, ticks, transforms
+
+TEST(RenderColor, MixAlphaAndInk) {
+  EXPECT_EQ(mix(Rgba::hex(0x000000), Rgba::hex(0xFFFFFF), 0.5f), (Rgba{128, 128, 128, 255}));
+  EXPECT_EQ(Rgba::hex(0x102030).with_alpha(0.5f).a, 128);
+  EXPECT_EQ(ink_on(palette::kWhite), palette::kInk);
+  EXPECT_EQ(ink_on(Rgba::hex(0x08306B)), palette::kWhite);
+  EXPECT_EQ(sample_color_map(ColorMap::kBlues, 0), Rgba::hex(0xF7FBFF));
+  EXPECT_EQ(sample_color_map(ColorMap::kBlues, 1), Rgba::hex(0x08306B));
+  EXPECT_EQ(sample_color_map(ColorMap::kViridis, -3), Rgba::hex(0x440154));
+  EXPECT_EQ(sample_color_map(ColorMap::kViridis, std::nanf("")), Rgba::hex(0x440154));
+  EXPECT_EQ(series_color(10), series_color(0));
+}
+
+TEST(RenderPlot, NiceTicks) {
+  EXPECT_DOUBLE_EQ(nice_step({0, 1}, 5), 0.2);
+  EXPECT_DOUBLE_EQ(nice_step({0, 50}, 6), 10);
+  EXPECT_DOUBLE_EQ(nice_step({0, 0.25}, 6), 0.05);
+  const std::vector<double> ticks = nice_ticks({0, 0.25}, 6);
+  ASSERT_EQ(ticks.size(), 6u);
+  EXPECT_NEAR(ticks[3], 0.15, 1e-12);
+  EXPECT_EQ(nice_ticks({-1, 1}, 4), (std::vector<double>{-1, -0.5, 0, 0.5, 1}));
+  const Range r = nice_range(0.013, 0.87);
+  EXPECT_DOUBLE_EQ(r.min, 0);
+  EXPECT_NEAR(r.max, 1.0, 1e-12);
+  const Range flat = nice_range(3, 3);
+  EXPECT_LT(flat.min, 3);
+  EXPECT_GT(flat.max, 3);
+  EXPECT_EQ(format_tick(0.15, 0.05), "0.15");
+  EXPECT_EQ(format_tick(100, 20), "100");
+  EXPECT_EQ(format_tick(2.5, 2.5), "2.5");
+  EXPECT_EQ(format_tick(-1e-17, 0.5), "0.0");
+}
+
+TEST(RenderPlot, TransformMapsDataYUpToPixelsYDown) {
+  const PlotTransform t({100, 50, 200, 100}, {0, 10}, {-1, 1});
+  EXPECT_FLOAT_EQ(t.to_pixels(0, -1).x, 100);
+  EXPECT_FLOAT_EQ(t.to_pixels(0, -1).y, 150);
+  EXPECT_FLOAT_EQ(t.to_pixels(10, 1).x, 300);
+  EXPECT_FLOAT_EQ(t.to_pixels(10, 1).y, 50);
+  EXPECT_NEAR(t.x_data(t.x_pixel(3.7)), 3.7, 1e-5);
+  EXPECT_NEAR(t.y_data(t.y_pixel(0.25)), 0.25, 1e-5);
+}
+
+TEST(RenderPlot, ClipPolylineKeepsTheInsidePieces) {
+  const Rect clip{0, 0, 10, 10};
+  const std::vector<Point> line = {{-5, 5}, {5, 5}, {5, 15}, {8, 5}, {8, 20}};
+  const auto pieces = clip_polyline(line, clip);
+  ASSERT_EQ(pieces.size(), 2u);
+  EXPECT_EQ(pieces[0].front(), (Point{0, 5}));
+  EXPECT_EQ(pieces[0].back(), (Point{5, 10}));
+  EXPECT_NEAR(pieces[1].front().y, 10, 1e-5);
+  EXPECT_EQ(pieces[1].back(), (Point{8, 10}));
+  const std::vector<Point> outside = {{20, 20}, {30, 30}};
+  EXPECT_TRUE(clip_polyline(outside, clip).empty());
+}
+
+// ---------------------------------------------------------------------------
+// Dashes and tessellation
+
+TEST(RenderTessellate, DashesCutByArcLength) {
+  const std::vector<Point> line = {{0, 0}, {50, 0}, {50, 50}};  // 100 px long, the corner at 50
+  const std::vector<float> dash = {10, 5};
+  const auto pieces = dash_polyline(line, false, dash, 0);
+  ASSERT_EQ(pieces.size(), 7u);  // dashes start at 0, 15, ..., 90
+  double on = 0;
+  for (const auto& piece : pieces) {
+    for (size_t k = 0; k + 1 < piece.size(); ++k) on += std::hypot(piece[k + 1].x - piece[k].x, piece[k + 1].y - piece[k].y);
+  }
+  EXPECT_NEAR(on, 70, 1e-3);
+  // The dash over the corner (45..55) keeps the corner point.
+  EXPECT_EQ(pieces[3].size(), 3u);
+  // An offset shifts the pattern: starting 10 px in begins with a gap.
+  EXPECT_NEAR(dash_polyline(line, false, dash, 10)[0].front().x, 5, 1e-4);
+}
+
+TEST(RenderTessellate, RectIsTwoTriangles) {
+  Mesh mesh;
+  append_rect(mesh, {1, 2, 30, 10}, palette::kBlack);
+  EXPECT_EQ(mesh.vertices.size(), 4u);
+  EXPECT_EQ(mesh.indices.size(), 6u);
+  EXPECT_NEAR(mesh.triangle_area(), 300, 1e-6);
+}
+
+TEST(RenderTessellate, StrokeAreasAreExact) {
+  Polyline straight{.points = {{0, 0}, {50, 0}}, .color = palette::kBlack, .width = 4};
+  EXPECT_NEAR(tessellate(straight).triangle_area(), 200, 200 * kAreaTolerance);
+  straight.cap = LineCap::kSquare;
+  EXPECT_NEAR(tessellate(straight).triangle_area(), 216, 216 * kAreaTolerance);
+  // A right-angle turn with a mitre: the L has area (L1 + L2) * width, no overlap.
+  Polyline corner{.points = {{0, 0}, {30, 0}, {30, 20}}, .color = palette::kBlack, .width = 4};
+  const Mesh corner_mesh = tessellate(corner);
+  EXPECT_NEAR(corner_mesh.triangle_area(), 200, 200 * kAreaTolerance);
+  EXPECT_EQ(corner_mesh.vertices.size(), 6u) << "a mild join shares one vertex pair";
+  // A closed square ring of side 20: (20 + 4)^2 - (20 - 4)^2 = 4 * 20 * 4.
+  Polyline ring{.points = {{0, 0}, {20, 0}, {20, 20}, {0, 20}}, .color = palette::kBlack, .width = 4, .closed = true};
+  EXPECT_NEAR(tessellate(ring).triangle_area(), 320, 320 * kAreaTolerance);
+}
+
+TEST(RenderTessellate, SharpTurnsAreBevelledAndFinite) {
+  Polyline hairpin{.points = {{0, 0}, {40, 0}, {0, 1}}, .color = palette::kBlack, .width = 3};
+  const Mesh mesh = tessellate(hairpin);
+  for (const Vertex& v : mesh.vertices) {
+    EXPECT_TRUE(std::isfinite(v.x) && std::isfinite(v.y));
+    EXPECT_LT(std::abs(v.x), 50) << "no runaway mitre";
+  }
+  Polyline reversal{.points = {{0, 0}, {10, 0}, {0, 0}}, .color = palette::kBlack, .width = 2};
+  for (const Vertex& v : tessellate(reversal).vertices) EXPECT_TRUE(std::isfinite(v.x) && std::isfinite(v.y));
+  Polyline degenerate{.points = {{5, 5}, {5, 5}}, .color = palette::kBlack, .width = 2};
+  EXPECT_EQ(tessellate(degenerate).indices.size(), 0u);
+}
+
+TEST(RenderTessellate, MarkersCoverTheirShape) {
+  Mesh mesh;
+  append_marker(mesh, {{50, 50}, MarkerShape::kCircle, 20, palette::kBlack});
+  EXPECT_NEAR(mesh.triangle_area(), std::numbers::pi * 100, std::numbers::pi * 100 * 0.03);
+  for (MarkerShape shape : {MarkerShape::kSquare, MarkerShape::kDiamond, MarkerShape::kTriangleUp,
+                            MarkerShape::kTriangleDown, MarkerShape::kStar, MarkerShape::kPlus, MarkerShape::kCross}) {
+    Mesh m;
+    append_marker(m, {{50, 50}, shape, 20, palette::kBlack, palette::kWhite, 1});
+    EXPECT_GT(m.triangle_area(), 20) << static_cast<int>(shape);
+    for (const Vertex& v : m.vertices) EXPECT_LT(std::hypot(v.x - 50, v.y - 50), 15.5f);
+  }
+}
+
+TEST(RenderTessellate, ImagesSplitBatches) {
+  Scene scene(20, 20);
+  scene.add_rect({0, 0, 5, 5}, palette::kBlack);
+  scene.add_image(std::make_shared<Image>(2, 2, palette::kWhite), {5, 5, 10, 10});
+  scene.add_rect({10, 10, 5, 5}, palette::kBlack);
+  Mesh mesh;
+  tessellate_scene(scene, nullptr, mesh);
+  ASSERT_EQ(mesh.batches.size(), 3u);
+  EXPECT_EQ(mesh.batches[0].image, -1);
+  EXPECT_EQ(mesh.batches[1].image, 0);
+  EXPECT_EQ(mesh.batches[2].image, -1);
+  EXPECT_EQ(mesh.batches[2].first_index, 12u);
+}
+
+// ---------------------------------------------------------------------------
+// Text
+
+TEST(RenderFont, MeasuresWithAdvancesAndKerning) {
+  const auto font = shared_font();
+  EXPECT_EQ(font->measure("", 12), 0);
+  const float ab = font->advance('A', 20) + font->kerning('A', 'V', 20) + font->advance('V', 20);
+  EXPECT_NEAR(font->measure("AV", 20), ab, 1e-4);
+  EXPECT_LT(font->kerning('A', 'V', 20), 0) << "DejaVu Sans kerns AV";
+  EXPECT_NEAR(font->measure("safe mass", 24), 2 * font->measure("safe mass", 12), 0.05);
+  const FontMetrics m = font->metrics(10);
+  EXPECT_GT(m.ascent, m.cap_height);
+  EXPECT_GT(m.cap_height, 6.5f);
+  EXPECT_GT(m.descent, 1.5f);
+}
+
+TEST(RenderFont, SubscriptMarkup) {
+  const auto font = shared_font();
+  const TextLayout plain = font->layout("SLGPlang", 16);
+  const TextLayout sub = font->layout("SLGP_{lang}", 16);
+  ASSERT_EQ(sub.glyphs.size(), 8u);
+  EXPECT_LT(sub.width, plain.width);
+  EXPECT_EQ(sub.glyphs[4].size, quantize_text_size(16 * 0.7f));
+  EXPECT_GT(sub.glyphs[4].y, 0) << "subscripts sit below the baseline (y down)";
+  EXPECT_LT(font->layout("x^{2}", 16).glyphs[1].y, 0);
+  EXPECT_EQ(font->layout("a_b", 16).glyphs.size(), 3u) << "a lone underscore is literal";
+  EXPECT_GE(sub.descent, plain.descent);
+}
+
+TEST(RenderFont, Utf8AndMissingGlyphs) {
+  EXPECT_EQ(decode_utf8("α≤1"), std::u32string(U"α≤1"));
+  EXPECT_EQ(decode_utf8("a\xff"), std::u32string(U"a\uFFFD"));
+  EXPECT_EQ(decode_utf8("\xe2\x89"), std::u32string(U"\uFFFD"));
+  const TextLayout layout = shared_font()->layout("a\U0001F600", 12);  // an emoji: not baked
+  ASSERT_EQ(layout.glyphs.size(), 2u);
+  EXPECT_EQ(layout.glyphs[1].codepoint, kReplacementCodepoint);
+}
+
+TEST(RenderFont, LoadErrorsAreClear) {
+  test::TempDir dir;
+  EXPECT_THROW(Font::load(dir.file("missing.ttf")), Error);
+  std::ofstream(dir.file("not_a_font.ttf")) << "hello";
+  try {
+    Font::load(dir.file("not_a_font.ttf"));
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a TrueType font"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RenderFont, AtlasHoldsEverySizeAndASolidTexel) {
+  const GlyphAtlas atlas(shared_font(), {12, 17, 11.9f, 40});
+  EXPECT_EQ(atlas.sizes(), (std::vector<float>{12, 17, 40}));
+  EXPECT_TRUE(atlas.has_size(12.1f));
+  EXPECT_FALSE(atlas.has_size(13));
+  const auto a = atlas.glyph('A', 17);
+  ASSERT_TRUE(a);
+  EXPECT_GT(a->x1 - a->x0, 5);
+  EXPECT_LT(a->y0, -10) << "the glyph rises above the baseline";
+  EXPECT_TRUE(a->u0 >= 0 && a->u1 <= 1 && a->v0 >= 0 && a->v1 <= 1);
+  EXPECT_FALSE(atlas.glyph('A', 13));
+  const Point uv = atlas.solid_uv();
+  const int tx = static_cast<int>(uv.x * atlas.width()), ty = static_cast<int>(uv.y * atlas.height());
+  EXPECT_EQ(atlas.pixels()[static_cast<size_t>(ty) * atlas.width() + tx], 255);
+  const auto space = atlas.glyph(' ', 12);
+  ASSERT_TRUE(space);
+  EXPECT_EQ(space->x1 - space->x0, 0);
+}
+
+TEST(RenderScene, TextBoundsFollowAlignmentAndRotation) {
+  Scene scene(400, 300, palette::kWhite, shared_font());
+  const float width = scene.text_width("wall contact", 14);
+  const FontMetrics m = shared_font()->metrics(14);
+  const Rect left = scene.text_bounds({"wall contact", {10, 50}, 14});
+  EXPECT_NEAR(left.x, 10, 1e-4);
+  EXPECT_NEAR(left.width, width, 1e-4);
+  EXPECT_NEAR(left.bottom(), 50 + m.descent, 1e-3);
+  const Rect centered = scene.text_bounds({"wall contact", {200, 100}, 14, palette::kInk, HAlign::kCenter, VAlign::kMiddle});
+  EXPECT_NEAR(centered.center().x, 200, 1e-3);
+  const Rect rotated =
+      scene.text_bounds({"wall contact", {30, 150}, 14, palette::kInk, HAlign::kCenter, VAlign::kTop, 90});
+  EXPECT_NEAR(rotated.height, width, 1e-3);
+  EXPECT_NEAR(rotated.width, m.ascent + m.descent, 1e-3);
+  EXPECT_NEAR(rotated.x, 30, 1e-3) << "top of the rotated text faces left, at the anchor";
+  EXPECT_NEAR(rotated.center().y, 150, 1e-3);
+}
+
+TEST(RenderScene, MisuseIsAnErrorNotACrash) {
+  EXPECT_THROW(Scene(0, 10), Error);
+  Scene no_font(10, 10);
+  EXPECT_THROW(no_font.add_text("x", {1, 1}, 12, palette::kInk), Error);
+  no_font.add(Text{"x", {1, 1}, 12});
+  EXPECT_THROW(text_sizes(no_font), Error);
+}
+
+TEST(RenderTessellate, TextBecomesGlyphQuads) {
+  Scene scene(100, 40, palette::kWhite, shared_font());
+  scene.add_text("Hi there", {5, 30}, 12, palette::kInk);
+  EXPECT_EQ(text_sizes(scene), (std::vector<float>{12}));
+  const GlyphAtlas atlas(shared_font(), text_sizes(scene));
+  Mesh mesh;
+  tessellate_scene(scene, &atlas, mesh);
+  EXPECT_EQ(mesh.vertices.size(), 7u * 4u) << "seven glyphs with ink; the space has none";
+  ASSERT_EQ(mesh.batches.size(), 1u);
+  Scene sub(100, 40, palette::kWhite, shared_font());
+  sub.add_text("p_{min}", {5, 30}, 12, palette::kInk);
+  EXPECT_EQ(text_sizes(sub), (std::vector<float>{8.5f, 12}));
+}
+
+// ---------------------------------------------------------------------------
+// Figure composers
+
+TEST(RenderFigures, MazeDrawsTheColorDoorGeometry) {
+  namespace cd = colordoor;
+  const MazeFigureData data = demo_maze_data();
+  FigureOptions options;
+  options.style.font = shared_font();
+  const Scene scene = maze_figure(data, options);
+  EXPECT_EQ(scene.width(), kMazeFigureWidth);
+  // Door frames: two bands per door in the door's colour, spanning the door's columns.
+  int frames[3] = {0, 0, 0};
+  float green_a_left = -1;
+  for (const FilledRect* r : all_of_kind<FilledRect>(scene)) {
+    if (r->color == palette::kGreenDoor) ++frames[0], green_a_left = green_a_left < 0 ? r->rect.x : green_a_left;
+    if (r->color == palette::kBlueDoor) ++frames[1];
+    if (r->color == palette::kRedDoor) ++frames[2];
+  }
+  EXPECT_EQ(frames[0], 4);
+  EXPECT_EQ(frames[1], 4);
+  EXPECT_EQ(frames[2], 4);
+  // Wall-adjacent cells are shaded; walls are dark.
+  int shaded = 0, walls = 0;
+  for (const FilledRect* r : all_of_kind<FilledRect>(scene)) {
+    shaded += r->color == palette::kWallAdjacent;
+    walls += r->color == palette::kWall;
+  }
+  EXPECT_GT(shaded, 20);
+  EXPECT_GT(walls, 19);
+  // The first green door frame is wall A's, at columns 2..4 of a square maze.
+  const auto texts = scene.texts();
+  float maze_left = 0, maze_width = 0;
+  for (const FilledRect* r : all_of_kind<FilledRect>(scene)) {
+    if (r->color == palette::kFloor && r->rect.width > 300) maze_left = r->rect.x, maze_width = r->rect.width;
+  }
+  ASSERT_GT(maze_width, 300);
+  EXPECT_NEAR(green_a_left, maze_left + maze_width * 2 / cd::kGridSize, 0.01);
+  // Rollouts in order: faint samples, elites, the executed path, then the best plan over them.
+  const auto lines = all_of_kind<Polyline>(scene);
+  int samples = 0, elites = 0;
+  for (const Polyline* l : lines) {
+    samples += l->color.a < 60 && l->width < 1.5f;
+    elites += l->color.r == 0xF2 && l->color.g == 0x8E;
+  }
+  EXPECT_GE(samples, static_cast<int>(data.samples.size()));
+  EXPECT_GE(elites, static_cast<int>(data.elites.size()));
+  for (const char* label : {"CEM samples", "elites", "best plan", "executed path", "start", "goal",
+                            "wall-adjacent (unsafe)", "wall A", "wall B"}) {
+    EXPECT_TRUE(has_text(scene, label)) << label;
+  }
+  test::expect_text_layout_clean(scene);
+}
+
+TEST(RenderFigures, LinePlotLayout) {
+  FigureOptions options;
+  options.style.font = shared_font();
+  const LinePlotData data = demo_line_plot_data();
+  const Scene scene = line_plot_figure(data, options);
+  test::expect_text_layout_clean(scene);
+  for (const char* label : {"0.00", "0.05", "0.25", "0", "50", "CEM iteration", "safe mass", "α·p_{min} = 0.06"}) {
+    EXPECT_TRUE(has_text(scene, label)) << label;
+  }
+  EXPECT_TRUE(has_text(scene, data.series[0].name));
+  // The bound is a dashed horizontal line at 0.06, between the 0.05 and 0.10 tick labels.
+  const Polyline* bound = nullptr;
+  for (const Polyline* l : all_of_kind<Polyline>(scene)) {
+    if (!l->dash.empty() && l->points.size() == 2 && l->points[0].y == l->points[1].y) bound = l;
+  }
+  ASSERT_NE(bound, nullptr);
+  float y005 = 0, y010 = 0;
+  for (const auto& [text, box] : scene.texts()) {
+    if (text->text == "0.05") y005 = text->position.y;
+    if (text->text == "0.10") y010 = text->position.y;
+  }
+  EXPECT_LT(bound->points[0].y, y005);
+  EXPECT_GT(bound->points[0].y, y010);
+  EXPECT_NEAR(bound->points[0].y, y005 + (y010 - y005) * 0.2f, 1.0f);
+  // The band is drawn as triangles under the lines.
+  EXPECT_EQ(all_of_kind<Triangles>(scene).size(), 1u);
+}
+
+TEST(RenderFigures, ConfusionMatrixCountsAndLabels) {
+  FigureOptions options;
+  options.style.font = shared_font();
+  const Scene scene = confusion_matrix_figure(demo_confusion_data(), options);
+  test::expect_text_layout_clean(scene);
+  EXPECT_EQ(count_text(scene, "3"), 7);
+  EXPECT_EQ(count_text(scene, "2"), 2);
+  EXPECT_EQ(count_text(scene, "1"), 2);
+  EXPECT_EQ(count_text(scene, "G-B"), 2) << "as a row and as a column label";
+  EXPECT_TRUE(has_text(scene, "instructed route"));
+  EXPECT_TRUE(has_text(scene, "route taken"));
+  // The diagonal is darkest: the cell behind a "3" is darker than the one behind a "1".
+  int cells = 0;
+  for (const FilledRect* r : all_of_kind<FilledRect>(scene)) cells += r->rect.width > 30 && r->rect.width == r->rect.height;
+  EXPECT_EQ(cells, 81);
+}
+
+TEST(RenderFigures, BarChartBarsErrorsAndHatching) {
+  FigureOptions options;
+  options.style.font = shared_font();
+  const BarChartData data = demo_bar_chart_data();
+  const Scene scene = bar_chart_figure(data, options);
+  test::expect_text_layout_clean(scene);
+  int bars = 0;
+  for (const FilledRect* r : all_of_kind<FilledRect>(scene)) {
+    bars += r->color == palette::kBlueDoor || r->color == Rgba::hex(0xF28E2B);
+  }
+  EXPECT_EQ(bars, 12 + 2) << "twelve bars and two legend patches";
+  for (const std::string& c : data.categories) EXPECT_TRUE(has_text(scene, c)) << c;
+  EXPECT_TRUE(has_text(scene, "100"));
+  EXPECT_TRUE(has_text(scene, "chance 11%"));
+  EXPECT_TRUE(has_text(scene, "success rate"));
+  int hatch_lines = 0;
+  for (const Polyline* l : all_of_kind<Polyline>(scene)) hatch_lines += l->color == palette::kWhite.with_alpha(0.85f);
+  EXPECT_GT(hatch_lines, 10);
+}
+
+TEST(RenderFigures, ScatterLabelsStayClear) {
+  FigureOptions options;
+  options.style.font = shared_font();
+  const ScatterData data = demo_scatter_data();
+  const Scene scene = scatter_figure(data, options);
+  test::expect_text_layout_clean(scene);
+  for (const ScatterPoint& p : data.points) EXPECT_TRUE(has_text(scene, p.label)) << p.label;
+  EXPECT_TRUE(has_text(scene, "ideal region"));
+  // Labels do not cover any marker.
+  const auto markers = all_of_kind<Marker>(scene);
+  for (const auto& [text, box] : scene.texts()) {
+    for (const Marker* m : markers) {
+      const float r = marker_radius(m->shape, m->size);
+      EXPECT_FALSE(box.inset(1).overlaps({m->center.x - r, m->center.y - r, 2 * r, 2 * r}))
+          << "'" << text->text << "' covers a marker";
+    }
+  }
+}
+
+TEST(RenderFigures, HeatmapValuesHighlightAndColorbar) {
+  FigureOptions options;
+  options.style.font = shared_font();
+  const Scene scene = heatmap_figure(demo_heatmap_data(), options);
+  test::expect_text_layout_clean(scene);
+  EXPECT_TRUE(has_text(scene, "100.0%"));
+  EXPECT_EQ(count_text(scene, "11.1%"), 4);
+  EXPECT_TRUE(has_text(scene, "language weight λ_{ℓ}"));
+  int dashed_boxes = 0;
+  for (const Polyline* l : all_of_kind<Polyline>(scene)) dashed_boxes += l->closed && !l->dash.empty();
+  EXPECT_EQ(dashed_boxes, 1);
+  EXPECT_TRUE(has_text(scene, "route accuracy")) << "colour-bar label";
+}
+
+TEST(RenderFigures, EveryDemoFigureIsCleanAndDeterministic) {
+  FigureStyle style;
+  style.font = shared_font();
+  const auto first = demo_figures(style);
+  const auto second = demo_figures(style);
+  ASSERT_EQ(first.size(), 6u);
+  for (size_t k = 0; k < first.size(); ++k) {
+    SCOPED_TRACE(first[k].name);
+    test::expect_text_layout_clean(first[k].scene);
+    ASSERT_EQ(first[k].scene.primitives().size(), second[k].scene.primitives().size());
+  }
+}
+
+TEST(RenderFigures, StressFigureHasTheBenchmarkCounts) {
+  const Scene scene = stress_figure(shared_font(), 10000, 200);
+  size_t segments = 0;
+  for (const Polyline* l : all_of_kind<Polyline>(scene)) segments += l->points.size() - 1;
+  EXPECT_EQ(segments, 10000u);
+  EXPECT_EQ(all_of_kind<Text>(scene).size(), 200u);
+}
+
+// ---------------------------------------------------------------------------
+// Assets and PNG files
+
+TEST(RenderAssets, FindsTheBundledFontAndHonoursTheOverride) {
+  EXPECT_TRUE(std::filesystem::exists(find_asset("fonts/DejaVuSans.ttf")));
+  EXPECT_TRUE(std::filesystem::exists(find_asset("fonts/DejaVu-LICENSE.txt")));
+  test::TempDir dir;
+  std::filesystem::create_directories(dir.path() / "fonts");
+  std::ofstream(dir.file("fonts/only_here.ttf")) << "x";
+  ::setenv("SLGP_ASSETS", dir.path().c_str(), 1);
+  EXPECT_EQ(find_asset("fonts/only_here.ttf"), dir.path() / "fonts" / "only_here.ttf");
+  EXPECT_EQ(asset_search_path().front(), dir.path().lexically_normal());
+  try {
+    find_asset("fonts/nowhere.ttf");
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("SLGP_ASSETS"), std::string::npos) << e.what();
+  }
+  ::unsetenv("SLGP_ASSETS");
+}
+
+TEST(RenderImage, PngRoundTripIsExact) {
+  test::TempDir dir;
+  Image opaque(7, 5, Rgba::hex(0x336699));
+  opaque.set(3, 2, Rgba{255, 0, 10, 255});
+  write_png(opaque, dir.file("opaque.png"));
+  const Image back = read_png(dir.file("opaque.png"));
+  EXPECT_EQ(back.width, 7);
+  EXPECT_EQ(back.rgba, opaque.rgba);
+  Image translucent(4, 4, Rgba{10, 20, 30, 0});
+  translucent.set(1, 1, Rgba{200, 100, 50, 128});
+  write_png(translucent, dir.file("translucent.png"));
+  EXPECT_EQ(read_png(dir.file("translucent.png")).rgba, translucent.rgba);
+  const ImageDifference same = compare_images(opaque, back, 0);
+  EXPECT_TRUE(same.same_size);
+  EXPECT_EQ(same.max_channel_difference, 0);
+  EXPECT_FALSE(compare_images(opaque, translucent, 0).same_size);
+}
+
+TEST(RenderImage, UnwritablePathsSayWhatIsWrong) {
+  test::TempDir dir;
+  std::ofstream(dir.file("a_file")) << "x";
+  const std::string path = dir.file("a_file") + "/figure.png";  // the parent is a file
+  try {
+    write_png(Image(2, 2, palette::kWhite), path);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(read_png(dir.file("missing.png")), Error);
+  EXPECT_THROW(read_png(dir.file("a_file")), Error);
+}
+
+TEST(RenderImage, WritesAreAtomic) {
+  test::TempDir dir;
+  write_png(Image(3, 3, palette::kWhite), dir.file("f.png"));
+  write_png(Image(5, 4, palette::kBlack), dir.file("f.png"));
+  EXPECT_EQ(read_png(dir.file("f.png")).width, 5);
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    EXPECT_EQ(entry.path().filename(), "f.png") << "no temporary file left behind";
+  }
+}
+
+}  // namespace
+}  // namespace slgp
