@@ -54,10 +54,11 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
   fs::create_directories(out);
   const std::string best_path = out + "/aligner.ckpt";
   if (!o.json) {
-    fmt::print("training the language aligner: {} templates ({} train, {} held out) from {}, lexicon {}, "
-               "{} hashed features, into {}\n",
-               corpus.templates.size(), corpus.count(language::Split::kTrain),
-               corpus.count(language::Split::kHeldOut), corpus_dir, lexicon_path, o.encoder.dimension, out);
+    fmt::print(
+        "training the language aligner: {} templates ({} train, {} held out) from {}, lexicon {}, "
+        "{} hashed features, into {}\n",
+        corpus.templates.size(), corpus.count(language::Split::kTrain), corpus.count(language::Split::kHeldOut),
+        corpus_dir, lexicon_path, o.encoder.dimension, out);
     std::fflush(stdout);
   }
   const json provenance = {{"command", command_line}, {"corpus_folder", corpus_dir}, {"lexicon_file", lexicon_path}};
@@ -103,8 +104,9 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
   write_json_file(out + "/metrics.json", report);
   json summary = json::object();
   for (const auto& m : r.metrics) summary[m.name] = {{"instructions", m.instructions}, {"accuracy", m.accuracy}};
-  const json manifest = {{"what", "the bundled language aligner g_psi (hashed bag-of-words features -> position "
-                                  "signature), see docs/LANGUAGE.md"},
+  const json manifest = {{"what",
+                          "the bundled language aligner g_psi (hashed bag-of-words features -> position "
+                          "signature), see docs/LANGUAGE.md"},
                          {"command", command_line},
                          {"seed", o.train.seed},
                          {"corpus",
@@ -162,10 +164,15 @@ std::string read_instruction(const std::string& argument) {
 
 void run_match(const MatchOptions& o, bool given) {
   if (!given) throw Error("give an instruction, e.g. slgp match \"go through the red door then the green door\"");
-  language::Aligner aligner = o.language.load(o.run);
+  const std::string path = o.language.aligner_path(o.run);
+  if (!o.run.empty() && o.language.lang.empty() && path != RunFolder{o.run}.language() + "/aligner.ckpt") {
+    fmt::print(stderr, "note: {} has no aligner; using {}\n", RunFolder{o.run}.language(), path);
+  }
+  language::Aligner aligner = language::Aligner::load_file(path);
   const language::Match m = aligner.match(read_instruction(o.instruction));
   if (o.json) {
     json j = json(language::to_json(m));
+    j["aligner"] = path;
     if (o.explain && !m.analysis.tokens.empty()) j["features"] = aligner.encoder().feature_strings(m.analysis);
     print_json(j);
   } else {
@@ -185,7 +192,8 @@ void register_lang_commands(CLI::App& app) {
     cmd->add_option("--out", o->out, "Output folder (overrides --run)");
     cmd->add_option("--corpus", o->corpus, "Folder with templates.txt and vocabulary.json (default: bundled)");
     cmd->add_option("--lexicon", o->lexicon, "Lexicon JSON (default: bundled assets/language/lexicon.json)");
-    cmd->add_option("--seed", o->train.seed, "Seed of corpus draws, demonstrations and training")->capture_default_str();
+    cmd->add_option("--seed", o->train.seed, "Seed of corpus draws, demonstrations and training")
+        ->capture_default_str();
     cmd->add_option("--epochs", o->train.epochs, "Maximum epochs")->capture_default_str();
     cmd->add_option("--patience", o->train.patience, "Early-stopping patience")->capture_default_str();
     cmd->add_option("--batch", o->train.batch, "Mini-batch size")->capture_default_str();

@@ -44,10 +44,6 @@ std::string LanguageOptions::aligner_path(const std::string& run) const {
   return render::find_asset(std::string("models/lang/") + kAlignerFile).string();
 }
 
-language::Aligner LanguageOptions::load(const std::string& run) const {
-  return language::Aligner::load_file(aligner_path(run));
-}
-
 std::string describe_routes(const language::Match& m) {
   if (m.routes.empty()) return "";
   const int route = m.routes.front();
@@ -68,7 +64,8 @@ std::string format_match(const language::Match& m, bool explain, const language:
     for (const auto& t : m.analysis.tokens) read += (read.empty() ? "" : " ") + t.text;
     out += fmt::format("read as:     {}\n", read);
   }
-  for (const auto& [typed, fixed] : m.analysis.corrections) out += fmt::format("corrected:   '{}' -> '{}'\n", typed, fixed);
+  for (const auto& [typed, fixed] : m.analysis.corrections)
+    out += fmt::format("corrected:   '{}' -> '{}'\n", typed, fixed);
   if (explain && !m.analysis.tokens.empty()) {
     out += "features:   ";
     for (const std::string& f : aligner.encoder().feature_strings(m.analysis)) out += " [" + f + "]";
@@ -96,8 +93,8 @@ std::string format_match(const language::Match& m, bool explain, const language:
     if (m.has_signature) {
       std::string nearest;
       for (const auto& s : m.nearest(3)) {
-        nearest += fmt::format("{}route {} ({}) at {:.2f}", nearest.empty() ? "" : "; ", s.route, doors(s.route),
-                               s.distance);
+        nearest +=
+            fmt::format("{}route {} ({}) at {:.2f}", nearest.empty() ? "" : "; ", s.route, doors(s.route), s.distance);
       }
       out += fmt::format("nearest candidates: {}\n", nearest);
     }

@@ -19,7 +19,6 @@ struct LanguageOptions {
   // The aligner file for a run folder (may be empty); throws slgp::Error when
   // an explicit --lang folder has no aligner or nothing is found at all.
   std::string aligner_path(const std::string& run) const;
-  language::Aligner load(const std::string& run) const;
 };
 
 // "green door at wall A (x 3.5), then blue door at wall B (x 15.5)" or the one-door form.

@@ -154,10 +154,15 @@ void run_evaluate(const EvaluateOptions& o) {
   // Language (issue 6): --per-route N gives 9 N route-specific episodes with held-out instructions.
   std::vector<language::RouteEpisode> route_episodes;
   std::string aligner_path;
+  if (o.per_route < 0) throw Error(fmt::format("--per-route must be positive (got {})", o.per_route));
   if (o.per_route > 0) {
     aligner_path = o.language.aligner_path(o.models.run);
     language::Aligner aligner = language::Aligner::load_file(aligner_path);
     route_episodes = language::route_episodes(aligner, o.per_route, o.seed);
+    if (!o.json) {
+      fmt::print("{} route-specific episodes ({} per route), instructions from the held-out templates, aligner {}\n",
+                 route_episodes.size(), o.per_route, aligner_path);
+    }
   } else {
     for (const std::string& name : methods) {
       if (planner::method_uses_language(name)) {

@@ -43,8 +43,7 @@ const Lexicon& lexicon() {
 }
 
 const Corpus& corpus() {
-  static const Corpus corpus =
-      load_corpus(render::find_asset("language/templates.txt").parent_path().string());
+  static const Corpus corpus = load_corpus(render::find_asset("language/templates.txt").parent_path().string());
   return corpus;
 }
 
@@ -69,11 +68,11 @@ TEST(Text, Utf8Validation) {
 
 TEST(Text, EditDistanceByHand) {
   EXPECT_EQ(edit_distance("green", "green", 2), 0);
-  EXPECT_EQ(edit_distance("gren", "green", 2), 1);   // insertion
-  EXPECT_EQ(edit_distance("bleu", "blue", 2), 1);    // transposition
-  EXPECT_EQ(edit_distance("rad", "red", 2), 1);      // substitution
+  EXPECT_EQ(edit_distance("gren", "green", 2), 1);  // insertion
+  EXPECT_EQ(edit_distance("bleu", "blue", 2), 1);   // transposition
+  EXPECT_EQ(edit_distance("rad", "red", 2), 1);     // substitution
   EXPECT_EQ(edit_distance("kitten", "sitting", 5), 3);
-  EXPECT_EQ(edit_distance("a", "abcdef", 2), 3);     // beyond the limit: limit + 1
+  EXPECT_EQ(edit_distance("a", "abcdef", 2), 3);  // beyond the limit: limit + 1
 }
 
 TEST(Text, SpellingCorrection) {
@@ -91,8 +90,8 @@ TEST(Text, TokensPhrasesAndCorrections) {
   ASSERT_EQ(a.rejection, Rejection::kNone) << a.reason;
   std::vector<std::string> tokens;
   for (const Token& t : a.tokens) tokens.push_back(t.text);
-  EXPECT_EQ(tokens, (std::vector<std::string>{"go", "through", "the", "green", "door", "after_that", "the", "blue",
-                                              "gate"}));
+  EXPECT_EQ(tokens,
+            (std::vector<std::string>{"go", "through", "the", "green", "door", "after_that", "the", "blue", "gate"}));
   EXPECT_EQ(a.colors, (std::vector<int>{0, 1}));
   EXPECT_EQ(a.door_mentions, 2);
   EXPECT_EQ(a.corrections.size(), 2u);
@@ -133,7 +132,9 @@ TEST(Text, LexicalRejections) {
 
 TEST(Text, PrintableTextEscapesBadBytes) {
   EXPECT_EQ(printable_text("green\x01"), "green\\x01");
-  EXPECT_EQ(printable_text("a\xFF" "b"), "a\\xFFb");
+  EXPECT_EQ(printable_text("a\xFF"
+                           "b"),
+            "a\\xFFb");
   EXPECT_EQ(printable_text("gr\xC3\xBCn"), "gr\xC3\xBCn");
   EXPECT_NE(printable_text(std::string(5000, 'a')).find("5000 bytes"), std::string::npos);
 }
@@ -233,8 +234,8 @@ TEST(Demonstrations, EveryRouteIsDemonstratedAndCentredOnItsDoors) {
 
 TEST(Demonstrations, SignatureIsTheLastUpwardCrossing) {
   // Up through x = 4 at wall A, back down, up again at x = 3; up at x = 15 at wall B.
-  const std::vector<cd::State> path = {{4, 6, 0, 0}, {4, 7, 0, 0}, {3, 6.4f, 0, 0}, {3, 6.6f, 0, 0},
-                                       {15, 12, 0, 0}, {15, 13, 0, 0}};
+  const std::vector<cd::State> path = {{4, 6, 0, 0},    {4, 7, 0, 0},   {3, 6.4f, 0, 0},
+                                       {3, 6.6f, 0, 0}, {15, 12, 0, 0}, {15, 13, 0, 0}};
   const auto s = position_signature(path);
   EXPECT_FLOAT_EQ(s[0], 3.0f);
   EXPECT_FLOAT_EQ(s[1], 15.0f);
@@ -266,7 +267,8 @@ TEST(Corpus, EveryGeneratedWordIsKnown) {
 
 TEST(Corpus, SplitIsByTemplate) {
   std::set<int> train_ids, heldout_ids;
-  for (const auto& in : generate_instructions(corpus(), Split::kTrain, 1, {}, lexicon(), 1)) train_ids.insert(in.template_id);
+  for (const auto& in : generate_instructions(corpus(), Split::kTrain, 1, {}, lexicon(), 1))
+    train_ids.insert(in.template_id);
   for (const auto& in : generate_instructions(corpus(), Split::kHeldOut, 1, {}, lexicon(), 1)) {
     heldout_ids.insert(in.template_id);
   }
@@ -343,8 +345,8 @@ TEST(Aligner, LateralTargetsAreTheMatchedPrototype) {
 
 TEST(Aligner, RejectionsAreNeverSilentlyMapped) {
   Aligner& a = bundled();
-  for (const char* text : {"go through the purple door then the blue door", "green then blue then red",
-                           "take the door", "asdf qwer zxcv", "avoid the red door", ""}) {
+  for (const char* text : {"go through the purple door then the blue door", "green then blue then red", "take the door",
+                           "asdf qwer zxcv", "avoid the red door", ""}) {
     const Match m = a.match(text);
     EXPECT_FALSE(m.accepted) << text;
     EXPECT_FALSE(m.lateral_targets) << text;
@@ -354,7 +356,7 @@ TEST(Aligner, RejectionsAreNeverSilentlyMapped) {
   // Every generated negative is rejected for the reason it was made for.
   const MatchMetrics negatives = evaluate_rejections(a, negative_instructions(corpus(), lexicon(), 20, 77));
   EXPECT_EQ(negatives.wrong, 0);
-  EXPECT_EQ(negatives.correct, negatives.instructions) << nlohmann::json(to_json(negatives)).dump(1);
+  EXPECT_EQ(negatives.correct, negatives.instructions) << to_json(negatives).dump(1);
 }
 
 TEST(Aligner, HeldOutAccuracyAboveBound) {
@@ -363,7 +365,7 @@ TEST(Aligner, HeldOutAccuracyAboveBound) {
   const auto typos = generate_instructions(corpus(), Split::kHeldOut, 4, {.typo_probability = 1.0}, lexicon(), 2025);
   for (const auto& [name, set] : {std::pair{"heldout", &heldout}, std::pair{"heldout_typos", &typos}}) {
     const MatchMetrics m = evaluate_matches(a, *set, name);
-    EXPECT_GE(m.accuracy, kHeldOutAccuracyBound) << nlohmann::json(to_json(m)).dump(1);
+    EXPECT_GE(m.accuracy, kHeldOutAccuracyBound) << to_json(m).dump(1);
     EXPECT_EQ(m.wrong, 0) << "a wrong route must never be accepted";
   }
 }
@@ -426,14 +428,17 @@ TEST(Fuzz, RandomBytesNeverCrashTheMatcher) {
     const int length = static_cast<int>(rng.uniform_int(k % 10 == 0 ? 1200 : 80));
     const int mode = k % 3;
     for (int i = 0; i < length; ++i) {
-      if (mode == 0) text += static_cast<char>(rng.uniform_int(256));                    // any byte
-      else if (mode == 1) text += alphabet[rng.uniform_int(alphabet.size())];            // near-English
-      else text += rng.bernoulli(0.9) ? alphabet[rng.uniform_int(alphabet.size())]       // mostly English,
-                                      : static_cast<char>(0x80 + rng.uniform_int(128));  // some high bytes
+      if (mode == 0)
+        text += static_cast<char>(rng.uniform_int(256));  // any byte
+      else if (mode == 1)
+        text += alphabet[rng.uniform_int(alphabet.size())];  // near-English
+      else
+        text += rng.bernoulli(0.9) ? alphabet[rng.uniform_int(alphabet.size())]       // mostly English,
+                                   : static_cast<char>(0x80 + rng.uniform_int(128));  // some high bytes
     }
     Match m;
     ASSERT_NO_THROW(m = a.match(text)) << printable_text(text);
-    EXPECT_NO_THROW(nlohmann::json(to_json(m)).dump()) << "JSON needs valid UTF-8: " << printable_text(text);
+    EXPECT_NO_THROW(to_json(m).dump()) << "JSON needs valid UTF-8: " << printable_text(text);
     if (m.accepted) {
       ASSERT_TRUE(m.lateral_targets);
       EXPECT_FALSE(m.routes.empty());
@@ -486,7 +491,8 @@ TEST(RouteEpisodes, ConfusionMatrix) {
   EXPECT_EQ(c[1][4], 1);
   EXPECT_EQ(c[8][9], 1);
   int total = 0;
-  for (const auto& row : c) for (int n : row) total += n;
+  for (const auto& row : c)
+    for (int n : row) total += n;
   EXPECT_EQ(total, 3);
   EXPECT_NE(format_confusion(c).find("none"), std::string::npos);
 }
@@ -544,6 +550,54 @@ TEST(Planner, OneDoorTargetUsesTheGoalAfterWallA) {
   EXPECT_EQ(spec.lateral_target(14.0f), 12.0f);
   EXPECT_TRUE(planner::method_uses_language("slgp_lang"));
   EXPECT_FALSE(planner::method_uses_language("slgp"));
+}
+
+// A CEM planner whose "world model" integrates z as a velocity (p' = p + z,
+// no walls), so what the cost prefers is visible in the best plan.
+class PointMassPlanner : public planner::CemPlanner {
+ public:
+  explicit PointMassPlanner(const planner::CemParams& params) : CemPlanner("point_mass", params, tiny_models()) {}
+
+ protected:
+  void rollout(Rng&) override {
+    rollouts_.setZero();
+    for (Eigen::Index i = 0; i < controls_.cols(); ++i) {
+      float x = problem_.state.x, y = problem_.state.y;
+      rollouts_(0, i) = x;
+      rollouts_(1, i) = y;
+      for (int t = 0; t < params_.horizon; ++t) {
+        x += controls_(2 * t, i);
+        y += controls_(2 * t + 1, i);
+        rollouts_(4 * (t + 1), i) = x;
+        rollouts_(4 * (t + 1) + 1, i) = y;
+      }
+      min_safety_[static_cast<size_t>(i)] = 1.0f;
+    }
+  }
+};
+
+TEST(Planner, EnteringAnotherDoorsRowCosts) {
+  planner::CemParams params;
+  params.horizon = 4;
+  params.samples = 400;
+  params.elites = 40;
+  params.iterations = 8;
+  params.safety_weight = 0;
+  PointMassPlanner p(params);
+  Rng rng(1);
+  // Below wall A at x = 9.5, instructed to use the door at x = 3.5: without
+  // the entry term the best plan goes straight up (the end-state lateral
+  // target alone is met by drifting left after the wall).
+  const planner::Plan& plan = p.plan({{9.5f, 5.0f, 0, 0}, 9.5f, 15.5f, std::array<float, 2>{3.5f, 9.5f}}, rng);
+  for (Eigen::Index t = 1; t < plan.states.cols(); ++t) {
+    const float y0 = plan.states(1, t - 1), y1 = plan.states(1, t);
+    if (y0 < cd::kWallARow && y1 >= cd::kWallARow) {
+      const float x =
+          plan.states(0, t - 1) + (cd::kWallARow - y0) / (y1 - y0) * (plan.states(0, t) - plan.states(0, t - 1));
+      EXPECT_LT(std::abs(x - 3.5f), 1.5f) << "the plan enters wall A's row at x = " << x;
+    }
+  }
+  EXPECT_LT(plan.states(0, plan.states.cols() - 1), 9.5f - 1.0f) << "the plan heads for the instructed door";
 }
 
 // ---------------------------------------------------------------- the `slgp match` command

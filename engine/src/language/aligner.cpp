@@ -38,10 +38,10 @@ std::string route_doors(int route) {
 
 // Features and targets of a set of instructions, for training.
 struct EncodedSet {
-  nn::Matrix features;         // (dimension, n)
-  std::vector<int> target;     // route (two-door) or wall-A colour (one-door)
+  nn::Matrix features;      // (dimension, n)
+  std::vector<int> target;  // route (two-door) or wall-A colour (one-door)
   std::vector<uint8_t> one_door;
-  int skipped = 0;             // instructions the lexical checks rejected (a corpus problem)
+  int skipped = 0;  // instructions the lexical checks rejected (a corpus problem)
 };
 
 EncodedSet encode_set(const HashedEncoder& encoder, const std::vector<Instruction>& instructions) {
@@ -58,7 +58,8 @@ EncodedSet encode_set(const HashedEncoder& encoder, const std::vector<Instructio
     analyses.push_back(std::move(a));
   }
   set.features.resize(encoder.dimension(), static_cast<Eigen::Index>(analyses.size()));
-  for (size_t i = 0; i < analyses.size(); ++i) encoder.encode(set.features.col(static_cast<Eigen::Index>(i)), analyses[i]);
+  for (size_t i = 0; i < analyses.size(); ++i)
+    encoder.encode(set.features.col(static_cast<Eigen::Index>(i)), analyses[i]);
   return set;
 }
 
@@ -109,8 +110,8 @@ class MixedLoss {
         t1_[static_cast<size_t>(k)] = target[static_cast<size_t>(one_[static_cast<size_t>(k)])];
       }
       const nn::Matrix wall_a = aligner.wall_a_prototypes();
-      loss += prototypical_infonce_loss(grad1_, mu1_, wall_a, t1_, aligner.config().temperature) *
-              static_cast<double>(m);
+      loss +=
+          prototypical_infonce_loss(grad1_, mu1_, wall_a, t1_, aligner.config().temperature) * static_cast<double>(m);
       if (anchor_weight_ > 0) {
         anchor_grad_.resize(1, m);
         loss += anchor_weight_ * prototype_anchor_loss(anchor_grad_, mu1_, wall_a, t1_) * static_cast<double>(m);
@@ -288,42 +289,41 @@ float prototype_anchor_loss(nn::MatrixRef grad, const nn::ConstMatrixRef& mu, co
 
 std::vector<RouteScore> Match::nearest(size_t count) const {
   std::vector<RouteScore> sorted = scores;
-  std::stable_sort(sorted.begin(), sorted.end(), [](const RouteScore& a, const RouteScore& b) {
-    return a.distance < b.distance;
-  });
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const RouteScore& a, const RouteScore& b) { return a.distance < b.distance; });
   if (sorted.size() > count) sorted.resize(count);
   return sorted;
 }
 
-nlohmann::json to_json(const Match& m) {
-  nlohmann::json tokens = nlohmann::json::array(), corrections = nlohmann::json::array();
+nlohmann::ordered_json to_json(const Match& m) {
+  nlohmann::ordered_json tokens = nlohmann::ordered_json::array(), corrections = nlohmann::ordered_json::array();
   for (const Token& t : m.analysis.tokens) tokens.push_back(t.text);
-  for (const auto& [typed, fixed] : m.analysis.corrections) corrections.push_back({{"typed", typed}, {"read_as", fixed}});
-  nlohmann::json scores = nlohmann::json::array();
+  for (const auto& [typed, fixed] : m.analysis.corrections)
+    corrections.push_back({{"typed", typed}, {"read_as", fixed}});
+  nlohmann::ordered_json scores = nlohmann::ordered_json::array();
   for (const RouteScore& s : m.scores) {
-    scores.push_back({{"route", s.route},
-                      {"doors", {cd::color_name(cd::route_color_a(s.route)), cd::color_name(cd::route_color_b(s.route))}},
-                      {"distance", s.distance},
-                      {"probability", s.probability}});
+    scores.push_back(
+        {{"route", s.route},
+         {"doors", {cd::color_name(cd::route_color_a(s.route)), cd::color_name(cd::route_color_b(s.route))}},
+         {"distance", s.distance},
+         {"probability", s.probability}});
   }
-  nlohmann::json j = {{"instruction", m.instruction},
-                      {"accepted", m.accepted},
-                      {"rejection", rejection_code(m.rejection)},
-                      {"reason", m.reason},
-                      {"one_door", m.one_door},
-                      {"tokens", tokens},
-                      {"corrections", corrections}};
-  j["signature"] = m.has_signature ? nlohmann::json{m.signature[0], m.signature[1]} : nlohmann::json(nullptr);
+  nlohmann::ordered_json j = {
+      {"instruction", m.instruction}, {"accepted", m.accepted}, {"rejection", rejection_code(m.rejection)},
+      {"reason", m.reason},           {"one_door", m.one_door}, {"tokens", tokens},
+      {"corrections", corrections}};
+  using ordered = nlohmann::ordered_json;
+  j["signature"] = m.has_signature ? ordered{m.signature[0], m.signature[1]} : ordered(nullptr);
   j["scores"] = scores;
   j["routes"] = m.routes;
   if (m.lateral_targets) {
     const auto& t = *m.lateral_targets;
-    j["lateral_targets"] = {t[0], std::isnan(t[1]) ? nlohmann::json(nullptr) : nlohmann::json(t[1])};
+    j["lateral_targets"] = {t[0], std::isnan(t[1]) ? ordered(nullptr) : ordered(t[1])};
   } else {
     j["lateral_targets"] = nullptr;
   }
   if (!m.accepted && m.has_signature) {
-    nlohmann::json nearest = nlohmann::json::array();
+    nlohmann::ordered_json nearest = nlohmann::ordered_json::array();
     for (const RouteScore& s : m.nearest(3)) nearest.push_back({{"route", s.route}, {"distance", s.distance}});
     j["nearest"] = nearest;
   }
@@ -338,8 +338,11 @@ Aligner::Aligner(const EncoderConfig& encoder, Lexicon lexicon, const AlignerCon
   if (!(config_.temperature > 0) || !(config_.match_radius > 0) || !(config_.signature_scale > 0)) {
     throw Error("aligner temperature, match radius and signature scale must be positive");
   }
-  net_ = nn::Mlp({.input = encoder_.dimension(), .hidden = config_.hidden, .output = 2,
-                  .hidden_layers = config_.hidden_layers, .layer_norm = true});
+  net_ = nn::Mlp({.input = encoder_.dimension(),
+                  .hidden = config_.hidden,
+                  .output = 2,
+                  .hidden_layers = config_.hidden_layers,
+                  .layer_norm = true});
   net_.reserve(kPredictBatch);
   features_.resize(encoder_.dimension(), 1);
   output_.resize(2, 1);
@@ -386,7 +389,8 @@ Match Aligner::match(std::string_view instruction) {
     double sum = 0;
     for (double l : logits) sum += std::exp(l - top);
     for (int r = 0; r < cd::kNumRoutes; ++r) {
-      m.scores[static_cast<size_t>(r)].probability = static_cast<float>(std::exp(logits[static_cast<size_t>(r)] - top) / sum);
+      m.scores[static_cast<size_t>(r)].probability =
+          static_cast<float>(std::exp(logits[static_cast<size_t>(r)] - top) / sum);
     }
   }
   if (a.rejection != Rejection::kNone) {
@@ -398,10 +402,10 @@ Match Aligner::match(std::string_view instruction) {
   const RouteScore& best = nearest.front();
   if (best.distance > config_.match_radius) {
     m.rejection = Rejection::kNoMatch;
-    m.reason = fmt::format("the instruction's signature ({:.2f}, {:.2f}) is {:.2f} cells from the nearest route "
-                           "prototype (route {}: {}); at most {:.2f} is accepted",
-                           m.signature[0], m.signature[1], best.distance, best.route, route_doors(best.route),
-                           config_.match_radius);
+    m.reason = fmt::format(
+        "the instruction's signature ({:.2f}, {:.2f}) is {:.2f} cells from the nearest route "
+        "prototype (route {}: {}); at most {:.2f} is accepted",
+        m.signature[0], m.signature[1], best.distance, best.route, route_doors(best.route), config_.match_radius);
     return m;
   }
   if (m.one_door) {
@@ -450,8 +454,7 @@ Aligner Aligner::load_file(const std::string& path) {
       checkpoint.fail("the encoder, lexicon or aligner configuration is missing; " + checkpoint.retrain_hint());
     }
     Aligner aligner(encoder_config_from_json(meta.at("encoder")), Lexicon::from_json(meta.at("lexicon")),
-                    aligner_config_from_json(meta.at("aligner")),
-                    checkpoint.get("centroids", 2, cd::kNumRoutes));
+                    aligner_config_from_json(meta.at("aligner")), checkpoint.get("centroids", 2, cd::kNumRoutes));
     aligner.net_.load(checkpoint, "aligner");
     aligner.metadata_ = meta;
     return aligner;
@@ -482,8 +485,8 @@ nlohmann::json to_json(const AlignerTrainConfig& c) {
           {"demonstrations", to_json(c.demonstrations)}};
 }
 
-nlohmann::json to_json(const MatchMetrics& m) {
-  nlohmann::json failures = nlohmann::json::array();
+nlohmann::ordered_json to_json(const MatchMetrics& m) {
+  nlohmann::ordered_json failures = nlohmann::ordered_json::array();
   for (const auto& [text, what] : m.failures) failures.push_back({{"instruction", text}, {"result", what}});
   return {{"set", m.name},
           {"instructions", m.instructions},
@@ -513,9 +516,9 @@ MatchMetrics evaluate_matches(Aligner& aligner, const std::vector<Instruction>& 
     } else {
       const bool correct = in.one_door ? (m.one_door && m.routes.front() / 3 == in.color_a)
                                        : (!m.one_door && m.routes.front() == in.route);
-      const float distance = in.one_door ? std::abs(m.signature[0] - wall_a(0, in.color_a))
-                                         : (Eigen::Vector2f(m.signature[0], m.signature[1]) -
-                                            aligner.centroids().col(in.route)).norm();
+      const float distance =
+          in.one_door ? std::abs(m.signature[0] - wall_a(0, in.color_a))
+                      : (Eigen::Vector2f(m.signature[0], m.signature[1]) - aligner.centroids().col(in.route)).norm();
       distance_sum += distance;
       metrics.max_distance = std::max(metrics.max_distance, static_cast<double>(distance));
       if (correct) {
@@ -548,8 +551,10 @@ MatchMetrics evaluate_rejections(Aligner& aligner, const std::vector<NegativeIns
     } else {
       ++metrics.rejected;
       ++metrics.rejections[std::string(rejection_code(m.rejection))];
-      if (m.rejection == n.expected) ++metrics.correct;
-      else what = fmt::format("rejected as '{}', expected '{}'", rejection_code(m.rejection), rejection_code(n.expected));
+      if (m.rejection == n.expected)
+        ++metrics.correct;
+      else
+        what = fmt::format("rejected as '{}', expected '{}'", rejection_code(m.rejection), rejection_code(n.expected));
     }
     if (!what.empty() && metrics.failures.size() < kFailuresKept) {
       metrics.failures.emplace_back(m.instruction, what);
@@ -572,22 +577,23 @@ AlignerTrainingResult train_aligner(const Corpus& corpus, const Lexicon& lexicon
 
   const NoiseConfig noise{.typo_probability = train.typo_probability};
   const NoiseConfig typos{.typo_probability = 1.0};
-  const auto train_set = generate_instructions(corpus, Split::kTrain, train.train_draws, noise, lexicon,
-                                               train.seed ^ kTrainDrawSalt);
+  const auto train_set =
+      generate_instructions(corpus, Split::kTrain, train.train_draws, noise, lexicon, train.seed ^ kTrainDrawSalt);
   const auto validation_set = generate_instructions(corpus, Split::kTrain, train.validation_draws, noise, lexicon,
                                                     train.seed ^ kValidationDrawSalt);
   const auto heldout_set = generate_instructions(corpus, Split::kHeldOut, train.heldout_draws, noise, lexicon,
                                                  train.seed ^ kHeldOutDrawSalt);
-  const auto heldout_typo_set = generate_instructions(corpus, Split::kHeldOut, train.heldout_draws, typos, lexicon,
-                                                      train.seed ^ kTypoDrawSalt);
+  const auto heldout_typo_set =
+      generate_instructions(corpus, Split::kHeldOut, train.heldout_draws, typos, lexicon, train.seed ^ kTypoDrawSalt);
   EncodedSet train_encoded = encode_set(aligner.encoder(), train_set);
   EncodedSet validation_encoded = encode_set(aligner.encoder(), validation_set);
   result.train_instructions = static_cast<int>(train_encoded.target.size());
   result.validation_instructions = static_cast<int>(validation_encoded.target.size());
   if (train_encoded.skipped + validation_encoded.skipped > 0) {
-    throw Error(fmt::format("{} generated training instructions fail the lexical checks; the templates or the "
-                            "vocabulary use words the lexicon does not know",
-                            train_encoded.skipped + validation_encoded.skipped));
+    throw Error(
+        fmt::format("{} generated training instructions fail the lexical checks; the templates or the "
+                    "vocabulary use words the lexicon does not know",
+                    train_encoded.skipped + validation_encoded.skipped));
   }
 
   nlohmann::json extra = provenance.is_object() ? provenance : nlohmann::json::object();
@@ -597,8 +603,8 @@ AlignerTrainingResult train_aligner(const Corpus& corpus, const Lexicon& lexicon
   extra["training"]["validation_instructions"] = result.validation_instructions;
   extra["prototypes"] = to_json(result.prototypes);
   AlignerTrainer trainer(aligner, std::move(train_encoded), std::move(validation_encoded), train, best_path, extra);
-  result.history = models::run_training(trainer, {}, {.max_epochs = train.epochs, .patience = train.patience},
-                                        on_epoch, {}, cancel);
+  result.history =
+      models::run_training(trainer, {}, {.max_epochs = train.epochs, .patience = train.patience}, on_epoch, {}, cancel);
   if (result.history.interrupted || result.history.best_epoch == 0) return result;
 
   Aligner best = Aligner::load_file(best_path);
@@ -606,8 +612,8 @@ AlignerTrainingResult train_aligner(const Corpus& corpus, const Lexicon& lexicon
   result.metrics.push_back(evaluate_matches(best, validation_set, "validation"));
   result.metrics.push_back(evaluate_matches(best, heldout_set, "heldout"));
   result.metrics.push_back(evaluate_matches(best, heldout_typo_set, "heldout_typos"));
-  result.metrics.push_back(
-      evaluate_rejections(best, negative_instructions(corpus, lexicon, train.negatives_per_kind, train.seed ^ kNegativeSalt)));
+  result.metrics.push_back(evaluate_rejections(
+      best, negative_instructions(corpus, lexicon, train.negatives_per_kind, train.seed ^ kNegativeSalt)));
   return result;
 }
 

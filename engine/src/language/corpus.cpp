@@ -61,9 +61,12 @@ std::string expand(const Template& t, const std::string& a, const std::string& b
     }
     const size_t close = t.text.find('}', i);
     const std::string name = t.text.substr(i + 1, close - i - 1);
-    if (name == "A") out += a;
-    else if (name == "B") out += b;
-    else out += pick(corpus.slots.at(name), rng);
+    if (name == "A")
+      out += a;
+    else if (name == "B")
+      out += b;
+    else
+      out += pick(corpus.slots.at(name), rng);
     i = close;
   }
   return tidy(out);
@@ -96,15 +99,16 @@ std::string apply_case(const std::string& text, Rng& rng) {
         break;
       }
     }
-  } else if (u < 0.85) {    // UPPER CASE
+  } else if (u < 0.85) {  // UPPER CASE
     for (char& c : out) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  } else if (u < 0.95) {    // Title Case
+  } else if (u < 0.95) {  // Title Case
     bool start = true;
     for (char& c : out) {
-      if (start && std::isalpha(static_cast<unsigned char>(c))) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+      if (start && std::isalpha(static_cast<unsigned char>(c)))
+        c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
       start = c == ' ';
     }
-  } else {                  // rAnDoM case
+  } else {  // rAnDoM case
     for (char& c : out) {
       if (rng.bernoulli(0.5)) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
     }
@@ -117,8 +121,8 @@ std::string apply_case(const std::string& text, Rng& rng) {
 std::string_view split_name(Split split) { return split == Split::kTrain ? "train" : "heldout"; }
 
 int Corpus::count(Split split) const {
-  return static_cast<int>(std::count_if(templates.begin(), templates.end(),
-                                        [&](const Template& t) { return t.split == split; }));
+  return static_cast<int>(
+      std::count_if(templates.begin(), templates.end(), [&](const Template& t) { return t.split == split; }));
 }
 
 Corpus parse_corpus(const std::string& templates_text, const nlohmann::json& vocabulary) {
@@ -152,9 +156,12 @@ Corpus parse_corpus(const std::string& templates_text, const nlohmann::json& voc
     Template t;
     t.id = static_cast<int>(corpus.templates.size());
     const std::string split = trim(content.substr(0, bar1));
-    if (split == "train") t.split = Split::kTrain;
-    else if (split == "heldout") t.split = Split::kHeldOut;
-    else throw Error(fmt::format("templates line {}: split '{}' is neither train nor heldout", line_number, split));
+    if (split == "train")
+      t.split = Split::kTrain;
+    else if (split == "heldout")
+      t.split = Split::kHeldOut;
+    else
+      throw Error(fmt::format("templates line {}: split '{}' is neither train nor heldout", line_number, split));
     t.family = trim(content.substr(bar1 + 1, bar2 - bar1 - 1));
     t.text = trim(content.substr(bar2 + 1));
     const std::vector<std::string> names = slot_names(t.text, line_number);
@@ -256,8 +263,10 @@ Instruction realize(const Template& t, int color_a, int color_b, const Corpus& c
       if (spans.size() > 2) text.insert(spans[1 + rng.uniform_int(spans.size() - 2)].second, 1, ',');
     }
     const double u = rng.uniform();
-    if (u < 0.4) text += ".";
-    else if (u < 0.5) text += "!";
+    if (u < 0.4)
+      text += ".";
+    else if (u < 0.5)
+      text += "!";
   }
   if (noise.extra_spaces) {
     if (rng.bernoulli(0.15)) {
@@ -325,12 +334,16 @@ std::vector<NegativeInstruction> negative_instructions(const Corpus& corpus, con
                      Rejection::kColorlessDoor});
     }
     // Negations.
-    static const char* const kNegations[] = {"do not take the {} door", "avoid the {} gate",
-                                             "never go through the {} door", "don't use the {} doorway",
-                                             "take any door except the {} one", "go through the {} door, not the {} door",
-                                             "take the {} door instead of the {} door", "skip the {} door"};
-    out.push_back({fmt::format(fmt::runtime(kNegations[rng.uniform_int(std::size(kNegations))]), a, b),
-                   Rejection::kNegation});
+    static const char* const kNegations[] = {"do not take the {} door",
+                                             "avoid the {} gate",
+                                             "never go through the {} door",
+                                             "don't use the {} doorway",
+                                             "take any door except the {} one",
+                                             "go through the {} door, not the {} door",
+                                             "take the {} door instead of the {} door",
+                                             "skip the {} door"};
+    out.push_back(
+        {fmt::format(fmt::runtime(kNegations[rng.uniform_int(std::size(kNegations))]), a, b), Rejection::kNegation});
     // Gibberish: random letters, 2-6 words of 5-9 letters.
     std::string gibberish;
     const int words = 2 + static_cast<int>(rng.uniform_int(5));

@@ -35,9 +35,10 @@ EncoderConfig encoder_config_from_json(const nlohmann::json& json) {
     throw Error(fmt::format("encoder configuration: {}", e.what()));
   }
   if (c.features_version != EncoderConfig{}.features_version) {
-    throw Error(fmt::format("the encoder features are version {}, this build computes version {}; retrain the "
-                            "aligner with `slgp train-lang`",
-                            c.features_version, EncoderConfig{}.features_version));
+    throw Error(
+        fmt::format("the encoder features are version {}, this build computes version {}; retrain the "
+                    "aligner with `slgp train-lang`",
+                    c.features_version, EncoderConfig{}.features_version));
   }
   return c;
 }
@@ -50,7 +51,8 @@ HashedFeature hash_feature(std::string_view feature, const EncoderConfig& config
 
 HashedEncoder::HashedEncoder(const EncoderConfig& config, Lexicon lexicon)
     : config_(config), lexicon_(std::move(lexicon)) {
-  if (config_.dimension < 16) throw Error(fmt::format("encoder dimension {} is too small (at least 16)", config_.dimension));
+  if (config_.dimension < 16)
+    throw Error(fmt::format("encoder dimension {} is too small (at least 16)", config_.dimension));
 }
 
 std::vector<std::string> HashedEncoder::feature_strings(const Analysis& analysis) const {

@@ -69,19 +69,32 @@ Analysis reject(Analysis a, Rejection rejection, std::string reason) {
 
 std::string_view rejection_code(Rejection rejection) {
   switch (rejection) {
-    case Rejection::kNone: return "none";
-    case Rejection::kEmpty: return "empty";
-    case Rejection::kTooLong: return "too_long";
-    case Rejection::kInvalidUtf8: return "invalid_utf8";
-    case Rejection::kControlCharacter: return "control_character";
-    case Rejection::kGibberish: return "gibberish";
-    case Rejection::kUnknownColor: return "unknown_color";
-    case Rejection::kNegation: return "negation";
-    case Rejection::kNoDoor: return "no_door";
-    case Rejection::kTooManyDoors: return "too_many_doors";
-    case Rejection::kColorlessDoor: return "colorless_door";
-    case Rejection::kNoMatch: return "no_match";
-    case Rejection::kInconsistent: return "inconsistent";
+    case Rejection::kNone:
+      return "none";
+    case Rejection::kEmpty:
+      return "empty";
+    case Rejection::kTooLong:
+      return "too_long";
+    case Rejection::kInvalidUtf8:
+      return "invalid_utf8";
+    case Rejection::kControlCharacter:
+      return "control_character";
+    case Rejection::kGibberish:
+      return "gibberish";
+    case Rejection::kUnknownColor:
+      return "unknown_color";
+    case Rejection::kNegation:
+      return "negation";
+    case Rejection::kNoDoor:
+      return "no_door";
+    case Rejection::kTooManyDoors:
+      return "too_many_doors";
+    case Rejection::kColorlessDoor:
+      return "colorless_door";
+    case Rejection::kNoMatch:
+      return "no_match";
+    case Rejection::kInconsistent:
+      return "inconsistent";
   }
   return "unknown";
 }
@@ -141,8 +154,8 @@ int edit_distance(std::string_view a, std::string_view b, int limit) {
 
 const char* keyboard_neighbours(char c) {
   static const char* const kRows[26] = {
-      "qwsz", "vghn", "xdfv", "serfcx", "wsdr", "drtgvc", "ftyhbv", "gyujnb", "ujko", "huikmn", "jiolm", "kop",
-      "njk", "bhjm", "iklp", "ol", "wa", "edft", "awedxz", "rfgy", "yhji", "cfgb", "qase", "zsdc", "tghu", "asx"};
+      "qwsz", "vghn", "xdfv", "serfcx", "wsdr", "drtgvc", "ftyhbv", "gyujnb", "ujko", "huikmn", "jiolm", "kop",  "njk",
+      "bhjm", "iklp", "ol",   "wa",     "edft", "awedxz", "rfgy",   "yhji",   "cfgb", "qase",   "zsdc",  "tghu", "asx"};
   return c >= 'a' && c <= 'z' ? kRows[c - 'a'] : "";
 }
 
@@ -196,9 +209,9 @@ std::optional<std::string> correct_spelling(std::string_view word, const Lexicon
 Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, const TextLimits& limits) {
   Analysis a;
   if (text.size() > limits.max_bytes) {
-    return reject(std::move(a), Rejection::kTooLong,
-                  fmt::format("the instruction is {} bytes long; at most {} bytes are accepted", text.size(),
-                              limits.max_bytes));
+    return reject(
+        std::move(a), Rejection::kTooLong,
+        fmt::format("the instruction is {} bytes long; at most {} bytes are accepted", text.size(), limits.max_bytes));
   }
   if (const auto bad = find_invalid_utf8(text)) {
     return reject(std::move(a), Rejection::kInvalidUtf8,
@@ -226,9 +239,12 @@ Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, cons
     }
     if (cp < 0x80) {
       const char c = static_cast<char>(cp);
-      if (c >= 'A' && c <= 'Z') word += static_cast<char>(c - 'A' + 'a');
-      else if ((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9')) word += c;
-      else if (!is_apostrophe(cp)) flush();
+      if (c >= 'A' && c <= 'Z')
+        word += static_cast<char>(c - 'A' + 'a');
+      else if ((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9'))
+        word += c;
+      else if (!is_apostrophe(cp))
+        flush();
     } else if (is_unicode_separator(cp) && !is_apostrophe(cp)) {
       flush();
     } else if (!is_apostrophe(cp)) {
@@ -243,8 +259,7 @@ Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, cons
   }
   if (words.size() > limits.max_words) {
     return reject(std::move(a), Rejection::kTooLong,
-                  fmt::format("the instruction has {} words; at most {} are accepted", words.size(),
-                              limits.max_words));
+                  fmt::format("the instruction has {} words; at most {} are accepted", words.size(), limits.max_words));
   }
   // Spelling correction, then phrase joining (so "aftr that" still becomes "after_that").
   std::vector<Token> corrected;
@@ -284,13 +299,24 @@ Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, cons
   for (Token& t : a.tokens) {
     t.word_class = lexicon.classify(t.text);
     switch (t.word_class) {
-      case WordClass::kUnknown: a.unknown_words.push_back(t.text); break;
-      case WordClass::kColor: a.colors.push_back(lexicon.color_index(t.text)); break;
-      case WordClass::kUnknownColor: a.unknown_colors.push_back(t.text); break;
-      case WordClass::kNegation: a.negations.push_back(t.text); break;
-      case WordClass::kDoor: ++a.door_mentions; break;
+      case WordClass::kUnknown:
+        a.unknown_words.push_back(t.text);
+        break;
+      case WordClass::kColor:
+        a.colors.push_back(lexicon.color_index(t.text));
+        break;
+      case WordClass::kUnknownColor:
+        a.unknown_colors.push_back(t.text);
+        break;
+      case WordClass::kNegation:
+        a.negations.push_back(t.text);
+        break;
+      case WordClass::kDoor:
+        ++a.door_mentions;
+        break;
       case WordClass::kMarker:
-      case WordClass::kWord: break;
+      case WordClass::kWord:
+        break;
     }
     known += t.word_class != WordClass::kUnknown;
   }
@@ -302,9 +328,9 @@ Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, cons
                               quoted_list(a.unknown_words)));
   }
   if (unknown > known) {
-    return reject(std::move(a), Rejection::kGibberish,
-                  fmt::format("most words are unknown ({} of {}: {})", unknown, a.tokens.size(),
-                              quoted_list(a.unknown_words)));
+    return reject(
+        std::move(a), Rejection::kGibberish,
+        fmt::format("most words are unknown ({} of {}: {})", unknown, a.tokens.size(), quoted_list(a.unknown_words)));
   }
   if (!a.unknown_colors.empty()) {
     return reject(std::move(a), Rejection::kUnknownColor,
@@ -325,18 +351,18 @@ Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, cons
                                     quoted_list(a.unknown_words)));
   }
   if (a.colors.size() > 2) {
-    return reject(std::move(a), Rejection::kTooManyDoors,
-                  fmt::format("{} doors are named; a route goes through one door in each of the two walls",
-                              a.colors.size()));
+    return reject(
+        std::move(a), Rejection::kTooManyDoors,
+        fmt::format("{} doors are named; a route goes through one door in each of the two walls", a.colors.size()));
   }
   if (a.colors.size() == 1 && a.door_mentions >= 2) {
-    return reject(std::move(a), Rejection::kColorlessDoor,
-                  fmt::format("{} doors are mentioned but only one colour is recognised{}; the doors are green, "
-                              "blue and red",
-                              a.door_mentions,
-                              a.unknown_words.empty() ? std::string()
-                                                      : fmt::format(" (unknown words: {})",
-                                                                    quoted_list(a.unknown_words))));
+    return reject(
+        std::move(a), Rejection::kColorlessDoor,
+        fmt::format("{} doors are mentioned but only one colour is recognised{}; the doors are green, "
+                    "blue and red",
+                    a.door_mentions,
+                    a.unknown_words.empty() ? std::string()
+                                            : fmt::format(" (unknown words: {})", quoted_list(a.unknown_words))));
   }
   return a;
 }

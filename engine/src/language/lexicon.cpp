@@ -86,18 +86,20 @@ nlohmann::json Lexicon::to_json() const {
     for (const std::string& w : words) phrase += (phrase.empty() ? "" : " ") + w;
     phrases[phrase] = token;
   }
-  return {{"version", version_},       {"colors", colors_},   {"unknown_colors", unknown_colors_},
-          {"door_words", door_words_}, {"phrases", phrases},  {"markers", markers_},
+  return {{"version", version_},       {"colors", colors_},  {"unknown_colors", unknown_colors_},
+          {"door_words", door_words_}, {"phrases", phrases}, {"markers", markers_},
           {"negations", negations_},   {"words", words_}};
 }
 
 void Lexicon::index() {
   classes_.clear();
   // Insert in reverse precedence so that earlier classes overwrite later ones.
-  const std::pair<const std::vector<std::string>*, WordClass> lists[] = {
-      {&words_, WordClass::kWord},       {&markers_, WordClass::kMarker},
-      {&door_words_, WordClass::kDoor},  {&negations_, WordClass::kNegation},
-      {&unknown_colors_, WordClass::kUnknownColor}, {&colors_, WordClass::kColor}};
+  const std::pair<const std::vector<std::string>*, WordClass> lists[] = {{&words_, WordClass::kWord},
+                                                                         {&markers_, WordClass::kMarker},
+                                                                         {&door_words_, WordClass::kDoor},
+                                                                         {&negations_, WordClass::kNegation},
+                                                                         {&unknown_colors_, WordClass::kUnknownColor},
+                                                                         {&colors_, WordClass::kColor}};
   for (const auto& [list, word_class] : lists) {
     for (const std::string& w : *list) classes_[w] = word_class;
   }

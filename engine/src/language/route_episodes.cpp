@@ -44,9 +44,10 @@ std::vector<RouteEpisode> route_episodes(Aligner& aligner, int per_route, uint64
       e.template_id = t.id;
       const Match m = aligner.match(in.text);
       if (!m.accepted || m.routes.size() != 1 || m.routes.front() != route) {
-        throw Error(fmt::format("the aligner does not match the held-out instruction '{}' to route {} ({}); "
-                                "retrain it with `slgp train-lang`",
-                                in.text, route, m.accepted ? fmt::format("got route {}", m.routes.front()) : m.reason));
+        throw Error(
+            fmt::format("the aligner does not match the held-out instruction '{}' to route {} ({}); "
+                        "retrain it with `slgp train-lang`",
+                        in.text, route, m.accepted ? fmt::format("got route {}", m.routes.front()) : m.reason));
       }
       e.spec.lateral_targets = m.lateral_targets;
       episodes.push_back(std::move(e));

@@ -158,18 +158,24 @@ float CemPlanner::lateral_target(float predicted_y) const {
 }
 
 double CemPlanner::crossing_cost(Eigen::Index col) const {
-  // Squared offset of every predicted upward crossing of a wall's middle line
-  // (x interpolated, as the RouteTracker does) from that wall's target.
+  // Squared offset from that wall's target of every predicted upward entry
+  // (x interpolated) into the wall-adjacent row below a wall and into the
+  // wall's row itself: approaching the wall, or entering another door's
+  // opening, away from the instructed door is what must cost.
   const auto& targets = *problem_.lateral_targets;
   double cost = 0;
   for (int t = 0; t < params_.horizon; ++t) {
     const float y0 = rollouts_(4 * t + 1, col), y1 = rollouts_(4 * (t + 1) + 1, col);
     for (int w = 0; w < 2; ++w) {
-      const float line = (w == 0 ? colordoor::kWallARow : colordoor::kWallBRow) + 0.5f;
-      if (!(y0 < line && y1 >= line) || std::isnan(targets[static_cast<size_t>(w)])) continue;
-      const float x0 = rollouts_(4 * t, col), x1 = rollouts_(4 * (t + 1), col);
-      const float x = x0 + (line - y0) / (y1 - y0) * (x1 - x0);
-      cost += (x - targets[static_cast<size_t>(w)]) * (x - targets[static_cast<size_t>(w)]);
+      const float target = targets[static_cast<size_t>(w)];
+      if (std::isnan(target)) continue;
+      const float row = static_cast<float>(w == 0 ? colordoor::kWallARow : colordoor::kWallBRow);
+      for (const float line : {row - 1.0f, row}) {
+        if (!(y0 < line && y1 >= line)) continue;
+        const float x0 = rollouts_(4 * t, col), x1 = rollouts_(4 * (t + 1), col);
+        const float x = x0 + (line - y0) / (y1 - y0) * (x1 - x0);
+        cost += (x - target) * (x - target);
+      }
     }
   }
   return cost;

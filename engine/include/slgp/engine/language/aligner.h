@@ -30,11 +30,11 @@ namespace slgp::language {
 inline constexpr const char* kAlignerKind = "language_aligner";
 
 struct AlignerConfig {
-  int hidden = 32;            // hidden units per layer
-  int hidden_layers = 2;      // hidden layers of g_ψ (Linear, LayerNorm, ReLU each)
-  float temperature = 4.0f;   // τ_c of Eq. 3, in cells²
-  float match_radius = 2.5f;  // largest accepted ‖μ_ℓ − c^r‖ (cells): under half the door spacing (6),
-                              // so every other prototype is at least 3.5 cells away
+  int hidden = 32;                // hidden units per layer
+  int hidden_layers = 2;          // hidden layers of g_ψ (Linear, LayerNorm, ReLU each)
+  float temperature = 4.0f;       // τ_c of Eq. 3, in cells²
+  float match_radius = 2.5f;      // largest accepted ‖μ_ℓ − c^r‖ (cells): under half the door spacing (6),
+                                  // so every other prototype is at least 3.5 cells away
   float signature_center = 9.5f;  // g_ψ outputs (μ − center) / scale: the middle door ...
   float signature_scale = 6.0f;   // ... and the spacing between doors
 
@@ -70,9 +70,9 @@ struct Match {
   Analysis analysis;
   bool accepted = false;
   Rejection rejection = Rejection::kNone;
-  std::string reason;              // why it was rejected (empty when accepted)
+  std::string reason;  // why it was rejected (empty when accepted)
   bool one_door = false;
-  bool has_signature = false;      // false when the text had no words to encode
+  bool has_signature = false;        // false when the text had no words to encode
   std::array<float, 2> signature{};  // μ_ℓ = g_ψ(e_ℓ)
   std::vector<RouteScore> scores;    // all 9 routes by id (empty without a signature)
   std::vector<int> routes;           // matched: 1 route, or the 3 sharing the wall-A door
@@ -83,7 +83,7 @@ struct Match {
   // Routes sorted by distance, nearest first (the candidates shown on rejection).
   std::vector<RouteScore> nearest(size_t count) const;
 };
-nlohmann::json to_json(const Match& match);
+nlohmann::ordered_json to_json(const Match& match);
 
 class Aligner {
  public:
@@ -123,8 +123,8 @@ class Aligner {
   nn::Matrix centroids_;  // (2, 9)
   nn::Mlp net_;
   nlohmann::json metadata_ = nlohmann::json::object();
-  nn::Matrix features_;       // (dimension, 1) scratch for match()
-  nn::Matrix output_;         // (2, 1) scratch for match()
+  nn::Matrix features_;  // (dimension, 1) scratch for match()
+  nn::Matrix output_;    // (2, 1) scratch for match()
 };
 
 // The corpus saved in an aligner checkpoint (train-lang stores it), or
@@ -132,17 +132,17 @@ class Aligner {
 std::optional<Corpus> corpus_of(const Aligner& aligner);
 
 struct AlignerTrainConfig {
-  int epochs = 300;              // maximum epochs
-  int patience = 30;             // early stopping on the validation loss
-  int batch = 64;                // mini-batch size
-  double learning_rate = 1e-3;   // Adam step size
-  float anchor_weight = 1.0f;    // weight of prototype_anchor_loss added to Eq. 3 (0: Eq. 3 alone)
-  uint64_t seed = 0;             // corpus draws, demonstrations, initialisation and shuffling
-  int train_draws = 16;          // realisations per train template and target
-  int validation_draws = 3;      // realisations per train template and target (other seed), for early stopping
-  int heldout_draws = 8;         // realisations per held-out template and target, for the metrics
-  double typo_probability = 0.3; // chance that an instruction gets typos (train, validation, held-out)
-  int negatives_per_kind = 40;   // rejection checks per kind in the metrics
+  int epochs = 300;               // maximum epochs
+  int patience = 30;              // early stopping on the validation loss
+  int batch = 64;                 // mini-batch size
+  double learning_rate = 1e-3;    // Adam step size
+  float anchor_weight = 1.0f;     // weight of prototype_anchor_loss added to Eq. 3 (0: Eq. 3 alone)
+  uint64_t seed = 0;              // corpus draws, demonstrations, initialisation and shuffling
+  int train_draws = 16;           // realisations per train template and target
+  int validation_draws = 3;       // realisations per train template and target (other seed), for early stopping
+  int heldout_draws = 8;          // realisations per held-out template and target, for the metrics
+  double typo_probability = 0.3;  // chance that an instruction gets typos (train, validation, held-out)
+  int negatives_per_kind = 40;    // rejection checks per kind in the metrics
   DemonstrationConfig demonstrations;
 };
 nlohmann::json to_json(const AlignerTrainConfig& config);
@@ -151,15 +151,15 @@ nlohmann::json to_json(const AlignerTrainConfig& config);
 struct MatchMetrics {
   std::string name;
   int instructions = 0;
-  int correct = 0;        // accepted with the right route (one-door: the right wall-A door)
-  int wrong = 0;          // accepted with another route
+  int correct = 0;  // accepted with the right route (one-door: the right wall-A door)
+  int wrong = 0;    // accepted with another route
   int rejected = 0;
-  double accuracy = 0;    // correct / instructions
-  double mean_distance = 0, max_distance = 0;  // distance to the true prototype, accepted ones
-  std::map<std::string, int> rejections;       // reason code -> count
+  double accuracy = 0;                                        // correct / instructions
+  double mean_distance = 0, max_distance = 0;                 // distance to the true prototype, accepted ones
+  std::map<std::string, int> rejections;                      // reason code -> count
   std::vector<std::pair<std::string, std::string>> failures;  // (text, what happened), the first few
 };
-nlohmann::json to_json(const MatchMetrics& metrics);
+nlohmann::ordered_json to_json(const MatchMetrics& metrics);
 MatchMetrics evaluate_matches(Aligner& aligner, const std::vector<Instruction>& instructions, const std::string& name);
 // Negatives: `correct` counts those rejected for the expected reason; `wrong` those accepted.
 MatchMetrics evaluate_rejections(Aligner& aligner, const std::vector<NegativeInstruction>& negatives);

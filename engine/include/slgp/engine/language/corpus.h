@@ -24,7 +24,7 @@ enum class Split { kTrain, kHeldOut };
 std::string_view split_name(Split split);
 
 struct Template {
-  int id = 0;          // 0-based line order among templates
+  int id = 0;  // 0-based line order among templates
   Split split = Split::kTrain;
   std::string family;  // forward, ordinal, after, before, single, ...
   std::string text;
@@ -34,7 +34,7 @@ struct Template {
 struct Corpus {
   std::vector<Template> templates;
   std::map<std::string, std::vector<std::string>> slots;  // slot name -> fillers ("" allowed)
-  std::string templates_text;    // the source, kept so a checkpoint can carry its corpus
+  std::string templates_text;                             // the source, kept so a checkpoint can carry its corpus
   nlohmann::json vocabulary_json;
 
   int count(Split split) const;

@@ -27,8 +27,8 @@ struct DemonstrationConfig {
 nlohmann::json to_json(const DemonstrationConfig& config);
 
 struct Demonstration {
-  int route = 0;                 // the route the controller was told to take
-  int route_taken = -1;          // the route the RouteTracker saw
+  int route = 0;                     // the route the controller was told to take
+  int route_taken = -1;              // the route the RouteTracker saw
   std::array<float, 2> signature{};  // x at the last upward crossing of wall A, of wall B (NaN: none)
   int steps = 0;
   std::vector<colordoor::State> path;
@@ -42,10 +42,10 @@ std::array<float, 2> position_signature(const std::vector<colordoor::State>& pat
 std::vector<Demonstration> make_demonstrations(const DemonstrationConfig& config, uint64_t seed);
 
 struct Prototypes {
-  nn::Matrix centroids;                 // (2, 9): column r = c^r, mean signature of route r
-  nn::Matrix spread;                    // (2, 9): standard deviation of the signatures per route
+  nn::Matrix centroids;                            // (2, 9): column r = c^r, mean signature of route r
+  nn::Matrix spread;                               // (2, 9): standard deviation of the signatures per route
   std::array<int, colordoor::kNumRoutes> count{};  // demonstrations used per route
-  int discarded = 0;                    // demonstrations whose route taken differs from the intended one
+  int discarded = 0;                               // demonstrations whose route taken differs from the intended one
 };
 // Throws slgp::Error when a route has no usable demonstration.
 Prototypes route_prototypes(const std::vector<Demonstration>& demonstrations);

@@ -22,10 +22,10 @@
 namespace slgp::language {
 
 struct EncoderConfig {
-  int dimension = 2048;           // hashed feature buckets
+  int dimension = 2048;             // hashed feature buckets
   uint64_t hash_seed = 0x534C4750;  // XXH3 seed of the feature hash ("SLGP")
-  int features_version = 1;       // bumped whenever the feature strings change
-  float word_weight = 0.5f;       // weight of word unigrams and bigrams; skeleton features weigh 1
+  int features_version = 1;         // bumped whenever the feature strings change
+  float word_weight = 0.5f;         // weight of word unigrams and bigrams; skeleton features weigh 1
 
   bool operator==(const EncoderConfig&) const = default;
 };

@@ -1,7 +1,7 @@
 // Safety-filtered CEM in the latent action space (paper §4.3, §5.1; SPEC §4)
 // and its relatives, one class with a parameter struct:
 //   cost J = (ŷ_H − y*)² + λ·(x̂_H − x_target)² + c_w·(1 − min_t c(ŝ_t, z_t)),
-//   plus, with language targets, λ_ℓ·Σ (x̂ at a predicted wall crossing − that wall's target)²,
+//   plus, with language targets, λ_ℓ·Σ (x̂ entering a wall's row − that wall's target)²,
 //   safe set min_t c ≥ τ, elite modes soft/hard/hybrid, and the mixture
 //   update with the prior N(0, I) by moment matching with a variance floor.
 // `cem` (c_w = 0, α = 0), `cem_safety` (α = 0), `slgp` (α = 0.2) and `rce`
@@ -73,9 +73,10 @@ class CemPlanner : public Planner {
   // The lateral target for a trajectory ending at height y (stage-aware with
   // language; the stage is the agent's room unless stage_from_prediction).
   float lateral_target(float y) const;
-  // With language: Σ over the predicted upward wall crossings of sample
-  // column `col` of (x_crossing − that wall's target)², so that a plan through
-  // another door pays for it even when its end state is on target.
+  // With language: Σ over the predicted upward entries into a wall's row
+  // (y crossing the row's lower edge) of sample column `col` of
+  // (x_entry − that wall's target)², so that a plan into another door pays
+  // for it even when its end state is on target.
   double crossing_cost(Eigen::Index col) const;
 
   std::string name_;
