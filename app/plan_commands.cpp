@@ -2,6 +2,7 @@
 // (MPC episodes per method: the Table 2 metrics) and `slgp safemass` (safe
 // mass per iteration with and without the mixture: the Figure 3 data).
 #include <memory>
+#include <numeric>
 #include <sstream>
 #include <thread>
 
@@ -13,6 +14,7 @@
 #include "lang_options.h"
 #include "model_options.h"
 #include "run_folder.h"
+#include "slgp/engine/calibration/statistics.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/language/route_episodes.h"
 #include "slgp/engine/planner/cem_planner.h"
@@ -262,9 +264,30 @@ void run_safemass(const SafeMassOptions& o) {
     while (p->iterations_done() < p->iterations_per_plan()) mass.push_back(p->iterate(rng).safe_mass);
     const double bound = alpha * p_min;
     const double lowest = *std::min_element(mass.begin(), mass.end());
-    const bool held = lowest >= bound;
+    const double mean = std::accumulate(mass.begin(), mass.end(), 0.0) / static_cast<double>(mass.size());
+    // Theorem 5.2 bounds the distribution's safe mass; each iteration sees N
+    // samples of it. An iteration contradicts the bound when its count of
+    // safe samples is improbably low under Binomial(N, α p_min): one-sided
+    // p-value below 0.05 / iterations (Bonferroni over the iterations).
+    const int n = std::stoi(p->params().get("samples"));
+    int below = 0;
+    double min_p_value = 1.0;
+    for (double m : mass) {
+      below += m < bound;
+      const auto safe = static_cast<int64_t>(std::llround(m * n));
+      min_p_value = std::min(min_p_value, calibration::binomial_cdf(safe, n, bound));
+    }
+    const double level = 0.05 / static_cast<double>(mass.size());
+    const bool held = bound <= 0 || min_p_value >= level;
     if (alpha > 0) all_held = all_held && held;
-    runs.push_back({{"alpha", alpha}, {"bound", bound}, {"min_safe_mass", lowest}, {"held", held},
+    runs.push_back({{"alpha", alpha},
+                    {"bound", bound},
+                    {"min_safe_mass", lowest},
+                    {"mean_safe_mass", mean},
+                    {"iterations_below_bound", below},
+                    {"min_p_value", min_p_value},
+                    {"test_level", level},
+                    {"held", held},
                     {"safe_mass", mass}});
   }
   const json report = {{"state", {state.x, state.y, state.vx, state.vy}},
@@ -284,15 +307,27 @@ void run_safemass(const SafeMassOptions& o) {
   for (const auto& r : runs) {
     std::string line;
     for (double m : r["safe_mass"]) line += fmt::format(" {:.2f}", m);
-    fmt::print("alpha {:.2f}: bound alpha*p_min = {:.4f}, min safe mass {:.4f} -> {}\n ", r["alpha"].get<double>(),
-               r["bound"].get<double>(), r["min_safe_mass"].get<double>(),
-               r["alpha"].get<double>() == 0 ? "no bound (alpha = 0)" : (r["held"].get<bool>() ? "held" : "VIOLATED"));
+    const bool no_bound = r["alpha"].get<double>() == 0;
+    fmt::print("alpha {:.2f}: bound alpha*p_min = {:.4f}, safe mass min {:.4f} mean {:.4f}, {} of {} iterations below "
+               "-> {}\n ",
+               r["alpha"].get<double>(), r["bound"].get<double>(), r["min_safe_mass"].get<double>(),
+               r["mean_safe_mass"].get<double>(), r["iterations_below_bound"].get<int>(), o.iterations,
+               no_bound ? "no bound (alpha = 0)"
+                        : (r["held"].get<bool>()
+                               ? fmt::format("held (smallest binomial p-value {:.3g} >= {:.3g})",
+                                             r["min_p_value"].get<double>(), r["test_level"].get<double>())
+                               : fmt::format("VIOLATED (binomial p-value {:.3g} < {:.3g})",
+                                             r["min_p_value"].get<double>(), r["test_level"].get<double>())));
     fmt::print("{}\n", line);
   }
-  if (!all_held) fmt::print("the bound did not hold for every alpha > 0 (see above)\n");
+  if (!all_held) {
+    fmt::print("the bound did not hold for every alpha > 0: the moment-matched Gaussian need not keep alpha*p_min "
+               "(docs/RESULTS.md); --set exact_mixture=true samples the mixture itself\n");
+  }
 }
 
 }  // namespace
+
 
 void register_plan_commands(CLI::App& app) {
   {

@@ -208,6 +208,36 @@ TEST(CemPlanner, MixtureKeepsSafeMassAboveAlphaPMin) {
   EXPECT_LT(run(0.0f), 0.01) << "without the mixture the safe mass collapses";
 }
 
+TEST(CemPlanner, MomentMatchingCanLoseTheBoundTheExactMixtureKeepsIt) {
+  // Safe set |first latent| < 0.1 (p_min = 0.0797); the goal pulls every
+  // latent to about +6. The moment-matched Gaussian of the mixture is then
+  // N(4.8, 2.45²), whose mass on the safe set (~0.005) is below α p_min
+  // (0.016): the paper's Appendix argument does not hold for it. Sampling the
+  // mixture itself keeps α N prior samples, hence the bound.
+  const double p_min = std::erf(0.1 / std::sqrt(2.0));
+  auto mean_safe_mass = [&](bool exact) {
+    CemParams p = synthetic_params();
+    p.samples = 20000;
+    p.elites = 2000;
+    p.iterations = 25;
+    p.safety_weight = 0.0f;
+    p.exact_mixture = exact;
+    SyntheticPlanner planner(p, [](float z) { return std::abs(z) < 0.1f ? 1.0f : 0.0f; });
+    Rng rng(11);
+    planner.begin({{0, 0, 0, 0}, 18.0f, 18.0f, std::nullopt}, rng);
+    double sum = 0;
+    int counted = 0;
+    while (planner.iterations_done() < p.iterations) {
+      const double mass = planner.iterate(rng).safe_mass;
+      if (planner.iterations_done() > 10) sum += mass, ++counted;
+    }
+    return sum / counted;
+  };
+  const double bound = 0.2 * p_min;
+  EXPECT_GT(mean_safe_mass(true), 0.9 * bound);
+  EXPECT_LT(mean_safe_mass(false), 0.5 * bound);
+}
+
 TEST(CemPlanner, SameSeedSameResult) {
   SyntheticPlanner a(synthetic_params(), [](float z) { return z > 0 ? 1.0f : 0.0f; });
   SyntheticPlanner b(synthetic_params(), [](float z) { return z > 0 ? 1.0f : 0.0f; });

@@ -59,6 +59,8 @@ void CemPlanner::build_table() {
   table_.add("kappa", &p.uncertainty_weight, 0.0, 100.0, "rce: cost = mean + kappa * std over masks");
   table_.add("prior_std", &p.prior_std, 1e-3, 100.0, "std of the initial distribution and the mixture prior");
   table_.add("warm_start", &p.warm_start, "start from the previous plan shifted by one step");
+  table_.add("exact_mixture", &p.exact_mixture,
+             "sample the mixture itself (round(alpha N) from the prior) instead of its moment-matched Gaussian");
   table_.add("noise_correlation", &p.noise_correlation, 0.0, 0.999,
              "AR(1) correlation of sampling noise across steps (0: i.i.d., the paper)");
 }
@@ -94,6 +96,8 @@ void CemPlanner::allocate() {
   const int h = params_.horizon;
   mean_.resize(d, 1);
   std_.resize(d, 1);
+  fit_mean_.resize(d, 1);
+  fit_std_.resize(d, 1);
   controls_.resize(d, n);
   if (masks_ > 1) rollout_controls_.resize(d, c);
   rollouts_.resize(4 * (h + 1), c);
@@ -131,10 +135,13 @@ void CemPlanner::begin(const PlanningProblem& problem, Rng&) {
   }
   mean_.setZero();
   std_.setConstant(params_.prior_std);
+  fit_mean_ = mean_;
+  fit_std_ = std_;
   const int d = control_dim();
   if (params_.warm_start && previous.valid && previous.controls.rows() == d &&
       previous.controls.cols() == params_.horizon) {
     for (int t = 0; t + 1 < params_.horizon; ++t) mean_.middleRows(t * d, d) = previous.controls.col(t + 1);
+    fit_mean_ = mean_;
   }
   iteration_ = 0;
   best_.valid = false;
@@ -224,14 +231,22 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
   const int dim = control_dim();
   const float rho = p.noise_correlation;
   const float innovation = std::sqrt(1.0f - rho * rho);
+  // exact_mixture after the first iteration: the first round(α N) samples
+  // come from the prior N(0, σ0²), the rest from the elite fit (stratified
+  // sampling of the mixture, so the prior's share is exact in every batch).
+  const bool components = p.exact_mixture && iteration_ > 1;
+  const int from_prior = components ? static_cast<int>(std::lround(p.mixture_alpha * n)) : 0;
   for (Eigen::Index i = 0; i < n; ++i) {
+    const bool prior_sample = i < from_prior;
+    const nn::Matrix& mu = components ? fit_mean_ : mean_;
+    const nn::Matrix& sigma = components ? fit_std_ : std_;
     for (int k = 0; k < dim; ++k) {
       float noise = rng.normal();
       for (int t = 0; t < h; ++t) {
         if (t > 0 && rho > 0.0f) noise = rho * noise + innovation * rng.normal();
         else if (t > 0) noise = rng.normal();
         const Eigen::Index row = t * dim + k;
-        controls_(row, i) = mean_(row, 0) + std_(row, 0) * noise;
+        controls_(row, i) = prior_sample ? p.prior_std * noise : mu(row, 0) + sigma(row, 0) * noise;
       }
     }
   }
@@ -316,6 +331,8 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
     const double elite_mean = sum / k_elites;
     const double elite_var = std::max(0.0, sum2 / k_elites - elite_mean * elite_mean);
     const Moments mixed = mixture_moments(elite_mean, elite_var, alpha, prior_var);
+    fit_mean_(row, 0) = static_cast<float>(elite_mean);
+    fit_std_(row, 0) = std::max(p.min_std, static_cast<float>(std::sqrt(elite_var)));
     mean_(row, 0) = static_cast<float>(mixed.mean);
     std_(row, 0) = std::max(p.min_std, static_cast<float>(std::sqrt(std::max(0.0, mixed.variance))));
   }

@@ -35,6 +35,9 @@ struct CemParams {
   bool warm_start = false;        // start from the previous plan shifted by one step
   float noise_correlation = 0.0f; // ρ: AR(1) correlation of the sampling noise across time steps;
                                   // marginals stay N(mean, std²); 0 is the paper's i.i.d. sampling
+  bool exact_mixture = false;     // sample the two-component mixture itself (round(α N) samples from
+                                  // the prior, the rest from the elite fit) instead of its moment-matched
+                                  // Gaussian; the reported mean/std are the mixture's moments either way
 };
 
 // Moments of the mixture (1 − α)·N(elite_mean, elite_variance) + α·N(0, prior_variance)
@@ -89,7 +92,8 @@ class CemPlanner : public Planner {
   Plan best_;
   IterationReport report_;
   // Work buffers, D = control_dim · H, C = N · masks.
-  nn::Matrix mean_, std_;          // (D, 1)
+  nn::Matrix mean_, std_;          // (D, 1) the sampling distribution (the mixture's moments)
+  nn::Matrix fit_mean_, fit_std_;  // (D, 1) the elite component alone (exact_mixture)
   nn::Matrix controls_;            // (D, N)
   nn::Matrix rollout_controls_;    // (D, C): controls_ repeated per mask
   nn::Matrix rollouts_;            // (4 (H + 1), C)
