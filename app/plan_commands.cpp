@@ -225,7 +225,7 @@ void run_evaluate(const EvaluateOptions& o) {
 
 struct SafeMassOptions {
   ModelOptions models;
-  std::string state = "9.5,3,0,0", goal = "9.5,15.5", alphas = "0,0.2";
+  std::string state = "12.5,4,0,1", goal = "9.5,15.5", alphas = "0,0.2";
   std::vector<std::string> settings;
   int iterations = 50, horizon = 10, prior_samples = 10000;
   uint64_t seed = 0;
@@ -367,7 +367,9 @@ void register_plan_commands(CLI::App& app) {
     auto o = std::make_shared<SafeMassOptions>();
     auto* cmd = app.add_subcommand("safemass", "Safe mass per CEM iteration for alpha = 0 and 0.2 (Figure 3)");
     o->models.add_to(cmd);
-    cmd->add_option("--state", o->state, "Start state x,y,vx,vy")->capture_default_str();
+    cmd->add_option("--state", o->state,
+                    "Start state x,y,vx,vy (default: below a wall-A segment, moving up: part of the prior is unsafe)")
+        ->capture_default_str();
     cmd->add_option("--goal", o->goal, "Goal x,y")->capture_default_str();
     cmd->add_option("--alphas", o->alphas, "Comma-separated mixture weights")->capture_default_str();
     cmd->add_option("--iterations", o->iterations, "CEM iterations")->capture_default_str();
