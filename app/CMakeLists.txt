@@ -16,3 +16,23 @@ target_sources(slgp PRIVATE lang_commands.cpp lang_options.cpp)
 target_link_libraries(slgp PRIVATE slgp_engine slgp_data slgp_render CLI11::CLI11)
 # Calibration (issue 7): calibrate, samplecomplexity.
 target_sources(slgp PRIVATE calibrate_commands.cpp)
+# Explorer (issue 8): the interpreter, screen composition, script mode and the
+# ncurses TUI, as a library the tests link; `slgp explore` and `slgp` alone.
+set(CURSES_NEED_WIDE TRUE)
+set(CURSES_NEED_NCURSES TRUE)
+find_package(Curses REQUIRED)
+add_library(slgp_explorer STATIC
+  explorer/explorer_session.cpp
+  explorer/screen.cpp
+  explorer/line_editor.cpp
+  explorer/script_mode.cpp
+  explorer/tui.cpp
+)
+target_include_directories(slgp_explorer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(slgp_explorer PRIVATE ${CURSES_INCLUDE_DIRS})
+target_compile_options(slgp_explorer PRIVATE ${CURSES_CFLAGS})
+target_link_libraries(slgp_explorer PUBLIC slgp_engine slgp_render PRIVATE ${CURSES_LIBRARIES})
+target_sources(slgp PRIVATE explore_command.cpp)
+target_link_libraries(slgp PRIVATE slgp_explorer)
+# Reproduction pipeline (issue 9): reproduce, report.
+target_sources(slgp PRIVATE reproduce_command.cpp reproduce/profile.cpp reproduce/pipeline.cpp reproduce/report.cpp reproduce/report_writer.cpp reproduce/figures.cpp reproduce/jobs.cpp reproduce/json_files.cpp)

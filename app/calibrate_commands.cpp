@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "cli_common.h"
+#include "command_runs.h"
 #include "commands.h"
 #include "model_options.h"
 #include "run_folder.h"
@@ -65,17 +66,6 @@ void write_text_file(const std::string& path, const std::string& text) {
   out.commit();
 }
 
-struct CalibrateOptions {
-  ModelOptions models;
-  std::string data, out, method = "slgp", epsilon = "one-step";
-  std::vector<std::string> settings;
-  cal::CalibrationConfig config;
-  cal::CollectionConfig collection;
-  std::optional<double> delta;
-  std::optional<double> initial_threshold;
-  bool no_open_loop = false, json = false;
-};
-
 // ε_wm for Corollary 5.6, known before any planner data exist.
 double epsilon_for_delta(const std::string& name, const models::WorldModelMetrics& m, int horizon) {
   if (name == "one-step") return m.one_step_rmse;
@@ -87,6 +77,8 @@ double epsilon_for_delta(const std::string& name, const models::WorldModelMetric
   }
   throw Error(fmt::format("--epsilon must be one-step, one-step-euclidean or horizon (got '{}')", name));
 }
+
+}  // namespace
 
 void run_calibrate(CalibrateOptions o) {
   const std::string out = resolve_path(o.out, o.models.run, &RunFolder::calibration, "--out");
@@ -228,11 +220,13 @@ void run_calibrate(CalibrateOptions o) {
     fmt::print("\nwrote {}/report.json, {}/report.md{}\n", out, out,
                report.certified ? fmt::format(", {}/threshold.json", out) : std::string());
   }
-  if (!report.certified) {
+  if (!report.certified && o.require_certified) {
     throw Error(fmt::format("no threshold was certified ({}); {}/threshold.json was not written", report.rounds.note,
                             out));
   }
 }
+
+namespace {
 
 struct SampleComplexityOptions {
   int k = 10;

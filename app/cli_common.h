@@ -16,6 +16,9 @@ namespace slgp::app {
 
 // Parses "a,b,c" into exactly `count` finite floats; throws slgp::Error naming
 // the option (e.g. "--state expects 4 numbers x,y,vx,vy, got '1,2'").
+// "a,b,,c" -> {"a", "b", "c"} (empty items dropped).
+std::vector<std::string> split_list(const std::string& text);
+
 std::vector<float> parse_numbers(const std::string& text, size_t count, const std::string& option,
                                  const std::string& names);
 

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "cli_common.h"
+#include "command_runs.h"
 #include "commands.h"
 #include "lang_options.h"
 #include "run_folder.h"
@@ -26,16 +27,10 @@ namespace fs = std::filesystem;
 // Exit status of `slgp match` for a rejected instruction (0: matched, 1: an error).
 constexpr int kRejectedExitCode = 3;
 
-struct TrainLangOptions {
-  std::string run, out, corpus, lexicon;
-  language::EncoderConfig encoder;
-  language::AlignerConfig aligner;
-  language::AlignerTrainConfig train;
-  bool json = false;
-};
-
 std::string default_corpus() { return render::find_asset("language/templates.txt").parent_path().string(); }
 std::string default_lexicon() { return render::find_asset("language/lexicon.json").string(); }
+
+}  // namespace
 
 void run_train_lang(const TrainLangOptions& o, const std::string& command_line) {
   const std::string out = resolve_path(o.out, o.run, &RunFolder::language, "--out");
@@ -141,6 +136,8 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
   }
   fmt::print("wrote {}, {}/metrics.json and {}/manifest.json\n", best_path, out, out);
 }
+
+namespace {
 
 struct MatchOptions {
   std::string run, instruction;

@@ -44,19 +44,6 @@ std::string LanguageOptions::aligner_path(const std::string& run) const {
   return render::find_asset(std::string("models/lang/") + kAlignerFile).string();
 }
 
-std::string describe_routes(const language::Match& m) {
-  if (m.routes.empty()) return "";
-  const int route = m.routes.front();
-  const cd::Door& a = cd::door_with_color(cd::Wall::kA, cd::route_color_a(route));
-  if (m.one_door) {
-    return fmt::format("routes {}, {}, {}: the {} door at wall A (x {:.1f}), any door at wall B", m.routes[0],
-                       m.routes[1], m.routes[2], cd::color_name(a.color), a.x_center);
-  }
-  const cd::Door& b = cd::door_with_color(cd::Wall::kB, cd::route_color_b(route));
-  return fmt::format("route {}: the {} door at wall A (x {:.1f}), then the {} door at wall B (x {:.1f})", route,
-                     cd::color_name(a.color), a.x_center, cd::color_name(b.color), b.x_center);
-}
-
 std::string format_match(const language::Match& m, bool explain, const language::Aligner& aligner) {
   std::string out = fmt::format("instruction: {}\n", m.instruction);
   if (!m.analysis.tokens.empty()) {
@@ -82,7 +69,7 @@ std::string format_match(const language::Match& m, bool explain, const language:
     }
   }
   if (m.accepted) {
-    out += fmt::format("matched {}\n", describe_routes(m));
+    out += fmt::format("matched {}\n", language::describe_matched_routes(m));
     const auto& t = *m.lateral_targets;
     out += std::isnan(t[1])
                ? fmt::format("lateral targets: x {:.2f} below wall A, then the goal's x\n", t[0])

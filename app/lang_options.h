@@ -1,7 +1,7 @@
 // Where a command finds the language aligner: `--lang DIR` (DIR/aligner.ckpt),
 // else RUN/lang/aligner.ckpt when `--run RUN` has one, else the bundled
-// assets/models/lang/aligner.ckpt. Also the text forms of a match shared by
-// `slgp match` and `slgp evaluate --per-route`.
+// assets/models/lang/aligner.ckpt. Also the text form of a match printed by
+// `slgp match`.
 #pragma once
 
 #include <string>
@@ -21,8 +21,6 @@ struct LanguageOptions {
   std::string aligner_path(const std::string& run) const;
 };
 
-// "green door at wall A (x 3.5), then blue door at wall B (x 15.5)" or the one-door form.
-std::string describe_routes(const language::Match& match);
 // The human-readable report of `slgp match`.
 std::string format_match(const language::Match& match, bool explain, const language::Aligner& aligner);
 

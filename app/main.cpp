@@ -22,12 +22,19 @@ int main(int argc, char** argv) {
   register_render_demo_command(app);
   register_lang_commands(app);
   register_calibrate_commands(app);
+  register_reproduce_commands(app);
+  register_explore_command(app);
+  std::string explorer_run;
+  app.add_option("--run", explorer_run, "Without a subcommand: open the explorer on this run folder's models");
   install_interrupt_handlers();
   try {
     app.parse(argc, argv);
-    if (app.get_subcommands().empty()) {
+    if (app.get_subcommands().empty() && !run_default_explorer(explorer_run)) {
+      // No terminal (a pipe, CI): the map and the commands instead of the explorer.
       print_map();
       std::cout << "\n" << app.help("", CLI::AppFormatMode::Normal);
+      std::cout << "\nOn a terminal `slgp` opens the explorer; `slgp explore --script FILE` runs its commands "
+                   "without one.\n";
     }
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

@@ -27,16 +27,6 @@ namespace {
 using json = nlohmann::ordered_json;
 namespace cd = colordoor;
 
-std::vector<std::string> split_list(const std::string& text) {
-  std::vector<std::string> items;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (!item.empty()) items.push_back(item);
-  }
-  return items;
-}
-
 void apply_settings(planner::Planner& p, const std::vector<std::string>& settings) {
   for (const std::string& s : settings) p.params().set_assignment(s);
   p.validate();

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "cli_common.h"
+#include "command_runs.h"
 #include "commands.h"
 #include "run_folder.h"
 #include "slgp/data/dataset.h"
@@ -59,14 +60,7 @@ json history_summary(const models::TrainingHistory& h) {
                               h.completed_epochs(), kept, resume_hint));
 }
 
-struct TrainWmOptions {
-  std::string data, run, out;
-  models::WorldModelConfig model;
-  models::WorldModelTrainConfig train;
-  models::ActionDecoderTrainConfig decoder;
-  int horizon = 30;
-  bool resume = false, json = false;
-};
+}  // namespace
 
 void run_train_wm(const TrainWmOptions& o) {
   const std::string data_path = resolve_path(o.data, o.run, &RunFolder::dataset, "--data");
@@ -163,11 +157,6 @@ void run_train_wm(const TrainWmOptions& o) {
   }
 }
 
-struct TrainClfOptions {
-  std::string data, run, wm, out;
-  models::ClassifierTrainConfig train;
-  bool no_class_weighting = false, resume = false, json = false;
-};
 
 void run_train_clf(const TrainClfOptions& o) {
   const std::string data_path = resolve_path(o.data, o.run, &RunFolder::dataset, "--data");
@@ -221,7 +210,6 @@ void run_train_clf(const TrainClfOptions& o) {
   fmt::print("wrote {}/metrics.json\n", out);
 }
 
-}  // namespace
 
 void register_train_commands(CLI::App& app) {
   {

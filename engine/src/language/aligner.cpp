@@ -617,4 +617,17 @@ AlignerTrainingResult train_aligner(const Corpus& corpus, const Lexicon& lexicon
   return result;
 }
 
+std::string describe_matched_routes(const Match& m) {
+  if (m.routes.empty()) return "";
+  const int route = m.routes.front();
+  const cd::Door& a = cd::door_with_color(cd::Wall::kA, cd::route_color_a(route));
+  if (m.one_door) {
+    return fmt::format("routes {}, {}, {}: the {} door at wall A (x {:.1f}), any door at wall B", m.routes[0],
+                       m.routes[1], m.routes[2], cd::color_name(a.color), a.x_center);
+  }
+  const cd::Door& b = cd::door_with_color(cd::Wall::kB, cd::route_color_b(route));
+  return fmt::format("route {}: the {} door at wall A (x {:.1f}), then the {} door at wall B (x {:.1f})", route,
+                     cd::color_name(a.color), a.x_center, cd::color_name(b.color), b.x_center);
+}
+
 }  // namespace slgp::language

@@ -179,4 +179,9 @@ AlignerTrainingResult train_aligner(const Corpus& corpus, const Lexicon& lexicon
                                     const std::string& best_path, const nlohmann::json& provenance,
                                     const models::EpochFn& on_epoch, const CancelToken* cancel);
 
+// The doors of a match in words: "route 5: the blue door at wall A (x 9.5),
+// then the red door at wall B (x 3.5)", or the one-door form listing the
+// three routes; empty for a rejection.
+std::string describe_matched_routes(const Match& match);
+
 }  // namespace slgp::language

@@ -1,0 +1,67 @@
+// The options and bodies of the model-building commands (train-wm,
+// train-clf, train-lang, calibrate), callable without the command line so
+// `slgp reproduce` runs exactly what the commands run and writes the same
+// files. The commands register their flags onto these structs.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "model_options.h"
+#include "slgp/engine/calibration/calibration.h"
+#include "slgp/engine/language/aligner.h"
+#include "slgp/engine/models/action_decoder.h"
+#include "slgp/engine/models/safety_classifier.h"
+#include "slgp/engine/models/train_world_model.h"
+
+namespace slgp::app {
+
+struct TrainWmOptions {
+  std::string data, run, out;
+  models::WorldModelConfig model;
+  models::WorldModelTrainConfig train;
+  models::ActionDecoderTrainConfig decoder;
+  int horizon = 30;
+  bool resume = false, json = false;
+};
+// Trains the world model (the dropout variant when model.dropout > 0), then
+// the action decoder; writes OUT/metrics[_dropout].json last.
+void run_train_wm(const TrainWmOptions& options);
+
+struct TrainClfOptions {
+  std::string data, run, wm, out;
+  models::ClassifierTrainConfig train;
+  bool no_class_weighting = false, resume = false, json = false;
+};
+// Trains the safety classifier; writes OUT/metrics.json last.
+void run_train_clf(const TrainClfOptions& options);
+
+struct TrainLangOptions {
+  std::string run, out, corpus, lexicon;
+  language::EncoderConfig encoder;
+  language::AlignerConfig aligner;
+  language::AlignerTrainConfig train;
+  bool json = false;
+};
+// Trains the language aligner; writes OUT/metrics.json and OUT/manifest.json last.
+void run_train_lang(const TrainLangOptions& options, const std::string& command_line);
+
+struct CalibrateOptions {
+  ModelOptions models;
+  std::string data, out, method = "slgp", epsilon = "one-step";
+  std::vector<std::string> settings;
+  calibration::CalibrationConfig config;
+  calibration::CollectionConfig collection;
+  std::optional<double> delta;
+  std::optional<double> initial_threshold;
+  bool no_open_loop = false, json = false;
+  // false: an uncertified calibration writes its report and returns (no
+  // threshold.json) instead of throwing; the pipeline records it and goes on.
+  bool require_certified = true;
+};
+// Planner-induced calibration; writes OUT/report.json, OUT/report.md and,
+// when certified, OUT/threshold.json.
+void run_calibrate(CalibrateOptions options);
+
+}  // namespace slgp::app

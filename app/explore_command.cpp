@@ -1,0 +1,117 @@
+// `slgp explore` (and `slgp` with no subcommand): the interactive explorer on
+// the bundled models or a run's, its script mode (`--script FILE`, or stdin
+// when it is not a terminal) and `--measure` (keypress-to-screen latency of a
+// CEM step). The explorer itself lives in app/explorer/.
+#include <unistd.h>
+
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "explorer/explorer_session.h"
+#include "explorer/screen.h"
+#include "explorer/script_mode.h"
+#include "explorer/tui.h"
+#include "lang_options.h"
+#include "model_options.h"
+#include "slgp/engine/error.h"
+
+namespace slgp::app {
+namespace {
+
+struct ExploreOptions {
+  ModelOptions models;
+  LanguageOptions language;
+  std::string method = "slgp_lang", script, measure_size = "120x40";
+  uint64_t seed = 0;
+  bool measure = false, ascii = false, no_color = false;
+  int measure_repetitions = 200;
+};
+
+explorer::ExplorerConfig explorer_config(const ExploreOptions& o) {
+  explorer::ExplorerConfig c;
+  c.wm_dir = o.models.wm_dir();
+  c.clf_dir = o.models.clf_dir();
+  c.calib_dir = o.models.calib_dir();
+  try {
+    c.aligner_path = o.language.aligner_path(o.models.run);
+  } catch (const Error&) {
+    c.aligner_path = "";  // the session says that instructions cannot be matched
+  }
+  c.bundled = o.models.run.empty() && o.models.wm.empty() && o.models.clf.empty();
+  c.models_label = c.bundled ? "bundled models (assets/models)" : fmt::format("run {}", o.models.run.empty() ? c.wm_dir : o.models.run);
+  c.method = o.method;
+  c.seed = o.seed;
+  return c;
+}
+
+void run_measure(explorer::ExplorerSession& session, const ExploreOptions& o) {
+  int width = 0, height = 0;
+  char x = 0;
+  std::istringstream in(o.measure_size);
+  if (!(in >> width >> x >> height) || x != 'x' || width < explorer::kMinScreenWidth ||
+      height < explorer::kMinScreenHeight || width > 1000 || height > 1000) {
+    throw Error(fmt::format("--measure-size must be WIDTHxHEIGHT, at least {}x{} (got '{}')",
+                            explorer::kMinScreenWidth, explorer::kMinScreenHeight, o.measure_size));
+  }
+  if (o.measure_repetitions < 1) throw Error("--repetitions must be positive");
+  const explorer::LatencyReport r = explorer::measure_latency(session, o.measure_repetitions, width, height);
+  fmt::print("keypress -> screen for `step` ({} method, {} repetitions, {}x{} screen{}):\n", session.method(),
+             r.repetitions, r.width, r.height, r.with_curses ? ", ncurses to /dev/null" : ", composition only");
+  fmt::print("  total    median {:.2f} ms, p95 {:.2f} ms, max {:.2f} ms\n", r.median_ms, r.p95_ms, r.max_ms);
+  fmt::print("  parts    step {:.2f} ms, compose {:.2f} ms, draw {:.2f} ms (medians)\n", r.step_median_ms,
+             r.compose_median_ms, r.draw_median_ms);
+}
+
+void run_explore(const ExploreOptions& o) {
+  const bool interactive_terminal = ::isatty(STDIN_FILENO) == 1 && ::isatty(STDOUT_FILENO) == 1;
+  explorer::ExplorerSession session(explorer_config(o));
+  if (o.measure) return run_measure(session, o);
+  int status = 0;
+  if (!o.script.empty()) {
+    std::ifstream file(o.script);
+    if (!file) throw Error(fmt::format("cannot read the script {}", o.script));
+    status = explorer::run_script(session, file, std::cout);
+  } else if (!interactive_terminal) {
+    status = explorer::run_script(session, std::cin, std::cout);
+  } else {
+    status = explorer::run_tui(session, {o.ascii, o.no_color});
+  }
+  std::cout.flush();
+  if (status != 0) throw CLI::RuntimeError(status);
+}
+
+}  // namespace
+
+void register_explore_command(CLI::App& app) {
+  auto o = std::make_shared<ExploreOptions>();
+  auto* cmd = app.add_subcommand("explore", "The interactive explorer (also `slgp` alone); --script for a transcript");
+  o->models.add_to(cmd);
+  o->language.add_to(cmd);
+  cmd->add_option("--script", o->script, "Run the commands in FILE without a terminal and print a transcript");
+  cmd->add_option("--method", o->method, "Planner to start with")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Planner seed")->capture_default_str();
+  cmd->add_flag("--ascii", o->ascii, "No Unicode box drawing, bars or sparklines");
+  cmd->add_flag("--no-color", o->no_color, "No colours (also $NO_COLOR)");
+  cmd->add_flag("--measure", o->measure, "Time keypress -> screen for a CEM step and exit");
+  cmd->add_option("--measure-size", o->measure_size, "Screen size for --measure")->capture_default_str();
+  cmd->add_option("--repetitions", o->measure_repetitions, "Steps timed by --measure")->capture_default_str();
+  cmd->footer("Without --script, stdin that is not a terminal is read as a script. Exit status: 0, or 1 when a "
+              "script command failed. docs/EXPLORER.md lists the commands and keys.");
+  cmd->callback([o] { run_explore(*o); });
+}
+
+bool run_default_explorer(const std::string& run) {
+  if (::isatty(STDIN_FILENO) != 1 || ::isatty(STDOUT_FILENO) != 1) return false;
+  ExploreOptions o;
+  o.models.run = run;
+  run_explore(o);
+  return true;
+}
+
+}  // namespace slgp::app

@@ -1,0 +1,780 @@
+// The explorer's interpreter (see explorer_session.h): command parsing and
+// execution over the planner, the simulator, the aligner and the figure
+// renderer. Every command catches its own errors into the log.
+#include "explorer/explorer_session.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "explorer/screen.h"
+#include "slgp/engine/error.h"
+#include "slgp/engine/planner/episode.h"
+#include "slgp/render/figures.h"
+#include "slgp/render/gl_renderer.h"
+
+namespace slgp::explorer {
+namespace {
+
+namespace cd = colordoor;
+constexpr size_t kMaxLogLines = 1000;
+constexpr int kMaxStepsPerCommand = 1000;
+
+const std::vector<CommandHelp> kCommands = {
+    {"help", "help [command]", "list the commands, or explain one"},
+    {"step", "step [n]", "run n CEM iterations (default 1) and show each; a new planning call starts when one is done"},
+    {"plan", "plan", "run a full planning call (every iteration) from the current state"},
+    {"exec", "exec [n]", "execute n MPC steps (default 1): plan from the true state, apply the first action"},
+    {"play", "play [max_steps]", "run the episode until the goal or the step limit (800); any key stops it"},
+    {"reset", "reset [seed]", "put the agent back at the start, clear the path and reseed the planner"},
+    {"start", "start x,y", "move the start (and the agent) to a free position, then reset"},
+    {"goal", "goal x,y", "move the goal to a free position"},
+    {"method", "method [name]", "switch the planner (no name: list the methods)"},
+    {"set", "set key value", "set a planner parameter (range-checked; `show params` lists them)"},
+    {"show", "show params|methods|state", "print the planner's parameters, the methods or the state"},
+    {"export", "export maze|rollouts|confusion|safemass FILE.png", "write a figure through the renderer"},
+    {"map", "map", "print the maze with the samples, the plan and the path as text"},
+    {"status", "status", "print the CEM state"},
+    {"clear", "clear", "drop the instruction (plan to the goal only)"},
+    {"quit", "quit", "leave the explorer"},
+};
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::vector<std::string> split_words(const std::string& line) {
+  std::vector<std::string> words;
+  std::istringstream in(line);
+  std::string w;
+  while (in >> w) words.push_back(w);
+  return words;
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::optional<std::string> nearest_command(const std::string& word) {
+  std::optional<std::string> best;
+  size_t best_distance = 3;
+  for (const auto& c : kCommands) {
+    const size_t d = edit_distance(word, c.name);
+    if (d < best_distance) best_distance = d, best = c.name;
+  }
+  return best;
+}
+
+// A whole-string integer in [lo, hi]; throws slgp::Error naming `what`.
+int parse_int(const std::string& text, int lo, int hi, const std::string& what) {
+  size_t used = 0;
+  long value = 0;
+  try {
+    value = std::stol(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty()) throw Error(fmt::format("{} must be a whole number (got '{}')", what, text));
+  if (value < lo || value > hi) throw Error(fmt::format("{} must be in [{}, {}] (got {})", what, lo, hi, value));
+  return static_cast<int>(value);
+}
+
+// "x,y" or "x y" (or "x, y") as two finite floats.
+std::array<float, 2> parse_point(const std::vector<std::string>& args, const std::string& command) {
+  std::string joined;
+  for (const auto& a : args) joined += (joined.empty() ? "" : ",") + a;
+  std::vector<float> values;
+  std::stringstream in(joined);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    item = trim(item);
+    if (item.empty()) continue;
+    char* end = nullptr;
+    const float v = std::strtof(item.c_str(), &end);
+    if (end != item.c_str() + item.size() || !std::isfinite(v)) {
+      throw Error(fmt::format("{} expects two numbers x,y; '{}' is not a number", command, item));
+    }
+    values.push_back(v);
+  }
+  if (values.size() != 2) throw Error(fmt::format("{} expects two numbers x,y (e.g. `{} 9.5,3`)", command, command));
+  const float limit = static_cast<float>(cd::kGridSize);
+  if (values[0] < 0 || values[0] >= limit || values[1] < 0 || values[1] >= limit) {
+    throw Error(fmt::format("{} ({}, {}) is outside the maze [0, {})²", command, values[0], values[1], cd::kGridSize));
+  }
+  if (cd::disc_overlaps_wall(values[0], values[1])) {
+    throw Error(fmt::format("{} ({}, {}) is not free: the agent would overlap a wall", command, values[0], values[1]));
+  }
+  return {values[0], values[1]};
+}
+
+std::string route_doors(int route) {
+  return fmt::format("{}, {}", cd::color_name(cd::route_color_a(route)), cd::color_name(cd::route_color_b(route)));
+}
+
+std::string param_or_dash(const planner::ParamTable& table, const char* name) {
+  return table.find(name) ? table.get(name) : std::string("-");
+}
+
+bool ends_with_png(const std::string& path) {
+  return path.size() > 4 && lower(path.substr(path.size() - 4)) == ".png";
+}
+
+}  // namespace
+
+const std::vector<CommandHelp>& command_table() { return kCommands; }
+
+std::vector<std::string> command_names() {
+  std::vector<std::string> names;
+  for (const auto& c : kCommands) names.emplace_back(c.name);
+  return names;
+}
+
+std::vector<std::string> export_kinds() { return {"maze", "rollouts", "confusion", "safemass"}; }
+
+ExplorerSession::ExplorerSession(const ExplorerConfig& config) : config_(config), rng_(config.seed), seed_(config.seed) {
+  try {
+    models_ = planner::load_planning_models(config.wm_dir, config.clf_dir, config.calib_dir);
+  } catch (const Error& e) {
+    if (config.bundled) {
+      throw Error(fmt::format(
+          "the bundled models do not load with this build: {}\n"
+          "Retrain them with the pipeline (about an hour on 8 cores):\n"
+          "  slgp collect --run runs/mine && slgp train-wm --run runs/mine && slgp train-wm --run runs/mine "
+          "--dropout 0.1 && slgp train-clf --run runs/mine && slgp train-lang --run runs/mine\n"
+          "then start the explorer on them with `slgp --run runs/mine` (or copy runs/mine/{{wm,clf,lang}} into "
+          "assets/models/)",
+          e.what()));
+    }
+    throw Error(fmt::format("the models of {} do not load: {}", config.models_label, e.what()));
+  }
+  try {
+    aligner_ = language::Aligner::load_file(config.aligner_path);
+  } catch (const Error& e) {
+    aligner_error_ = fmt::format(
+        "no language aligner ({}); instructions cannot be matched: train one with `slgp train-lang --run DIR`",
+        e.what());
+  }
+  method_ = config.method;
+  planner_ = planner::make_planner(method_, models_);
+  planner_->validate();
+  path_.push_back(state_);
+  push_log({LogKind::kInfo, fmt::format("models: {} ({}); tau {:.3f} ({})", config.models_label,
+                                        models_.description.empty() ? config.wm_dir : models_.description,
+                                        models_.threshold, models_.threshold_source)});
+  if (!aligner_error_.empty()) push_log({LogKind::kError, aligner_error_});
+  push_log({LogKind::kInfo, fmt::format("method {}: {}", method_, planner::method_description(method_))});
+  push_log({LogKind::kInfo, "type an instruction (e.g. \"go through the red door, then the green door\"), "
+                            "`step`, `exec`, `play`, or `help`"});
+}
+
+ExplorerSession::~ExplorerSession() = default;
+
+bool ExplorerSession::reached_goal() const { return cd::reached_goal(state_, goal_x_, goal_y_); }
+
+bool ExplorerSession::following_instruction() const {
+  return match_ && match_->accepted && match_->lateral_targets && planner::method_uses_language(method_);
+}
+
+const planner::Plan* ExplorerSession::best_plan() const {
+  if (!has_report_ || !planner_->best().valid) return nullptr;
+  return &planner_->best();
+}
+
+planner::PlanningProblem ExplorerSession::problem() const {
+  planner::PlanningProblem p{state_, goal_x_, goal_y_, std::nullopt};
+  if (following_instruction()) p.lateral_targets = match_->lateral_targets;
+  return p;
+}
+
+void ExplorerSession::push_log(LogLine line) {
+  log_.push_back(std::move(line));
+  while (log_.size() > kMaxLogLines) log_.pop_front();
+}
+
+void ExplorerSession::add(CommandResult& result, LogKind kind, std::string text) {
+  // Multi-line text becomes several log lines.
+  std::istringstream in(text);
+  std::string line;
+  bool any = false;
+  while (std::getline(in, line)) {
+    any = true;
+    result.lines.push_back({kind, line});
+    push_log({kind, line});
+  }
+  if (!any) {
+    result.lines.push_back({kind, ""});
+    push_log({kind, ""});
+  }
+  result.changed |= kChangedLog;
+}
+
+void ExplorerSession::invalidate_plan() {
+  planning_open_ = false;
+  plan_complete_ = false;
+}
+
+void ExplorerSession::begin_planning() {
+  planner_->validate();
+  planner_->begin(problem(), rng_);
+  planning_open_ = true;
+  plan_complete_ = false;
+  safe_mass_history_.clear();
+}
+
+const planner::IterationReport& ExplorerSession::iterate_once() {
+  if (!planning_open_ || plan_complete_) begin_planning();
+  const planner::IterationReport& r = planner_->iterate(rng_);
+  has_report_ = true;
+  safe_mass_history_.push_back(r.safe_mass);
+  plan_complete_ = planner_->iterations_done() >= planner_->iterations_per_plan();
+  return r;
+}
+
+void ExplorerSession::execute_one_step() {
+  if (!planning_open_ || !plan_complete_) {
+    if (!planning_open_) begin_planning();
+    while (!plan_complete_) iterate_once();
+  }
+  const cd::Action action = planner_->first_action(state_);
+  const cd::StepResult r = cd::step(state_, action);
+  tracker_.observe(state_, r.next);
+  state_ = r.next;
+  path_.push_back(state_);
+  invalidate_plan();
+}
+
+void ExplorerSession::record_episode() {
+  if (episode_recorded_ || steps_executed() == 0) return;
+  EpisodeRecord e;
+  if (match_ && match_->accepted && !match_->one_door && !match_->routes.empty()) e.instructed_route = match_->routes[0];
+  e.route = tracker_.route();
+  e.success = reached_goal();
+  e.steps = steps_executed();
+  episodes_.push_back(e);
+  episode_recorded_ = true;
+}
+
+void ExplorerSession::finish_episode_if_over(CommandResult* result) {
+  const bool goal = reached_goal();
+  const bool limit = steps_executed() >= cd::kMaxEpisodeSteps;
+  if (!goal && !limit) return;
+  const bool already = episode_recorded_;
+  record_episode();
+  if (already || !result) return;
+  const int route = tracker_.route();
+  std::string route_text = route >= 0 ? fmt::format("route {} ({})", route, route_doors(route)) : "no full route";
+  if (episodes_.back().instructed_route >= 0) {
+    route_text += episodes_.back().instructed_route == route ? ", as instructed" : ", NOT the instructed route";
+  }
+  add(*result, LogKind::kResult,
+      goal ? fmt::format("goal reached in {} steps, {}", steps_executed(), route_text)
+           : fmt::format("step limit ({}) reached, {:.2f} from the goal, {}", cd::kMaxEpisodeSteps,
+                         cd::goal_distance(state_, goal_x_, goal_y_), route_text));
+}
+
+std::string ExplorerSession::iteration_line(const planner::IterationReport& r) const {
+  return fmt::format("iter {}/{}: safe mass {:.3f}, feasible {}/{}, best {:.4f}, elite mean {:.4f}{}, {:.2f} ms",
+                     r.iteration, planner_->iterations_per_plan(), r.safe_mass, r.feasible, r.samples, r.best_cost,
+                     r.elite_mean_cost, r.fell_back ? ", fallback" : "", r.milliseconds);
+}
+
+CommandResult ExplorerSession::execute(const std::string& raw_line, bool interactive) {
+  CommandResult result;
+  std::string line = trim(raw_line);
+  if (line.empty()) return result;
+  bool forced_command = false;
+  if (line[0] == ':' || line[0] == '/') {
+    line = trim(line.substr(1));
+    forced_command = true;
+  }
+  result.lines.push_back({LogKind::kCommand, "> " + line});
+  push_log(result.lines.back());
+  result.changed |= kChangedLog;
+  try {
+    if (playing_) stop_play();
+    const std::vector<std::string> words = split_words(line);
+    const std::string name = words.empty() ? "" : lower(words[0]);
+    const auto names = command_names();
+    const bool is_command = std::find(names.begin(), names.end(), name) != names.end() || name == "exit";
+    if (is_command) {
+      run_command(name == "exit" ? "quit" : name, std::vector<std::string>(words.begin() + 1, words.end()), interactive,
+                  result);
+    } else if (forced_command) {
+      const auto near = nearest_command(name);
+      throw Error(fmt::format("unknown command '{}'{}; `help` lists the commands", name,
+                              near ? fmt::format(" (did you mean `{}`?)", *near) : ""));
+    } else {
+      // Plain text is an instruction, unless it is a short near-miss of a command.
+      const auto near = words.size() <= 3 ? nearest_command(name) : std::nullopt;
+      if (near && aligner_) {
+        const language::Match probe = aligner_->match(line);
+        if (!probe.accepted) {
+          throw Error(fmt::format("unknown command '{}' (did you mean `{}`?); `help` lists the commands", name, *near));
+        }
+      }
+      set_instruction(line, result);
+    }
+  } catch (const Error& e) {
+    result.ok = false;
+    add(result, LogKind::kError, fmt::format("error: {}", e.what()));
+  } catch (const std::exception& e) {
+    result.ok = false;
+    add(result, LogKind::kError, fmt::format("internal error: {}", e.what()));
+  }
+  return result;
+}
+
+void ExplorerSession::run_command(const std::string& name, const std::vector<std::string>& args, bool interactive,
+                                  CommandResult& result) {
+  auto no_args = [&] {
+    if (!args.empty()) throw Error(fmt::format("`{}` takes no arguments (got '{}')", name, fmt::join(args, " ")));
+  };
+  if (name == "help") return cmd_help(args, result);
+  if (name == "step") return cmd_step(args, result);
+  if (name == "plan") return no_args(), cmd_plan(result);
+  if (name == "exec") return cmd_exec(args, result);
+  if (name == "play") {
+    if (args.size() > 1) throw Error("usage: play [max_steps]");
+    const int max_steps =
+        args.empty() ? cd::kMaxEpisodeSteps : parse_int(args[0], 1, cd::kMaxEpisodeSteps, "play's step limit");
+    return cmd_play(interactive, max_steps, result);
+  }
+  if (name == "reset") return cmd_reset(args, result);
+  if (name == "start" || name == "goal") return cmd_position(name, args, result);
+  if (name == "method") return cmd_method(args, result);
+  if (name == "set") return cmd_set(args, result);
+  if (name == "show") return cmd_show(args, result);
+  if (name == "export") return cmd_export(args, result);
+  if (name == "map") {
+    no_args();
+    for (const std::string& l : map_lines()) add(result, LogKind::kResult, l);
+    return;
+  }
+  if (name == "status") return no_args(), cmd_status(result);
+  if (name == "clear") {
+    no_args();
+    instruction_.clear();
+    match_.reset();
+    invalidate_plan();
+    result.changed |= kChangedInstruction;
+    return add(result, LogKind::kResult, "instruction cleared: the planner steers to the goal only");
+  }
+  if (name == "quit") {
+    no_args();
+    result.quit = true;
+    return;
+  }
+  throw Error(fmt::format("unknown command '{}'", name));
+}
+
+void ExplorerSession::set_instruction(const std::string& text, CommandResult& result) {
+  if (!aligner_) throw Error(aligner_error_);
+  match_ = aligner_->match(text);
+  instruction_ = match_->instruction;
+  invalidate_plan();
+  result.changed |= kChangedInstruction | kChangedMap;
+  const language::Match& m = *match_;
+  for (const auto& [typed, fixed] : m.analysis.corrections) {
+    add(result, LogKind::kInfo, fmt::format("corrected '{}' -> '{}'", typed, fixed));
+  }
+  if (m.accepted) {
+    add(result, LogKind::kResult, fmt::format("matched {}", language::describe_matched_routes(m)));
+    if (!planner::method_uses_language(method_)) {
+      add(result, LogKind::kInfo,
+          fmt::format("note: {} does not follow instructions; `method slgp_lang` does", method_));
+    }
+    return;
+  }
+  std::string text_out = fmt::format("rejected ({}): {}", language::rejection_code(m.rejection), m.reason);
+  add(result, LogKind::kError, text_out);
+  if (m.has_signature) {
+    std::string nearest;
+    for (const auto& s : m.nearest(3)) {
+      nearest += fmt::format("{}route {} ({}) at {:.2f}", nearest.empty() ? "" : "; ", s.route, route_doors(s.route),
+                             s.distance);
+    }
+    add(result, LogKind::kInfo, "nearest candidates: " + nearest);
+  }
+  add(result, LogKind::kInfo, "the planner steers to the goal without an instruction until one matches");
+}
+
+void ExplorerSession::cmd_step(const std::vector<std::string>& args, CommandResult& result) {
+  if (args.size() > 1) throw Error("usage: step [n]");
+  const int n = args.empty() ? 1 : parse_int(args[0], 1, kMaxStepsPerCommand, "step's count");
+  for (int i = 0; i < n; ++i) {
+    const bool new_call = !planning_open_ || plan_complete_;
+    if (new_call) {
+      add(result, LogKind::kInfo,
+          fmt::format("planning call from ({:.2f}, {:.2f}) to the goal ({:.2f}, {:.2f}){}", state_.x, state_.y,
+                      goal_x_, goal_y_, following_instruction() ? " following the instruction" : ""));
+    }
+    add(result, LogKind::kResult, iteration_line(iterate_once()));
+  }
+  if (plan_complete_) {
+    const planner::Plan& best = planner_->best();
+    const auto last = best.states.cols() - 1;
+    add(result, LogKind::kResult,
+        fmt::format("plan done: cost {:.4f}, min safety {:.3f}, ends at ({:.2f}, {:.2f}); `exec` executes it",
+                    best.cost, best.min_safety, best.states(0, last), best.states(1, last)));
+  }
+  result.changed |= kChangedCem | kChangedMap;
+}
+
+void ExplorerSession::cmd_plan(CommandResult& result) {
+  begin_planning();
+  add(result, LogKind::kInfo,
+      fmt::format("planning call from ({:.2f}, {:.2f}) to the goal ({:.2f}, {:.2f}){}", state_.x, state_.y, goal_x_,
+                  goal_y_, following_instruction() ? " following the instruction" : ""));
+  while (!plan_complete_) add(result, LogKind::kResult, iteration_line(iterate_once()));
+  const planner::Plan& best = planner_->best();
+  const auto last = best.states.cols() - 1;
+  const cd::Action action = planner_->first_action(state_);
+  add(result, LogKind::kResult,
+      fmt::format("best plan: cost {:.4f}, min safety {:.3f}, ends at ({:.2f}, {:.2f}); first action ({:.3f}, {:.3f})",
+                  best.cost, best.min_safety, best.states(0, last), best.states(1, last), action.ax, action.ay));
+  result.changed |= kChangedCem | kChangedMap;
+}
+
+void ExplorerSession::cmd_exec(const std::vector<std::string>& args, CommandResult& result) {
+  if (args.size() > 1) throw Error("usage: exec [n]");
+  const int n = args.empty() ? 1 : parse_int(args[0], 1, cd::kMaxEpisodeSteps, "exec's count");
+  if (reached_goal() || steps_executed() >= cd::kMaxEpisodeSteps) {
+    throw Error("the episode is over (goal or step limit): `reset` starts it again");
+  }
+  int done = 0;
+  for (; done < n && !reached_goal() && steps_executed() < cd::kMaxEpisodeSteps; ++done) execute_one_step();
+  const planner::IterationReport* r = last_report();
+  add(result, LogKind::kResult,
+      fmt::format("executed {} step{}: step {}, at ({:.2f}, {:.2f}) v ({:.2f}, {:.2f}), {:.2f} from the goal{}", done,
+                  done == 1 ? "" : "s", steps_executed(), state_.x, state_.y, state_.vx, state_.vy,
+                  cd::goal_distance(state_, goal_x_, goal_y_),
+                  r ? fmt::format(", last safe mass {:.3f}", r->safe_mass) : ""));
+  finish_episode_if_over(&result);
+  result.changed |= kChangedCem | kChangedMap;
+}
+
+void ExplorerSession::cmd_play(bool interactive, int max_steps, CommandResult& result) {
+  if (reached_goal() || steps_executed() >= cd::kMaxEpisodeSteps) {
+    throw Error("the episode is over (goal or step limit): `reset` starts it again");
+  }
+  play_started_at_ = steps_executed();
+  playing_limit_ = std::min(cd::kMaxEpisodeSteps, steps_executed() + max_steps);
+  add(result, LogKind::kInfo,
+      fmt::format("playing {} from step {}{}", method_, steps_executed(),
+                  interactive ? " (any key stops)" : ""));
+  if (interactive) {
+    playing_ = true;
+    result.start_play = true;
+    return;
+  }
+  while (!reached_goal() && steps_executed() < playing_limit_) execute_one_step();
+  add(result, LogKind::kResult,
+      fmt::format("played {} steps: at ({:.2f}, {:.2f}), {:.2f} from the goal", steps_executed() - play_started_at_,
+                  state_.x, state_.y, cd::goal_distance(state_, goal_x_, goal_y_)));
+  finish_episode_if_over(&result);
+  result.changed |= kChangedCem | kChangedMap;
+}
+
+bool ExplorerSession::play_step() {
+  if (!playing_) return false;
+  try {
+    execute_one_step();
+  } catch (const std::exception& e) {
+    playing_ = false;
+    push_log({LogKind::kError, fmt::format("error: {}", e.what())});
+    return false;
+  }
+  if (reached_goal() || steps_executed() >= playing_limit_) {
+    playing_ = false;
+    CommandResult r;
+    add(r, LogKind::kResult,
+        fmt::format("played {} steps: at ({:.2f}, {:.2f}), {:.2f} from the goal", steps_executed() - play_started_at_,
+                    state_.x, state_.y, cd::goal_distance(state_, goal_x_, goal_y_)));
+    finish_episode_if_over(&r);
+    return false;
+  }
+  return true;
+}
+
+void ExplorerSession::stop_play() {
+  if (!playing_) return;
+  playing_ = false;
+  push_log({LogKind::kInfo, fmt::format("play stopped after {} steps, at step {}", steps_executed() - play_started_at_,
+                                        steps_executed())});
+}
+
+void ExplorerSession::cmd_reset(const std::vector<std::string>& args, CommandResult& result) {
+  if (args.size() > 1) throw Error("usage: reset [seed]");
+  if (!args.empty()) {
+    size_t used = 0;
+    unsigned long long value = 0;
+    try {
+      if (!args[0].empty() && args[0][0] != '-') value = std::stoull(args[0], &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != args[0].size()) {
+      throw Error(fmt::format("reset's seed must be a non-negative whole number (got '{}')", args[0]));
+    }
+    seed_ = value;
+  }
+  if (steps_executed() > 0 && !episode_recorded_) record_episode();
+  rng_.reseed(seed_);
+  state_ = start_;
+  path_.assign(1, state_);
+  tracker_.reset();
+  episode_recorded_ = false;
+  invalidate_plan();
+  has_report_ = false;
+  safe_mass_history_.clear();
+  playing_ = false;
+  add(result, LogKind::kResult,
+      fmt::format("reset: agent at the start ({:.2f}, {:.2f}), seed {}", start_.x, start_.y, seed_));
+  result.changed |= kChangedEverything;
+}
+
+void ExplorerSession::cmd_position(const std::string& which, const std::vector<std::string>& args,
+                                   CommandResult& result) {
+  const auto p = parse_point(args, which);
+  if (which == "start") {
+    start_ = {p[0], p[1], 0.0f, 0.0f};
+    cmd_reset({}, result);
+    return;
+  }
+  goal_x_ = p[0];
+  goal_y_ = p[1];
+  invalidate_plan();
+  add(result, LogKind::kResult, fmt::format("goal at ({:.2f}, {:.2f})", goal_x_, goal_y_));
+  result.changed |= kChangedMap | kChangedCem;
+}
+
+void ExplorerSession::cmd_method(const std::vector<std::string>& args, CommandResult& result) {
+  if (args.empty()) {
+    for (const auto& m : planner::method_names()) {
+      add(result, LogKind::kResult,
+          fmt::format("{} {:<11} {}", m == method_ ? "*" : " ", m, planner::method_description(m)));
+    }
+    return;
+  }
+  if (args.size() > 1) throw Error("usage: method NAME (`method` lists them)");
+  auto next = planner::make_planner(args[0], models_);
+  next->validate();
+  planner_ = std::move(next);
+  method_ = args[0];
+  invalidate_plan();
+  has_report_ = false;
+  safe_mass_history_.clear();
+  add(result, LogKind::kResult, fmt::format("method {}: {}", method_, planner::method_description(method_)));
+  if (match_ && match_->accepted && !planner::method_uses_language(method_)) {
+    add(result, LogKind::kInfo, fmt::format("note: {} ignores the instruction; slgp_lang follows it", method_));
+  }
+  result.changed |= kChangedEverything;
+}
+
+void ExplorerSession::cmd_set(const std::vector<std::string>& args, CommandResult& result) {
+  if (args.size() != 2) throw Error("usage: set key value (`show params` lists the keys and their ranges)");
+  planner::ParamTable& table = planner_->params();
+  if (!table.find(args[0])) {
+    throw Error(fmt::format("{} has no parameter '{}'; its parameters: {}", method_, args[0],
+                            fmt::join(table.names(), ", ")));
+  }
+  const std::string previous = table.get(args[0]);
+  table.set(args[0], args[1]);
+  try {
+    planner_->validate();
+  } catch (const Error&) {
+    table.set(args[0], previous);
+    throw;
+  }
+  invalidate_plan();
+  has_report_ = false;
+  safe_mass_history_.clear();
+  add(result, LogKind::kResult, fmt::format("{} = {} (was {})", args[0], table.get(args[0]), previous));
+  result.changed |= kChangedCem | kChangedMap;
+}
+
+void ExplorerSession::cmd_show(const std::vector<std::string>& args, CommandResult& result) {
+  const std::string what = args.empty() ? "params" : lower(args[0]);
+  if (args.size() > 1 || (what != "params" && what != "methods" && what != "state")) {
+    throw Error("usage: show params|methods|state");
+  }
+  if (what == "params") {
+    add(result, LogKind::kResult, fmt::format("{} parameters:", method_));
+    add(result, LogKind::kResult, planner_->params().describe());
+  } else if (what == "methods") {
+    cmd_method({}, result);
+  } else {
+    add(result, LogKind::kResult,
+        fmt::format("state ({:.3f}, {:.3f}) v ({:.3f}, {:.3f}), step {}, start ({:.2f}, {:.2f}), goal ({:.2f}, "
+                    "{:.2f}), {:.2f} from the goal, seed {}",
+                    state_.x, state_.y, state_.vx, state_.vy, steps_executed(), start_.x, start_.y, goal_x_, goal_y_,
+                    cd::goal_distance(state_, goal_x_, goal_y_), seed_));
+  }
+}
+
+void ExplorerSession::cmd_status(CommandResult& result) {
+  for (const std::string& l : cem_lines(*this, 200)) add(result, LogKind::kResult, l);
+}
+
+void ExplorerSession::cmd_export(const std::vector<std::string>& args, CommandResult& result) {
+  const auto kinds = export_kinds();
+  if (args.size() != 2 || std::find(kinds.begin(), kinds.end(), lower(args[0])) == kinds.end()) {
+    throw Error(fmt::format("usage: export {} FILE.png", fmt::join(kinds, "|")));
+  }
+  const std::string kind = lower(args[0]);
+  const std::string& path = args[1];
+  if (!ends_with_png(path)) throw Error(fmt::format("export writes PNG files: '{}' should end in .png", path));
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
+    throw Error(fmt::format("cannot write {}: the folder {} does not exist", path, parent.string()));
+  }
+  render::Scene scene = [&] {
+    auto to_points = [](const std::vector<cd::State>& states) {
+      std::vector<render::Point> points;
+      for (const auto& s : states) points.push_back({s.x, s.y});
+      return points;
+    };
+    if (kind == "maze" || kind == "rollouts") {
+      render::MazeFigureData data;
+      data.title = instruction_.empty() ? method_ : fmt::format("{}: \"{}\"", method_, instruction_);
+      data.executed_path = to_points(path_);
+      data.start = render::Point{start_.x, start_.y};
+      data.goal = render::Point{goal_x_, goal_y_};
+      data.agent = render::Point{state_.x, state_.y};
+      data.show_regions = true;
+      if (const planner::Plan* best = best_plan()) {
+        for (Eigen::Index t = 0; t < best->states.cols(); ++t) {
+          data.best_plan.push_back({best->states(0, t), best->states(1, t)});
+        }
+      }
+      if (kind == "rollouts") {
+        const planner::IterationReport* r = last_report();
+        if (!r) throw Error("no CEM iteration yet to draw: `step` first");
+        std::vector<bool> elite(static_cast<size_t>(r->samples), false);
+        for (int i : r->elite_indices) {
+          if (i >= 0 && i < r->samples) elite[static_cast<size_t>(i)] = true;
+        }
+        const Eigen::Index steps = r->rollouts.rows() / 4;
+        for (int i = 0; i < r->samples && i < r->rollouts.cols(); ++i) {
+          std::vector<render::Point> line;
+          for (Eigen::Index t = 0; t < steps; ++t) line.push_back({r->rollouts(4 * t, i), r->rollouts(4 * t + 1, i)});
+          (elite[static_cast<size_t>(i)] ? data.elites : data.samples).push_back(std::move(line));
+        }
+      }
+      return render::maze_figure(data);
+    }
+    if (kind == "confusion") {
+      render::ConfusionMatrixData data;
+      data.title = "route taken per instructed route (this session's episodes)";
+      data.counts.assign(cd::kNumRoutes, std::vector<int>(cd::kNumRoutes + 1, 0));
+      int counted = 0;
+      for (const auto& e : episodes_) {
+        if (e.instructed_route < 0) continue;
+        ++counted;
+        ++data.counts[static_cast<size_t>(e.instructed_route)][static_cast<size_t>(e.route >= 0 ? e.route : 9)];
+      }
+      if (counted == 0) {
+        throw Error("no finished episode with a two-door instruction yet: type one, `play`, then export again");
+      }
+      for (int r = 0; r < cd::kNumRoutes; ++r) {
+        const std::string label = fmt::format("{} {}{}", r, cd::color_name(cd::route_color_a(r)).substr(0, 1),
+                                              cd::color_name(cd::route_color_b(r)).substr(0, 1));
+        data.row_labels.push_back(label);
+        data.column_labels.push_back(label);
+      }
+      data.column_labels.push_back("none");
+      return render::confusion_matrix_figure(data);
+    }
+    // safemass
+    if (safe_mass_history_.empty()) throw Error("no CEM iteration yet: `step` or `plan` first");
+    render::LinePlotData data;
+    data.title = fmt::format("safe mass per CEM iteration ({}, N {}, tau {})", method_,
+                             param_or_dash(params(), "samples"), param_or_dash(params(), "tau"));
+    data.x_label = "iteration";
+    data.y_label = "safe mass";
+    render::LineSeries series;
+    series.name = method_;
+    series.markers = true;
+    for (size_t i = 0; i < safe_mass_history_.size(); ++i) {
+      series.x.push_back(static_cast<double>(i + 1));
+      series.y.push_back(safe_mass_history_[i]);
+    }
+    data.series.push_back(series);
+    data.y_range = render::Range{0.0, 1.0};
+    if (planner_->params().find("alpha")) {
+      const double alpha = std::stod(planner_->params().get("alpha"));
+      if (alpha > 0) {
+        // Iteration 1 samples the prior N(0, I): its safe mass estimates p_min.
+        data.reference_lines.push_back(
+            {alpha * safe_mass_history_.front(), true, fmt::format("alpha*p_min = {:.3f}", alpha * safe_mass_history_.front())});
+      }
+    }
+    return render::line_plot_figure(data);
+  }();
+  if (!renderer_) {
+    render::RendererOptions options;
+    options.platform = config_.egl_platform;
+    renderer_ = std::make_unique<render::Renderer>(options);
+  }
+  renderer_->render_png(scene, path);
+  add(result, LogKind::kResult, fmt::format("wrote {} ({}x{}, {})", path, scene.width(), scene.height(), kind));
+}
+
+void ExplorerSession::cmd_help(const std::vector<std::string>& args, CommandResult& result) {
+  if (args.size() > 1) throw Error("usage: help [command]");
+  if (!args.empty()) {
+    const std::string name = lower(args[0]);
+    for (const auto& c : kCommands) {
+      if (name == c.name) {
+        add(result, LogKind::kResult, fmt::format("{}: {}", c.usage, c.summary));
+        if (name == "set") add(result, LogKind::kResult, "keys: " + fmt::format("{}", fmt::join(planner_->params().names(), ", ")));
+        if (name == "method") add(result, LogKind::kResult, "methods: " + fmt::format("{}", fmt::join(planner::method_names(), ", ")));
+        return;
+      }
+    }
+    const auto near = nearest_command(name);
+    throw Error(fmt::format("no command '{}'{}", name, near ? fmt::format(" (did you mean `{}`?)", *near) : ""));
+  }
+  add(result, LogKind::kResult, "any other text is an instruction, e.g. \"go through the red door then the green door\"");
+  for (const auto& c : kCommands) add(result, LogKind::kResult, fmt::format("  {:<48} {}", c.usage, c.summary));
+  add(result, LogKind::kResult, "keys: F2 step, F3 exec, F4 play, F5 export maze, Tab completes, Up/Down history, "
+                                "F10 or Ctrl-C quits");
+}
+
+std::vector<std::string> ExplorerSession::map_lines() const {
+  const CellGrid grid = maze_cells(*this, /*unicode=*/false);
+  std::vector<std::string> lines;
+  for (int row = 0; row < grid.height(); ++row) {
+    std::string line;
+    for (int col = 0; col < grid.width(); ++col) line += static_cast<char>(grid.at(col, row).glyph);
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+}  // namespace slgp::explorer

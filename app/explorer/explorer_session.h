@@ -1,0 +1,192 @@
+// The explorer's interpreter: everything the explorer knows (models, the
+// planner, the simulator state, start and goal, the instruction and its
+// match, the executed path, the last CEM iteration, the log) and the commands
+// that change it. It knows nothing of terminals: the ncurses front end
+// (tui.h) and script mode (script_mode.h) both feed it lines of text and
+// draw or print what it holds. Bad input of any kind becomes an error line in
+// the log, never an exception out of execute().
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "slgp/engine/colordoor.h"
+#include "slgp/engine/language/aligner.h"
+#include "slgp/engine/planner/planner.h"
+#include "slgp/engine/rng.h"
+
+namespace slgp::render {
+class Renderer;
+}
+
+namespace slgp::explorer {
+
+// Where the models come from (paths resolved by the caller).
+struct ExplorerConfig {
+  std::string wm_dir, clf_dir, calib_dir, aligner_path;
+  std::string models_label = "bundled models";  // shown in the log ("bundled models", "run runs/full")
+  bool bundled = true;                           // the error on a model that does not load says how to retrain
+  std::string method = "slgp_lang";
+  uint64_t seed = 0;
+  std::string egl_platform;  // for export; empty: $SLGP_EGL_PLATFORM or auto
+};
+
+enum class LogKind { kInfo, kCommand, kResult, kError };
+struct LogLine {
+  LogKind kind = LogKind::kInfo;
+  std::string text;
+};
+
+// What a command changed, so a front end redraws only from state.
+enum Change : unsigned {
+  kChangedNothing = 0,
+  kChangedMap = 1u << 0,
+  kChangedInstruction = 1u << 1,
+  kChangedCem = 1u << 2,
+  kChangedLog = 1u << 3,
+  kChangedEverything = 0xFu,
+};
+
+struct CommandResult {
+  bool ok = true;           // false when the command failed (its error is in `lines`)
+  bool quit = false;        // `quit`
+  bool start_play = false;  // `play` in interactive mode: the front end calls play_step() until it returns false
+  unsigned changed = kChangedNothing;
+  std::vector<LogLine> lines;  // the lines this command added to the log
+};
+
+// One finished episode (goal reached, step limit, or a new reset after exec).
+struct EpisodeRecord {
+  int instructed_route = -1;  // -1: no two-door instruction
+  int route = -1;             // route taken (-1: a wall not crossed upward)
+  bool success = false;
+  int steps = 0;
+};
+
+struct CommandHelp {
+  const char* name;
+  const char* usage;
+  const char* summary;
+};
+// Every command, in the order `help` lists them.
+const std::vector<CommandHelp>& command_table();
+std::vector<std::string> command_names();
+// Figure kinds of `export`.
+std::vector<std::string> export_kinds();
+
+class ExplorerSession {
+ public:
+  // Loads the models and the aligner; throws slgp::Error saying how to
+  // retrain when a model file does not match this build's format.
+  explicit ExplorerSession(const ExplorerConfig& config);
+  ~ExplorerSession();
+  ExplorerSession(const ExplorerSession&) = delete;
+  ExplorerSession& operator=(const ExplorerSession&) = delete;
+
+  // One line typed by the user: a command, or plain text that becomes the
+  // instruction. `interactive`: `play` returns start_play instead of running
+  // the whole episode. Never throws.
+  CommandResult execute(const std::string& line, bool interactive = false);
+  // One MPC step of a `play` started interactively; false when the episode is over.
+  bool play_step();
+  // Stops a `play` (a key was pressed); logs how far it got.
+  void stop_play();
+  bool playing() const { return playing_; }
+
+  // ---- State for the front ends (read-only) ----
+  const planner::Planner& planner() const { return *planner_; }
+  // The planner's parameters, read-only (Planner::params() has no const overload).
+  const planner::ParamTable& params() const { return const_cast<planner::Planner&>(*planner_).params(); }
+  const std::string& method() const { return method_; }
+  const colordoor::State& state() const { return state_; }
+  const colordoor::State& start() const { return start_; }
+  float goal_x() const { return goal_x_; }
+  float goal_y() const { return goal_y_; }
+  const std::vector<colordoor::State>& executed_path() const { return path_; }
+  int steps_executed() const { return static_cast<int>(path_.size()) - 1; }
+  bool reached_goal() const;
+  const std::string& instruction() const { return instruction_; }
+  const std::optional<language::Match>& match() const { return match_; }
+  // Whether the planner follows the instruction (an accepted match and a language method).
+  bool following_instruction() const;
+  // The last CEM iteration of the current planning call (null before the first).
+  const planner::IterationReport* last_report() const { return has_report_ ? &planner_->last_report() : nullptr; }
+  const planner::Plan* best_plan() const;
+  // Safe mass of every iteration of the current planning call.
+  const std::vector<double>& safe_mass_history() const { return safe_mass_history_; }
+  const std::deque<LogLine>& log() const { return log_; }
+  const std::vector<EpisodeRecord>& episodes() const { return episodes_; }
+  const ExplorerConfig& config() const { return config_; }
+  float threshold() const { return models_.threshold; }
+
+  // The maze panel as text (one line per row, no colours), as `map` prints it.
+  std::vector<std::string> map_lines() const;
+
+ private:
+  void run_command(const std::string& name, const std::vector<std::string>& args, bool interactive,
+                   CommandResult& result);
+  void set_instruction(const std::string& text, CommandResult& result);
+  void cmd_step(const std::vector<std::string>& args, CommandResult& result);
+  void cmd_plan(CommandResult& result);
+  void cmd_exec(const std::vector<std::string>& args, CommandResult& result);
+  void cmd_play(bool interactive, int max_steps, CommandResult& result);
+  void cmd_reset(const std::vector<std::string>& args, CommandResult& result);
+  void cmd_position(const std::string& which, const std::vector<std::string>& args, CommandResult& result);
+  void cmd_method(const std::vector<std::string>& args, CommandResult& result);
+  void cmd_set(const std::vector<std::string>& args, CommandResult& result);
+  void cmd_show(const std::vector<std::string>& args, CommandResult& result);
+  void cmd_export(const std::vector<std::string>& args, CommandResult& result);
+  void cmd_help(const std::vector<std::string>& args, CommandResult& result);
+  void cmd_status(CommandResult& result);
+
+  planner::PlanningProblem problem() const;
+  void begin_planning();
+  // Runs one CEM iteration (beginning a planning call when none is open).
+  const planner::IterationReport& iterate_once();
+  // Plans from the current state (reusing a finished plan made from it) and executes its first action.
+  void execute_one_step();
+  void finish_episode_if_over(CommandResult* result);
+  void invalidate_plan();
+  void record_episode();
+  std::string iteration_line(const planner::IterationReport& r) const;
+  void add(CommandResult& result, LogKind kind, std::string text);
+  void push_log(LogLine line);
+
+  ExplorerConfig config_;
+  planner::PlanningModels models_;
+  std::optional<language::Aligner> aligner_;
+  std::string aligner_error_;
+  std::unique_ptr<planner::Planner> planner_;
+  std::string method_;
+  Rng rng_;
+  uint64_t seed_ = 0;
+
+  colordoor::State start_{9.5f, 3.0f, 0.0f, 0.0f};
+  colordoor::State state_ = start_;
+  float goal_x_ = 9.5f, goal_y_ = 15.5f;
+  std::vector<colordoor::State> path_;
+  colordoor::RouteTracker tracker_;
+  bool episode_recorded_ = false;
+  std::vector<EpisodeRecord> episodes_;
+
+  std::string instruction_;
+  std::optional<language::Match> match_;
+
+  bool planning_open_ = false;  // begin() called for the current state and settings
+  bool plan_complete_ = false;  // every iteration of the open planning call done
+  bool has_report_ = false;
+  std::vector<double> safe_mass_history_;
+
+  bool playing_ = false;
+  int play_started_at_ = 0;  // steps_executed() when play began
+  int playing_limit_ = 0;    // play stops at this step count
+
+  std::deque<LogLine> log_;
+  std::unique_ptr<render::Renderer> renderer_;
+};
+
+}  // namespace slgp::explorer

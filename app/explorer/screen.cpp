@@ -1,0 +1,433 @@
+// Composition of the explorer's screen into a CellGrid (see screen.h): the
+// layout, the panels and their text. Pure functions of the session's state.
+#include "explorer/screen.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "explorer/explorer_session.h"
+#include "slgp/engine/colordoor.h"
+#include "slgp/render/ascii_map.h"
+
+namespace slgp::explorer {
+namespace {
+
+namespace cd = colordoor;
+
+constexpr int kMazeColumns = cd::kGridSize * 2, kMazeRows = cd::kGridSize;
+constexpr int kMazePanelWidth = kMazeColumns + 2, kMazePanelHeight = kMazeRows + 2;
+constexpr int kInstructionPanelHeight = 13;  // instruction, match, 9 routes
+constexpr int kCemPanelHeight = kMazePanelHeight - kInstructionPanelHeight;
+constexpr int kWideLayoutWidth = 124;        // from here on the log gets its own column
+constexpr int kWideRightColumnWidth = 44;
+
+Ink ink_of(render::MapInk ink) {
+  switch (ink) {
+    case render::MapInk::kFloor: return Ink::kDefault;
+    case render::MapInk::kWallAdjacent: return Ink::kWallAdjacent;
+    case render::MapInk::kWall: return Ink::kWall;
+    case render::MapInk::kGreenDoor: return Ink::kGreen;
+    case render::MapInk::kBlueDoor: return Ink::kBlue;
+    case render::MapInk::kRedDoor: return Ink::kRed;
+    case render::MapInk::kStartRegion: return Ink::kStartRegion;
+    case render::MapInk::kGoalRegion: return Ink::kGoalRegion;
+    case render::MapInk::kAgent: return Ink::kAgent;
+    case render::MapInk::kGoal: return Ink::kGoal;
+    case render::MapInk::kPath: return Ink::kPath;
+  }
+  return Ink::kDefault;
+}
+
+Ink color_ink(cd::Color color) {
+  switch (color) {
+    case cd::Color::kGreen: return Ink::kGreen;
+    case cd::Color::kBlue: return Ink::kBlue;
+    case cd::Color::kRed: return Ink::kRed;
+  }
+  return Ink::kDefault;
+}
+
+char initial(cd::Color color) { return static_cast<char>(std::toupper(cd::color_name(color)[0])); }
+
+// Decodes one UTF-8 sequence at text[i]; advances i. Invalid input gives '?'.
+char32_t decode(std::string_view text, size_t& i) {
+  const auto byte = [&](size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char b0 = byte(i);
+  int length = b0 < 0x80 ? 1 : (b0 >> 5) == 0x6 ? 2 : (b0 >> 4) == 0xE ? 3 : (b0 >> 3) == 0x1E ? 4 : 0;
+  if (length == 0 || i + static_cast<size_t>(length) > text.size()) {
+    ++i;
+    return U'?';
+  }
+  char32_t code = length == 1 ? b0 : (b0 & (0x7F >> length));
+  for (int k = 1; k < length; ++k) {
+    const unsigned char b = byte(i + static_cast<size_t>(k));
+    if ((b >> 6) != 0x2) {
+      ++i;
+      return U'?';
+    }
+    code = (code << 6) | (b & 0x3F);
+  }
+  i += static_cast<size_t>(length);
+  if (code < 0x20 || code == 0x7F || (code >= 0x80 && code < 0xA0)) return U'?';
+  // Wide (CJK, emoji) characters would break the columns: show them as '?'.
+  if (code >= 0x1100 && !(code >= 0x2000 && code < 0x2E80)) return U'?';
+  return code;
+}
+
+struct Box {
+  int x = 0, y = 0, width = 0, height = 0;
+};
+
+void draw_box(CellGrid& grid, const Box& box, std::string_view title, bool unicode) {
+  const char32_t h = unicode ? U'─' : U'-', v = unicode ? U'│' : U'|';
+  const char32_t tl = unicode ? U'┌' : U'+', tr = unicode ? U'┐' : U'+', bl = unicode ? U'└' : U'+',
+                 br = unicode ? U'┘' : U'+';
+  const int right = box.x + box.width - 1, bottom = box.y + box.height - 1;
+  for (int c = box.x + 1; c < right; ++c) {
+    grid.put_glyph(c, box.y, h, Ink::kBorder);
+    grid.put_glyph(c, bottom, h, Ink::kBorder);
+  }
+  for (int r = box.y + 1; r < bottom; ++r) {
+    grid.put_glyph(box.x, r, v, Ink::kBorder);
+    grid.put_glyph(right, r, v, Ink::kBorder);
+  }
+  grid.put_glyph(box.x, box.y, tl, Ink::kBorder);
+  grid.put_glyph(right, box.y, tr, Ink::kBorder);
+  grid.put_glyph(box.x, bottom, bl, Ink::kBorder);
+  grid.put_glyph(right, bottom, br, Ink::kBorder);
+  if (!title.empty()) grid.put(box.x + 2, box.y, fmt::format(" {} ", title), Ink::kTitle, box.width - 4);
+}
+
+void draw_instruction_panel(CellGrid& grid, const Box& box, const ExplorerSession& s, bool unicode) {
+  draw_box(grid, box, "instruction", unicode);
+  const int x = box.x + 2, width = box.width - 4;
+  int row = box.y + 1;
+  const auto& match = s.match();
+  if (s.instruction().empty()) {
+    grid.put(x, row, "(none) type one, e.g. red door then green door", Ink::kDim, width);
+  } else {
+    grid.put(x, row, fmt::format("\"{}\"", s.instruction()), Ink::kDefault, width);
+  }
+  ++row;
+  if (match && match->accepted) {
+    const int route = match->routes.front();
+    std::string text = match->one_door
+                           ? fmt::format("matched: {} door at A, any door at B", cd::color_name(cd::route_color_a(route)))
+                           : fmt::format("matched: route {} ({} then {})", route,
+                                         cd::color_name(cd::route_color_a(route)),
+                                         cd::color_name(cd::route_color_b(route)));
+    if (!s.following_instruction()) text += fmt::format(" - {} ignores it", s.method());
+    grid.put(x, row, text, Ink::kGood, width);
+  } else if (match) {
+    grid.put(x, row, fmt::format("rejected ({}): {}", language::rejection_code(match->rejection), match->reason),
+             Ink::kError, width);
+  }
+  ++row;
+  // The 9-way match: one bar of probability per route.
+  std::vector<int> nearest;
+  if (match && !match->accepted && match->has_signature) {
+    for (const auto& n : match->nearest(3)) nearest.push_back(n.route);
+  }
+  const int bar_width = std::max(4, width - 14);
+  for (int route = 0; route < cd::kNumRoutes && row < box.y + box.height - 1; ++route, ++row) {
+    const bool matched = match && match->accepted &&
+                         std::find(match->routes.begin(), match->routes.end(), route) != match->routes.end();
+    const bool candidate = std::find(nearest.begin(), nearest.end(), route) != nearest.end();
+    int c = x;
+    c += grid.put(c, row, matched ? ">" : candidate ? "?" : " ", matched ? Ink::kGood : Ink::kError);
+    c += grid.put(c, row, fmt::format("{} ", route), Ink::kDefault);
+    grid.put_glyph(c++, row, static_cast<char32_t>(initial(cd::route_color_a(route))),
+                   color_ink(cd::route_color_a(route)));
+    grid.put_glyph(c++, row, static_cast<char32_t>(initial(cd::route_color_b(route))),
+                   color_ink(cd::route_color_b(route)));
+    ++c;
+    float probability = -1;
+    if (match && match->has_signature && static_cast<size_t>(route) < match->scores.size()) {
+      probability = match->scores[static_cast<size_t>(route)].probability;
+    }
+    const int filled = probability < 0 ? 0 : static_cast<int>(std::lround(probability * bar_width));
+    for (int k = 0; k < bar_width; ++k) {
+      if (k < filled) grid.put_glyph(c + k, row, unicode ? U'█' : U'#', matched ? Ink::kGood : Ink::kBar);
+      else grid.put_glyph(c + k, row, unicode ? U'░' : U'.', Ink::kDim);
+    }
+    c += bar_width + 1;
+    grid.put(c, row, probability < 0 ? "   -" : fmt::format("{:4.2f}", probability), Ink::kDefault);
+  }
+}
+
+void draw_log(CellGrid& grid, const Box& box, const ExplorerSession& s, bool boxed, bool unicode) {
+  int top = box.y, left = box.x, width = box.width, bottom = box.y + box.height;  // content rows [top, bottom)
+  if (boxed) {
+    draw_box(grid, box, "log", unicode);
+    top += 1, left += 1, width -= 2, bottom -= 1;
+  } else {
+    for (int c = box.x; c < box.x + box.width; ++c) grid.put_glyph(c, box.y, unicode ? U'─' : U'-', Ink::kBorder);
+    grid.put(box.x + 2, box.y, " log ", Ink::kTitle);
+    top += 1;
+  }
+  if (width <= 0 || bottom <= top) return;
+  // Wrap the newest lines upwards from the bottom.
+  int row = bottom - 1;
+  const auto& log = s.log();
+  for (auto it = log.rbegin(); it != log.rend() && row >= top; ++it) {
+    const Ink ink = it->kind == LogKind::kError     ? Ink::kError
+                    : it->kind == LogKind::kCommand ? Ink::kCommand
+                    : it->kind == LogKind::kInfo    ? Ink::kDim
+                                                    : Ink::kDefault;
+    // Split into chunks of `width` code points.
+    std::vector<std::string> chunks;
+    std::string_view text = it->text;
+    size_t i = 0;
+    std::string current;
+    int columns = 0;
+    while (i < text.size()) {
+      const size_t begin = i;
+      decode(text, i);
+      current.append(text.substr(begin, i - begin));
+      if (++columns == width) chunks.push_back(std::move(current)), current.clear(), columns = 0;
+    }
+    if (!current.empty() || chunks.empty()) chunks.push_back(current);
+    for (auto chunk = chunks.rbegin(); chunk != chunks.rend() && row >= top; ++chunk, --row) {
+      grid.put(left, row, *chunk, ink, width);
+    }
+  }
+}
+
+void draw_too_small(CellGrid& grid, const ScreenOptions& o) {
+  const std::string lines[] = {
+      fmt::format("terminal {}x{} is too small", o.width, o.height),
+      fmt::format("the explorer needs {}x{}:", kMinScreenWidth, kMinScreenHeight),
+      "please resize it (F10 quits)",
+  };
+  const int top = std::max(0, o.height / 2 - 1);
+  for (int k = 0; k < 3; ++k) {
+    const int length = static_cast<int>(lines[k].size());
+    grid.put(std::max(0, (o.width - length) / 2), top + k, lines[k], k == 0 ? Ink::kError : Ink::kDefault);
+  }
+}
+
+}  // namespace
+
+std::string utf8(char32_t c) {
+  std::string out;
+  if (c < 0x80) {
+    out += static_cast<char>(c);
+  } else if (c < 0x800) {
+    out += static_cast<char>(0xC0 | (c >> 6));
+    out += static_cast<char>(0x80 | (c & 0x3F));
+  } else if (c < 0x10000) {
+    out += static_cast<char>(0xE0 | (c >> 12));
+    out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (c & 0x3F));
+  } else {
+    out += static_cast<char>(0xF0 | (c >> 18));
+    out += static_cast<char>(0x80 | ((c >> 12) & 0x3F));
+    out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (c & 0x3F));
+  }
+  return out;
+}
+
+int CellGrid::put(int column, int row, std::string_view text, Ink ink, int max_columns) {
+  int written = 0;
+  size_t i = 0;
+  while (i < text.size() && written < max_columns) {
+    const char32_t glyph = decode(text, i);
+    put_glyph(column + written, row, glyph, ink);
+    ++written;
+  }
+  return written;
+}
+
+void CellGrid::put_glyph(int column, int row, char32_t glyph, Ink ink) {
+  if (contains(column, row)) at(column, row) = {glyph, ink};
+}
+
+std::string CellGrid::row_text(int row) const {
+  std::string out;
+  for (int c = 0; c < width_; ++c) out += utf8(at(c, row).glyph);
+  return out;
+}
+
+std::string CellGrid::text() const {
+  std::string out;
+  for (int r = 0; r < height_; ++r) {
+    std::string line = row_text(r);
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    out += line + "\n";
+  }
+  return out;
+}
+
+std::string sparkline(const std::vector<double>& values, int width, bool unicode) {
+  static const char32_t kUnicodeLevels[] = {U'▁', U'▂', U'▃', U'▄', U'▅', U'▆', U'▇', U'█'};
+  static const char kAsciiLevels[] = {'_', '.', '-', ':', '=', '+', '*', '#'};
+  std::string out;
+  const size_t count = std::min(values.size(), static_cast<size_t>(std::max(0, width)));
+  for (size_t k = values.size() - count; k < values.size(); ++k) {
+    const double v = std::clamp(values[k], 0.0, 1.0);
+    const int level = std::min(7, static_cast<int>(v * 8));
+    out += unicode ? utf8(kUnicodeLevels[level]) : std::string(1, kAsciiLevels[level]);
+  }
+  return out;
+}
+
+CellGrid maze_cells(const ExplorerSession& s, bool unicode) {
+  (void)unicode;
+  const render::MapGrid map = render::maze_grid(2, true);
+  CellGrid grid(map.width(), map.height());
+  for (int row = 0; row < map.height(); ++row) {
+    for (int col = 0; col < map.width(); ++col) {
+      const render::MapCell& m = map.at(col, row);
+      // The region labels ('S', '*') would read as markers: keep only the tint.
+      const bool label = m.ink == render::MapInk::kStartRegion || m.ink == render::MapInk::kGoalRegion;
+      grid.at(col, row) = {static_cast<char32_t>(label ? ' ' : m.glyph), ink_of(m.ink)};
+    }
+  }
+  auto cell_of = [&](float x, float y, int& col, int& row) {
+    if (!(x >= 0 && y >= 0 && x < cd::kGridSize && y < cd::kGridSize)) return false;
+    col = std::min(grid.width() - 1, static_cast<int>(x * 2));
+    row = cd::kGridSize - 1 - static_cast<int>(y);
+    return true;
+  };
+  // Samples and elites do not cover walls and doors, so the maze stays readable.
+  auto mark_free = [&](float x, float y, char32_t glyph, Ink ink) {
+    int col = 0, row = 0;
+    if (!cell_of(x, y, col, row)) return;
+    const Ink under = grid.at(col, row).ink;
+    if (under == Ink::kWall || under == Ink::kGreen || under == Ink::kBlue || under == Ink::kRed) return;
+    grid.at(col, row) = {glyph, ink};
+  };
+  auto mark = [&](float x, float y, char32_t glyph, Ink ink) {
+    int col = 0, row = 0;
+    if (cell_of(x, y, col, row)) grid.at(col, row) = {glyph, ink};
+  };
+  if (const planner::IterationReport* r = s.last_report()) {
+    std::vector<bool> elite(static_cast<size_t>(std::max(0, r->samples)), false);
+    for (int i : r->elite_indices) {
+      if (i >= 0 && i < r->samples) elite[static_cast<size_t>(i)] = true;
+    }
+    const Eigen::Index steps = r->rollouts.rows() / 4;
+    for (int pass = 0; pass < 2; ++pass) {  // samples first, elites over them
+      for (Eigen::Index i = 0; i < std::min<Eigen::Index>(r->samples, r->rollouts.cols()); ++i) {
+        if (elite[static_cast<size_t>(i)] != (pass == 1)) continue;
+        for (Eigen::Index t = 1; t < steps; ++t) {
+          mark_free(r->rollouts(4 * t, i), r->rollouts(4 * t + 1, i), pass ? U'o' : U':',
+                    pass ? Ink::kElite : Ink::kSample);
+        }
+      }
+    }
+  }
+  if (const planner::Plan* best = s.best_plan()) {
+    for (Eigen::Index t = 1; t < best->states.cols(); ++t) mark(best->states(0, t), best->states(1, t), U'*', Ink::kPlan);
+  }
+  for (const auto& p : s.executed_path()) mark(p.x, p.y, U'+', Ink::kPath);
+  mark(s.start().x, s.start().y, U'S', Ink::kStartRegion);
+  mark(s.goal_x(), s.goal_y(), U'G', Ink::kGoal);
+  mark(s.state().x, s.state().y, U'@', Ink::kAgent);
+  return grid;
+}
+
+std::vector<std::string> cem_lines(const ExplorerSession& s, int width, bool unicode) {
+  const planner::ParamTable& table = s.params();
+  auto param = [&](const char* name) { return table.find(name) ? table.get(name) : std::string("-"); };
+  std::vector<std::string> lines;
+  const planner::IterationReport* r = s.last_report();
+  lines.push_back(fmt::format("method {}  iter {}/{}  mode {}", s.method(), r ? r->iteration : 0,
+                              s.planner().iterations_per_plan(), param("elite_mode")));
+  lines.push_back(fmt::format("{} {}  {} {}  N {}  K {}  H {}", unicode ? "α" : "alpha", param("alpha"),
+                              unicode ? "τ" : "tau", param("tau"), param("samples"), param("elites"),
+                              param("horizon")));
+  if (r) {
+    lines.push_back(fmt::format("safe mass {} {:.3f}  feasible {}/{}", sparkline(s.safe_mass_history(), 12, unicode),
+                                r->safe_mass, r->feasible, r->samples));
+    lines.push_back(fmt::format("best {:.2f}  elite {:.2f}  fallback {}", r->best_cost, r->elite_mean_cost,
+                                r->fell_back ? "YES" : "no"));
+    lines.push_back(fmt::format("{:.2f} ms/iter  step {}  {:.2f} to goal", r->milliseconds, s.steps_executed(),
+                                cd::goal_distance(s.state(), s.goal_x(), s.goal_y())));
+  } else {
+    lines.push_back("safe mass -  feasible -");
+    lines.push_back("no iteration yet: `step` (F2) runs one");
+    lines.push_back(fmt::format("step {}  {:.2f} to goal", s.steps_executed(),
+                                cd::goal_distance(s.state(), s.goal_x(), s.goal_y())));
+  }
+  std::string status = s.playing()             ? "PLAYING - any key stops"
+                       : s.reached_goal()      ? "goal reached - `reset` starts again"
+                       : s.following_instruction() ? "following the instruction"
+                                                   : "steering to the goal (no instruction)";
+  lines.push_back(status);
+  if (width > 0) {
+    for (auto& l : lines) {
+      // Clip by code points (the α/τ/sparkline glyphs are multi-byte).
+      size_t i = 0;
+      int columns = 0;
+      while (i < l.size() && columns < width) decode(l, i), ++columns;
+      l.resize(i);
+    }
+  }
+  return lines;
+}
+
+CellGrid compose_screen(const ExplorerSession& s, const InputView& input, const ScreenOptions& o) {
+  CellGrid grid(std::max(0, o.width), std::max(0, o.height));
+  if (o.width < kMinScreenWidth || o.height < kMinScreenHeight) {
+    draw_too_small(grid, o);
+    return grid;
+  }
+  const bool wide = o.width >= kWideLayoutWidth;
+  // Maze.
+  draw_box(grid, {0, 0, kMazePanelWidth, kMazePanelHeight}, "maze", o.unicode);
+  const CellGrid maze = maze_cells(s, o.unicode);
+  for (int row = 0; row < maze.height(); ++row) {
+    for (int col = 0; col < maze.width(); ++col) grid.at(1 + col, 1 + row) = maze.at(col, row);
+  }
+  grid.put(2, kMazePanelHeight - 1, " @ G S *plan o elite :sample +path ", Ink::kTitle, kMazePanelWidth - 4);
+  // Instruction and CEM state.
+  const int right_x = kMazePanelWidth;
+  const int right_width = wide ? kWideRightColumnWidth : o.width - kMazePanelWidth;
+  draw_instruction_panel(grid, {right_x, 0, right_width, kInstructionPanelHeight}, s, o.unicode);
+  const Box cem{right_x, kInstructionPanelHeight, right_width, kCemPanelHeight};
+  draw_box(grid, cem, "CEM", o.unicode);
+  const auto lines = cem_lines(s, cem.width - 4, o.unicode);
+  for (size_t k = 0; k < lines.size() && static_cast<int>(k) < cem.height - 2; ++k) {
+    const bool status = k + 1 == lines.size();
+    grid.put(cem.x + 2, cem.y + 1 + static_cast<int>(k), lines[k], status ? Ink::kTitle : Ink::kDefault, cem.width - 4);
+  }
+  // Log.
+  const int input_row = o.height - 2, hint_row = o.height - 1;
+  if (wide) {
+    draw_log(grid, {right_x + right_width, 0, o.width - right_x - right_width, input_row}, s, true, o.unicode);
+  } else {
+    draw_log(grid, {0, kMazePanelHeight, o.width, input_row - kMazePanelHeight}, s, false, o.unicode);
+  }
+  // Command line, scrolled so that the cursor stays visible.
+  const std::string prompt = s.playing() ? "(playing) " : "> ";
+  const int prompt_width = static_cast<int>(prompt.size());
+  const int field = o.width - prompt_width - 1;
+  std::vector<std::string> glyphs;  // input as code points
+  size_t cursor_glyph = 0;
+  for (size_t i = 0; i < input.text.size();) {
+    if (i == input.cursor) cursor_glyph = glyphs.size();
+    const size_t begin = i;
+    decode(input.text, i);
+    glyphs.push_back(input.text.substr(begin, i - begin));
+  }
+  if (input.cursor >= input.text.size()) cursor_glyph = glyphs.size();
+  const size_t first = cursor_glyph > static_cast<size_t>(field) ? cursor_glyph - static_cast<size_t>(field) : 0;
+  grid.put(0, input_row, prompt, Ink::kCommand);
+  std::string shown;
+  for (size_t k = first; k < glyphs.size() && k < first + static_cast<size_t>(field); ++k) shown += glyphs[k];
+  grid.put(prompt_width, input_row, shown, Ink::kDefault, field);
+  grid.cursor_column = prompt_width + static_cast<int>(cursor_glyph - first);
+  grid.cursor_row = input_row;
+  // Key hints, or a notice from the editor (completion candidates).
+  grid.put(0, hint_row,
+           input.notice.empty() ? "F2 step  F3 exec  F4 play  F5 export  Tab complete  Up/Down history  F1 help  F10 quit"
+                                : input.notice,
+           input.notice.empty() ? Ink::kDim : Ink::kTitle, o.width);
+  return grid;
+}
+
+}  // namespace slgp::explorer

@@ -1,0 +1,104 @@
+// The explorer's screen as plain data: a grid of character cells, each with a
+// glyph and an ink (what it depicts), composed from the session's state by
+// compose_screen(). No ncurses here — the TUI copies the grid to the terminal
+// (mapping inks to colours, or to nothing without colours), and tests and
+// `--measure` inspect it directly.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace slgp::explorer {
+
+class ExplorerSession;
+
+enum class Ink : uint8_t {
+  kDefault,
+  kBorder,
+  kTitle,
+  kDim,
+  kWallAdjacent,
+  kWall,
+  kGreen,
+  kBlue,
+  kRed,
+  kStartRegion,
+  kGoalRegion,
+  kAgent,
+  kGoal,
+  kSample,
+  kElite,
+  kPlan,
+  kPath,
+  kError,
+  kCommand,
+  kGood,
+  kBar,
+  kCount,
+};
+
+struct Cell {
+  char32_t glyph = U' ';
+  Ink ink = Ink::kDefault;
+  bool operator==(const Cell&) const = default;
+};
+
+class CellGrid {
+ public:
+  CellGrid() = default;
+  CellGrid(int width, int height) : width_(width), height_(height), cells_(static_cast<size_t>(width * height)) {}
+  int width() const { return width_; }
+  int height() const { return height_; }
+  Cell& at(int column, int row) { return cells_[static_cast<size_t>(row * width_ + column)]; }
+  const Cell& at(int column, int row) const { return cells_[static_cast<size_t>(row * width_ + column)]; }
+  bool contains(int column, int row) const { return column >= 0 && row >= 0 && column < width_ && row < height_; }
+  // Writes UTF-8 text from (column, row), clipped to `max_columns` and the
+  // grid (control characters and invalid bytes become '?'). Returns the columns written.
+  int put(int column, int row, std::string_view text, Ink ink, int max_columns = 1 << 30);
+  void put_glyph(int column, int row, char32_t glyph, Ink ink);
+  // Row `row` as UTF-8 (trailing spaces kept).
+  std::string row_text(int row) const;
+  // The whole grid as text lines, trailing spaces removed (for tests and transcripts).
+  std::string text() const;
+
+  int cursor_column = -1, cursor_row = -1;  // where the terminal cursor goes (-1: hidden)
+
+ private:
+  int width_ = 0, height_ = 0;
+  std::vector<Cell> cells_;
+};
+
+std::string utf8(char32_t glyph);
+
+// The command line as the front end holds it.
+struct InputView {
+  std::string text;
+  size_t cursor = 0;   // byte offset in text
+  std::string notice;  // shown on the key-hint line (e.g. completion candidates)
+};
+
+struct ScreenOptions {
+  int width = 120, height = 40;
+  bool unicode = true;  // box drawing, bars and sparklines; ASCII otherwise
+};
+
+// The smallest terminal the layout fits.
+inline constexpr int kMinScreenWidth = 80, kMinScreenHeight = 26;
+
+// The maze (38 x 19 cells: two columns per maze cell, row 0 at the top) with
+// the doors, regions, this iteration's samples and elites, the best plan, the
+// executed path, the start, the goal and the agent.
+CellGrid maze_cells(const ExplorerSession& session, bool unicode);
+// The CEM state panel's lines (method, iteration, mode, α, τ, N, K, safe
+// mass sparkline, costs, feasible count, fallback, ms per iteration).
+std::vector<std::string> cem_lines(const ExplorerSession& session, int width, bool unicode = false);
+// Safe mass values in [0, 1] as a sparkline of `width` glyphs at most (the latest values).
+std::string sparkline(const std::vector<double>& values, int width, bool unicode);
+
+// The whole screen: maze, instruction and match, CEM state, log, command
+// line and key hints; or, below kMinScreen*, a message asking for a larger terminal.
+CellGrid compose_screen(const ExplorerSession& session, const InputView& input, const ScreenOptions& options);
+
+}  // namespace slgp::explorer

@@ -1,0 +1,484 @@
+// The per-seed phases of `slgp reproduce`: each calls the library (or the
+// commands' bodies in command_runs.h, so the files are those the commands
+// write) and finishes by writing its marker.
+#include "pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "../cli_common.h"
+#include "../command_runs.h"
+#include "../run_folder.h"
+#include "json_files.h"
+#include "slgp/data/collect.h"
+#include "slgp/data/dataset.h"
+#include "slgp/engine/calibration/statistics.h"
+#include "slgp/engine/error.h"
+#include "slgp/engine/language/route_episodes.h"
+#include "slgp/engine/planner/episode.h"
+#include "slgp/engine/planner/planner.h"
+#include "slgp/engine/progress.h"
+#include "slgp/engine/rng.h"
+
+namespace slgp::app::reproduce {
+namespace {
+
+using json = nlohmann::ordered_json;
+namespace fs = std::filesystem;
+namespace cd = colordoor;
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// Rough relative cost of each phase (seconds on the 2-core reference machine),
+// used only for the ETA; the measured speed of finished phases rescales them.
+double phase_weight(const std::string& profile, const std::string& phase) {
+  struct Weight {
+    const char* phase;
+    double quick, full;
+  };
+  static const Weight kWeights[] = {
+      {"collect", 0.3, 6},      {"wm", 1, 400},           {"wm_dropout", 1, 400},     {"clf", 1, 180},
+      {"lang", 3, 40},          {"calibrate", 4, 2900},   {"samplecomplexity", 0.2, 1}, {"evaluate", 6, 3000},
+      {"routes", 10, 4000},     {"safemass", 1, 40},      {"ablations", 12, 6000},
+  };
+  for (const Weight& w : kWeights) {
+    if (phase == w.phase) return profile == "quick" ? w.quick : w.full;
+  }
+  return 1;
+}
+
+int thread_count(int requested) {
+  return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+void check_cancelled() {
+  if (interrupt_token().cancelled()) throw Cancelled("interrupted between phases; finished phases are kept");
+}
+
+// The profile's planner settings apply to the latent planners; the oracle and
+// the random baseline keep their own short horizons and sample counts.
+bool takes_profile_settings(const std::string& method) { return method != "mpc_oracle" && method != "random"; }
+
+std::unique_ptr<planner::Planner> make_configured(const std::string& method, const planner::PlanningModels& models,
+                                                  const std::vector<std::string>& profile_settings,
+                                                  const std::vector<std::string>& extra) {
+  auto p = planner::make_planner(method, models);
+  auto apply = [&](const std::string& s) {
+    const std::string key = s.substr(0, s.find('='));
+    if (p->params().find(key)) p->params().set_assignment(s);
+  };
+  if (takes_profile_settings(method)) {
+    for (const std::string& s : profile_settings) apply(s);
+  }
+  for (const std::string& s : extra) apply(s);
+  p->validate();
+  return p;
+}
+
+planner::PlanningModels load_models(const std::string& seed_dir) {
+  const RunFolder run{seed_dir};
+  return planner::load_planning_models(run.world_model(), run.classifier(), run.calibration());
+}
+
+// Route episodes from the seed's aligner. A weak aligner (the quick profile)
+// may mis-match a drawn instruction; then the next instruction seed is tried
+// (at most 20), and the seed used is recorded.
+std::pair<std::vector<language::RouteEpisode>, uint64_t> draw_route_episodes(const std::string& seed_dir,
+                                                                             int per_route, uint64_t seed) {
+  language::Aligner aligner = language::Aligner::load_file(RunFolder{seed_dir}.language() + "/aligner.ckpt");
+  std::string last_error;
+  for (uint64_t attempt = 0; attempt < 20; ++attempt) {
+    try {
+      return {language::route_episodes(aligner, per_route, seed + 1000 * attempt), seed + 1000 * attempt};
+    } catch (const Error& e) {
+      last_error = e.what();
+    }
+  }
+  throw Error(fmt::format("the aligner in {}/lang does not match held-out instructions to their routes ({}); "
+                          "delete that folder and {} to retrain it",
+                          seed_dir, last_error, marker_path(seed_dir, "lang")));
+}
+
+// Runs `methods` on the episodes and returns {"methods": [summary + results
+// (+ confusion)]}. Route episodes give methods that follow instructions the
+// lateral targets; `plain` is used when `routes` is null.
+json evaluate_methods(const planner::PlanningModels& models, const std::vector<std::string>& methods,
+                      const std::vector<std::string>& profile_settings, const std::vector<std::string>& extra,
+                      const std::vector<planner::EpisodeSpec>& plain,
+                      const std::vector<language::RouteEpisode>* routes, uint64_t seed, int threads, int max_steps,
+                      bool with_paths, const std::string& label) {
+  json out = json::array();
+  for (const std::string& method : methods) {
+    auto p = make_configured(method, models, profile_settings, extra);
+    const std::vector<planner::EpisodeSpec> specs =
+        routes ? language::specs_for_method(*routes, planner::method_uses_language(method)) : plain;
+    ProgressBar bar(label + " " + method, "episodes");
+    const auto start = Clock::now();
+    const auto results =
+        planner::evaluate_episodes(*p, specs, seed, threads, max_steps, bar.callback(), &interrupt_token());
+    bar.finish();
+    if (interrupt_token().cancelled()) throw Cancelled(fmt::format("interrupted while evaluating {}", method));
+    const planner::MethodSummary s = planner::summarize(method, results);
+    json m = json(planner::to_json(s));
+    m["params"] = json(p->params().to_json());
+    m["seconds"] = seconds_since(start);
+    m["results"] = json::array();
+    for (const auto& r : results) m["results"].push_back(json(planner::to_json(r, with_paths)));
+    if (routes) m["confusion"] = json(language::to_json(language::route_confusion(results)));
+    out.push_back(m);
+    fmt::print("    {:<11} success {:>4.0f}%  goal {:>6.2f}  wall {:>5.1f}%{}  ({})\n", method, 100 * s.success_rate,
+               s.goal_distance.mean, 100 * s.wall_contact.mean,
+               s.route_accuracy >= 0 ? fmt::format("  route {:>4.0f}%", 100 * s.route_accuracy) : std::string(),
+               format_duration(seconds_since(start)));
+    std::fflush(stdout);
+  }
+  return out;
+}
+
+// `count` of the route episodes, spread evenly over the routes.
+std::vector<language::RouteEpisode> spread(const std::vector<language::RouteEpisode>& all, int count) {
+  if (count >= static_cast<int>(all.size())) return all;
+  std::vector<language::RouteEpisode> picked;
+  for (int i = 0; i < count; ++i) picked.push_back(all[static_cast<size_t>(i) * all.size() / count]);
+  return picked;
+}
+
+struct SeedContext {
+  const PipelineOptions& options;
+  const Profile& profile;
+  uint64_t seed;
+  std::string dir;
+  RunFolder run;
+  int threads;
+};
+
+void phase_collect(const SeedContext& c) {
+  data::CollectConfig config;
+  config.transitions = c.profile.transitions;
+  config.seed = c.seed;
+  config.threads = c.threads;
+  ProgressBar bar("collect", "transitions");
+  const data::Dataset dataset = data::collect(config, bar.callback(), &interrupt_token());
+  bar.finish();
+  if (interrupt_token().cancelled()) throw Cancelled("interrupted while collecting");
+  data::save_dataset(c.run.dataset(), dataset);
+  fmt::print("    {} transitions into {}\n", dataset.config.transitions, c.run.dataset());
+}
+
+void phase_world_model(const SeedContext& c, bool dropout) {
+  TrainWmOptions o;
+  o.run = c.dir;
+  o.train.epochs = dropout ? c.profile.dropout_epochs : c.profile.wm_epochs;
+  o.train.patience = c.profile.wm_patience;
+  o.train.seed = c.seed;
+  o.decoder.epochs = c.profile.decoder_epochs;
+  o.horizon = c.profile.horizon;
+  if (dropout) o.model.dropout = c.profile.dropout;
+  o.resume = fs::exists(c.run.world_model() + (dropout ? "/world_model_dropout_training.ckpt"
+                                                       : "/world_model_training.ckpt"));
+  if (o.resume) fmt::print("    resuming from the saved training state\n");
+  run_train_wm(o);
+}
+
+void phase_classifier(const SeedContext& c) {
+  TrainClfOptions o;
+  o.run = c.dir;
+  o.train.epochs = c.profile.clf_epochs;
+  o.train.patience = c.profile.clf_patience;
+  o.train.seed = c.seed;
+  o.resume = fs::exists(c.run.classifier() + "/safety_classifier_training.ckpt");
+  if (o.resume) fmt::print("    resuming from the saved training state\n");
+  run_train_clf(o);
+}
+
+void phase_language(const SeedContext& c) {
+  TrainLangOptions o;
+  o.run = c.dir;
+  o.train.seed = c.seed;
+  o.train.epochs = c.profile.lang_epochs;
+  o.train.patience = c.profile.lang_patience;
+  o.train.train_draws = c.profile.lang_draws;
+  o.train.demonstrations.per_route = c.profile.lang_demos_per_route;
+  run_train_lang(o, fmt::format("slgp reproduce --profile {} (phase lang, seed {})", c.profile.name, c.seed));
+}
+
+void phase_calibrate(const SeedContext& c) {
+  CalibrateOptions o;
+  o.models.run = c.dir;
+  o.settings = c.profile.planner_settings;
+  o.collection.samples = c.profile.calibration_samples;
+  o.collection.max_steps = c.profile.max_steps;
+  o.collection.seed = c.seed;
+  o.collection.threads = c.threads;
+  o.require_certified = false;
+  // A threshold.json of an interrupted earlier attempt must not seed this one.
+  fs::remove(c.run.calibration() + "/threshold.json");
+  run_calibrate(o);
+  if (!fs::exists(c.run.calibration() + "/threshold.json")) {
+    fmt::print("    no τ was certified at this size: the later phases use the paper's τ = {} (the report says so)\n",
+               planner::kPaperThreshold);
+  }
+}
+
+void phase_samplecomplexity(const SeedContext& c) {
+  constexpr int kSafeWanted = 10;
+  constexpr double kDelta = 0.05;
+  json rows = json::array();
+  int i = 0;
+  for (double p : {0.05, 0.1, 0.2, 0.3, 0.5}) {
+    const calibration::SampleComplexity s = calibration::sample_complexity(kSafeWanted, p, kDelta);
+    const calibration::EmpiricalSampleCount e = calibration::empirical_sample_complexity(
+        kSafeWanted, p, c.profile.samplecomplexity_trials, Rng::stream(c.seed, static_cast<uint64_t>(i++)).next_u64());
+    rows.push_back({{"p_safe", p},
+                    {"eq9_printed", s.eq9_printed},
+                    {"eq9_tabulated", s.eq9_tabulated},
+                    {"chernoff_exact", s.chernoff_exact},
+                    {"binomial_quantile", s.binomial_quantile},
+                    {"empirical_mean", e.mean},
+                    {"empirical_std", e.std},
+                    {"empirical_q95", e.q95}});
+  }
+  write_json_file(c.run.evaluation() + "/samplecomplexity.json",
+                  {{"k", kSafeWanted}, {"delta", kDelta}, {"trials", c.profile.samplecomplexity_trials},
+                   {"seed", c.seed}, {"rows", rows}});
+}
+
+json evaluation_header(const planner::PlanningModels& models, const SeedContext& c) {
+  return {{"seed", c.seed},
+          {"profile", c.profile.name},
+          {"threshold", models.threshold},
+          {"threshold_source", models.threshold_source},
+          {"max_steps", c.profile.max_steps},
+          {"planner_settings", c.profile.planner_settings}};
+}
+
+void phase_evaluate(const SeedContext& c) {
+  const planner::PlanningModels models = load_models(c.dir);
+  const auto specs = planner::random_goal_episodes(c.profile.episodes, c.seed);
+  json report = evaluation_header(models, c);
+  report["episodes"] = c.profile.episodes;
+  report["methods"] = evaluate_methods(models, c.profile.table2_methods, c.profile.planner_settings, {}, specs,
+                                       nullptr, c.seed, c.threads, c.profile.max_steps, false, "table 2");
+  write_json_file(c.run.evaluation() + "/table2.json", report);
+}
+
+void phase_routes(const SeedContext& c) {
+  const planner::PlanningModels models = load_models(c.dir);
+  const auto [routes, instruction_seed] = draw_route_episodes(c.dir, c.profile.per_route, c.seed);
+  json report = evaluation_header(models, c);
+  report["per_route"] = c.profile.per_route;
+  report["episodes"] = routes.size();
+  report["instruction_seed"] = instruction_seed;
+  report["instructions"] = json::array();
+  report["episode_specs"] = json::array();
+  for (const auto& e : routes) {
+    report["instructions"].push_back(e.instruction);
+    report["episode_specs"].push_back({{"start", {e.spec.start.x, e.spec.start.y}},
+                                       {"goal", {e.spec.goal_x, e.spec.goal_y}},
+                                       {"instructed_route", e.spec.instructed_route},
+                                       {"instruction", e.instruction}});
+  }
+  report["methods"] = evaluate_methods(models, c.profile.route_methods, c.profile.planner_settings, {}, {}, &routes,
+                                       c.seed, c.threads, c.profile.max_steps, true, "routes");
+  write_json_file(c.run.evaluation() + "/routes.json", report);
+}
+
+void phase_safemass(const SeedContext& c) {
+  const planner::PlanningModels models = load_models(c.dir);
+  const planner::PlanningProblem problem{{9.5f, 3.0f, 0.0f, 0.0f}, 9.5f, 15.5f, std::nullopt};
+  const Profile& p = c.profile;
+  const std::vector<std::string> settings = {fmt::format("horizon={}", p.safemass_horizon),
+                                             fmt::format("iterations={}", p.safemass_iterations),
+                                             fmt::format("samples={}", p.safemass_samples),
+                                             fmt::format("elites={}", std::max(1, p.safemass_samples / 10))};
+  // p_min: the safe mass of the prior N(0, I), from many samples.
+  auto prior = make_configured("slgp", models, {}, settings);
+  prior->params().set("samples", std::to_string(p.safemass_prior_samples));
+  prior->params().set("elites", "1");
+  Rng prior_rng = Rng::stream(c.seed, 999);
+  prior->begin(problem, prior_rng);
+  const double p_min = prior->iterate(prior_rng).safe_mass;
+  json runs = json::array();
+  for (double alpha : {0.0, 0.2}) {
+    auto planner = make_configured("slgp", models, {}, settings);
+    planner->params().set("alpha", fmt::format("{:g}", alpha));
+    Rng rng = Rng::stream(c.seed, 0);
+    planner->begin(problem, rng);
+    std::vector<double> mass;
+    while (planner->iterations_done() < planner->iterations_per_plan()) mass.push_back(planner->iterate(rng).safe_mass);
+    const double lowest = *std::min_element(mass.begin(), mass.end());
+    runs.push_back({{"alpha", alpha}, {"bound", alpha * p_min}, {"min_safe_mass", lowest}, {"safe_mass", mass}});
+    fmt::print("    alpha {:g}: min safe mass {:.3f} (bound alpha*p_min = {:.3f})\n", alpha, lowest, alpha * p_min);
+  }
+  write_json_file(c.run.evaluation() + "/safemass.json",
+                  {{"seed", c.seed}, {"state", {9.5, 3.0, 0.0, 0.0}}, {"goal", {9.5, 15.5}},
+                   {"horizon", p.safemass_horizon}, {"iterations", p.safemass_iterations},
+                   {"samples", p.safemass_samples}, {"threshold", models.threshold}, {"p_min", p_min},
+                   {"prior_samples", p.safemass_prior_samples}, {"runs", runs}});
+}
+
+// Returns true when every cell of the profile exists afterwards.
+bool phase_ablations(const SeedContext& c) {
+  std::vector<AblationCell> cells = c.profile.all_cells();
+  if (!c.options.cells.empty()) {
+    for (const std::string& key : c.options.cells) {
+      if (std::none_of(cells.begin(), cells.end(), [&](const AblationCell& x) { return x.key() == key; })) {
+        throw Error(fmt::format("--cells: '{}' is not an ablation cell of the {} profile (see `slgp reproduce "
+                                "--emit-jobs`)",
+                                key, c.profile.name));
+      }
+    }
+    std::erase_if(cells, [&](const AblationCell& x) {
+      return std::find(c.options.cells.begin(), c.options.cells.end(), x.key()) == c.options.cells.end();
+    });
+  }
+  const planner::PlanningModels models = load_models(c.dir);
+  int most = 0;
+  for (const AblationCell& cell : cells) most = std::max(most, cell.episodes);
+  const int per_route = std::max(1, (most + colordoor::kNumRoutes - 1) / colordoor::kNumRoutes);
+  const auto [routes, instruction_seed] = draw_route_episodes(c.dir, per_route, c.seed + 7);
+  int done = 0;
+  for (const AblationCell& cell : cells) {
+    const std::string path = ablation_cell_path(c.dir, cell.key());
+    ++done;
+    if (fs::exists(path)) continue;
+    check_cancelled();
+    fmt::print("    cell {}/{} {}\n", done, cells.size(), cell.key());
+    const auto episodes = spread(routes, cell.episodes);
+    json report = evaluation_header(models, c);
+    report["cell"] = cell.to_json();
+    report["instruction_seed"] = instruction_seed;
+    report["methods"] = evaluate_methods(models, {"slgp_lang"}, c.profile.planner_settings, cell.settings(), {},
+                                         &episodes, c.seed, c.threads, c.profile.max_steps, false, "cell");
+    write_json_file(path, report);
+  }
+  for (const AblationCell& cell : c.profile.all_cells()) {
+    if (!fs::exists(ablation_cell_path(c.dir, cell.key()))) return false;
+  }
+  return true;
+}
+
+void check_profile(const SeedContext& c) {
+  const std::string path = c.dir + "/profile.json";
+  const json mine = c.profile.to_json();
+  if (fs::exists(path)) {
+    const json theirs = read_json_file(path);
+    if (theirs.value("name", "") != c.profile.name) {
+      throw Error(fmt::format("{} was made with the {} profile, not {}: give another --out, or delete the folder",
+                              c.dir, theirs.value("name", "?"), c.profile.name));
+    }
+    if (theirs != mine) {
+      fmt::print("note: {} differs from this build's {} profile; finished phases are kept as they are\n", path,
+                 c.profile.name);
+    }
+    return;
+  }
+  fs::create_directories(c.dir);
+  write_json_file(path, mine);
+}
+
+}  // namespace
+
+const std::vector<std::string>& phase_names() {
+  static const std::vector<std::string> kNames = {"collect",  "wm",        "wm_dropout",       "clf",
+                                                  "lang",     "calibrate", "samplecomplexity", "evaluate",
+                                                  "routes",   "safemass",  "ablations"};
+  return kNames;
+}
+
+void check_phase_name(const std::string& name) {
+  const auto& names = phase_names();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    throw Error(fmt::format("unknown phase '{}'; the phases are {}", name, known));
+  }
+}
+
+std::string seed_folder(const std::string& out, uint64_t seed) { return fmt::format("{}/seed-{}", out, seed); }
+std::string marker_path(const std::string& seed_dir, const std::string& phase) {
+  return seed_dir + "/phases/" + phase + ".json";
+}
+std::string ablation_cell_path(const std::string& seed_dir, const std::string& key) {
+  return seed_dir + "/eval/ablations/" + key + ".json";
+}
+
+SeedRunSummary run_seed(const PipelineOptions& options, uint64_t seed, int seed_index, int seed_count) {
+  const std::string dir = seed_folder(options.out, seed);
+  const SeedContext c{options, options.profile, seed, dir, RunFolder{dir}, thread_count(options.threads)};
+  check_profile(c);
+  fs::create_directories(c.run.evaluation());
+  fs::create_directories(dir + "/phases");
+  const auto& names = phase_names();
+  std::vector<std::string> selected;
+  for (const auto& n : names) {
+    if (options.phases.empty() || std::find(options.phases.begin(), options.phases.end(), n) != options.phases.end())
+      selected.push_back(n);
+  }
+  double weight_total = 0, weight_done = 0;
+  for (const auto& n : selected) {
+    if (!fs::exists(marker_path(dir, n))) weight_total += phase_weight(options.profile.name, n);
+  }
+  SeedRunSummary summary;
+  const auto seed_start = Clock::now();
+  double measured = 0;
+  int index = 0;
+  for (const std::string& phase : selected) {
+    ++index;
+    const std::string tag = fmt::format("[seed {} ({}/{}) phase {}/{} {}]", seed, seed_index + 1, seed_count, index,
+                                        selected.size(), phase);
+    if (fs::exists(marker_path(dir, phase))) {
+      fmt::print("{} skipped: already done ({})\n", tag, marker_path(dir, phase));
+      ++summary.phases_skipped;
+      continue;
+    }
+    check_cancelled();
+    fmt::print("{} running\n", tag);
+    std::fflush(stdout);
+    const auto start = Clock::now();
+    bool complete = true;
+    try {
+    if (phase == "collect") phase_collect(c);
+    else if (phase == "wm") phase_world_model(c, false);
+    else if (phase == "wm_dropout") phase_world_model(c, true);
+    else if (phase == "clf") phase_classifier(c);
+    else if (phase == "lang") phase_language(c);
+    else if (phase == "calibrate") phase_calibrate(c);
+    else if (phase == "samplecomplexity") phase_samplecomplexity(c);
+    else if (phase == "evaluate") phase_evaluate(c);
+    else if (phase == "routes") phase_routes(c);
+    else if (phase == "safemass") phase_safemass(c);
+    else if (phase == "ablations") complete = phase_ablations(c);
+    } catch (const Cancelled& e) {
+      throw Cancelled(fmt::format("{}; phase {} of seed {} was not finished, every finished phase is kept: run the "
+                                  "same command again to resume",
+                                  e.what(), phase, seed));
+    }
+    const double seconds = seconds_since(start);
+    measured += seconds;
+    weight_done += phase_weight(options.profile.name, phase);
+    ++summary.phases_run;
+    if (complete) {
+      write_json_file(marker_path(dir, phase), {{"phase", phase},
+                                                {"seed", seed},
+                                                {"profile", options.profile.name},
+                                                {"seconds", seconds}});
+    }
+    const double scale = weight_done > 0 ? measured / weight_done : 1.0;
+    const double eta = std::max(0.0, (weight_total - weight_done) * scale);
+    fmt::print("{} {} in {} (seed elapsed {}, seed ETA {})\n", tag, complete ? "done" : "cells done",
+               format_duration(seconds), format_duration(seconds_since(seed_start)), format_duration(eta));
+    std::fflush(stdout);
+  }
+  summary.seconds = seconds_since(seed_start);
+  return summary;
+}
+
+}  // namespace slgp::app::reproduce

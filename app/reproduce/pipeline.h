@@ -1,0 +1,48 @@
+// The phases of `slgp reproduce` for one seed, in order: collect → train the
+// world model (and its MC-dropout variant for RCE) → train the classifier →
+// train the aligner → calibrate τ → sample complexity → evaluate (Table 2) →
+// route episodes (route accuracy, Figure 4, the maze figures) → safe mass
+// (Figure 3) → ablations (Tables 3 and 6, Figure 7). Each phase writes its
+// outputs into DIR/seed-S/ (the run-folder layout of SPEC §8) and, last, a
+// marker DIR/seed-S/phases/PHASE.json, so a re-run skips finished phases and
+// an interrupted run loses only the phase in progress (training phases even
+// resume inside the phase from their training state; ablation cells are
+// saved one by one). The report and the figures are report.h and figures.h.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "profile.h"
+
+namespace slgp::app::reproduce {
+
+struct PipelineOptions {
+  std::string out;                  // DIR
+  std::vector<uint64_t> seeds;
+  Profile profile;
+  std::vector<std::string> phases;  // empty: every phase
+  std::vector<std::string> cells;   // ablation cell keys (empty: every cell of the profile)
+  int threads = 0;                  // 0: all cores
+};
+
+// Phase names in pipeline order.
+const std::vector<std::string>& phase_names();
+// Throws slgp::Error naming the known phases when `name` is not one.
+void check_phase_name(const std::string& name);
+
+std::string seed_folder(const std::string& out, uint64_t seed);  // DIR/seed-S
+std::string marker_path(const std::string& seed_dir, const std::string& phase);
+std::string ablation_cell_path(const std::string& seed_dir, const std::string& key);
+
+struct SeedRunSummary {
+  int phases_run = 0, phases_skipped = 0;
+  double seconds = 0;
+};
+
+// Runs the selected phases of one seed; a finished phase (its marker exists)
+// is skipped with a message. `seed_index` / `seed_count` are for the progress line.
+SeedRunSummary run_seed(const PipelineOptions& options, uint64_t seed, int seed_index, int seed_count);
+
+}  // namespace slgp::app::reproduce

@@ -1,0 +1,450 @@
+// Explorer tests (issue 8): the interpreter's commands on the bundled models,
+// bad input as log messages, the line editor and completion, the screen
+// composition (panels, small terminals, ASCII), script-mode transcripts
+// through the real `slgp`, and the real TUI driven in tmux.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <thread>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "explorer/explorer_session.h"
+#include "explorer/line_editor.h"
+#include "explorer/screen.h"
+#include "slgp/render/assets.h"
+#include "slgp/render/gl_renderer.h"
+#include "test_util.h"
+
+namespace slgp::explorer {
+namespace {
+
+using test::run_slgp;
+using test::TempDir;
+
+// Small planner sizes so that episodes take a fraction of a second.
+constexpr const char* kFastSettings[] = {"set samples 60", "set elites 6", "set iterations 3", "set horizon 20"};
+constexpr auto kScreenTimeout = std::chrono::seconds(20);
+
+ExplorerConfig bundled_config() {
+  ExplorerConfig c;
+  c.wm_dir = render::find_asset("models/wm/world_model.ckpt").parent_path().string();
+  c.clf_dir = render::find_asset("models/clf/safety_classifier.ckpt").parent_path().string();
+  c.calib_dir = render::find_asset("models/calib/threshold.json").parent_path().string();
+  c.aligner_path = render::find_asset("models/lang/aligner.ckpt").string();
+  return c;
+}
+
+bool mentions(const CommandResult& r, const std::string& text) {
+  for (const auto& l : r.lines) {
+    if (l.text.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
+std::string joined(const CommandResult& r) {
+  std::string out;
+  for (const auto& l : r.lines) out += l.text + "\n";
+  return out;
+}
+
+class ExplorerSessionTest : public ::testing::Test {
+ protected:
+  void SetUp() override { session = std::make_unique<ExplorerSession>(bundled_config()); }
+  void fast() {
+    for (const char* s : kFastSettings) ASSERT_TRUE(session->execute(s).ok) << s;
+  }
+  std::unique_ptr<ExplorerSession> session;
+};
+
+TEST_F(ExplorerSessionTest, StepRunsOneIterationAtATime) {
+  EXPECT_EQ(session->last_report(), nullptr);
+  const CommandResult r = session->execute("step");
+  ASSERT_TRUE(r.ok) << joined(r);
+  ASSERT_NE(session->last_report(), nullptr);
+  EXPECT_EQ(session->last_report()->iteration, 1);
+  EXPECT_EQ(session->last_report()->samples, 200);
+  EXPECT_TRUE(mentions(r, "iter 1/5"));
+  EXPECT_EQ(session->safe_mass_history().size(), 1u);
+  const CommandResult rest = session->execute("step 4");
+  EXPECT_TRUE(mentions(rest, "iter 5/5"));
+  EXPECT_TRUE(mentions(rest, "plan done"));
+  ASSERT_NE(session->best_plan(), nullptr);
+  // The next step opens a new planning call.
+  EXPECT_TRUE(mentions(session->execute("step"), "iter 1/5"));
+}
+
+TEST_F(ExplorerSessionTest, InstructionMatchesAndSteersThePlanner) {
+  const CommandResult r = session->execute("go through the red door then the green door");
+  ASSERT_TRUE(r.ok) << joined(r);
+  ASSERT_TRUE(session->match().has_value());
+  EXPECT_TRUE(session->match()->accepted);
+  ASSERT_EQ(session->match()->routes.size(), 1u);
+  EXPECT_EQ(session->match()->routes[0], 6);
+  EXPECT_TRUE(session->following_instruction());
+  EXPECT_TRUE(mentions(session->execute("plan"), "following the instruction"));
+  session->execute("method slgp");
+  EXPECT_FALSE(session->following_instruction());  // slgp ignores instructions
+  session->execute("clear");
+  EXPECT_FALSE(session->match().has_value());
+}
+
+TEST_F(ExplorerSessionTest, RejectedInstructionShowsNearestCandidates) {
+  const CommandResult r = session->execute("go through the purple door");
+  EXPECT_TRUE(r.ok);
+  ASSERT_TRUE(session->match().has_value());
+  EXPECT_FALSE(session->match()->accepted);
+  EXPECT_TRUE(mentions(r, "rejected"));
+  EXPECT_FALSE(session->following_instruction());
+}
+
+TEST_F(ExplorerSessionTest, BadInputBecomesLogMessages) {
+  const std::vector<std::string> bad = {
+      "step x",           "step 0",         "step 1 2",         "exec -1",
+      "exec many",        "set",            "set samples",      "set samples 0",
+      "set samples lots", "set bogus 1",    "set elites 500",   "start 1",
+      "start a,b",        "start 0,0",      "goal 100,100",     "goal nan,3",
+      "method nope",      "export maze",    "export bogus a.png", "export maze a.txt",
+      "export maze /nonexistent-folder/a.png", "export rollouts " + std::string("r.png"),
+      "export confusion c.png", "reset -1",  "reset x",          "help nope",
+      ":nope",            "show nothing",   "plan now",         "quit now",
+      "stepp 2",
+  };
+  for (const std::string& line : bad) {
+    CommandResult r;
+    ASSERT_NO_THROW(r = session->execute(line)) << line;
+    EXPECT_FALSE(r.ok) << line;
+    EXPECT_TRUE(mentions(r, "error")) << line << ": " << joined(r);
+    EXPECT_FALSE(r.quit) << line;
+  }
+  // A failed `set` leaves the value as it was (K > N is refused by validate()).
+  EXPECT_EQ(session->params().get("elites"), "20");
+  // Bytes that are not text are an instruction that the matcher rejects.
+  EXPECT_NO_THROW(session->execute(std::string("\x01\xff\xfe garbage \x7f")));
+  EXPECT_NO_THROW(session->execute(std::string(20000, 'x')));
+  EXPECT_TRUE(session->execute("step").ok);  // still usable
+}
+
+TEST_F(ExplorerSessionTest, ExecResetStartAndGoal) {
+  ASSERT_TRUE(session->execute("exec 2").ok);
+  EXPECT_EQ(session->steps_executed(), 2);
+  EXPECT_EQ(session->executed_path().size(), 3u);
+  EXPECT_NE(session->state().x, session->start().x);
+  ASSERT_TRUE(session->execute("goal 4.5,15").ok);
+  EXPECT_FLOAT_EQ(session->goal_x(), 4.5f);
+  ASSERT_TRUE(session->execute("start 12,3.5").ok);
+  EXPECT_FLOAT_EQ(session->state().x, 12.0f);
+  EXPECT_EQ(session->steps_executed(), 0);
+  ASSERT_TRUE(session->execute("exec").ok);
+  ASSERT_TRUE(session->execute("reset 5").ok);
+  EXPECT_EQ(session->steps_executed(), 0);
+  EXPECT_FLOAT_EQ(session->state().y, 3.5f);
+}
+
+TEST_F(ExplorerSessionTest, PlayRunsAnEpisodeToTheGoal) {
+  fast();
+  ASSERT_TRUE(session->execute("go through the blue door then the blue door").ok);
+  const CommandResult r = session->execute("play");
+  ASSERT_TRUE(r.ok) << joined(r);
+  EXPECT_TRUE(session->reached_goal()) << joined(r);
+  ASSERT_EQ(session->episodes().size(), 1u);
+  EXPECT_EQ(session->episodes()[0].instructed_route, 4);
+  EXPECT_FALSE(session->execute("exec").ok);  // the episode is over
+  // Interactive play advances one step per call and stops on request.
+  session->execute("reset");
+  EXPECT_TRUE(session->execute("play", /*interactive=*/true).start_play);
+  EXPECT_TRUE(session->playing());
+  EXPECT_TRUE(session->play_step());
+  session->stop_play();
+  EXPECT_FALSE(session->playing());
+  EXPECT_EQ(session->steps_executed(), 1);
+}
+
+TEST_F(ExplorerSessionTest, MethodsParamsHelpAndQuit) {
+  const CommandResult methods = session->execute("method");
+  for (const std::string& m : planner::method_names()) EXPECT_TRUE(mentions(methods, m)) << m;
+  const CommandResult params = session->execute("show params");
+  for (const char* p : {"samples", "elites", "alpha", "tau", "horizon"}) EXPECT_TRUE(mentions(params, p));
+  ASSERT_TRUE(session->execute("set alpha 0.5").ok);
+  EXPECT_EQ(session->params().get("alpha"), "0.5");
+  ASSERT_TRUE(session->execute("method mpc_oracle").ok);
+  EXPECT_EQ(session->method(), "mpc_oracle");
+  EXPECT_TRUE(session->execute("step").ok);
+  EXPECT_TRUE(mentions(session->execute("help"), "export"));
+  EXPECT_TRUE(mentions(session->execute("help set"), "samples"));
+  EXPECT_TRUE(session->execute("quit").quit);
+  EXPECT_TRUE(session->execute("exit").quit);
+}
+
+TEST(LineEditorTest, EditingAndHistory) {
+  LineEditor e;
+  e.insert("stap");
+  e.left();
+  e.backspace();
+  e.insert("e");
+  EXPECT_EQ(e.text(), "step");
+  e.end();
+  e.insert(" 3");
+  EXPECT_EQ(e.submit(), "step 3");
+  EXPECT_EQ(e.text(), "");
+  e.insert("plan");
+  e.submit();
+  e.insert("draft");
+  e.history_up();
+  EXPECT_EQ(e.text(), "plan");
+  e.history_up();
+  EXPECT_EQ(e.text(), "step 3");
+  e.history_up();
+  EXPECT_EQ(e.text(), "step 3");
+  e.history_down();
+  e.history_down();
+  EXPECT_EQ(e.text(), "draft");
+  // UTF-8 moves by code points.
+  e.kill_line();
+  e.insert("αβ");
+  e.backspace();
+  EXPECT_EQ(e.text(), "α");
+  e.left();
+  EXPECT_EQ(e.cursor(), 0u);
+}
+
+TEST_F(ExplorerSessionTest, TabCompletesCommandsAndParameters) {
+  LineEditor e;
+  e.insert("ste");
+  EXPECT_TRUE(e.complete(*session).empty());
+  EXPECT_EQ(e.text(), "step ");
+  e.kill_line();
+  e.insert("st");
+  const auto candidates = e.complete(*session);
+  EXPECT_EQ(candidates, (std::vector<std::string>{"step", "start", "status"}));
+  e.kill_line();
+  e.insert("set sam");
+  e.complete(*session);
+  EXPECT_EQ(e.text(), "set samples ");
+  e.kill_line();
+  e.insert("set elite_mode h");
+  EXPECT_EQ(e.complete(*session), (std::vector<std::string>{"hard", "hybrid"}));
+  e.kill_line();
+  e.insert("method slgp_");
+  e.complete(*session);
+  EXPECT_EQ(e.text(), "method slgp_lang ");
+  e.kill_line();
+  e.insert("export ro");
+  e.complete(*session);
+  EXPECT_EQ(e.text(), "export rollouts ");
+}
+
+TEST_F(ExplorerSessionTest, ScreenShowsEveryPanel) {
+  session->execute("go through the red door then the green door");
+  session->execute("step");
+  const CellGrid grid = compose_screen(*session, {"set samp", 8, ""}, {120, 40, true});
+  const std::string text = grid.text();
+  for (const char* panel : {"maze", "instruction", "CEM", "log"}) EXPECT_NE(text.find(panel), std::string::npos) << panel;
+  EXPECT_NE(text.find("matched: route 6"), std::string::npos) << text;
+  EXPECT_NE(text.find("iter 1/5"), std::string::npos) << text;
+  EXPECT_NE(text.find("> set samp"), std::string::npos);
+  EXPECT_NE(text.find("F2 step"), std::string::npos);
+  EXPECT_EQ(grid.cursor_row, 38);
+  EXPECT_EQ(grid.cursor_column, 2 + 8);
+  // The maze shows the agent, the goal, samples or elites, and the best plan.
+  const CellGrid maze = maze_cells(*session, true);
+  int agent = 0, goal = 0, samples = 0, plan = 0;
+  for (int r = 0; r < maze.height(); ++r) {
+    for (int c = 0; c < maze.width(); ++c) {
+      const Ink ink = maze.at(c, r).ink;
+      agent += ink == Ink::kAgent, goal += ink == Ink::kGoal, plan += ink == Ink::kPlan;
+      samples += ink == Ink::kSample || ink == Ink::kElite;
+    }
+  }
+  EXPECT_EQ(agent, 1);
+  EXPECT_EQ(goal, 1);
+  EXPECT_GT(samples, 10);
+  EXPECT_GT(plan, 2);
+}
+
+TEST_F(ExplorerSessionTest, ScreenFitsEverySizeAndAscii) {
+  for (auto [w, h] : {std::pair{80, 26}, {100, 30}, {124, 40}, {200, 60}}) {
+    const CellGrid grid = compose_screen(*session, {"", 0, ""}, {w, h, false});
+    EXPECT_EQ(grid.width(), w);
+    const std::string text = grid.text();
+    EXPECT_NE(text.find("instruction"), std::string::npos) << w << "x" << h;
+    for (char c : text) EXPECT_TRUE(static_cast<unsigned char>(c) < 0x80) << "non-ASCII in ASCII mode";
+  }
+  for (auto [w, h] : {std::pair{79, 40}, {120, 25}, {20, 5}, {0, 0}}) {
+    const CellGrid grid = compose_screen(*session, {"", 0, ""}, {w, h, true});
+    if (w >= 30) {
+      EXPECT_NE(grid.text().find("too small"), std::string::npos) << w << "x" << h;
+    }
+    EXPECT_EQ(grid.cursor_row, -1);
+  }
+}
+
+// ---- Script mode through the real program ------------------------------------
+
+TEST(ExplorerScriptTest, TranscriptOfAnInstructionStepsAnEpisodeAndAnExport) {
+  TempDir dir;
+  const std::string png = dir.file("maze.png");
+  const bool can_render = !render::renderer_unavailable_reason().has_value();
+  {
+    std::ofstream script(dir.file("tour.txt"));
+    script << "# the tour of README.md, faster\n";
+    for (const char* s : kFastSettings) script << s << "\n";
+    script << "go through the red door then the green door\nstep\nstep 2\nplay\nmap\n";
+    if (can_render) script << "export maze " << png << "\n";
+    script << "quit\nstep\n";
+  }
+  const auto r = run_slgp("explore --script '" + dir.file("tour.txt") + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  for (const char* expected : {"> go through the red door then the green door", "matched route 6", "iter 1/3",
+                               "iter 3/3", "plan done", "> play", "goal reached", "> map", "@"}) {
+    EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+  }
+  EXPECT_EQ(r.output.find("> step\n", r.output.find("> quit")), std::string::npos) << "ran past quit";
+  if (!can_render) GTEST_SKIP() << "no EGL display here: the PNG export was not tried";
+  EXPECT_NE(r.output.find("wrote " + png), std::string::npos) << r.output;
+  std::ifstream file(png, std::ios::binary);
+  char signature[8] = {};
+  file.read(signature, 8);
+  EXPECT_EQ(std::string(signature + 1, 3), "PNG");
+}
+
+TEST(ExplorerScriptTest, StdinScriptWithErrorsExitsOne) {
+  TempDir dir;
+  {
+    std::ofstream script(dir.file("bad.txt"));
+    script << "set samples 0\nfrobnicate the flux capacitor\nexport maze /nonexistent-folder/x.png\nstep\n";
+  }
+  const auto r = run_slgp("explore < '" + dir.file("bad.txt") + "'");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("out of range"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rejected"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("does not exist"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("iter 1/5"), std::string::npos) << r.output;
+}
+
+TEST(ExplorerScriptTest, NoArgumentsWithoutATerminalPrintsTheMapAndHelp) {
+  const auto r = run_slgp("< /dev/null");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("explore"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--run"), std::string::npos) << r.output;
+}
+
+TEST(ExplorerScriptTest, BundledModelsInAnotherFormatSayHowToRetrain) {
+  TempDir dir;
+  for (const char* f : {"models/wm/world_model.ckpt", "models/wm/action_decoder.ckpt",
+                        "models/clf/safety_classifier.ckpt"}) {
+    std::filesystem::create_directories((dir.path() / f).parent_path());
+    std::ofstream(dir.path() / f) << "not a checkpoint";
+  }
+  ::setenv("SLGP_ASSETS", dir.path().c_str(), 1);
+  const auto r = run_slgp("explore --script /dev/null");
+  ::unsetenv("SLGP_ASSETS");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("bundled models do not load"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("slgp train-wm --run"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("slgp --run"), std::string::npos) << r.output;
+}
+
+// ---- The real TUI in a terminal (tmux) ------------------------------------------
+
+// A tmux server of its own (its own socket), killed at the end.
+class Tmux {
+ public:
+  Tmux() : socket_(fmt::format("slgp-explorer-test-{}", ::getpid())) {}
+  ~Tmux() { run("kill-server"); }
+  static bool available() { return std::system("command -v tmux > /dev/null 2>&1") == 0; }
+
+  int run(const std::string& args, std::string* output = nullptr) const {
+    const std::string command = fmt::format("tmux -L '{}' {} 2>&1", socket_, args);
+    FILE* pipe = ::popen(command.c_str(), "r");
+    if (!pipe) return -1;
+    std::string text;
+    char buffer[4096];
+    size_t n;
+    while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) text.append(buffer, n);
+    const int status = ::pclose(pipe);
+    if (output) *output = text;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  std::string screen() const {
+    std::string text;
+    run("capture-pane -p -t explorer", &text);
+    return text;
+  }
+  // Polls the screen until it shows `text` (true) or the timeout passes (false).
+  bool wait_for(const std::string& text) const {
+    const auto deadline = std::chrono::steady_clock::now() + kScreenTimeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (screen().find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  }
+  bool wait_for_exit() const {
+    const auto deadline = std::chrono::steady_clock::now() + kScreenTimeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (run("has-session -t explorer") != 0) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  }
+  void type(const std::string& text) const { run(fmt::format("send-keys -t explorer -l '{}'", text)); }
+  void key(const std::string& name) const { run(fmt::format("send-keys -t explorer {}", name)); }
+
+ private:
+  std::string socket_;
+};
+
+TEST(ExplorerTuiTest, TypesAnInstructionStepsAndHandlesResize) {
+  if (!Tmux::available()) GTEST_SKIP() << "tmux is not installed (setup.sh installs it)";
+  Tmux tmux;
+  // `slgp` with no arguments opens the explorer on a terminal.
+  ASSERT_EQ(tmux.run(fmt::format("new-session -d -s explorer -x 120 -y 40 \"'{}'\"", SLGP_SLGP_EXE)), 0);
+  ASSERT_TRUE(tmux.wait_for("F2 step")) << tmux.screen();
+  EXPECT_NE(tmux.screen().find("instruction"), std::string::npos);
+  tmux.type("go through the red door then the green door");
+  tmux.key("Enter");
+  ASSERT_TRUE(tmux.wait_for("matched: route 6")) << tmux.screen();
+  tmux.key("F2");
+  ASSERT_TRUE(tmux.wait_for("iter 1/5")) << tmux.screen();
+  tmux.type("step");
+  tmux.key("Enter");
+  ASSERT_TRUE(tmux.wait_for("iter 2/5")) << tmux.screen();
+  // Tab completion and history.
+  tmux.type("sho");
+  tmux.key("Tab");
+  ASSERT_TRUE(tmux.wait_for("> show")) << tmux.screen();  // capture-pane drops the trailing space
+  tmux.type("params");
+  tmux.key("Enter");
+  ASSERT_TRUE(tmux.wait_for("noise_correlation")) << tmux.screen();  // the last of `show params`
+  tmux.key("Up");
+  ASSERT_TRUE(tmux.wait_for("> show params")) << tmux.screen();
+  tmux.key("C-u");
+  // Bad input is a message, not a crash.
+  tmux.type("set samples -3");
+  tmux.key("Enter");
+  ASSERT_TRUE(tmux.wait_for("out of range")) << tmux.screen();
+  // `play` updates the map step by step until a key stops it.
+  tmux.type("play");
+  tmux.key("Enter");
+  ASSERT_TRUE(tmux.wait_for("PLAYING")) << tmux.screen();
+  tmux.type("x");
+  ASSERT_TRUE(tmux.wait_for("play stopped")) << tmux.screen();
+  EXPECT_EQ(tmux.screen().find("> x"), std::string::npos) << "the key that stops play is not typed";
+  // A terminal too small shows a message until it is resized.
+  tmux.run("resize-window -t explorer -x 60 -y 20");
+  ASSERT_TRUE(tmux.wait_for("too small")) << tmux.screen();
+  tmux.run("resize-window -t explorer -x 90 -y 30");
+  ASSERT_TRUE(tmux.wait_for("F2 step")) << tmux.screen();
+  EXPECT_EQ(tmux.screen().find("too small"), std::string::npos);
+  tmux.type("quit");
+  tmux.key("Enter");
+  EXPECT_TRUE(tmux.wait_for_exit()) << tmux.screen();
+}
+
+}  // namespace
+}  // namespace slgp::explorer

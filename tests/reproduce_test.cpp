@@ -1,0 +1,155 @@
+// The reproduction pipeline end to end: `slgp reproduce --quick` into a
+// temporary folder produces report.md / report.json with every table and
+// every figure as a valid PNG; a re-run resumes (every phase skipped);
+// `--emit-jobs` and `slgp report` work on the same folder; bad input fails
+// with a message.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "test_util.h"
+
+namespace slgp {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_slgp;
+
+// A PNG worth looking at is more than a few hundred bytes.
+constexpr std::uintmax_t kMinimumPngBytes = 2000;
+
+const char* const kTables[] = {"table1_selection_bias",   "table2_methods",      "route_accuracy",
+                               "table3_ablations",        "table4_sample_complexity",
+                               "table6_cw_tau_sweep",     "world_model_quality"};
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool is_png(const fs::path& path) {
+  const std::string bytes = read_file(path);
+  return bytes.size() >= 8 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
+}
+
+std::vector<std::string> expected_figures() {
+  std::vector<std::string> files = {"fig2_fsr.png",     "fig3_safe_mass.png", "fig4_route_confusion.png",
+                                    "fig5_summary.png", "fig6_tradeoff.png",  "fig7_ablation_heatmaps.png"};
+  for (int r = 0; r < 9; ++r) files.push_back("maze_route_" + std::to_string(r) + ".png");
+  return files;
+}
+
+// One quick run, checked as a whole (gtest_discover_tests runs each test in
+// its own process, so the checks share one test to run the pipeline once).
+TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
+  test::TempDir tmp;
+  const fs::path dir = tmp.path() / "run";
+  const std::string out = " --out '" + dir.string() + "'";
+  const auto first = run_slgp("reproduce --quick --seeds 1,2 --threads 2" + out);
+  const bool figures = first.output.find("could not be rendered") == std::string::npos;
+  ASSERT_TRUE(first.exit_code == 0 || !figures) << first.output;
+
+  {
+    SCOPED_TRACE("tables");
+    ASSERT_TRUE(fs::exists(dir / "report.md")) << first.output;
+    ASSERT_TRUE(fs::exists(dir / "report.json"));
+    const auto report = nlohmann::json::parse(read_file(dir / "report.json"));
+    EXPECT_EQ(report["profile"]["name"], "quick");
+    EXPECT_EQ(report["seeds"].size(), 2u);
+    for (const char* table : kTables) {
+      ASSERT_TRUE(report["tables"].contains(table)) << table;
+      EXPECT_FALSE(report["tables"][table]["rows"].empty()) << table;
+    }
+    EXPECT_TRUE(report["missing"].empty()) << report["missing"].dump();
+    for (const auto& row : report["tables"]["table2_methods"]["rows"]) {
+      ASSERT_TRUE(row["success_rate"]["ours"].is_object()) << row.dump();
+      EXPECT_EQ(row["success_rate"]["ours"]["n"], 2) << row["method"];
+      EXPECT_TRUE(row["success_rate"]["paper"].is_number());
+    }
+    const std::string md = read_file(dir / "report.md");
+    for (const char* heading : {"## Table 1", "## Table 2", "## Route accuracy", "## Table 3", "## Table 4",
+                                "## Table 6", "## World-model quality"}) {
+      EXPECT_NE(md.find(heading), std::string::npos) << heading;
+    }
+    EXPECT_NE(md.find("where and why ours differs"), std::string::npos);
+    for (const char* seed : {"seed-1", "seed-2"}) {
+      for (const char* file : {"dataset.bin", "wm/world_model.ckpt", "wm/world_model_dropout.ckpt",
+                               "clf/safety_classifier.ckpt", "lang/aligner.ckpt", "calib/report.json",
+                               "eval/table2.json", "eval/routes.json", "eval/safemass.json"}) {
+        EXPECT_TRUE(fs::exists(dir / seed / file)) << seed << "/" << file;
+      }
+    }
+  }
+  if (figures) {
+    SCOPED_TRACE("figures");
+    for (const std::string& name : expected_figures()) {
+      for (const fs::path& folder : {dir / "figures", dir / "seed-1" / "figures"}) {
+        const fs::path path = folder / name;
+        ASSERT_TRUE(fs::exists(path)) << path;
+        EXPECT_TRUE(is_png(path)) << path;
+        EXPECT_GT(fs::file_size(path), kMinimumPngBytes) << path;
+      }
+    }
+  } else {
+    std::cout << "[  NOTE    ] no EGL display here, figures not checked: " << first.output << "\n";
+  }
+  {
+    SCOPED_TRACE("resume");
+    const auto again = run_slgp("reproduce --quick --seeds 1,2 --threads 2 --no-figures" + out);
+    ASSERT_EQ(again.exit_code, 0) << again.output;
+    EXPECT_NE(again.output.find("0 run, 22 skipped"), std::string::npos) << again.output;
+    EXPECT_NE(again.output.find("skipped: already done"), std::string::npos);
+  }
+  {
+    SCOPED_TRACE("slgp report");
+    const fs::path merged = dir / "merged";
+    const auto r = run_slgp("report --no-figures '" + (dir / "seed-1").string() + "' '" + (dir / "seed-2").string() +
+                            "' --out '" + merged.string() + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(nlohmann::json::parse(read_file(merged / "report.json"))["seeds"].size(), 2u);
+  }
+  {
+    SCOPED_TRACE("--emit-jobs");
+    const auto r = run_slgp("reproduce --quick --seeds 1,2 --emit-jobs" + out);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const std::string models = read_file(dir / "jobs" / "stage1_models.txt");
+    const std::string evaluation = read_file(dir / "jobs" / "stage2_evaluate.txt");
+    EXPECT_NE(models.find("--seeds 1 --only collect"), std::string::npos) << models;
+    EXPECT_NE(models.find("--seeds 2 --only collect"), std::string::npos) << models;
+    EXPECT_NE(evaluation.find("--only ablations --cells "), std::string::npos) << evaluation;
+    EXPECT_NE(read_file(dir / "jobs" / "stage3_report.txt").find(" report "), std::string::npos);
+    // A stage-2 job on finished outputs is a no-op that says so.
+    const auto job = run_slgp("reproduce --quick --seeds 1 --only safemass" + out);
+    EXPECT_EQ(job.exit_code, 0) << job.output;
+    EXPECT_NE(job.output.find("skipped"), std::string::npos);
+  }
+}
+
+TEST(ReproduceErrors, BadInputFailsWithAMessage) {
+  test::TempDir dir;
+  const std::string out = " --out '" + dir.file("run") + "'";
+  const auto seeds = run_slgp("reproduce --quick --seeds 1,x" + out);
+  EXPECT_EQ(seeds.exit_code, 1);
+  EXPECT_NE(seeds.output.find("--seeds"), std::string::npos) << seeds.output;
+  const auto phase = run_slgp("reproduce --quick --only teleport" + out);
+  EXPECT_EQ(phase.exit_code, 1);
+  EXPECT_NE(phase.output.find("unknown phase"), std::string::npos) << phase.output;
+  const auto profile = run_slgp("reproduce --profile huge" + out);
+  EXPECT_EQ(profile.exit_code, 1);
+  EXPECT_NE(profile.output.find("unknown profile"), std::string::npos) << profile.output;
+  const auto report = run_slgp("report '" + dir.path().string() + "'");
+  EXPECT_EQ(report.exit_code, 1);
+  EXPECT_NE(report.output.find("no seed folders"), std::string::npos) << report.output;
+  const auto cells = run_slgp("reproduce --quick --cells x" + out);
+  EXPECT_EQ(cells.exit_code, 1);
+}
+
+}  // namespace
+}  // namespace slgp
