@@ -1,5 +1,6 @@
 #include "slgp/engine/planner/param_table.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <type_traits>
@@ -165,9 +166,16 @@ nlohmann::json ParamTable::to_json() const {
 }
 
 std::string ParamTable::describe() const {
+  size_t name_width = 0, value_width = 0, range_width = 0;
+  for (const ParamEntry& e : entries_) {
+    name_width = std::max(name_width, e.name.size());
+    value_width = std::max(value_width, get(e.name).size());
+    range_width = std::max(range_width, range_text(e).size());
+  }
   std::string out;
   for (const ParamEntry& e : entries_) {
-    out += fmt::format("  {:<16} {:>8}  {:<16} {}\n", e.name, get(e.name), range_text(e), e.help);
+    out += fmt::format("  {:<{}} {:>{}}  {:<{}} {}\n", e.name, name_width, get(e.name), value_width, range_text(e),
+                       range_width, e.help);
   }
   return out;
 }
