@@ -16,6 +16,8 @@ target_sources(slgp PRIVATE lang_commands.cpp lang_options.cpp)
 target_link_libraries(slgp PRIVATE slgp_engine slgp_data slgp_render CLI11::CLI11)
 # Calibration (issue 7): calibrate, samplecomplexity.
 target_sources(slgp PRIVATE calibrate_commands.cpp)
+# DAgger refinement of the classifier (issue 9).
+target_sources(slgp PRIVATE dagger_command.cpp)
 # Explorer (issue 8): the interpreter, screen composition, script mode and the
 # ncurses TUI, as a library the tests link; `slgp explore` and `slgp` alone.
 set(CURSES_NEED_WIDE TRUE)

@@ -4,6 +4,7 @@
 // files. The commands register their flags onto these structs.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -63,5 +64,22 @@ struct CalibrateOptions {
 // Planner-induced calibration; writes OUT/report.json, OUT/report.md and,
 // when certified, OUT/threshold.json.
 void run_calibrate(CalibrateOptions options);
+
+struct DaggerOptions {
+  ModelOptions models;        // the run's world model, classifier (round 1) and τ
+  std::string data, out;      // base dataset (default RUN/dataset.bin), output (default RUN/dagger)
+  std::string method = "slgp";
+  std::vector<std::string> settings;
+  int rounds = 1;
+  int64_t steps = 20'000;     // planner steps a round; half of the episodes are held out
+  int max_steps = 800;
+  uint64_t seed = 0;
+  int threads = 0;            // 0: all cores
+  models::ClassifierTrainConfig train;
+  bool json = false;
+};
+// DAgger rounds: planner data → aggregated dataset → retrained classifier;
+// writes OUT/round-R/{dataset.bin, clf/, report.json}, OUT/report.{json,md}.
+void run_dagger(const DaggerOptions& options);
 
 }  // namespace slgp::app

@@ -16,6 +16,7 @@ void register_plan_commands(CLI::App& app);
 void register_render_demo_command(CLI::App& app);
 void register_lang_commands(CLI::App& app);
 void register_calibrate_commands(CLI::App& app);
+void register_dagger_command(CLI::App& app);
 void register_reproduce_commands(CLI::App& app);
 void register_explore_command(CLI::App& app);
 

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   register_render_demo_command(app);
   register_lang_commands(app);
   register_calibrate_commands(app);
+  register_dagger_command(app);
   register_reproduce_commands(app);
   register_explore_command(app);
   std::string explorer_run;

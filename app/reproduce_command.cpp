@@ -59,14 +59,12 @@ struct ReproduceOptions {
 
 void run_reproduce(const ReproduceOptions& o, bool profile_given) {
   if (o.quick && profile_given && o.profile != "quick") throw Error("--quick and --profile full contradict each other");
-  if (o.dagger) {
-    throw Error("--dagger (DAgger refinement) is not implemented yet; run without it (docs/REPRODUCE.md)");
-  }
   rp::PipelineOptions p;
   p.out = o.out;
   p.seeds = parse_seeds(o.seeds);
   p.profile = rp::profile_named(o.quick ? "quick" : o.profile);
   p.threads = o.threads;
+  p.dagger = o.dagger;
   if (o.threads < 0) throw Error(fmt::format("--threads must be positive or 0 (got {})", o.threads));
   p.phases = split_list(o.only);
   for (const std::string& phase : p.phases) rp::check_phase_name(phase);
@@ -138,7 +136,8 @@ void register_reproduce_commands(CLI::App& app) {
     cmd->add_flag("--emit-jobs", o->emit_jobs,
                   "Write one independent command per (seed, phase or ablation cell) into DIR/jobs/ and exit");
     cmd->add_flag("--no-figures", o->no_figures, "Write the report without rendering figures");
-    cmd->add_flag("--dagger", o->dagger, "DAgger refinement (not implemented yet)");
+    cmd->add_flag("--dagger", o->dagger,
+                  "Add the DAgger phase: refine the classifier on planner data, then calibrate tau for it");
     cmd->footer("Re-running resumes: finished phases (DIR/seed-S/phases/*.json) are skipped; Ctrl-C loses only the "
                 "phase in progress. See docs/REPRODUCE.md.");
     cmd->callback([o, profile] { run_reproduce(*o, profile->count() > 0); });

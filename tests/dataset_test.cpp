@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "slgp/data/aggregate.h"
 #include "slgp/data/collect.h"
 #include "slgp/data/dataset.h"
 #include "slgp/data/dataset_info.h"
@@ -179,6 +180,40 @@ TEST_F(DamagedFile, TrailingBytes) {
 TEST_F(DamagedFile, Empty) {
   write_bytes(path_, "");
   EXPECT_NE(error_of(path_).find("not an SLGP dataset"), std::string::npos) << error_of(path_);
+}
+
+TEST(Aggregate, PlannerStepsJoinTrainAndValidationInLayout) {
+  Dataset base;
+  base.resize(5);
+  base.train_count = 3;
+  base.episode_count = 2;
+  for (int i = 0; i < 5; ++i) {
+    base.state[4 * i] = static_cast<float>(i);
+    base.safe[i] = 1;
+    base.episode[i] = i < 3 ? 0 : 1;
+  }
+  calibration::PlannerSteps steps;
+  for (int i = 0; i < 4; ++i) {  // episodes 0, 0, 1, 1
+    steps.state.insert(steps.state.end(), {100.0f + i, 0, 0, 0});
+    steps.next_state.insert(steps.next_state.end(), {0, 0, 0, 0});
+    steps.action.insert(steps.action.end(), {0.5f, -0.5f});
+    steps.safe.push_back(i % 2);
+    steps.collision.push_back(0);
+    steps.episode.push_back(i / 2);
+  }
+  const Dataset out = aggregate_planner_steps(base, steps, [](uint32_t e) { return e == 1; });
+  ASSERT_EQ(out.size(), 9);
+  EXPECT_EQ(out.train_count, 5);  // 3 base + planner episode 0
+  const std::vector<float> x = {0, 1, 2, 100, 101, 3, 4, 102, 103};
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(out.state[4 * i], x[i]) << i;
+  EXPECT_EQ(out.episode[3], 2u);  // planner episodes after the base's
+  EXPECT_EQ(out.episode[8], 3u);
+  EXPECT_EQ(out.episode_count, 4);
+  EXPECT_EQ(out.action[2 * 3], 0.5f);
+  EXPECT_EQ(out.safe[4], 1);
+
+  steps.action.pop_back();
+  EXPECT_THROW(aggregate_planner_steps(base, steps, [](uint32_t) { return false; }), Error);
 }
 
 }  // namespace

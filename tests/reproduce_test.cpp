@@ -52,7 +52,7 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
   test::TempDir tmp;
   const fs::path dir = tmp.path() / "run";
   const std::string out = " --out '" + dir.string() + "'";
-  const auto first = run_slgp("reproduce --quick --seeds 1,2 --threads 2" + out);
+  const auto first = run_slgp("reproduce --quick --seeds 1,2 --threads 2 --dagger" + out);
   const bool figures = first.output.find("could not be rendered") == std::string::npos;
   ASSERT_TRUE(first.exit_code == 0 || !figures) << first.output;
 
@@ -74,15 +74,19 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
       EXPECT_TRUE(row["success_rate"]["paper"].is_number());
     }
     const std::string md = read_file(dir / "report.md");
+    ASSERT_TRUE(report["tables"].contains("dagger"));
+    EXPECT_FALSE(report["tables"]["dagger"]["rows"].empty());
     for (const char* heading : {"## Table 1", "## Table 2", "## Route accuracy", "## Table 3", "## Table 4",
-                                "## Table 6", "## World-model quality"}) {
+                                "## Table 6", "## World-model quality", "## DAgger refinement"}) {
       EXPECT_NE(md.find(heading), std::string::npos) << heading;
     }
     EXPECT_NE(md.find("where and why ours differs"), std::string::npos);
     for (const char* seed : {"seed-1", "seed-2"}) {
       for (const char* file : {"dataset.bin", "wm/world_model.ckpt", "wm/world_model_dropout.ckpt",
                                "clf/safety_classifier.ckpt", "lang/aligner.ckpt", "calib/report.json",
-                               "eval/table2.json", "eval/routes.json", "eval/safemass.json"}) {
+                               "eval/table2.json", "eval/routes.json", "eval/safemass.json",
+                               "dagger/report.json", "dagger/round-1/dataset.bin",
+                               "dagger/round-1/clf/safety_classifier.ckpt", "dagger/calib/report.json"}) {
         EXPECT_TRUE(fs::exists(dir / seed / file)) << seed << "/" << file;
       }
     }
@@ -102,9 +106,9 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
   }
   {
     SCOPED_TRACE("resume");
-    const auto again = run_slgp("reproduce --quick --seeds 1,2 --threads 2 --no-figures" + out);
+    const auto again = run_slgp("reproduce --quick --seeds 1,2 --threads 2 --no-figures --dagger" + out);
     ASSERT_EQ(again.exit_code, 0) << again.output;
-    EXPECT_NE(again.output.find("0 run, 22 skipped"), std::string::npos) << again.output;
+    EXPECT_NE(again.output.find("0 run, 24 skipped"), std::string::npos) << again.output;
     EXPECT_NE(again.output.find("skipped: already done"), std::string::npos);
   }
   {

@@ -40,6 +40,10 @@ EmittedJobs emit_jobs(const PipelineOptions& o, const std::string& program) {
       evaluation += fmt::format("{} --seeds {} --only ablations --cells {}\n", base, seed, cell.key());
       ++count;
     }
+    if (o.dagger) {  // needs only the models of stage 1
+      evaluation += fmt::format("{} --seeds {} --only dagger\n", base, seed);
+      ++count;
+    }
   }
   const std::string report = fmt::format("{} report {}\n", quoted(program), quoted(out));
   ++count;

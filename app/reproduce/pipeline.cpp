@@ -47,6 +47,7 @@ double phase_weight(const std::string& profile, const std::string& phase) {
       {"collect", 0.3, 6},      {"wm", 1, 400},           {"wm_dropout", 1, 400},     {"clf", 1, 180},
       {"lang", 3, 40},          {"calibrate", 4, 2900},   {"samplecomplexity", 0.2, 1}, {"evaluate", 6, 3000},
       {"routes", 10, 4000},     {"safemass", 1, 40},      {"ablations", 12, 6000},
+      {"dagger", 5, 4500},
   };
   for (const Weight& w : kWeights) {
     if (phase == w.phase) return profile == "quick" ? w.quick : w.full;
@@ -196,6 +197,35 @@ void phase_classifier(const SeedContext& c) {
   o.resume = fs::exists(c.run.classifier() + "/safety_classifier_training.ckpt");
   if (o.resume) fmt::print("    resuming from the saved training state\n");
   run_train_clf(o);
+}
+
+// DAgger rounds into seed-S/dagger/, then τ calibrated for the refined
+// classifier into seed-S/dagger/calib/ (random-policy reference: the seed's dataset).
+void phase_dagger(const SeedContext& c) {
+  DaggerOptions o;
+  o.models.run = c.dir;
+  o.settings = c.profile.planner_settings;
+  o.rounds = c.profile.dagger_rounds;
+  o.steps = c.profile.dagger_steps;
+  o.max_steps = c.profile.max_steps;
+  o.seed = c.seed;
+  o.threads = c.threads;
+  o.train.epochs = c.profile.clf_epochs;
+  o.train.patience = c.profile.clf_patience;
+  o.train.seed = c.seed;
+  run_dagger(o);
+  CalibrateOptions k;
+  k.models.run = c.dir;
+  k.models.clf = read_json_file(c.dir + "/dagger/report.json")["classifier"].get<std::string>();
+  k.out = c.dir + "/dagger/calib";
+  k.settings = c.profile.planner_settings;
+  k.collection.samples = c.profile.calibration_samples;
+  k.collection.max_steps = c.profile.max_steps;
+  k.collection.seed = c.seed + 1'000'003;  // other episodes than the first calibration's
+  k.collection.threads = c.threads;
+  k.require_certified = false;
+  fs::remove(k.out + "/threshold.json");
+  run_calibrate(k);
 }
 
 void phase_language(const SeedContext& c) {
@@ -389,7 +419,7 @@ void check_profile(const SeedContext& c) {
 const std::vector<std::string>& phase_names() {
   static const std::vector<std::string> kNames = {"collect",  "wm",        "wm_dropout",       "clf",
                                                   "lang",     "calibrate", "samplecomplexity", "evaluate",
-                                                  "routes",   "safemass",  "ablations"};
+                                                  "routes",   "safemass",  "ablations",        "dagger"};
   return kNames;
 }
 
@@ -419,8 +449,9 @@ SeedRunSummary run_seed(const PipelineOptions& options, uint64_t seed, int seed_
   const auto& names = phase_names();
   std::vector<std::string> selected;
   for (const auto& n : names) {
-    if (options.phases.empty() || std::find(options.phases.begin(), options.phases.end(), n) != options.phases.end())
-      selected.push_back(n);
+    const bool named = std::find(options.phases.begin(), options.phases.end(), n) != options.phases.end();
+    if (n == "dagger" && !options.dagger && !named) continue;  // only with --dagger (or --only dagger)
+    if (options.phases.empty() || named) selected.push_back(n);
   }
   double weight_total = 0, weight_done = 0;
   for (const auto& n : selected) {
@@ -456,6 +487,7 @@ SeedRunSummary run_seed(const PipelineOptions& options, uint64_t seed, int seed_
     else if (phase == "routes") phase_routes(c);
     else if (phase == "safemass") phase_safemass(c);
     else if (phase == "ablations") complete = phase_ablations(c);
+    else if (phase == "dagger") phase_dagger(c);
     } catch (const Cancelled& e) {
       throw Cancelled(fmt::format("{}; phase {} of seed {} was not finished, every finished phase is kept: run the "
                                   "same command again to resume",

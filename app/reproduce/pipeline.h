@@ -2,7 +2,8 @@
 // world model (and its MC-dropout variant for RCE) → train the classifier →
 // train the aligner → calibrate τ → sample complexity → evaluate (Table 2) →
 // route episodes (route accuracy, Figure 4, the maze figures) → safe mass
-// (Figure 3) → ablations (Tables 3 and 6, Figure 7). Each phase writes its
+// (Figure 3) → ablations (Tables 3 and 6, Figure 7) → with --dagger, DAgger
+// refinement of the classifier and a calibration of τ for it (seed-S/dagger/). Each phase writes its
 // outputs into DIR/seed-S/ (the run-folder layout of SPEC §8) and, last, a
 // marker DIR/seed-S/phases/PHASE.json, so a re-run skips finished phases and
 // an interrupted run loses only the phase in progress (training phases even
@@ -25,6 +26,7 @@ struct PipelineOptions {
   std::vector<std::string> phases;  // empty: every phase
   std::vector<std::string> cells;   // ablation cell keys (empty: every cell of the profile)
   int threads = 0;                  // 0: all cores
+  bool dagger = false;              // add the dagger phase (refine the classifier, recalibrate τ)
 };
 
 // Phase names in pipeline order.

@@ -127,6 +127,7 @@ json Profile::to_json() const {
           {"horizon", horizon},
           {"max_steps", max_steps},
           {"calibration_samples", calibration_samples},
+          {"dagger", {{"steps", dagger_steps}, {"rounds", dagger_rounds}}},
           {"episodes", episodes},
           {"per_route", per_route},
           {"table2_methods", table2_methods},
@@ -167,6 +168,8 @@ Profile quick_profile() {
   p.planner_settings = {"samples=32", "elites=4", "iterations=2", "horizon=15"};
   p.max_steps = 50;
   p.calibration_samples = 300;
+  p.dagger_steps = 300;
+  p.dagger_rounds = 1;
   p.episodes = 3;
   p.per_route = 1;
   p.safemass_samples = 64;

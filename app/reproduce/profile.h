@@ -67,6 +67,9 @@ struct Profile {
                                                          {5, 0},   {5, 0.3},  {10, 0},  {10, 0.3}};
   std::vector<double> figure7_safety_weights = {0, 1, 3};
   std::vector<double> figure7_language_weights = {0, 0.5, 5};
+  // DAgger refinement (--dagger): planner steps a round (half held out), rounds.
+  long long dagger_steps = 20'000;
+  int dagger_rounds = 2;
   int threads = 0;  // 0: all cores
 
   // The default configuration every ablation varies one parameter of.

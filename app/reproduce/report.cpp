@@ -30,6 +30,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 struct SeedData {
   std::string dir;
   json profile, wm, wm_dropout, clf, lang, calib, table2, routes, safemass, samplecomplexity;
+  json dagger, dagger_calib;  // --dagger only
   std::map<std::string, json> cells;
 };
 
@@ -48,6 +49,8 @@ SeedData load_seed(const std::string& dir) {
   s.routes = load_if_exists(dir + "/eval/routes.json");
   s.safemass = load_if_exists(dir + "/eval/safemass.json");
   s.samplecomplexity = load_if_exists(dir + "/eval/samplecomplexity.json");
+  s.dagger = load_if_exists(dir + "/dagger/report.json");
+  s.dagger_calib = load_if_exists(dir + "/dagger/calib/report.json");
   const fs::path cells = fs::path(dir) / "eval" / "ablations";
   if (fs::exists(cells)) {
     for (const auto& entry : fs::directory_iterator(cells)) {
@@ -610,6 +613,53 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
                                  "both are vacuous or near-vacuous; ours uses our ε_wm, L_c and β̄", quick);
     tables["world_model_quality"] = {{"rows", rows_json(rows)}};
     md += "## World-model quality (Appendix E) and the bound of Theorem 5.5\n\n" + rows_markdown(rows, n) + "\n";
+  }
+
+  // ---- DAgger refinement (only when a seed ran it) -------------------------
+  if (std::any_of(seeds.begin(), seeds.end(), [](const SeedData& s) { return !s.dagger.is_null(); })) {
+    auto first = [](const SeedData& s, const std::string& p) {
+      return s.dagger.is_null() || s.dagger["rounds"].empty() ? kNaN : at(s.dagger["rounds"].front(), p);
+    };
+    auto last = [](const SeedData& s, const std::string& p) {
+      return s.dagger.is_null() || s.dagger["rounds"].empty() ? kNaN : at(s.dagger["rounds"].back(), p);
+    };
+    auto d = [&](auto pick, const std::string& p) {
+      return over_seeds(seeds, [&](const SeedData& s) { return pick(s, p); });
+    };
+    std::vector<Row> rows = {
+        {"held-out planner FSR at τ, before (round 1)", d(first, "/before/false_safe_rate"), std::nullopt,
+         Unit::kPercent, 2, ""},
+        {"held-out planner FSR at τ, after (last round)", d(last, "/after/false_safe_rate"), std::nullopt,
+         Unit::kPercent, 2, ""},
+        {"held-out planner AUC, before", d(first, "/before/auc"), std::nullopt, Unit::kNumber, 4, ""},
+        {"held-out planner AUC, after", d(last, "/after/auc"), std::nullopt, Unit::kNumber, 4, ""},
+        {"acceptance at τ, before", d(first, "/before/acceptance"), std::nullopt, Unit::kPercent, 1, ""},
+        {"acceptance at τ, after", d(last, "/after/acceptance"), std::nullopt, Unit::kPercent, 1, ""},
+        {"calibrated τ*, original classifier", over_seeds(seeds, [](const SeedData& s) { return at(s.calib, "/threshold"); }),
+         std::nullopt, Unit::kNumber, 3, ""},
+        {"calibrated τ*, refined classifier",
+         over_seeds(seeds, [](const SeedData& s) { return at(s.dagger_calib, "/threshold"); }), std::nullopt,
+         Unit::kNumber, 3, ""},
+        {"held-out planner FSR at τ*, refined classifier",
+         over_seeds(seeds, [](const SeedData& s) { return at(s.dagger_calib, "/table_1/planner_holdout/false_safe_rate"); }),
+         paper::kTargetFsr, Unit::kPercent, 2, ""},
+        {"acceptance at τ*, refined classifier",
+         over_seeds(seeds, [](const SeedData& s) { return at(s.dagger_calib, "/table_1/planner_holdout/acceptance_rate"); }),
+         std::nullopt, Unit::kPercent, 1, ""},
+    };
+    for (Row& r : rows) {
+      r.note = compare_note(r.ours, std::nullopt, 0, "", quick);
+    }
+    rows[8].note = compare_note(rows[8].ours, rows[8].paper, 0.0, "the paper reports no DAgger numbers; the target "
+                                                                  "FSR_plan is 0.5%", quick);
+    tables["dagger"] = {{"rows", rows_json(rows)}};
+    md += "## DAgger refinement (`--dagger`)\n\n";
+    md += fmt::format("The paper's optional last phase, which it describes but does not measure. Each of {} round(s) "
+                      "runs the planner with the current classifier for {} steps, adds half of its episodes (with the "
+                      "simulator's labels) to the training data and retrains the classifier; the other half is held "
+                      "out. τ is then calibrated again for the refined classifier (seed-S/dagger/).\n\n",
+                      profile.dagger_rounds, profile.dagger_steps);
+    md += rows_markdown(rows, n) + "\n";
   }
 
   // ---- Figure 3 data (for the report reader) ------------------------------

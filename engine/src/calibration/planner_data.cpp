@@ -38,6 +38,7 @@ void append(PlannerSteps& to, const PlannerSteps& from) {
   cat(to.state, from.state);
   cat(to.latent_action, from.latent_action);
   cat(to.next_state, from.next_state);
+  cat(to.action, from.action);
   cat(to.score, from.score);
   cat(to.plan_min_safety, from.plan_min_safety);
   cat(to.safe, from.safe);
@@ -93,6 +94,7 @@ PlannerSteps collect_planner_steps(const planner::Planner& prototype, const plan
           append_state(out.state, ex.state);
           for (int k = 0; k < latent; ++k) out.latent_action.push_back(plan.controls(k, 0));
           append_state(out.next_state, ex.result.next);
+          out.action.insert(out.action.end(), {ex.action.ax, ex.action.ay});
           out.plan_min_safety.push_back(plan.min_safety);
           out.safe.push_back(ex.result.safe ? 1 : 0);
           out.collision.push_back(ex.result.collision ? 1 : 0);
@@ -186,6 +188,7 @@ PlannerSteps select_episodes(const PlannerSteps& steps, const std::function<bool
     take(out.state, steps.state, i, 4);
     take(out.latent_action, steps.latent_action, i, static_cast<size_t>(steps.latent));
     take(out.next_state, steps.next_state, i, 4);
+    take(out.action, steps.action, i, 2);
     take(out.score, steps.score, i, 1);
     take(out.plan_min_safety, steps.plan_min_safety, i, 1);
     take(out.safe, steps.safe, i, 1);

@@ -36,6 +36,7 @@ struct PlannerSteps {
   std::vector<float> state;           // (4, n) s_t
   std::vector<float> latent_action;   // (latent, n) executed z_t
   std::vector<float> next_state;      // (4, n) s_{t+1} from the simulator
+  std::vector<float> action;          // (2, n) the executed simulator action a_t = π(s_t, z_t)
   std::vector<float> score;           // (n) c(s_t, z_t); filled by score_steps
   std::vector<float> plan_min_safety; // (n) min_t c(ŝ_t, z_t) of the plan (Definition 5.3's acceptance)
   std::vector<uint8_t> safe;          // (n) the simulator's label of the executed step (1 = safe)
