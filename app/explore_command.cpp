@@ -80,7 +80,7 @@ void run_explore(const ExploreOptions& o) {
   } else if (!interactive_terminal) {
     status = explorer::run_script(session, std::cin, std::cout);
   } else {
-    status = explorer::run_tui(session, {o.ascii, o.no_color});
+    status = explorer::run_tui(session, {o.ascii, o.no_color, &interrupt_token()});
   }
   std::cout.flush();
   if (status != 0) throw CLI::RuntimeError(status);

@@ -356,7 +356,7 @@ void ExplorerSession::run_command(const std::string& name, const std::vector<std
   if (name == "help") return cmd_help(args, result);
   if (name == "step") return cmd_step(args, result);
   if (name == "plan") return no_args(), cmd_plan(result);
-  if (name == "exec") return cmd_exec(args, result);
+  if (name == "exec") return cmd_exec(args, interactive, result);
   if (name == "play") {
     if (args.size() > 1) throw Error("usage: play [max_steps]");
     const int max_steps =
@@ -459,12 +459,15 @@ void ExplorerSession::cmd_plan(CommandResult& result) {
   result.changed |= kChangedCem | kChangedMap;
 }
 
-void ExplorerSession::cmd_exec(const std::vector<std::string>& args, CommandResult& result) {
+void ExplorerSession::cmd_exec(const std::vector<std::string>& args, bool interactive, CommandResult& result) {
   if (args.size() > 1) throw Error("usage: exec [n]");
   const int n = args.empty() ? 1 : parse_int(args[0], 1, cd::kMaxEpisodeSteps, "exec's count");
   if (reached_goal() || steps_executed() >= cd::kMaxEpisodeSteps) {
     throw Error("the episode is over (goal or step limit): `reset` starts it again");
   }
+  // On a terminal, several steps run like `play`: the map follows each step
+  // and a key stops them.
+  if (interactive && n > 1) return cmd_play(true, n, result);
   int done = 0;
   for (; done < n && !reached_goal() && steps_executed() < cd::kMaxEpisodeSteps; ++done) execute_one_step();
   const planner::IterationReport* r = last_report();

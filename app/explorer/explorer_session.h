@@ -132,7 +132,7 @@ class ExplorerSession {
   void set_instruction(const std::string& text, CommandResult& result);
   void cmd_step(const std::vector<std::string>& args, CommandResult& result);
   void cmd_plan(CommandResult& result);
-  void cmd_exec(const std::vector<std::string>& args, CommandResult& result);
+  void cmd_exec(const std::vector<std::string>& args, bool interactive, CommandResult& result);
   void cmd_play(bool interactive, int max_steps, CommandResult& result);
   void cmd_reset(const std::vector<std::string>& args, CommandResult& result);
   void cmd_position(const std::string& which, const std::vector<std::string>& args, CommandResult& result);

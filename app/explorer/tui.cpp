@@ -28,6 +28,7 @@ namespace {
 
 constexpr const char* kExportMazeFile = "explorer_maze.png";  // F5
 constexpr int kPlayFrameMilliseconds = 15;                      // lower bound of a `play` frame, so it can be watched
+constexpr int kIdlePollMilliseconds = 200;                      // how often an idle explorer checks for SIGTERM
 
 struct InkStyle {
   short foreground;  // -1: the terminal's default
@@ -148,7 +149,8 @@ int run_tui(ExplorerSession& session, const TuiOptions& options) {
     return !r.quit;
   };
   bool running = true;
-  while (running) {
+  auto cancelled = [&] { return options.cancel && options.cancel->cancelled(); };
+  while (running && !cancelled()) {
     ScreenOptions screen{COLS, LINES, unicode};
     painter.draw(compose_screen(session, {editor.text(), editor.cursor(), notice}, screen));
     wint_t key = 0;
@@ -166,9 +168,9 @@ int run_tui(ExplorerSession& session, const TuiOptions& options) {
       session.stop_play();  // any other key stops; it is not typed
       continue;
     }
-    timeout(-1);
+    timeout(options.cancel ? kIdlePollMilliseconds : -1);
     kind = get_wch(&key);
-    if (kind == ERR) continue;
+    if (kind == ERR) continue;  // no key (or a signal): the loop checks `cancel` and redraws
     if (kind == KEY_CODE_YES) {
       switch (key) {
         case KEY_RESIZE: break;  // redrawn at the top of the loop from COLS and LINES
@@ -224,7 +226,7 @@ int run_tui(ExplorerSession& session, const TuiOptions& options) {
         break;
     }
   }
-  return 0;
+  return cancelled() ? 130 : 0;  // 130: stopped by a signal, as the other commands report it
 }
 
 LatencyReport measure_latency(ExplorerSession& session, int repetitions, int width, int height) {

@@ -6,6 +6,8 @@
 
 #include <string>
 
+#include "slgp/engine/progress.h"
+
 namespace slgp::explorer {
 
 class ExplorerSession;
@@ -13,9 +15,13 @@ class ExplorerSession;
 struct TuiOptions {
   bool ascii = false;     // no Unicode box drawing, bars or sparklines
   bool no_color = false;  // also set by $NO_COLOR
+  // Set by the program's SIGTERM/SIGINT handler: the explorer restores the
+  // terminal and returns (polled between keys and between played steps).
+  const CancelToken* cancel = nullptr;
 };
 
-// Runs until `quit` (or F10, Ctrl-C, Ctrl-D on an empty line). Returns the exit status.
+// Runs until `quit` (or F10, Ctrl-C, Ctrl-D on an empty line, or `cancel`).
+// Returns the exit status.
 int run_tui(ExplorerSession& session, const TuiOptions& options);
 
 // Keypress-to-screen latency of a CEM step: the interpreter's `step`, the
