@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -157,6 +159,41 @@ void draw_instruction_panel(CellGrid& grid, const Box& box, const ExplorerSessio
   }
 }
 
+// Greedy word wrap to `width` code points: a line breaks after its last
+// space that fits; a word longer than the width is cut.
+std::vector<std::string> wrap_words(std::string_view text, int width) {
+  std::vector<std::string> lines;
+  std::vector<std::string_view> points;  // code points of the current line
+  int last_space = -1;                   // index in `points` of the line's last space
+  auto flush = [&](size_t count) {
+    std::string line;
+    for (size_t k = 0; k < count; ++k) line.append(points[k]);
+    lines.push_back(std::move(line));
+    points.erase(points.begin(), points.begin() + static_cast<std::ptrdiff_t>(count));
+    last_space = -1;
+    for (size_t k = 0; k < points.size(); ++k) if (points[k] == " ") last_space = static_cast<int>(k);
+  };
+  size_t i = 0;
+  while (i < text.size()) {
+    const size_t begin = i;
+    decode(text, i);
+    points.push_back(text.substr(begin, i - begin));
+    if (points.back() == " ") last_space = static_cast<int>(points.size()) - 1;
+    if (static_cast<int>(points.size()) > width) {
+      if (last_space > 0) {
+        flush(static_cast<size_t>(last_space));
+        points.erase(points.begin());  // the space at the break
+        last_space = -1;
+        for (size_t k = 0; k < points.size(); ++k) if (points[k] == " ") last_space = static_cast<int>(k);
+      } else {
+        flush(static_cast<size_t>(width));
+      }
+    }
+  }
+  if (!points.empty() || lines.empty()) flush(points.size());
+  return lines;
+}
+
 void draw_log(CellGrid& grid, const Box& box, const ExplorerSession& s, bool boxed, bool unicode) {
   int top = box.y, left = box.x, width = box.width, bottom = box.y + box.height;  // content rows [top, bottom)
   if (boxed) {
@@ -176,19 +213,7 @@ void draw_log(CellGrid& grid, const Box& box, const ExplorerSession& s, bool box
                     : it->kind == LogKind::kCommand ? Ink::kCommand
                     : it->kind == LogKind::kInfo    ? Ink::kDim
                                                     : Ink::kDefault;
-    // Split into chunks of `width` code points.
-    std::vector<std::string> chunks;
-    std::string_view text = it->text;
-    size_t i = 0;
-    std::string current;
-    int columns = 0;
-    while (i < text.size()) {
-      const size_t begin = i;
-      decode(text, i);
-      current.append(text.substr(begin, i - begin));
-      if (++columns == width) chunks.push_back(std::move(current)), current.clear(), columns = 0;
-    }
-    if (!current.empty() || chunks.empty()) chunks.push_back(current);
+    const std::vector<std::string> chunks = wrap_words(it->text, width);
     for (auto chunk = chunks.rbegin(); chunk != chunks.rend() && row >= top; ++chunk, --row) {
       grid.put(left, row, *chunk, ink, width);
     }
