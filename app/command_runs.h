@@ -1,5 +1,5 @@
 // The options and bodies of the model-building commands (train-wm,
-// train-clf, train-lang, calibrate), callable without the command line so
+// train-clf, train-lang, calibrate, dagger) and of safemass, callable without the command line so
 // `slgp reproduce` runs exactly what the commands run and writes the same
 // files. The commands register their flags onto these structs.
 #pragma once
@@ -64,6 +64,18 @@ struct CalibrateOptions {
 // Planner-induced calibration; writes OUT/report.json, OUT/report.md and,
 // when certified, OUT/threshold.json.
 void run_calibrate(CalibrateOptions options);
+
+struct SafeMassOptions {
+  ModelOptions models;
+  std::string state = "12.5,4,0,1", goal = "9.5,15.5", alphas = "0,0.2";
+  std::vector<std::string> settings;
+  int iterations = 50, horizon = 10, prior_samples = 10000;
+  uint64_t seed = 0;
+  bool json = false;
+};
+// Figure 3: safe mass per iteration for each α with p_min and the bound's
+// per-iteration binomial test; writes RUN/eval/safemass.json with --run.
+void run_safemass(const SafeMassOptions& options);
 
 struct DaggerOptions {
   ModelOptions models;        // the run's world model, classifier (round 1) and τ

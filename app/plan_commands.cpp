@@ -10,6 +10,7 @@
 #include <fmt/ranges.h>
 
 #include "cli_common.h"
+#include "command_runs.h"
 #include "commands.h"
 #include "lang_options.h"
 #include "model_options.h"
@@ -213,14 +214,7 @@ void run_evaluate(const EvaluateOptions& o) {
   else if (!out.empty()) fmt::print("wrote {}\n", out);
 }
 
-struct SafeMassOptions {
-  ModelOptions models;
-  std::string state = "12.5,4,0,1", goal = "9.5,15.5", alphas = "0,0.2";
-  std::vector<std::string> settings;
-  int iterations = 50, horizon = 10, prior_samples = 10000;
-  uint64_t seed = 0;
-  bool json = false;
-};
+}  // namespace
 
 void run_safemass(const SafeMassOptions& o) {
   const cd::State state = parse_state(o.state);
@@ -316,7 +310,6 @@ void run_safemass(const SafeMassOptions& o) {
   }
 }
 
-}  // namespace
 
 
 void register_plan_commands(CLI::App& app) {

@@ -321,37 +321,17 @@ void phase_routes(const SeedContext& c) {
 }
 
 void phase_safemass(const SeedContext& c) {
-  const planner::PlanningModels models = load_models(c.dir);
-  const planner::PlanningProblem problem{{9.5f, 3.0f, 0.0f, 0.0f}, 9.5f, 15.5f, std::nullopt};
-  const Profile& p = c.profile;
-  const std::vector<std::string> settings = {fmt::format("horizon={}", p.safemass_horizon),
-                                             fmt::format("iterations={}", p.safemass_iterations),
-                                             fmt::format("samples={}", p.safemass_samples),
-                                             fmt::format("elites={}", std::max(1, p.safemass_samples / 10))};
-  // p_min: the safe mass of the prior N(0, I), from many samples.
-  auto prior = make_configured("slgp", models, {}, settings);
-  prior->params().set("samples", std::to_string(p.safemass_prior_samples));
-  prior->params().set("elites", "1");
-  Rng prior_rng = Rng::stream(c.seed, 999);
-  prior->begin(problem, prior_rng);
-  const double p_min = prior->iterate(prior_rng).safe_mass;
-  json runs = json::array();
-  for (double alpha : {0.0, 0.2}) {
-    auto planner = make_configured("slgp", models, {}, settings);
-    planner->params().set("alpha", fmt::format("{:g}", alpha));
-    Rng rng = Rng::stream(c.seed, 0);
-    planner->begin(problem, rng);
-    std::vector<double> mass;
-    while (planner->iterations_done() < planner->iterations_per_plan()) mass.push_back(planner->iterate(rng).safe_mass);
-    const double lowest = *std::min_element(mass.begin(), mass.end());
-    runs.push_back({{"alpha", alpha}, {"bound", alpha * p_min}, {"min_safe_mass", lowest}, {"safe_mass", mass}});
-    fmt::print("    alpha {:g}: min safe mass {:.3f} (bound alpha*p_min = {:.3f})\n", alpha, lowest, alpha * p_min);
-  }
-  write_json_file(c.run.evaluation() + "/safemass.json",
-                  {{"seed", c.seed}, {"state", {9.5, 3.0, 0.0, 0.0}}, {"goal", {9.5, 15.5}},
-                   {"horizon", p.safemass_horizon}, {"iterations", p.safemass_iterations},
-                   {"samples", p.safemass_samples}, {"threshold", models.threshold}, {"p_min", p_min},
-                   {"prior_samples", p.safemass_prior_samples}, {"runs", runs}});
+  // What `slgp safemass --run SEED` does (start below a wall-A segment, where
+  // part of the prior is unsafe), at the profile's sizes.
+  SafeMassOptions o;
+  o.models.run = c.dir;
+  o.iterations = c.profile.safemass_iterations;
+  o.horizon = c.profile.safemass_horizon;
+  o.prior_samples = c.profile.safemass_prior_samples;
+  o.seed = c.seed;
+  o.settings = {fmt::format("samples={}", c.profile.safemass_samples),
+                fmt::format("elites={}", std::max(1, c.profile.safemass_samples / 10))};
+  run_safemass(o);
 }
 
 // Returns true when every cell of the profile exists afterwards.
