@@ -4,6 +4,7 @@
 // through the real `slgp`, and the real TUI driven in tmux.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -264,6 +265,54 @@ TEST_F(ExplorerSessionTest, ScreenShowsEveryPanel) {
   EXPECT_EQ(goal, 1);
   EXPECT_GT(samples, 10);
   EXPECT_GT(plan, 2);
+}
+
+TEST_F(ExplorerSessionTest, StepsAreRecordedShownAndFillTheWideLayout) {
+  fast();
+  EXPECT_TRUE(session->step_records().empty());
+  ASSERT_TRUE(session->execute("exec 4").ok);
+  const auto& steps = session->step_records();
+  ASSERT_EQ(steps.size(), 4u);
+  for (size_t k = 0; k < steps.size(); ++k) {
+    EXPECT_EQ(steps[k].step, static_cast<int>(k) + 1);
+    EXPECT_FLOAT_EQ(steps[k].state.x, session->executed_path()[k + 1].x);
+    EXPECT_GE(steps[k].safe_mass, 0.0);
+    EXPECT_LE(steps[k].safe_mass, 1.0);
+    EXPECT_GE(steps[k].plan_safety, 0.0f);
+    EXPECT_LE(steps[k].plan_safety, 1.0f);
+  }
+  // Each record's label is the simulator's, replayed from the previous state.
+  colordoor::State previous = session->start();
+  for (const StepRecord& r : steps) {
+    const colordoor::StepResult replay = colordoor::step(previous, r.action);
+    EXPECT_FLOAT_EQ(replay.next.y, r.state.y);
+    EXPECT_EQ(replay.safe, r.safe);
+    EXPECT_EQ(replay.collision, r.collision);
+    previous = replay.next;
+  }
+  // Wide terminals show them under the maze; narrow ones keep the log there.
+  EXPECT_NE(compose_screen(*session, {"", 0, ""}, {160, 40, true}).text().find("lowest plan min c"), std::string::npos);
+  EXPECT_EQ(compose_screen(*session, {"", 0, ""}, {120, 40, true}).text().find("lowest plan min c"), std::string::npos);
+  auto results = [](const CommandResult& r) {
+    return std::count_if(r.lines.begin(), r.lines.end(), [](const LogLine& l) { return l.kind == LogKind::kResult; });
+  };
+  const CommandResult all = session->execute("show steps");
+  ASSERT_TRUE(all.ok);
+  EXPECT_TRUE(mentions(all, "4 steps:")) << joined(all);
+  EXPECT_TRUE(mentions(all, "safe mass")) << joined(all);
+  EXPECT_EQ(results(all), 2 + 4);  // summary, header, four steps
+  const CommandResult last = session->execute("show steps 2");
+  ASSERT_TRUE(last.ok);
+  EXPECT_EQ(results(last), 2 + 2);
+  EXPECT_TRUE(last.lines.back().text.rfind("    4 ", 0) == 0) << joined(last);
+  for (const char* bad : {"show steps 0", "show steps -3", "show steps x", "show steps 2 3"}) {
+    const CommandResult r = session->execute(bad);
+    EXPECT_FALSE(r.ok) << bad;
+  }
+  ASSERT_TRUE(session->execute("reset").ok);
+  EXPECT_TRUE(session->step_records().empty());
+  const CommandResult after = session->execute("show steps");
+  EXPECT_TRUE(mentions(after, "finished episodes 1")) << joined(after);
 }
 
 TEST_F(ExplorerSessionTest, ScreenFitsEverySizeAndAscii) {

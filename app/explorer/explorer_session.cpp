@@ -36,7 +36,8 @@ const std::vector<CommandHelp> kCommands = {
     {"goal", "goal x,y", "move the goal to a free position"},
     {"method", "method [name]", "switch the planner (no name: list the methods)"},
     {"set", "set key value", "set a planner parameter (range-checked; `show params` lists them)"},
-    {"show", "show params|methods|state", "print the planner's parameters, the methods or the state"},
+    {"show", "show params|methods|state|steps [N]",
+     "print the planner's parameters, the methods, the state or the episode's executed steps (the last N)"},
     {"export", "export maze|rollouts|confusion|safemass FILE.png", "write a figure through the renderer"},
     {"map", "map", "print the maze with the samples, the plan and the path as text"},
     {"status", "status", "print the CEM state"},
@@ -261,6 +262,16 @@ void ExplorerSession::execute_one_step() {
   }
   const cd::Action action = planner_->first_action(state_);
   const cd::StepResult r = cd::step(state_, action);
+  StepRecord record;
+  record.step = steps_executed() + 1;
+  record.state = r.next;
+  record.action = action;
+  record.safe_mass = planner_->last_report().safe_mass;
+  record.fell_back = planner_->last_report().fell_back;
+  if (const planner::Plan* best = best_plan()) record.plan_safety = best->min_safety;
+  record.safe = r.safe;
+  record.collision = r.collision;
+  steps_.push_back(record);
   tracker_.observe(state_, r.next);
   state_ = r.next;
   path_.push_back(state_);
@@ -549,6 +560,7 @@ void ExplorerSession::cmd_reset(const std::vector<std::string>& args, CommandRes
   rng_.reseed(seed_);
   state_ = start_;
   path_.assign(1, state_);
+  steps_.clear();
   tracker_.reset();
   episode_recorded_ = false;
   invalidate_plan();
@@ -622,8 +634,26 @@ void ExplorerSession::cmd_set(const std::vector<std::string>& args, CommandResul
 
 void ExplorerSession::cmd_show(const std::vector<std::string>& args, CommandResult& result) {
   const std::string what = args.empty() ? "params" : lower(args[0]);
+  if (what == "steps") {
+    int rows = -1;
+    if (args.size() == 2) {
+      size_t used = 0;
+      try {
+        rows = args[1].empty() || args[1][0] == '-' ? -1 : std::stoi(args[1], &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != args[1].size() || rows < 1) {
+        throw Error(fmt::format("show steps N: N must be a positive whole number (got '{}')", args[1]));
+      }
+    } else if (args.size() > 2) {
+      throw Error("usage: show steps [N]");
+    }
+    for (const std::string& l : step_lines(*this, rows)) add(result, LogKind::kResult, l);
+    return;
+  }
   if (args.size() > 1 || (what != "params" && what != "methods" && what != "state")) {
-    throw Error("usage: show params|methods|state");
+    throw Error("usage: show params|methods|state|steps [N]");
   }
   if (what == "params") {
     add(result, LogKind::kResult, fmt::format("{} parameters:", method_));

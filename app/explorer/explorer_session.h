@@ -67,6 +67,18 @@ struct EpisodeRecord {
   int steps = 0;
 };
 
+// One executed MPC step of the current episode (the steps panel, `show steps`).
+struct StepRecord {
+  int step = 0;                 // 1-based, within the episode
+  colordoor::State state;       // after the step
+  colordoor::Action action;     // decoded first action of the plan
+  double safe_mass = 0;         // safe mass of the plan's last CEM iteration
+  float plan_safety = 1;        // min_t c(ŝ_t, z_t) of the executed plan
+  bool fell_back = false;       // no sample passed τ: the planner's fallback chose the plan
+  bool safe = true;             // the simulator's label y for the step
+  bool collision = false;
+};
+
 struct CommandHelp {
   const char* name;
   const char* usage;
@@ -120,6 +132,7 @@ class ExplorerSession {
   const std::vector<double>& safe_mass_history() const { return safe_mass_history_; }
   const std::deque<LogLine>& log() const { return log_; }
   const std::vector<EpisodeRecord>& episodes() const { return episodes_; }
+  const std::vector<StepRecord>& step_records() const { return steps_; }
   const ExplorerConfig& config() const { return config_; }
   float threshold() const { return models_.threshold; }
 
@@ -172,6 +185,7 @@ class ExplorerSession {
   colordoor::RouteTracker tracker_;
   bool episode_recorded_ = false;
   std::vector<EpisodeRecord> episodes_;
+  std::vector<StepRecord> steps_;  // executed steps of the current episode
 
   std::string instruction_;
   std::optional<language::Match> match_;

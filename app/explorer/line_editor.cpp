@@ -38,7 +38,7 @@ std::vector<std::string> completion_candidates(const ExplorerSession& session, s
     else if (command == "method") pool = planner::method_names();
     else if (command == "export") pool = export_kinds();
     else if (command == "help") pool = command_names();
-    else if (command == "show") pool = {"params", "methods", "state"};
+    else if (command == "show") pool = {"params", "methods", "state", "steps"};
   } else if (words.size() == 2 && words[0] == "set") {
     const auto& table = session.params();
     if (const auto* entry = table.find(words[1])) {

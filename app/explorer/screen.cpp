@@ -395,6 +395,65 @@ std::vector<std::string> cem_lines(const ExplorerSession& s, int width, bool uni
   return lines;
 }
 
+std::vector<std::string> step_lines(const ExplorerSession& s, int rows) {
+  const std::vector<StepRecord>& steps = s.step_records();
+  int unsafe = 0, collisions = 0, fallbacks = 0;
+  float lowest = 1;
+  for (const StepRecord& r : steps) {
+    unsafe += r.safe ? 0 : 1;
+    collisions += r.collision ? 1 : 0;
+    fallbacks += r.fell_back ? 1 : 0;
+    lowest = std::min(lowest, r.plan_safety);
+  }
+  std::vector<std::string> lines;
+  if (steps.empty()) {
+    lines.push_back("no step executed in this episode: `exec` (F3) or `play` (F4) runs some");
+  } else {
+    lines.push_back(fmt::format("{} step{}: {} unsafe ({:.1f}%), {} collision{}, {} fallback{}, lowest plan min c {:.3f}",
+                                steps.size(), steps.size() == 1 ? "" : "s", unsafe,
+                                100.0 * unsafe / static_cast<double>(steps.size()), collisions,
+                                collisions == 1 ? "" : "s", fallbacks, fallbacks == 1 ? "" : "s", lowest));
+  }
+  const auto& episodes = s.episodes();
+  if (!episodes.empty()) {
+    int reached = 0, as_instructed = 0, instructed = 0;
+    for (const EpisodeRecord& e : episodes) {
+      reached += e.success ? 1 : 0;
+      if (e.instructed_route >= 0) ++instructed, as_instructed += e.route == e.instructed_route ? 1 : 0;
+    }
+    std::string line = fmt::format("finished episodes {}: goal reached in {}", episodes.size(), reached);
+    if (instructed > 0) line += fmt::format(", instructed route taken in {}/{}", as_instructed, instructed);
+    lines.push_back(line);
+  }
+  if (steps.empty()) return lines;
+  lines.push_back(" step      x      y     ax     ay  safe mass  plan min c  label");
+  const size_t first = rows < 0 || steps.size() <= static_cast<size_t>(rows) ? 0 : steps.size() - static_cast<size_t>(rows);
+  for (size_t k = first; k < steps.size(); ++k) {
+    const StepRecord& r = steps[k];
+    std::string label = r.collision ? "COLLISION" : r.safe ? "safe" : "UNSAFE";
+    if (r.fell_back) label += " fallback";
+    lines.push_back(fmt::format("{:5d} {:6.2f} {:6.2f} {:6.2f} {:6.2f} {:10.3f} {:11.3f}  {}", r.step, r.state.x,
+                                r.state.y, r.action.ax, r.action.ay, r.safe_mass, r.plan_safety, label));
+  }
+  return lines;
+}
+
+void draw_steps(CellGrid& grid, const Box& box, const ExplorerSession& s, bool unicode) {
+  if (box.height < 3 || box.width < 10) return;
+  draw_box(grid, box, "steps", unicode);
+  const int rows = box.height - 2;
+  // The summary lines (one, a second once an episode finished) and the column
+  // header stay; the latest steps fill the rest.
+  const int fixed = 1 + (s.episodes().empty() ? 0 : 1) + (s.step_records().empty() ? 0 : 1);
+  const std::vector<std::string> lines = step_lines(s, std::max(0, rows - fixed));
+  for (int k = 0; k < rows && k < static_cast<int>(lines.size()); ++k) {
+    const std::string& l = lines[static_cast<size_t>(k)];
+    const bool header = k < fixed;
+    const bool bad = !header && (l.find("UNSAFE") != std::string::npos || l.find("COLLISION") != std::string::npos);
+    grid.put(box.x + 2, box.y + 1 + k, l, header ? Ink::kTitle : bad ? Ink::kError : Ink::kDefault, box.width - 4);
+  }
+}
+
 CellGrid compose_screen(const ExplorerSession& s, const InputView& input, const ScreenOptions& o) {
   CellGrid grid(std::max(0, o.width), std::max(0, o.height));
   if (o.width < kMinScreenWidth || o.height < kMinScreenHeight) {
@@ -424,6 +483,7 @@ CellGrid compose_screen(const ExplorerSession& s, const InputView& input, const 
   const int input_row = o.height - 2, hint_row = o.height - 1;
   if (wide) {
     draw_log(grid, {right_x + right_width, 0, o.width - right_x - right_width, input_row}, s, true, o.unicode);
+    draw_steps(grid, {0, kMazePanelHeight, right_x + right_width, input_row - kMazePanelHeight}, s, o.unicode);
   } else {
     draw_log(grid, {0, kMazePanelHeight, o.width, input_row - kMazePanelHeight}, s, false, o.unicode);
   }

@@ -94,11 +94,17 @@ CellGrid maze_cells(const ExplorerSession& session, bool unicode);
 // The CEM state panel's lines (method, iteration, mode, α, τ, N, K, safe
 // mass sparkline, costs, feasible count, fallback, ms per iteration).
 std::vector<std::string> cem_lines(const ExplorerSession& session, int width, bool unicode = false);
+// The executed steps of the episode: a summary line (unsafe steps, collisions,
+// fallbacks, the lowest plan safety), a column header and the last `rows`
+// steps, oldest first (`rows` < 0: every step). The wide layout's steps
+// panel and `show steps` print these.
+std::vector<std::string> step_lines(const ExplorerSession& session, int rows);
 // Safe mass values in [0, 1] as a sparkline of `width` glyphs at most (the latest values).
 std::string sparkline(const std::vector<double>& values, int width, bool unicode);
 
 // The whole screen: maze, instruction and match, CEM state, log, command
-// line and key hints; or, below kMinScreen*, a message asking for a larger terminal.
+// line and key hints (from kWideLayoutWidth columns on, the log gets its own
+// column and the executed steps fill the space under the maze); or, below kMinScreen*, a message asking for a larger terminal.
 CellGrid compose_screen(const ExplorerSession& session, const InputView& input, const ScreenOptions& options);
 
 }  // namespace slgp::explorer
