@@ -226,26 +226,10 @@ void run_calibrate(CalibrateOptions o) {
   }
 }
 
-namespace {
-
-struct SampleComplexityOptions {
-  int k = 10;
-  double delta = 0.05;
-  std::string p_safe = "0.05,0.1,0.2,0.3,0.5", trials = "50,10000";
-  uint64_t seed = 0;
-  bool json = false;
-};
-
-void run_samplecomplexity(const SampleComplexityOptions& o) {
-  const std::vector<double> ps = parse_list(o.p_safe, "--p-safe");
-  std::vector<int> trial_counts;
-  for (double t : parse_list(o.trials, "--trials")) {
-    if (t < 1 || t != std::floor(t)) throw Error(fmt::format("--trials expects positive integers (got {})", t));
-    trial_counts.push_back(static_cast<int>(t));
-  }
+json sample_complexity_report(const SampleComplexityConfig& o) {
   const bool paper_setting = o.k == 10 && o.delta == 0.05;
   json rows = json::array();
-  for (double p : ps) {
+  for (double p : o.p_safe) {
     const cal::SampleComplexity s = cal::sample_complexity(o.k, p, o.delta);
     auto candidate = [&](double n) {
       const double probability = cal::probability_enough_safe(n, o.k, p);
@@ -267,10 +251,10 @@ void run_samplecomplexity(const SampleComplexityOptions& o) {
       }
     }
     json empirical = json::array();
-    for (size_t i = 0; i < trial_counts.size(); ++i) {
+    for (size_t i = 0; i < o.trials.size(); ++i) {
       const cal::EmpiricalSampleCount e =
-          cal::empirical_sample_complexity(o.k, p, trial_counts[i], Rng::stream(o.seed, i).next_u64());
-      empirical.push_back({{"trials", trial_counts[i]},
+          cal::empirical_sample_complexity(o.k, p, o.trials[i], Rng::stream(o.seed, i).next_u64());
+      empirical.push_back({{"trials", o.trials[i]},
                            {"mean", e.mean},
                            {"std", e.std},
                            {"q95", e.q95},
@@ -281,11 +265,38 @@ void run_samplecomplexity(const SampleComplexityOptions& o) {
     row["expected"] = o.k / p;
     rows.push_back(row);
   }
-  const json report = {{"k", o.k},
-                       {"delta", o.delta},
-                       {"seed", o.seed},
-                       {"valid_means", "P[Binomial(ceil N, p_safe) >= K] >= 1 - delta"},
-                       {"rows", rows}};
+  return {{"k", o.k},
+          {"delta", o.delta},
+          {"seed", o.seed},
+          {"valid_means", "P[Binomial(ceil N, p_safe) >= K] >= 1 - delta"},
+          {"rows", rows}};
+}
+
+namespace {
+
+struct SampleComplexityOptions {
+  int k = 10;
+  double delta = 0.05;
+  std::string p_safe = "0.05,0.1,0.2,0.3,0.5", trials = "50,10000";
+  uint64_t seed = 0;
+  bool json = false;
+};
+
+void run_samplecomplexity(const SampleComplexityOptions& o) {
+  SampleComplexityConfig config;
+  config.k = o.k;
+  config.delta = o.delta;
+  config.seed = o.seed;
+  config.p_safe = parse_list(o.p_safe, "--p-safe");
+  config.trials.clear();
+  for (double t : parse_list(o.trials, "--trials")) {
+    if (t < 1 || t != std::floor(t)) throw Error(fmt::format("--trials expects positive integers (got {})", t));
+    config.trials.push_back(static_cast<int>(t));
+  }
+  const std::vector<int>& trial_counts = config.trials;
+  const bool paper_setting = o.k == 10 && o.delta == 0.05;
+  const json report = sample_complexity_report(config);
+  const json& rows = report["rows"];
   if (o.json) {
     print_json(report);
     return;

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "model_options.h"
 #include "slgp/engine/calibration/calibration.h"
 #include "slgp/engine/language/aligner.h"
@@ -76,6 +78,20 @@ struct SafeMassOptions {
 // Figure 3: safe mass per iteration for each α with p_min and the bound's
 // per-iteration binomial test; writes RUN/eval/safemass.json with --run.
 void run_safemass(const SafeMassOptions& options);
+
+struct SampleComplexityConfig {
+  int k = 10;
+  double delta = 0.05;
+  std::vector<double> p_safe = {0.05, 0.1, 0.2, 0.3, 0.5};
+  std::vector<int> trials = {50, 10000};  // Monte Carlo trial counts, one empirical column each
+  uint64_t seed = 0;
+};
+// Table 4: for each p_safe, the bounds (Eq. 9 as printed, the paper's
+// tabulated formula, the exact Chernoff solution, the exact binomial
+// quantile), each with P[Bin(ceil N, p) >= K], the paper's row at its
+// setting, and the Monte Carlo counts. `slgp samplecomplexity --json` prints
+// it; the pipeline writes it to RUN/eval/samplecomplexity.json.
+nlohmann::ordered_json sample_complexity_report(const SampleComplexityConfig& config);
 
 struct DaggerOptions {
   ModelOptions models;        // the run's world model, classifier (round 1) and τ

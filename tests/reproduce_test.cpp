@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -73,6 +74,17 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
       EXPECT_EQ(row["success_rate"]["ours"]["n"], 2) << row["method"];
       EXPECT_TRUE(row["success_rate"]["paper"].is_number());
     }
+    // Table 4 is `slgp samplecomplexity` at the profile's trial count, per seed.
+    for (const auto& row : report["tables"]["table4_sample_complexity"]["rows"]) {
+      EXPECT_EQ(row["eq9_printed"]["n"], 2) << row.dump();
+      EXPECT_TRUE(row["empirical_mean"]["ours"]["mean"].is_number()) << row.dump();
+    }
+    const auto seed_profile = nlohmann::json::parse(read_file(dir / "seed-1" / "profile.json"));
+    const auto command = run_slgp(
+        fmt::format("samplecomplexity --seed 1 --json --trials {}", seed_profile["samplecomplexity_trials"].get<int>()));
+    ASSERT_EQ(command.exit_code, 0) << command.output;
+    EXPECT_EQ(nlohmann::json::parse(command.output),
+              nlohmann::json::parse(read_file(dir / "seed-1" / "eval" / "samplecomplexity.json")));
     const std::string md = read_file(dir / "report.md");
     ASSERT_TRUE(report["tables"].contains("dagger"));
     EXPECT_FALSE(report["tables"]["dagger"]["rows"].empty());

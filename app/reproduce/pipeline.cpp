@@ -258,26 +258,11 @@ void phase_calibrate(const SeedContext& c) {
 }
 
 void phase_samplecomplexity(const SeedContext& c) {
-  constexpr int kSafeWanted = 10;
-  constexpr double kDelta = 0.05;
-  json rows = json::array();
-  int i = 0;
-  for (double p : {0.05, 0.1, 0.2, 0.3, 0.5}) {
-    const calibration::SampleComplexity s = calibration::sample_complexity(kSafeWanted, p, kDelta);
-    const calibration::EmpiricalSampleCount e = calibration::empirical_sample_complexity(
-        kSafeWanted, p, c.profile.samplecomplexity_trials, Rng::stream(c.seed, static_cast<uint64_t>(i++)).next_u64());
-    rows.push_back({{"p_safe", p},
-                    {"eq9_printed", s.eq9_printed},
-                    {"eq9_tabulated", s.eq9_tabulated},
-                    {"chernoff_exact", s.chernoff_exact},
-                    {"binomial_quantile", s.binomial_quantile},
-                    {"empirical_mean", e.mean},
-                    {"empirical_std", e.std},
-                    {"empirical_q95", e.q95}});
-  }
-  write_json_file(c.run.evaluation() + "/samplecomplexity.json",
-                  {{"k", kSafeWanted}, {"delta", kDelta}, {"trials", c.profile.samplecomplexity_trials},
-                   {"seed", c.seed}, {"rows", rows}});
+  // `slgp samplecomplexity --trials T --seed S --json` at the paper's K = 10, δ = 0.05.
+  SampleComplexityConfig config;
+  config.trials = {c.profile.samplecomplexity_trials};
+  config.seed = c.seed;
+  write_json_file(c.run.evaluation() + "/samplecomplexity.json", sample_complexity_report(config));
 }
 
 json evaluation_header(const planner::PlanningModels& models, const SeedContext& c) {

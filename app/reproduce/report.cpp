@@ -49,6 +49,14 @@ SeedData load_seed(const std::string& dir) {
   s.routes = load_if_exists(dir + "/eval/routes.json");
   s.safemass = load_if_exists(dir + "/eval/safemass.json");
   s.samplecomplexity = load_if_exists(dir + "/eval/samplecomplexity.json");
+  if (s.samplecomplexity.is_object()) {
+    const json& rows = s.samplecomplexity.value("rows", json::array());
+    if (!rows.is_array() || (!rows.empty() && !rows[0].value("eq9_printed", json()).is_object())) {
+      throw Error(fmt::format("{}/eval/samplecomplexity.json has an older layout: delete {}/phases/samplecomplexity.json "
+                              "and run `slgp reproduce --out ... --only samplecomplexity` again (it takes a second)",
+                              dir, dir));
+    }
+  }
   s.dagger = load_if_exists(dir + "/dagger/report.json");
   s.dagger_calib = load_if_exists(dir + "/dagger/calib/report.json");
   const fs::path cells = fs::path(dir) / "eval" / "ablations";
@@ -493,12 +501,19 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
         return over_seeds(seeds, [&](const SeedData& s) {
           if (s.samplecomplexity.is_null()) return kNaN;
           for (const json& r : s.samplecomplexity["rows"]) {
-            if (std::fabs(r.value("p_safe", -1.0) - p.p_safe) < 1e-9) return r.value(key, kNaN);
+            if (std::fabs(r.value("p_safe", -1.0) - p.p_safe) >= 1e-9) continue;
+            // `slgp samplecomplexity --json` layout: bounds as {n, probability_k_safe, valid}, the
+            // Monte Carlo counts under "empirical" (one entry: the profile's trial count).
+            if (key == "empirical_mean" || key == "empirical_std") {
+              const json& e = r.at("empirical");
+              return e.empty() ? kNaN : e.at(0).at(key == "empirical_mean" ? "mean" : "std").get<double>();
+            }
+            return r.at(key).at("n").get<double>();
           }
           return kNaN;
         });
       };
-      const Stat eq9 = v("eq9_printed"), tab = v("eq9_tabulated"), quant = v("binomial_quantile"),
+      const Stat eq9 = v("eq9_printed"), tab = v("eq9_tabulated_formula"), quant = v("binomial_quantile"),
                  mean = v("empirical_mean"), sd = v("empirical_std");
       std::string note = compare_note(mean, p.empirical_mean, 0.15 * p.empirical_mean, "Monte Carlo noise", false);
       if (!tab.empty() && std::fabs(tab.mean - p.theoretical) < 0.1)
