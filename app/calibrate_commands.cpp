@@ -16,6 +16,7 @@
 #include "command_runs.h"
 #include "commands.h"
 #include "model_options.h"
+#include "paper_numbers.h"
 #include "run_folder.h"
 #include "slgp/data/dataset.h"
 #include "slgp/engine/binary_io.h"
@@ -29,14 +30,6 @@ namespace {
 using json = nlohmann::ordered_json;
 namespace cal = calibration;
 
-// Table 4 of the paper (K = 10, δ = 0.05): p_safe, "theoretical N", empirical mean and std over 50 trials.
-struct PaperTable4Row {
-  double p_safe, theoretical, empirical_mean, empirical_std;
-};
-constexpr PaperTable4Row kPaperTable4[] = {
-    {0.05, 234.6, 202.8, 56.0}, {0.10, 124.5, 99.7, 27.7}, {0.20, 67.3, 49.9, 13.9},
-    {0.30, 47.5, 32.2, 7.8},    {0.50, 30.9, 20.3, 4.5},
-};
 
 std::vector<double> parse_list(const std::string& text, const std::string& option) {
   std::vector<double> values;
@@ -242,7 +235,7 @@ json sample_complexity_report(const SampleComplexityConfig& o) {
                 {"binomial_quantile", candidate(static_cast<double>(s.binomial_quantile))}};
     row["paper"] = nullptr;
     if (paper_setting) {
-      for (const PaperTable4Row& t : kPaperTable4) {
+      for (const paper::Table4Row& t : paper::kTable4) {
         if (std::fabs(t.p_safe - p) < 1e-12) {
           row["paper"] = {{"theoretical", candidate(t.theoretical)},
                           {"empirical_mean", t.empirical_mean},
@@ -324,7 +317,7 @@ void run_samplecomplexity(const SampleComplexityOptions& o) {
   }
   if (paper_setting) {
     fmt::print("\npaper's empirical (50 trials): ");
-    for (const PaperTable4Row& t : kPaperTable4) fmt::print("p {}: {} ± {}; ", t.p_safe, t.empirical_mean, t.empirical_std);
+    for (const paper::Table4Row& t : paper::kTable4) fmt::print("p {}: {} ± {}; ", t.p_safe, t.empirical_mean, t.empirical_std);
     fmt::print("\n");
   }
   fmt::print(

@@ -10,6 +10,7 @@
 #include "cli_common.h"
 #include "command_runs.h"
 #include "commands.h"
+#include "paper_numbers.h"
 #include "run_folder.h"
 #include "slgp/data/dataset.h"
 #include "slgp/engine/error.h"
@@ -22,10 +23,6 @@ namespace {
 
 using json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
-
-// The paper's reference figures (Appendix E), printed next to ours.
-constexpr double kPaperOneStepMse = 0.00418;
-constexpr double kPaperBestValidationLoss = 0.00686;
 
 // Prints one line per epoch (human mode) with a running ETA.
 models::EpochFn epoch_printer(const std::string& what, int max_epochs, bool quiet) {
@@ -120,12 +117,12 @@ void run_train_wm(const TrainWmOptions& o) {
                    {"training", models::to_json(o.train)},
                    {"history", history_summary(history)},
                    {"metrics", models::to_json(metrics)}}},
-                 {"paper", {{"one_step_mse", kPaperOneStepMse}, {"best_validation_loss", kPaperBestValidationLoss}}}};
+                 {"paper", {{"one_step_mse", *paper::kOneStepMse}, {"best_validation_loss", *paper::kBestValidationLoss}}}};
   if (!o.json) {
     fmt::print("world model: best validation loss {:.6f} at epoch {} (paper {:.5f}); one-step held-out MSE {:.6f}, "
                "RMSE {:.4f} (paper MSE {:.5f}); {}-step open-loop position error {:.3f}\n",
-               history.best_validation_loss, history.best_epoch, kPaperBestValidationLoss, metrics.one_step_mse,
-               metrics.one_step_rmse, kPaperOneStepMse, o.horizon,
+               history.best_validation_loss, history.best_epoch, *paper::kBestValidationLoss, metrics.one_step_mse,
+               metrics.one_step_rmse, *paper::kOneStepMse, o.horizon,
                metrics.rollout_position_error.empty() ? 0.0 : metrics.rollout_position_error.back());
   }
   if (!dropout_variant) {

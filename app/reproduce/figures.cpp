@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "json_files.h"
-#include "paper_numbers.h"
+#include "../paper_numbers.h"
 #include "profile.h"
 #include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"

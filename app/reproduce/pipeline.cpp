@@ -36,18 +36,20 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// Rough relative cost of each phase (seconds on the 2-core reference machine),
-// used only for the ETA; the measured speed of finished phases rescales them.
+// Relative cost of each phase, used only for the ETA; the measured speed of
+// finished phases rescales them. Full: seconds of the seed-42 run on the
+// 2-core machine (docs/BENCHMARKS.md; dagger estimated from the calibrate
+// phase's steps per second); quick: seconds of a quick run.
 double phase_weight(const std::string& profile, const std::string& phase) {
   struct Weight {
     const char* phase;
     double quick, full;
   };
   static const Weight kWeights[] = {
-      {"collect", 0.3, 6},      {"wm", 1, 400},           {"wm_dropout", 1, 400},     {"clf", 1, 180},
-      {"lang", 3, 40},          {"calibrate", 4, 2900},   {"samplecomplexity", 0.2, 1}, {"evaluate", 6, 3000},
-      {"routes", 10, 4000},     {"safemass", 1, 40},      {"ablations", 12, 6000},
-      {"dagger", 5, 4500},
+      {"collect", 0.3, 1},      {"wm", 1, 380},           {"wm_dropout", 1, 750},     {"clf", 1, 200},
+      {"lang", 3, 40},          {"calibrate", 4, 1530},   {"samplecomplexity", 0.2, 1}, {"evaluate", 6, 1790},
+      {"routes", 10, 690},      {"safemass", 1, 1},       {"ablations", 12, 990},
+      {"dagger", 5, 3500},
   };
   for (const Weight& w : kWeights) {
     if (phase == w.phase) return profile == "quick" ? w.quick : w.full;

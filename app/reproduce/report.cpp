@@ -15,7 +15,7 @@
 #include <fmt/ranges.h>
 
 #include "json_files.h"
-#include "paper_numbers.h"
+#include "../paper_numbers.h"
 #include "pipeline.h"
 #include "profile.h"
 #include "slgp/engine/error.h"

@@ -1,13 +1,13 @@
 // The paper's published numbers (Tables 1–4, 6, Appendix E, Figure 3), typed
-// from the paper text for the report's "paper" columns. Fractions, not
-// percentages. Nothing else in the program reads them.
+// from the paper text once, for the "paper" columns of the commands' output
+// and of the reproduction report. Fractions, not percentages.
 #pragma once
 
 #include <cmath>
 #include <optional>
 #include <string>
 
-namespace slgp::app::reproduce::paper {
+namespace slgp::app::paper {
 
 // Table 1 (τ = 0.407, N = 40,000).
 inline const std::optional<double> kTable1RandomFsr = 0.0112;
@@ -92,4 +92,4 @@ inline const Table6Row* table6_row(double safety_weight, double tau) {
   return nullptr;
 }
 
-}  // namespace slgp::app::reproduce::paper
+}  // namespace slgp::app::paper
