@@ -100,6 +100,13 @@ void run_reproduce(const ReproduceOptions& o, bool profile_given) {
   std::vector<std::string> seed_dirs;
   for (uint64_t seed : p.seeds) seed_dirs.push_back(rp::seed_folder(p.out, seed));
   rp::write_report({.out = p.out, .seed_dirs = seed_dirs, .figures = !o.no_figures});
+  // Seeds run as separate processes into one folder each write a report of
+  // their own seeds: say how to merge them all.
+  const size_t in_folder = rp::find_seed_folders({p.out}).size();
+  if (in_folder > seed_dirs.size()) {
+    fmt::print("{} holds {} seed folders and this report covers {}: `slgp report {}` merges them all\n", p.out,
+               in_folder, seed_dirs.size(), p.out);
+  }
 }
 
 struct ReportCommandOptions {

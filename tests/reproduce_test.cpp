@@ -122,6 +122,10 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
     ASSERT_EQ(again.exit_code, 0) << again.output;
     EXPECT_NE(again.output.find("0 run, 24 skipped"), std::string::npos) << again.output;
     EXPECT_NE(again.output.find("skipped: already done"), std::string::npos);
+    // One seed of a folder that holds two (seeds run as separate processes): the hint to merge.
+    const auto one = run_slgp("reproduce --quick --seeds 2 --threads 2 --no-figures --dagger" + out);
+    ASSERT_EQ(one.exit_code, 0) << one.output;
+    EXPECT_NE(one.output.find("holds 2 seed folders and this report covers 1"), std::string::npos) << one.output;
   }
   {
     SCOPED_TRACE("slgp report");
