@@ -70,13 +70,17 @@ void run_calibrate(CalibrateOptions options);
 struct SafeMassOptions {
   ModelOptions models;
   std::string state = "12.5,4,0,1", goal = "9.5,15.5", alphas = "0,0.2";
+  // Mixture updates run for each α > 0: "moment" (the moment-matched
+  // Gaussian of SPEC §4) and "exact" (exact_mixture: sample the mixture).
+  std::string updates = "moment,exact";
   std::vector<std::string> settings;
   int iterations = 50, horizon = 10, prior_samples = 10000;
   uint64_t seed = 0;
   bool json = false;
 };
-// Figure 3: safe mass per iteration for each α with p_min and the bound's
-// per-iteration binomial test; writes RUN/eval/safemass.json with --run.
+// Figure 3: safe mass per iteration for each α (and, for α > 0, each mixture
+// update) with p_min and the bound's per-iteration binomial test; writes
+// RUN/eval/safemass.json with --run.
 void run_safemass(const SafeMassOptions& options);
 
 struct SampleComplexityConfig {

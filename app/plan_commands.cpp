@@ -235,44 +235,62 @@ void run_safemass(const SafeMassOptions& o) {
   Rng prior_rng = Rng::stream(o.seed, 999);
   prior->begin(problem, prior_rng);
   const double p_min = prior->iterate(prior_rng).safe_mass;
-  json runs = json::array();
-  bool all_held = true;
-  for (const std::string& alpha_text : split_list(o.alphas)) {
-    auto p = planner::make_planner("slgp", models);
-    configure(*p);
-    p->params().set("alpha", alpha_text);
-    const double alpha = std::stod(p->params().get("alpha"));
-    Rng rng = Rng::stream(o.seed, 0);
-    p->begin(problem, rng);
-    std::vector<double> mass;
-    while (p->iterations_done() < p->iterations_per_plan()) mass.push_back(p->iterate(rng).safe_mass);
-    const double bound = alpha * p_min;
-    const double lowest = *std::min_element(mass.begin(), mass.end());
-    const double mean = std::accumulate(mass.begin(), mass.end(), 0.0) / static_cast<double>(mass.size());
-    // Theorem 5.2 bounds the distribution's safe mass; each iteration sees N
-    // samples of it. An iteration contradicts the bound when its count of
-    // safe samples is improbably low under Binomial(N, α p_min): one-sided
-    // p-value below 0.05 / iterations (Bonferroni over the iterations).
-    const int n = std::stoi(p->params().get("samples"));
-    int below = 0;
-    double min_p_value = 1.0;
-    for (double m : mass) {
-      below += m < bound;
-      const auto safe = static_cast<int64_t>(std::llround(m * n));
-      min_p_value = std::min(min_p_value, calibration::binomial_cdf(safe, n, bound));
+  std::vector<std::string> updates;
+  for (const std::string& u : split_list(o.updates)) {
+    if (u != "moment" && u != "exact") {
+      throw Error(fmt::format("--updates expects moment and/or exact (got '{}')", u));
     }
-    const double level = 0.05 / static_cast<double>(mass.size());
-    const bool held = bound <= 0 || min_p_value >= level;
-    if (alpha > 0) all_held = all_held && held;
-    runs.push_back({{"alpha", alpha},
-                    {"bound", bound},
-                    {"min_safe_mass", lowest},
-                    {"mean_safe_mass", mean},
-                    {"iterations_below_bound", below},
-                    {"min_p_value", min_p_value},
-                    {"test_level", level},
-                    {"held", held},
-                    {"safe_mass", mass}});
+    if (std::find(updates.begin(), updates.end(), u) == updates.end()) updates.push_back(u);
+  }
+  if (updates.empty()) throw Error("--updates is empty: give moment, exact or both");
+  json runs = json::array();
+  bool moment_held = true, exact_held = true;
+  for (const std::string& alpha_text : split_list(o.alphas)) {
+    auto probe = planner::make_planner("slgp", models);
+    probe->params().set("alpha", alpha_text);
+    const double alpha = std::stod(probe->params().get("alpha"));
+    // At α = 0 both updates are the elite fit: one run.
+    const std::vector<std::string> these = alpha > 0 ? updates : std::vector<std::string>{"none"};
+    for (const std::string& update : these) {
+      auto p = planner::make_planner("slgp", models);
+      configure(*p);
+      p->params().set("alpha", alpha_text);
+      p->params().set("exact_mixture", update == "exact" ? "true" : "false");
+      p->validate();
+      Rng rng = Rng::stream(o.seed, 0);
+      p->begin(problem, rng);
+      std::vector<double> mass;
+      while (p->iterations_done() < p->iterations_per_plan()) mass.push_back(p->iterate(rng).safe_mass);
+      const double bound = alpha * p_min;
+      const double lowest = *std::min_element(mass.begin(), mass.end());
+      const double mean = std::accumulate(mass.begin(), mass.end(), 0.0) / static_cast<double>(mass.size());
+      // Theorem 5.2 bounds the distribution's safe mass; each iteration sees N
+      // samples of it. An iteration contradicts the bound when its count of
+      // safe samples is improbably low under Binomial(N, α p_min): one-sided
+      // p-value below 0.05 / iterations (Bonferroni over the iterations).
+      const int n = std::stoi(p->params().get("samples"));
+      int below = 0;
+      double min_p_value = 1.0;
+      for (double m : mass) {
+        below += m < bound;
+        const auto safe = static_cast<int64_t>(std::llround(m * n));
+        min_p_value = std::min(min_p_value, calibration::binomial_cdf(safe, n, bound));
+      }
+      const double level = 0.05 / static_cast<double>(mass.size());
+      const bool held = bound <= 0 || min_p_value >= level;
+      if (update == "moment") moment_held = moment_held && held;
+      if (update == "exact") exact_held = exact_held && held;
+      runs.push_back({{"alpha", alpha},
+                      {"update", update == "moment" ? "moment_matching" : update == "exact" ? "exact_mixture" : "none"},
+                      {"bound", bound},
+                      {"min_safe_mass", lowest},
+                      {"mean_safe_mass", mean},
+                      {"iterations_below_bound", below},
+                      {"min_p_value", min_p_value},
+                      {"test_level", level},
+                      {"held", held},
+                      {"safe_mass", mass}});
+    }
   }
   const json report = {{"state", {state.x, state.y, state.vx, state.vy}},
                        {"goal", {goal[0], goal[1]}},
@@ -292,9 +310,14 @@ void run_safemass(const SafeMassOptions& o) {
     std::string line;
     for (double m : r["safe_mass"]) line += fmt::format(" {:.2f}", m);
     const bool no_bound = r["alpha"].get<double>() == 0;
-    fmt::print("alpha {:.2f}: bound alpha*p_min = {:.4f}, safe mass min {:.4f} mean {:.4f}, {} of {} iterations below "
-               "-> {}\n ",
-               r["alpha"].get<double>(), r["bound"].get<double>(), r["min_safe_mass"].get<double>(),
+    const std::string update = r["update"].get<std::string>();
+    fmt::print("alpha {:.2f}{}: bound alpha*p_min = {:.4f}, safe mass min {:.4f} mean {:.4f}, {} of {} iterations "
+               "below -> {}\n ",
+               r["alpha"].get<double>(),
+               update == "moment_matching" ? " (moment-matched Gaussian)"
+               : update == "exact_mixture" ? " (exact mixture)"
+                                           : "",
+               r["bound"].get<double>(), r["min_safe_mass"].get<double>(),
                r["mean_safe_mass"].get<double>(), r["iterations_below_bound"].get<int>(), o.iterations,
                no_bound ? "no bound (alpha = 0)"
                         : (r["held"].get<bool>()
@@ -304,9 +327,13 @@ void run_safemass(const SafeMassOptions& o) {
                                              r["min_p_value"].get<double>(), r["test_level"].get<double>())));
     fmt::print("{}\n", line);
   }
-  if (!all_held) {
-    fmt::print("the bound did not hold for every alpha > 0: the moment-matched Gaussian need not keep alpha*p_min "
-               "(docs/RESULTS.md); --set exact_mixture=true samples the mixture itself\n");
+  const bool ran_exact = std::find(updates.begin(), updates.end(), "exact") != updates.end();
+  if (!moment_held) {
+    fmt::print("the moment-matched Gaussian (SPEC §4's update) did not keep alpha*p_min for every alpha > 0 "
+               "(docs/RESULTS.md, Safe mass){}\n",
+               !ran_exact   ? "; --updates exact (or --set exact_mixture=true) samples the mixture itself"
+               : exact_held ? "; sampling the mixture itself (exact) kept it"
+                            : "; sampling the mixture itself (exact) did not keep it either");
   }
 }
 
@@ -355,6 +382,9 @@ void register_plan_commands(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--goal", o->goal, "Goal x,y")->capture_default_str();
     cmd->add_option("--alphas", o->alphas, "Comma-separated mixture weights")->capture_default_str();
+    cmd->add_option("--updates", o->updates,
+                    "Mixture updates for alpha > 0: moment (moment-matched Gaussian), exact (sample the mixture)")
+        ->capture_default_str();
     cmd->add_option("--iterations", o->iterations, "CEM iterations")->capture_default_str();
     cmd->add_option("--horizon", o->horizon, "Planning horizon H")->capture_default_str();
     cmd->add_option("--prior-samples", o->prior_samples, "Samples used to estimate p_min")->capture_default_str();

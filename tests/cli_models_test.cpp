@@ -95,9 +95,24 @@ TEST(CliPlanning, SafeMassReportsTheBound) {
   const auto r = run_slgp("safemass --iterations 5 --prior-samples 500 --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json j = json::parse(r.output);
-  ASSERT_EQ(j["runs"].size(), 2u);
-  EXPECT_EQ(j["runs"][1]["safe_mass"].size(), 5u);
-  EXPECT_NEAR(j["runs"][1]["bound"].get<double>(), 0.2 * j["p_min"].get<double>(), 1e-9);
+  // α = 0 once; α = 0.2 with each mixture update, from the same start and seed.
+  ASSERT_EQ(j["runs"].size(), 3u);
+  EXPECT_EQ(j["runs"][0]["update"].get<std::string>(), "none");
+  EXPECT_EQ(j["runs"][1]["update"].get<std::string>(), "moment_matching");
+  EXPECT_EQ(j["runs"][2]["update"].get<std::string>(), "exact_mixture");
+  for (int k : {1, 2}) {
+    EXPECT_EQ(j["runs"][k]["safe_mass"].size(), 5u);
+    EXPECT_NEAR(j["runs"][k]["bound"].get<double>(), 0.2 * j["p_min"].get<double>(), 1e-9);
+  }
+  // Iteration 1 samples the prior under both updates; later iterations differ.
+  EXPECT_EQ(j["runs"][1]["safe_mass"][0], j["runs"][2]["safe_mass"][0]);
+  EXPECT_NE(j["runs"][1]["safe_mass"], j["runs"][2]["safe_mass"]);
+  const auto one = run_slgp("safemass --iterations 3 --prior-samples 200 --updates exact --json");
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  EXPECT_EQ(json::parse(one.output)["runs"].size(), 2u);
+  const auto bad = run_slgp("safemass --iterations 3 --updates gaussian");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("--updates expects moment and/or exact"), std::string::npos) << bad.output;
 }
 
 TEST(CliDagger, BadInputIsAClearError) {

@@ -74,6 +74,11 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
       EXPECT_EQ(row["success_rate"]["ours"]["n"], 2) << row["method"];
       EXPECT_TRUE(row["success_rate"]["paper"].is_number());
     }
+    // Table 3 ends with the Figure 3 run under the exact mixture (measured, both seeds).
+    const auto& table3 = report["tables"]["table3_ablations"]["rows"];
+    ASSERT_FALSE(table3.empty());
+    EXPECT_EQ(table3.back()["group"], "alpha_exact_mixture") << table3.back().dump();
+    EXPECT_EQ(table3.back()["min_safe_mass"]["ours"]["n"], 2) << table3.back().dump();
     // Table 4 is `slgp samplecomplexity` at the profile's trial count, per seed.
     for (const auto& row : report["tables"]["table4_sample_complexity"]["rows"]) {
       EXPECT_EQ(row["eq9_printed"]["n"], 2) << row.dump();

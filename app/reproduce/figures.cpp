@@ -74,7 +74,8 @@ render::Scene figure2(const json& report, const render::FigureStyle& style) {
   return render::bar_chart_figure(d, {.style = style});
 }
 
-// Figure 3: safe mass per iteration, α = 0 and α = 0.2, mean over seeds with a min–max band.
+// Figure 3: safe mass per iteration, α = 0 and α = 0.2 (moment-matched and exact mixture), mean over
+// seeds with a min–max band.
 render::Scene figure3(const std::vector<json>& safemass, const render::FigureStyle& style) {
   render::LinePlotData d;
   d.title = "Figure 3: safe mass per CEM iteration";
@@ -82,13 +83,23 @@ render::Scene figure3(const std::vector<json>& safemass, const render::FigureSty
   d.y_label = "safe mass (fraction of samples with min c ≥ τ)";
   double bound_sum = 0;
   int bound_count = 0;
-  for (double alpha : {0.0, 0.2}) {
+  struct Curve {
+    double alpha;
+    const char* update;
+    const char* name;
+    render::Rgba color;
+  };
+  const Curve kinds[] = {{0.0, "none", "α = 0 (no mixture)", render::palette::kRedDoor},
+                         {0.2, "moment_matching", "α = 0.2, moment-matched Gaussian (SPEC)", render::palette::kGreenDoor},
+                         {0.2, "exact_mixture", "α = 0.2, exact mixture", render::palette::kBlueDoor}};
+  for (const Curve& kind : kinds) {
+    const double alpha = kind.alpha;
     std::vector<std::vector<double>> curves;
     for (const json& s : safemass) {
       for (const json& r : s["runs"]) {
-        if (std::fabs(r.value("alpha", -1.0) - alpha) > 1e-9) continue;
+        if (std::fabs(r.value("alpha", -1.0) - alpha) > 1e-9 || r.value("update", "") != kind.update) continue;
         curves.push_back(r["safe_mass"].get<std::vector<double>>());
-        if (alpha > 0) {
+        if (alpha > 0 && kind.update == std::string("moment_matching")) {
           bound_sum += r.value("bound", 0.0);
           ++bound_count;
         }
@@ -98,8 +109,8 @@ render::Scene figure3(const std::vector<json>& safemass, const render::FigureSty
     size_t length = curves.front().size();
     for (const auto& c : curves) length = std::min(length, c.size());
     render::LineSeries line;
-    line.name = alpha == 0 ? "α = 0 (no mixture)" : "α = 0.2 (SLGP)";
-    line.color = alpha == 0 ? render::palette::kRedDoor : render::palette::kGreenDoor;
+    line.name = kind.name;
+    line.color = kind.color;
     for (size_t t = 0; t < length; ++t) {
       double sum = 0, lo = 1e9, hi = -1e9;
       for (const auto& c : curves) {

@@ -421,10 +421,23 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
     md += "## Table 3: ablations\n\n";
     md += fmt::format("slgp_lang on {} route episodes per variant and seed, one parameter varied from the Table 2 "
                       "configuration. Viol. = wall contact. Min safe mass: the smallest safe mass over the CEM "
-                      "iterations of the Figure 3 run ({} iterations, H = {}). Each cell: ours (paper).\n\n",
+                      "iterations of the Figure 3 run ({} iterations, H = {}; α > 0 rows use the moment-matched "
+                      "Gaussian of SPEC §4, the last row samples the mixture exactly). Each cell: ours (paper).\n\n",
                       profile.ablation_episodes, profile.safemass_iterations, profile.safemass_horizon);
     md += "| variant | goal dist. | viol. | route acc. | min safe mass | where and why ours differs |\n"
           "|---|---|---|---|---|---|\n";
+    // Smallest safe mass of the Figure 3 run at α with the given mixture update, over seeds.
+    auto min_safe_mass = [&](double alpha, const std::string& update) {
+      return over_seeds(seeds, [&](const SeedData& s) {
+        if (s.safemass.is_null()) return kNaN;
+        for (const json& r : s.safemass["runs"]) {
+          if (std::fabs(r.value("alpha", -1.0) - alpha) < 1e-9 && r.value("update", "") == update) {
+            return r.value("min_safe_mass", kNaN);
+          }
+        }
+        return kNaN;
+      });
+    };
     // Rows in the profile's order: c_w values, λ_ℓ values, H values, α values.
     const std::vector<AblationCell> cells = profile.table3_cells();
     size_t i = 0;
@@ -433,16 +446,7 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
         return over_seeds(seeds, [&](const SeedData& s) { return cell_value(s, cell, ptr); });
       };
       const Stat goal = v("/goal_distance/mean"), viol = v("/wall_contact/mean"), route = v("/route_accuracy");
-      Stat mass;
-      if (group == "alpha") {
-        mass = over_seeds(seeds, [&](const SeedData& s) {
-          if (s.safemass.is_null()) return kNaN;
-          for (const json& r : s.safemass["runs"]) {
-            if (std::fabs(r.value("alpha", -1.0) - value) < 1e-9) return r.value("min_safe_mass", kNaN);
-          }
-          return kNaN;
-        });
-      }
+      const Stat mass = group == "alpha" ? min_safe_mass(value, value > 0 ? "moment_matching" : "none") : Stat{};
       const paper::Table3Row* p = paper::table3_row(group, value);
       std::optional<double> pg = p ? p->goal : std::nullopt, pv = p ? p->violation : std::nullopt,
                             pr = p ? p->route : std::nullopt, pm = p ? p->safe_mass : std::nullopt;
@@ -483,6 +487,25 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
     for (double l : profile.table3_language_weights) emit("lambda", cells[i++], l);
     for (int h : profile.table3_horizons) emit("horizon", cells[i++], h);
     for (double a : profile.table3_alphas) emit("alpha", cells[i++], a);
+    // Not a row of the paper: the Figure 3 run with the mixture sampled
+    // exactly, the update under which Theorem 5.2's α·p_min holds.
+    for (double a : profile.table3_alphas) {
+      if (a <= 0) continue;
+      const Stat mass = min_safe_mass(a, "exact_mixture");
+      const paper::Table3Row* p = paper::table3_row("alpha", a);
+      const std::optional<double> pm = p ? p->safe_mass : std::nullopt;
+      const std::string note =
+          mass.empty() ? "not measured (eval/safemass.json has no exact-mixture run: rerun the safemass phase)"
+                       : "not a row of the paper: the Figure 3 run with round(αN) samples drawn from the prior "
+                         "(--updates exact); it keeps α·p_min where the moment-matched Gaussian above does not "
+                         "(docs/RESULTS.md, Safe mass)";
+      md += fmt::format("| α = {:g}, exact mixture | — | — | — | {} | {} |\n", a,
+                        cell_markdown(mass, pm, Unit::kPercent, 1), note);
+      rows.push_back({{"group", "alpha_exact_mixture"},
+                      {"value", a},
+                      {"min_safe_mass", {{"ours", to_json(mass)}, {"paper", paper_json(pm)}}},
+                      {"note", note}});
+    }
     tables["table3_ablations"] = {{"rows", rows}, {"episodes", profile.ablation_episodes}};
     md += "\n";
   }
