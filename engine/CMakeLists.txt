@@ -19,6 +19,7 @@ add_library(slgp_engine
   src/models/action_decoder.cpp
   src/planner/param_table.cpp
   src/planner/planning_models.cpp
+  src/planner/route_field.cpp
   src/planner/cem_planner.cpp
   src/planner/baselines.cpp
   src/planner/planner.cpp

@@ -46,8 +46,8 @@ colordoor::Action RandomPlanner::first_action(const colordoor::State& state) {
   return {action(0, 0), action(1, 0)};
 }
 
-OraclePlanner::OraclePlanner(const CemParams& params, PlanningModels models)
-    : CemPlanner("mpc_oracle", params, std::move(models)) {}
+OraclePlanner::OraclePlanner(std::string name, const CemParams& params, PlanningModels models)
+    : CemPlanner(std::move(name), params, std::move(models)) {}
 
 std::unique_ptr<Planner> OraclePlanner::clone() const { return std::unique_ptr<Planner>(new OraclePlanner(*this)); }
 
@@ -57,20 +57,26 @@ void OraclePlanner::rollout(Rng&) {
   for (Eigen::Index i = 0; i < controls_.cols(); ++i) {
     colordoor::State s = s0;
     rollouts_.block(0, i, 4, 1) << s.x, s.y, s.vx, s.vy;
-    float lowest = 1.0f;
+    float lowest = 1.0f, unsafe = 0.0f, discount = 1.0f;
     for (int t = 0; t < h; ++t) {
       const colordoor::StepResult r = colordoor::step(s, {controls_(2 * t, i), controls_(2 * t + 1, i)});
       s = r.next;
       rollouts_.block(4 * (t + 1), i, 4, 1) << s.x, s.y, s.vx, s.vy;
-      if (!r.safe) lowest = 0.0f;
+      if (!r.safe) {
+        lowest = 0.0f;
+        unsafe += discount;
+      }
+      discount *= params_.safety_discount;
     }
     min_safety_[static_cast<size_t>(i)] = lowest;
+    unsafe_sum_[static_cast<size_t>(i)] = unsafe;
   }
 }
 
 colordoor::Action OraclePlanner::first_action(const colordoor::State&) {
   if (!best_.valid) return {0.0f, 0.0f};
-  return {std::clamp(best_.controls(0, 0), -1.0f, 1.0f), std::clamp(best_.controls(1, 0), -1.0f, 1.0f)};
+  const Eigen::VectorXf a = executed_control();
+  return {std::clamp(a(0), -1.0f, 1.0f), std::clamp(a(1), -1.0f, 1.0f)};
 }
 
 }  // namespace slgp::planner

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include <fmt/format.h>
@@ -63,6 +64,20 @@ void CemPlanner::build_table() {
              "sample the mixture itself (round(alpha N) from the prior) instead of its moment-matched Gaussian");
   table_.add("noise_correlation", &p.noise_correlation, 0.0, 0.999,
              "AR(1) correlation of sampling noise across steps (0: i.i.d., the paper)");
+  table_.add("route_cost", &p.route_cost,
+             "terminal cost: the route field (cost-to-go through the route's doors) instead of (y - y*)^2 + lateral");
+  table_.add("route_weight", &p.route_weight, 0.0, 1000.0, "w_r: weight of the route field (cells of travel)");
+  table_.add("clearance_weight", &p.clearance_weight, 0.0, 100.0,
+             "route field: extra cost per cell travelled next to a wall");
+  table_.add("auto_route", &p.auto_route, "without an instruction, follow the doors of the shortest route");
+  table_.add("safety_sum", &p.safety_sum,
+             "safety term c_w * sum_t gamma^t (1 - c_t) (expected unsafe steps) instead of c_w (1 - min_t c)");
+  table_.add("safety_discount", &p.safety_discount, 0.0, 1.0, "gamma of the summed safety term");
+  table_.add("action_rate_weight", &p.action_rate_weight, 0.0, 1000.0,
+             "w_a: weight of sum_t |z_t - z_{t-1}|^2 (z_{-1}: the previous plan's first control)");
+  table_.add("execute_mean", &p.execute_mean, "execute the elite mean's first control instead of the best sample's");
+  table_.add("latent_prior_weight", &p.latent_prior_weight, 0.0, 1000.0,
+             "w_z: weight of sum_t |z_t|^2 / 2 (the VAE prior), keeps plans where the world model was trained");
 }
 
 void CemPlanner::validate() const {
@@ -105,6 +120,7 @@ void CemPlanner::allocate() {
   classifier_input_.resize(4 + latent, static_cast<Eigen::Index>(h) * c);
   classifier_output_.resize(1, static_cast<Eigen::Index>(h) * c);
   min_safety_.resize(static_cast<size_t>(c));
+  unsafe_sum_.resize(static_cast<size_t>(c));
   task_cost_.resize(static_cast<size_t>(n));
   models_.world_model.reserve(c);
   if (models_.dropout_world_model) models_.dropout_world_model->reserve(c);
@@ -116,7 +132,9 @@ void CemPlanner::allocate() {
   r.control_dim = control_dim();
   r.controls.resize(d, n);
   r.rollouts.resize(4 * (h + 1), n);
-  for (auto* v : {&r.cost, &r.goal_cost, &r.lateral_cost, &r.safety_cost, &r.min_safety}) v->resize(n);
+  for (auto* v : {&r.cost, &r.goal_cost, &r.lateral_cost, &r.safety_cost, &r.smoothness_cost, &r.min_safety}) {
+    v->resize(n);
+  }
   r.mean_before.resize(d, 1);
   r.std_before.resize(d, 1);
   r.mean_after.resize(d, 1);
@@ -126,6 +144,8 @@ void CemPlanner::allocate() {
 void CemPlanner::begin(const PlanningProblem& problem, Rng&) {
   validate();
   const Plan previous = best_;
+  previous_control_.resize(0);
+  if (previous.valid && previous.controls.rows() == control_dim()) previous_control_ = executed_control();
   const int old_d = static_cast<int>(mean_.rows());
   const int old_c = static_cast<int>(rollouts_.cols());
   problem_ = problem;
@@ -138,6 +158,7 @@ void CemPlanner::begin(const PlanningProblem& problem, Rng&) {
   fit_mean_ = mean_;
   fit_std_ = std_;
   const int d = control_dim();
+  update_route();
   if (params_.warm_start && previous.valid && previous.controls.rows() == d &&
       previous.controls.cols() == params_.horizon) {
     for (int t = 0; t + 1 < params_.horizon; ++t) mean_.middleRows(t * d, d) = previous.controls.col(t + 1);
@@ -164,12 +185,49 @@ float CemPlanner::lateral_target(float predicted_y) const {
   return problem_.goal_x;
 }
 
-double CemPlanner::crossing_cost(Eigen::Index col) const {
+void CemPlanner::update_route() {
+  if (!params_.route_cost) {
+    route_.reset();
+    field_.reset();
+    return;
+  }
+  const colordoor::State& s = problem_.state;
+  if (problem_.lateral_targets) {
+    route_ = doors_from_targets(*problem_.lateral_targets);
+    route_from_.reset();
+  } else if (params_.auto_route) {
+    // Chosen once per episode: again only for a new goal or when the agent
+    // jumped (a reset), not while it walks, so the route does not dither.
+    const bool same_goal = field_ && field_->goal_x() == problem_.goal_x && field_->goal_y() == problem_.goal_y;
+    const bool walked = route_from_ && std::hypot(s.x - route_from_->x, s.y - route_from_->y) < 1.0f;
+    if (!(route_ && same_goal && walked)) {
+      FieldParams fp;
+      fp.clearance_weight = params_.clearance_weight;
+      route_ = choose_route(s.x, s.y, problem_.goal_x, problem_.goal_y, fp);
+    }
+    route_from_ = s;
+  } else {
+    route_ = DoorChoice{kAnyDoor, kAnyDoor};
+    route_from_.reset();
+  }
+  FieldParams fp;
+  fp.clearance_weight = params_.clearance_weight;
+  if (!field_ || !field_->matches(problem_.goal_x, problem_.goal_y, *route_, fp)) {
+    field_.emplace(problem_.goal_x, problem_.goal_y, *route_, fp);
+  }
+}
+
+Eigen::VectorXf CemPlanner::executed_control() const {
+  const int d = control_dim();
+  if (params_.execute_mean && fit_mean_.rows() >= d && iteration_ > 0) return fit_mean_.topRows(d).col(0);
+  return best_.controls.col(0);
+}
+
+double CemPlanner::crossing_cost(Eigen::Index col, const std::array<float, 2>& targets) const {
   // Squared offset from that wall's target of every predicted upward entry
   // (x interpolated) into the wall-adjacent row below a wall and into the
   // wall's row itself: approaching the wall, or entering another door's
   // opening, away from the instructed door is what must cost.
-  const auto& targets = *problem_.lateral_targets;
   double cost = 0;
   for (int t = 0; t < params_.horizon; ++t) {
     const float y0 = rollouts_(4 * t + 1, col), y1 = rollouts_(4 * (t + 1) + 1, col);
@@ -213,6 +271,17 @@ void CemPlanner::rollout(Rng& rng) {
     for (int t = 1; t < h; ++t) lowest = std::min(lowest, classifier_output_(0, t * c + col));
     min_safety_[static_cast<size_t>(col)] = 1.0f / (1.0f + std::exp(-lowest));
   }
+  if (params_.safety_sum) {
+    // Σ_t γ^t (1 − σ(logit_t)) = Σ_t γ^t σ(−logit_t).
+    for (Eigen::Index col = 0; col < c; ++col) {
+      float sum = 0, discount = 1;
+      for (int t = 0; t < h; ++t) {
+        sum += discount / (1.0f + std::exp(classifier_output_(0, t * c + col)));
+        discount *= params_.safety_discount;
+      }
+      unsafe_sum_[static_cast<size_t>(col)] = sum;
+    }
+  }
 }
 
 const IterationReport& CemPlanner::iterate(Rng& rng) {
@@ -254,25 +323,59 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
 
   // Costs (mean + κ·std over masks for rce).
   const int final_row = 4 * h;
+  // route_cost: the crossing cost pays for entering a wall's row away from the route's door centre.
+  std::optional<std::array<float, 2>> door_targets;
+  if (p.route_cost && route_ && ((*route_)[0] != kAnyDoor || (*route_)[1] != kAnyDoor)) {
+    door_targets.emplace();
+    for (int w = 0; w < 2; ++w) {
+      const int slot = (*route_)[static_cast<size_t>(w)];
+      (*door_targets)[static_cast<size_t>(w)] =
+          slot == kAnyDoor ? std::numeric_limits<float>::quiet_NaN()
+                           : colordoor::door_at_slot(static_cast<colordoor::Wall>(w), slot).x_center;
+    }
+  }
+  // Σ_t ‖z_t − z_{t−1}‖² of sample i, z_{−1} the previous plan's first control when there is one.
+  auto action_rate = [&](int i) {
+    double sum = 0;
+    for (int t = 0; t < h; ++t) {
+      if (t == 0 && previous_control_.size() != dim) continue;
+      for (int k = 0; k < dim; ++k) {
+        const float before = t == 0 ? previous_control_(k) : controls_((t - 1) * dim + k, i);
+        const float diff = controls_(t * dim + k, i) - before;
+        sum += diff * diff;
+      }
+    }
+    return sum;
+  };
   for (int i = 0; i < n; ++i) {
     double sum = 0, sum2 = 0, goal = 0, lateral = 0, safety = 0, task = 0;
+    // The smoothness terms depend on the controls alone, not on the mask.
+    double smooth = 0;
+    if (p.action_rate_weight > 0.0f) smooth += p.action_rate_weight * action_rate(i);
+    if (p.latent_prior_weight > 0.0f) smooth += 0.5 * p.latent_prior_weight * controls_.col(i).squaredNorm();
     float lowest = 1.0f;
     for (int m = 0; m < masks_; ++m) {
       const Eigen::Index col = static_cast<Eigen::Index>(m) * n + i;
       const float x = rollouts_(final_row, col), y = rollouts_(final_row + 1, col);
-      const float weight = problem_.lateral_targets ? p.language_weight : p.lateral_weight;
-      const double g = (y - problem_.goal_y) * (y - problem_.goal_y);
-      double l = weight * (x - lateral_target(y)) * (x - lateral_target(y));
-      if (problem_.lateral_targets) l += weight * crossing_cost(col);
+      double g = 0, l = 0;
+      if (p.route_cost) {
+        g = p.route_weight * (*field_)(x, y);
+        if (door_targets) l = p.language_weight * crossing_cost(col, *door_targets);
+      } else {
+        const float weight = problem_.lateral_targets ? p.language_weight : p.lateral_weight;
+        g = (y - problem_.goal_y) * (y - problem_.goal_y);
+        l = weight * (x - lateral_target(y)) * (x - lateral_target(y));
+        if (problem_.lateral_targets) l += weight * crossing_cost(col, *problem_.lateral_targets);
+      }
       const float ms = min_safety_[static_cast<size_t>(col)];
-      const double s = p.safety_weight * (1.0 - ms);
-      const double j = g + l + s;
+      const double s = p.safety_weight * (p.safety_sum ? unsafe_sum_[static_cast<size_t>(col)] : 1.0 - ms);
+      const double j = g + l + s + smooth;
       sum += j;
       sum2 += j * j;
       goal += g;
       lateral += l;
       safety += s;
-      task += g + l;
+      task += g + l + smooth;
       lowest = std::min(lowest, ms);
     }
     const double mean_cost = sum / masks_;
@@ -282,6 +385,7 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
     r.goal_cost[k] = static_cast<float>(goal / masks_);
     r.lateral_cost[k] = static_cast<float>(lateral / masks_);
     r.safety_cost[k] = static_cast<float>(safety / masks_);
+    r.smoothness_cost[k] = static_cast<float>(smooth);
     task_cost_[k] = static_cast<float>(task / masks_ + p.uncertainty_weight * spread);
     r.min_safety[k] = lowest;
   }
@@ -363,7 +467,7 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
 colordoor::Action CemPlanner::first_action(const colordoor::State& state) {
   if (!best_.valid) return {0.0f, 0.0f};
   const Eigen::Vector4f s(state.x, state.y, state.vx, state.vy);
-  const nn::Matrix z = best_.controls.col(0);
+  const nn::Matrix z = executed_control();
   nn::Matrix action(2, 1);
   models_.action_decoder.act(action, s, z);
   return {action(0, 0), action(1, 0)};

@@ -27,10 +27,27 @@ constexpr Method kMethods[] = {
     {"cem", "CEM in the latent space, no safety term, no mixture (alpha = 0, c_w = 0)"},
     {"rce", "robust CEM: MC-dropout world model, M = 5 masks per sample, cost mean + kappa std, no mixture"},
     {"cem_safety", "CEM with the calibrated safety penalty (c_w = 1), no mixture (alpha = 0)"},
-    {"slgp", "safety-filtered CEM with the mixture update (alpha = 0.2, c_w = 1, soft elites)"},
-    {"slgp_lang", "slgp following a language instruction: stage-aware lateral targets, lambda_l = 5"},
+    {"slgp", "safety-filtered CEM, our objective: route field through the doors of the shortest route, "
+             "expected unsafe steps (c_w = 3), action rate, elite mean executed, exact mixture (alpha = 0.2)"},
+    {"slgp_lang", "slgp following a language instruction: the instructed doors instead of the shortest route"},
+    {"slgp_paper", "the paper's objective: (y - y*)^2 + (x - x*)^2 + c_w (1 - min c), moment-matched mixture, "
+                   "soft elites"},
+    {"slgp_lang_paper", "slgp_paper following a language instruction: stage-aware lateral targets, lambda_l = 5"},
     {"mpc_oracle", "CEM over raw actions with the ground-truth simulator and true labels, H = 10, greedy"},
+    {"reference", "privileged reference (the achievable floor): slgp's objective and horizon over raw actions "
+                  "with the ground-truth simulator and true labels"},
 };
+
+// Our objective (docs/PLANNER.md, each value measured there), on top of the paper's preset.
+void use_our_objective(CemParams& p) {
+  p.exact_mixture = true;
+  p.route_cost = true;
+  p.auto_route = true;
+  p.safety_sum = true;
+  p.safety_weight = 3.0f;
+  p.execute_mean = true;
+  p.action_rate_weight = 0.1f;
+}
 
 }  // namespace
 
@@ -47,7 +64,7 @@ std::string method_description(const std::string& name) {
   return "";
 }
 
-bool method_uses_language(const std::string& name) { return name == "slgp_lang"; }
+bool method_uses_language(const std::string& name) { return name == "slgp_lang" || name == "slgp_lang_paper"; }
 
 std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningModels& models) {
   CemParams p;
@@ -72,14 +89,22 @@ std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningMod
     p.dropout_masks = 5;
     return std::make_unique<CemPlanner>(name, p, models);
   }
-  if (name == "slgp") return std::make_unique<CemPlanner>(name, p, models);
-  // The slgp preset; it differs only by the episodes carrying lateral targets.
-  if (name == "slgp_lang") return std::make_unique<CemPlanner>(name, p, models);
+  // The paper's preset; slgp_lang_paper differs only by the episodes carrying lateral targets.
+  if (name == "slgp_paper" || name == "slgp_lang_paper") return std::make_unique<CemPlanner>(name, p, models);
+  if (name == "slgp" || name == "slgp_lang") {
+    use_our_objective(p);
+    return std::make_unique<CemPlanner>(name, p, models);
+  }
+  if (name == "reference") {
+    use_our_objective(p);
+    p.threshold = 0.5f;  // true labels are 0 or 1
+    return std::make_unique<OraclePlanner>(name, p, models);
+  }
   if (name == "mpc_oracle") {
     p.horizon = 10;
     p.mixture_alpha = 0.0f;
     p.threshold = 0.5f;  // true labels are 0 or 1
-    return std::make_unique<OraclePlanner>(p, models);
+    return std::make_unique<OraclePlanner>(name, p, models);
   }
   throw Error(fmt::format("unknown method '{}'; known methods: {}", name, fmt::join(method_names(), ", ")));
 }

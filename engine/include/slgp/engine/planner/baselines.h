@@ -36,7 +36,7 @@ class RandomPlanner : public Planner {
 
 class OraclePlanner : public CemPlanner {
  public:
-  explicit OraclePlanner(const CemParams& params, PlanningModels models);
+  OraclePlanner(std::string name, const CemParams& params, PlanningModels models);
   colordoor::Action first_action(const colordoor::State& state) override;
   std::unique_ptr<Planner> clone() const override;
 

@@ -38,6 +38,19 @@ struct CemParams {
   bool exact_mixture = false;     // sample the two-component mixture itself (round(α N) samples from
                                   // the prior, the rest from the elite fit) instead of its moment-matched
                                   // Gaussian; the reported mean/std are the mixture's moments either way
+  // Our objective (docs/PLANNER.md; SPEC §9); every switch is off in the paper's presets.
+  bool route_cost = false;        // terminal cost w_r V(ŝ_H), V the route field (cost-to-go through the
+                                  // route's doors), instead of (ŷ_H − y*)² + λ (x̂_H − x_target)²
+  float route_weight = 1.0f;      // w_r: weight of the route field (cells of travel)
+  float clearance_weight = 3.0f;  // the route field's extra cost per cell travelled next to a wall
+  bool auto_route = false;        // without an instruction, follow the doors of the shortest route
+  bool safety_sum = false;        // safety term c_w Σ_t γ^t (1 − c_t) (expected unsafe steps)
+                                  // instead of c_w (1 − min_t c)
+  float safety_discount = 1.0f;   // γ of the summed safety term
+  float action_rate_weight = 0.0f;  // w_a Σ_t ‖z_t − z_{t−1}‖², z_{−1} the previous plan's first control
+  bool execute_mean = false;      // execute the elite mean's first control, not the best sample's
+  float latent_prior_weight = 0.0f;  // w_z Σ_t ‖z_t‖² / 2: −log of the VAE prior N(0, I), keeps plans
+                                     // where the world model was trained
 };
 
 // Moments of the mixture (1 − α)·N(elite_mean, elite_variance) + α·N(0, prior_variance)
@@ -63,12 +76,13 @@ class CemPlanner : public Planner {
   const IterationReport& last_report() const override { return report_; }
   colordoor::Action first_action(const colordoor::State& state) override;
   std::unique_ptr<Planner> clone() const override;
+  std::optional<DoorChoice> route() const override { return route_; }
   const PlanningModels& models() const { return models_; }
 
  protected:
   CemPlanner(const CemPlanner& other);
-  // Predicted states of every sample: rollouts_ (4 (H + 1), N · masks) and
-  // min_safety_ (N · masks) from controls_ (d H, N).
+  // Predicted states of every sample: rollouts_ (4 (H + 1), N · masks),
+  // min_safety_ and unsafe_sum_ (Σ_t γ^t (1 − c_t)), both (N · masks), from controls_ (d H, N).
   virtual void rollout(Rng& rng);
   virtual int control_dim() const { return models_.world_model.latent(); }
   void build_table();
@@ -80,7 +94,12 @@ class CemPlanner : public Planner {
   // (y crossing the row's lower edge) of sample column `col` of
   // (x_entry − that wall's target)², so that a plan into another door pays
   // for it even when its end state is on target.
-  double crossing_cost(Eigen::Index col) const;
+  double crossing_cost(Eigen::Index col, const std::array<float, 2>& targets) const;
+  // The doors this planning call follows (route_cost): from the instruction,
+  // else chosen once per goal and episode (auto_route), else none.
+  void update_route();
+  // The first control to execute: the best sample's, or the elite mean's (execute_mean).
+  Eigen::VectorXf executed_control() const;
 
   std::string name_;
   CemParams params_;
@@ -100,6 +119,11 @@ class CemPlanner : public Planner {
   nn::Matrix classifier_input_;    // (4 + latent, H C)
   nn::Matrix classifier_output_;   // (1, H C)
   std::vector<float> min_safety_;  // (C)
+  std::vector<float> unsafe_sum_;  // (C)
+  std::optional<RouteField> field_;         // route_cost: the current route's field
+  std::optional<DoorChoice> route_;         // the doors followed, if any
+  std::optional<colordoor::State> route_from_;  // the state the automatic route was chosen from
+  Eigen::VectorXf previous_control_;        // z_{−1} for the action-rate term (empty: none)
   std::vector<float> task_cost_;   // (N): J without the safety term
   std::vector<int> order_, safe_, unsafe_;
 };

@@ -15,6 +15,7 @@
 #include "slgp/engine/nn/tensor.h"
 #include "slgp/engine/planner/param_table.h"
 #include "slgp/engine/planner/planning_models.h"
+#include "slgp/engine/planner/route_field.h"
 #include "slgp/engine/rng.h"
 
 namespace slgp::planner {
@@ -47,7 +48,8 @@ struct IterationReport {
   int samples = 0, elites = 0, horizon = 0, control_dim = 0;
   nn::Matrix controls;    // (control_dim * H, N): sample i is column i, step t rows [t d, t d + d)
   nn::Matrix rollouts;    // (4 * (H + 1), N): predicted states, step t rows [4 t, 4 t + 4)
-  std::vector<float> cost, goal_cost, lateral_cost, safety_cost, min_safety;  // per sample
+  // Per sample; cost = goal + lateral + safety + smoothness (mean over masks, + κ·std for rce).
+  std::vector<float> cost, goal_cost, lateral_cost, safety_cost, smoothness_cost, min_safety;
   std::vector<int> elite_indices;
   nn::Matrix mean_before, std_before, mean_after, std_after;  // (control_dim * H, 1)
   double safe_mass = 0;   // fraction of samples with min_safety ≥ τ
@@ -75,6 +77,8 @@ class Planner {
   virtual const IterationReport& last_report() const = 0;
   // The simulator action that executes the first step of the best plan from `state`.
   virtual colordoor::Action first_action(const colordoor::State& state) = 0;
+  // The doors the current plan follows (instructed or chosen), if the planner follows a route.
+  virtual std::optional<DoorChoice> route() const { return std::nullopt; }
   // A deep copy with its own models and buffers, for another thread.
   virtual std::unique_ptr<Planner> clone() const = 0;
 

@@ -1,0 +1,61 @@
+// A cost-to-go over the maze for a goal and a choice of doors (docs/PLANNER.md):
+// the shortest travel distance to the goal through the chosen doors only, on
+// a grid of nodes finer than the cells (Dijkstra, 8-connected), with travel
+// near a wall made dearer (a clearance "inflation" from the wall geometry, as
+// in robot costmaps) so the field's valleys run down door centres, not along
+// walls. It is what `slgp`'s terminal cost reads instead of the paper's
+// squared distance to y*, which has a local minimum under every wall segment.
+// The field knows only the map (walls, doors, goal); safety still comes from
+// the learned classifier. `choose_route` picks the doors of the shortest such
+// route when no instruction names them.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "slgp/engine/colordoor.h"
+
+namespace slgp::planner {
+
+// The door slot (0..2, left to right) to pass at each wall, bottom to top;
+// kAnyDoor leaves the wall's doors all open (a one-door instruction at wall B).
+inline constexpr int kAnyDoor = -1;
+using DoorChoice = std::array<int, 2>;
+
+struct FieldParams {
+  int resolution = 4;             // nodes per cell along each axis
+  float clearance = 1.0f;         // cells: distance from a wall below which travel costs more
+  float clearance_weight = 3.0f;  // extra cost per cell travelled at zero clearance (linear to 0 at `clearance`)
+};
+
+class RouteField {
+ public:
+  RouteField(float goal_x, float goal_y, DoorChoice doors, const FieldParams& params = {});
+
+  // Cost-to-go at (x, y) in cells of (inflated) travel; bilinear between nodes,
+  // clamped to the grid. Inside walls and closed doors it is large but finite.
+  float operator()(float x, float y) const;
+
+  float goal_x() const { return goal_x_; }
+  float goal_y() const { return goal_y_; }
+  const DoorChoice& doors() const { return doors_; }
+  const FieldParams& params() const { return params_; }
+  bool matches(float goal_x, float goal_y, const DoorChoice& doors, const FieldParams& params) const;
+
+ private:
+  float goal_x_, goal_y_;
+  DoorChoice doors_;
+  FieldParams params_;
+  int side_;  // nodes along each axis
+  std::vector<float> value_;  // side_ × side_, row-major by y
+};
+
+// The doors of the route whose field value at (x, y) is smallest (ties: the
+// lower slots). A wall already crossed (the agent is above it) keeps kAnyDoor.
+DoorChoice choose_route(float x, float y, float goal_x, float goal_y, const FieldParams& params = {});
+
+// Door slots named by lateral targets (door-crossing x per wall, NaN: any door):
+// the door whose centre is nearest each target.
+DoorChoice doors_from_targets(const std::array<float, 2>& lateral_targets);
+
+}  // namespace slgp::planner
