@@ -37,9 +37,13 @@ inline const Table2Row kTable2[] = {
     {"cem", "CEM", 0.80, 1.71, 0.262, 1.0 / 9},
     {"rce", "RCE", 0.90, 0.59, 0.183, std::nullopt},
     {"cem_safety", "CEM+Safety", 0.90, 0.62, 0.211, 1.0 / 9},
-    {"slgp", "SLGP", 1.00, 0.48, 0.158, 1.0 / 9},
+    {"slgp_paper", "SLGP (the paper's objective)", 1.00, 0.48, 0.158, 1.0 / 9},
+    {"slgp", "SLGP (our objective)", 1.00, 0.48, 0.158, 1.0 / 9},
     {"mpc_oracle", "MPC oracle", 0.30, 6.40, 0.046, std::nullopt},
-    {"slgp_lang", "SLGP_lang", 1.00, 0.48, 0.158, 1.00},
+    {"slgp_lang_paper", "SLGP_lang (the paper's objective)", 1.00, 0.48, 0.158, 1.00},
+    {"slgp_lang", "SLGP_lang (our objective)", 1.00, 0.48, 0.158, 1.00},
+    // Not in the paper: the achievable floor (SPEC §9), simulator dynamics and true labels.
+    {"reference", "privileged reference (floor)", std::nullopt, std::nullopt, std::nullopt, std::nullopt},
 };
 
 // Table 3: group "cw", "lambda", "horizon", "alpha" and the varied value.

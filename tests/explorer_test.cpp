@@ -230,9 +230,9 @@ TEST_F(ExplorerSessionTest, TabCompletesCommandsAndParameters) {
   e.insert("set elite_mode h");
   EXPECT_EQ(e.complete(*session), (std::vector<std::string>{"hard", "hybrid"}));
   e.kill_line();
-  e.insert("method slgp_");
+  e.insert("method slgp_lang_");
   e.complete(*session);
-  EXPECT_EQ(e.text(), "method slgp_lang ");
+  EXPECT_EQ(e.text(), "method slgp_lang_paper ");
   e.kill_line();
   e.insert("export ro");
   e.complete(*session);
@@ -264,7 +264,7 @@ TEST_F(ExplorerSessionTest, ScreenShowsEveryPanel) {
   EXPECT_EQ(agent, 1);
   EXPECT_EQ(goal, 1);
   EXPECT_GT(samples, 10);
-  EXPECT_GT(plan, 2);
+  EXPECT_GE(plan, 2) << "a plan from rest spans ~3 cells at most";
 }
 
 TEST_F(ExplorerSessionTest, StepsAreRecordedShownAndFillTheWideLayout) {

@@ -6,10 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <set>
 #include <sstream>
 #include <string>
 
 #include <fmt/format.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -72,8 +74,18 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
     for (const auto& row : report["tables"]["table2_methods"]["rows"]) {
       ASSERT_TRUE(row["success_rate"]["ours"].is_object()) << row.dump();
       EXPECT_EQ(row["success_rate"]["ours"]["n"], 2) << row["method"];
-      EXPECT_TRUE(row["success_rate"]["paper"].is_number());
+      // The privileged reference is not in the paper; every other row has the paper's number.
+      EXPECT_EQ(row["success_rate"]["paper"].is_number(), row["method"] != "reference") << row["method"];
     }
+    // Both objectives, and the floor, in Table 2 and in Table 1.
+    std::set<std::string> methods;
+    for (const auto& row : report["tables"]["table2_methods"]["rows"]) methods.insert(row["method"]);
+    for (const char* m : {"slgp", "slgp_paper", "slgp_lang", "slgp_lang_paper", "reference"}) {
+      EXPECT_TRUE(methods.count(m)) << m;
+    }
+    ASSERT_TRUE(report["tables"].contains("table1_paper_objective"));
+    EXPECT_EQ(report["tables"]["table1_paper_objective"]["method"], "slgp_paper");
+    EXPECT_FALSE(report["tables"]["table1_paper_objective"]["rows"].empty());
     // Table 3 ends with the Figure 3 run under the exact mixture (measured, both seeds).
     const auto& table3 = report["tables"]["table3_ablations"]["rows"];
     ASSERT_FALSE(table3.empty());
@@ -103,7 +115,7 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
                                "clf/safety_classifier.ckpt", "lang/aligner.ckpt", "calib/report.json",
                                "eval/table2.json", "eval/routes.json", "eval/safemass.json",
                                "dagger/report.json", "dagger/round-1/dataset.bin",
-                               "dagger/round-1/clf/safety_classifier.ckpt", "dagger/calib/report.json"}) {
+                               "dagger/round-1/clf/safety_classifier.ckpt", "dagger/calib/report.json", "calib/paper/report.json"}) {
         EXPECT_TRUE(fs::exists(dir / seed / file)) << seed << "/" << file;
       }
     }
@@ -125,7 +137,7 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
     SCOPED_TRACE("resume");
     const auto again = run_slgp("reproduce --quick --seeds 1,2 --threads 2 --no-figures --dagger" + out);
     ASSERT_EQ(again.exit_code, 0) << again.output;
-    EXPECT_NE(again.output.find("0 run, 24 skipped"), std::string::npos) << again.output;
+    EXPECT_NE(again.output.find("0 run, 26 skipped"), std::string::npos) << again.output;
     EXPECT_NE(again.output.find("skipped: already done"), std::string::npos);
     // One seed of a folder that holds two (seeds run as separate processes): the hint to merge.
     const auto one = run_slgp("reproduce --quick --seeds 2 --threads 2 --no-figures --dagger" + out);

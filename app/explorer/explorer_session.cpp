@@ -563,6 +563,7 @@ void ExplorerSession::cmd_reset(const std::vector<std::string>& args, CommandRes
   steps_.clear();
   tracker_.reset();
   episode_recorded_ = false;
+  planner_->reset_episode();
   invalidate_plan();
   has_report_ = false;
   safe_mass_history_.clear();
@@ -582,6 +583,7 @@ void ExplorerSession::cmd_position(const std::string& which, const std::vector<s
   }
   goal_x_ = p[0];
   goal_y_ = p[1];
+  planner_->reset_episode();
   invalidate_plan();
   add(result, LogKind::kResult, fmt::format("goal at ({:.2f}, {:.2f})", goal_x_, goal_y_));
   result.changed |= kChangedMap | kChangedCem;

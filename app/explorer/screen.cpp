@@ -378,10 +378,22 @@ std::vector<std::string> cem_lines(const ExplorerSession& s, int width, bool uni
     lines.push_back(fmt::format("step {}  {:.2f} to goal", s.steps_executed(),
                                 cd::goal_distance(s.state(), s.goal_x(), s.goal_y())));
   }
+  // Without an instruction, slgp follows the doors of the shortest route (known after its first iteration).
+  std::string no_instruction = "steering to the goal (no instruction)";
+  if (const auto route = s.planner().route(); route && r) {
+    std::string doors;
+    for (int w = 0; w < 2; ++w) {
+      const int slot = (*route)[static_cast<size_t>(w)];
+      if (slot == planner::kAnyDoor) continue;
+      doors += (doors.empty() ? "" : ", ") +
+               std::string(cd::color_name(cd::door_at_slot(static_cast<cd::Wall>(w), slot).color));
+    }
+    if (!doors.empty()) no_instruction = "no instruction: shortest route " + doors;
+  }
   std::string status = s.playing()             ? "PLAYING - any key stops"
                        : s.reached_goal()      ? "goal reached - `reset` starts again"
                        : s.following_instruction() ? "following the instruction"
-                                                   : "steering to the goal (no instruction)";
+                                                   : no_instruction;
   lines.push_back(status);
   if (width > 0) {
     for (auto& l : lines) {

@@ -276,7 +276,7 @@ render::Scene figure7(const std::vector<std::string>& seed_dirs, const Profile& 
         int count = 0;
         for (const std::string& dir : seed_dirs) {
           const json c = load_or_null(dir + "/eval/ablations/" + cell.key() + ".json");
-          const json* m = find_method(c, "slgp_lang");
+          const json* m = find_method(c, kAblationMethod);
           if (!m) continue;
           const json& v = panel == 0 ? (*m)["route_accuracy"] : (*m)["wall_contact"]["mean"];
           if (v.is_number()) {

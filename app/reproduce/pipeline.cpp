@@ -47,7 +47,8 @@ double phase_weight(const std::string& profile, const std::string& phase) {
   };
   static const Weight kWeights[] = {
       {"collect", 0.3, 1},      {"wm", 1, 380},           {"wm_dropout", 1, 750},     {"clf", 1, 200},
-      {"lang", 3, 40},          {"calibrate", 4, 1530},   {"samplecomplexity", 0.2, 1}, {"evaluate", 6, 1790},
+      {"lang", 3, 40},          {"calibrate", 4, 1530},   {"calibrate_paper", 4, 1530},
+      {"samplecomplexity", 0.2, 1},                         {"evaluate", 6, 1790},
       {"routes", 10, 690},      {"safemass", 1, 1},       {"ablations", 12, 990},
       {"dagger", 5, 3500},
   };
@@ -259,6 +260,23 @@ void phase_calibrate(const SeedContext& c) {
   }
 }
 
+// The paper's objective calibrated too (Table 1 for both objectives), into
+// calib/paper/: the run's τ stays the one certified for slgp.
+void phase_calibrate_paper(const SeedContext& c) {
+  CalibrateOptions o;
+  o.models.run = c.dir;
+  o.method = "slgp_paper";
+  o.out = c.run.calibration() + "/paper";
+  o.settings = c.profile.planner_settings;
+  o.collection.samples = c.profile.calibration_samples;
+  o.collection.max_steps = c.profile.max_steps;
+  o.collection.seed = c.seed;
+  o.collection.threads = c.threads;
+  o.require_certified = false;
+  fs::remove(o.out + "/threshold.json");
+  run_calibrate(o);
+}
+
 void phase_samplecomplexity(const SeedContext& c) {
   // `slgp samplecomplexity --trials T --seed S --json` at the paper's K = 10, δ = 0.05.
   SampleComplexityConfig config;
@@ -352,7 +370,7 @@ bool phase_ablations(const SeedContext& c) {
     json report = evaluation_header(models, c);
     report["cell"] = cell.to_json();
     report["instruction_seed"] = instruction_seed;
-    report["methods"] = evaluate_methods(models, {"slgp_lang"}, c.profile.planner_settings, cell.settings(), {},
+    report["methods"] = evaluate_methods(models, {kAblationMethod}, c.profile.planner_settings, cell.settings(), {},
                                          &episodes, c.seed, c.threads, c.profile.max_steps, false, "cell");
     write_json_file(path, report);
   }
@@ -385,7 +403,8 @@ void check_profile(const SeedContext& c) {
 
 const std::vector<std::string>& phase_names() {
   static const std::vector<std::string> kNames = {"collect",  "wm",        "wm_dropout",       "clf",
-                                                  "lang",     "calibrate", "samplecomplexity", "evaluate",
+                                                  "lang",     "calibrate", "calibrate_paper",  "samplecomplexity",
+                                                  "evaluate",
                                                   "routes",   "safemass",  "ablations",        "dagger"};
   return kNames;
 }
@@ -449,6 +468,7 @@ SeedRunSummary run_seed(const PipelineOptions& options, uint64_t seed, int seed_
     else if (phase == "clf") phase_classifier(c);
     else if (phase == "lang") phase_language(c);
     else if (phase == "calibrate") phase_calibrate(c);
+    else if (phase == "calibrate_paper") phase_calibrate_paper(c);
     else if (phase == "samplecomplexity") phase_samplecomplexity(c);
     else if (phase == "evaluate") phase_evaluate(c);
     else if (phase == "routes") phase_routes(c);

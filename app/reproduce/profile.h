@@ -14,7 +14,12 @@
 
 namespace slgp::app::reproduce {
 
-// One evaluation cell of the ablations (Table 3, Table 6, Figure 7): slgp_lang
+// The method the ablations vary: the paper's objective, so Tables 3 and 6 and
+// Figure 7 compare with the paper's own (our objective's defaults were chosen
+// from its own measurements, docs/PLANNER.md).
+inline constexpr const char* kAblationMethod = "slgp_lang_paper";
+
+// One evaluation cell of the ablations (Table 3, Table 6, Figure 7): kAblationMethod
 // on route episodes with one configuration of the planner.
 struct AblationCell {
   double safety_weight = 1.0;    // c_w
@@ -50,8 +55,10 @@ struct Profile {
   // Table 2 and route accuracy.
   int episodes = 10;
   int per_route = 3;
-  std::vector<std::string> table2_methods = {"random", "cem", "rce", "cem_safety", "slgp", "mpc_oracle"};
-  std::vector<std::string> route_methods = {"random", "cem", "cem_safety", "slgp", "slgp_lang"};
+  std::vector<std::string> table2_methods = {"random",     "cem",  "rce",        "cem_safety",
+                                             "slgp_paper", "slgp", "mpc_oracle", "reference"};
+  std::vector<std::string> route_methods = {"random", "cem",       "cem_safety",      "slgp_paper",
+                                            "slgp",   "reference", "slgp_lang_paper", "slgp_lang"};
   // Figure 3 (safe mass per iteration; the paper: N = 200, H = 10, 50 iterations).
   int safemass_samples = 200, safemass_horizon = 10, safemass_iterations = 50, safemass_prior_samples = 10'000;
   // Table 4.

@@ -19,6 +19,7 @@
 #include "pipeline.h"
 #include "profile.h"
 #include "slgp/engine/error.h"
+#include "slgp/engine/planner/planner.h"
 
 namespace slgp::app::reproduce {
 namespace {
@@ -30,6 +31,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 struct SeedData {
   std::string dir;
   json profile, wm, wm_dropout, clf, lang, calib, table2, routes, safemass, samplecomplexity;
+  json calib_paper;  // the paper's objective calibrated (calib/paper/), beside ours
   json dagger, dagger_calib;  // --dagger only
   std::map<std::string, json> cells;
 };
@@ -45,6 +47,7 @@ SeedData load_seed(const std::string& dir) {
   s.clf = load_if_exists(dir + "/clf/metrics.json");
   s.lang = load_if_exists(dir + "/lang/metrics.json");
   s.calib = load_if_exists(dir + "/calib/report.json");
+  s.calib_paper = load_if_exists(dir + "/calib/paper/report.json");
   s.table2 = load_if_exists(dir + "/eval/table2.json");
   s.routes = load_if_exists(dir + "/eval/routes.json");
   s.safemass = load_if_exists(dir + "/eval/safemass.json");
@@ -202,7 +205,7 @@ const json* cell_of(const SeedData& s, const AblationCell& cell) {
 
 double cell_value(const SeedData& s, const AblationCell& cell, const std::string& pointer) {
   const json* c = cell_of(s, cell);
-  return c ? method_value(*c, "slgp_lang", pointer) : kNaN;
+  return c ? method_value(*c, kAblationMethod, pointer) : kNaN;
 }
 
 }  // namespace
@@ -268,8 +271,21 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
   require("wm/metrics.json", [](const SeedData& s) { return !s.wm.is_null(); });
 
   // ---- Table 1 -------------------------------------------------------------
-  {
-    auto c = [&](const std::string& p) { return over_seeds(seeds, [&](const SeedData& s) { return at(s.calib, p); }); };
+  // Once for our objective (slgp, whose τ the run uses) and once for the paper's (slgp_paper).
+  struct Table1Variant {
+    json SeedData::*calib;
+    const char* method;
+    const char* key;
+  };
+  for (const Table1Variant& variant : {Table1Variant{&SeedData::calib, "slgp", "table1_selection_bias"},
+                                       Table1Variant{&SeedData::calib_paper, "slgp_paper", "table1_paper_objective"}}) {
+    if (variant.calib == &SeedData::calib_paper &&
+        std::none_of(seeds.begin(), seeds.end(), [](const SeedData& s) { return !s.calib_paper.is_null(); })) {
+      continue;  // a folder made before the calibrate_paper phase existed
+    }
+    auto c = [&](const std::string& p) {
+      return over_seeds(seeds, [&](const SeedData& s) { return at(s.*variant.calib, p); });
+    };
     const std::string bias = "our planner's accepted steps lie next to walls, where the classifier errs, so the "
                              "planner's FSR is higher, not lower (docs/RESULTS.md, Calibration)";
     std::vector<Row> rows = {
@@ -305,8 +321,9 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
                                 quick);
     if (!rows[6].ours.empty() && rows[6].ours.mean <= *paper::kTargetFsr) rows[6].note = (quick ? "quick profile; " : "") + std::string("meets the target FSR_plan ≤ 0.5%");
     for (size_t i : {5u, 7u, 8u, 9u}) rows[i].note = compare_note(rows[i].ours, std::nullopt, 0, "", quick);
-    Stat certified = over_seeds(seeds, [](const SeedData& s) {
-      return s.calib.is_null() ? kNaN : (s.calib.value("certified", false) ? 1.0 : 0.0);
+    Stat certified = over_seeds(seeds, [&](const SeedData& s) {
+      const json& calib = s.*variant.calib;
+      return calib.is_null() ? kNaN : (calib.value("certified", false) ? 1.0 : 0.0);
     });
     if (!certified.empty() && certified.mean < 1.0) {
       rows[4].note = fmt::format("{}not certified in {:.0f} of {} seeds (too few accepted steps): those seeds keep "
@@ -314,11 +331,13 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
                                  quick ? "quick profile; " : "", (1.0 - certified.mean) * certified.values.size(),
                                  certified.values.size());
     }
-    tables["table1_selection_bias"] = {{"rows", rows_json(rows)}, {"certified_fraction", to_json(certified)}};
-    md += "## Table 1: selection bias in safety calibration\n\n";
-    md += fmt::format("Planner-induced calibration of `slgp` ({} executed steps per seed; FSR = unsafe accepted / "
+    tables[variant.key] = {{"rows", rows_json(rows)}, {"certified_fraction", to_json(certified)},
+                           {"method", variant.method}};
+    md += variant.calib == &SeedData::calib ? "## Table 1: selection bias in safety calibration\n\n"
+                                            : "## Table 1, the paper's objective (slgp_paper)\n\n";
+    md += fmt::format("Planner-induced calibration of `{}` ({} executed steps per seed; FSR = unsafe accepted / "
                       "accepted). Seeds with a certified τ*: {}.\n\n",
-                      profile.calibration_samples,
+                      variant.method, profile.calibration_samples,
                       certified.empty() ? std::string("—")
                                         : fmt::format("{:.0f} of {}", certified.mean * certified.values.size(),
                                                       certified.values.size()));
@@ -335,7 +354,7 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
     md += "| method | success | goal dist. | wall contact | route acc. | collisions / ep. | where and why ours differs |\n"
           "|---|---|---|---|---|---|---|\n";
     for (const paper::Table2Row& p : paper::kTable2) {
-      const bool lang = std::string(p.method) == "slgp_lang";
+      const bool lang = planner::method_uses_language(p.method);
       const auto& source = [&](const SeedData& s) -> const json& { return lang ? s.routes : s.table2; };
       auto m = [&](const std::string& ptr) {
         return over_seeds(seeds, [&](const SeedData& s) { return method_value(source(s), p.method, ptr); });
@@ -350,7 +369,7 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
         note = "not measured (the phase's output is missing)";
       } else {
         std::vector<std::string> parts;
-        if (std::fabs(success.mean - *p.success) > 0.15)
+        if (p.success && std::fabs(success.mean - *p.success) > 0.15)
           parts.push_back("success: goals above a wall segment trap every planner (a 30-step plan from rest "
                           "reaches ~3 cells, RESULTS.md)");
         if (p.goal && std::fabs(goal.mean - *p.goal) > 0.5)
@@ -395,12 +414,14 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
         return over_seeds(seeds, [&](const SeedData& s) { return method_value(s.routes, method, ptr); });
       };
       const Stat route = m("/route_accuracy"), success = m("/success_rate"), wall = m("/wall_contact/mean");
-      std::optional<double> paper_route = method == "slgp_lang" ? std::optional<double>(1.0)
+      const bool lang = planner::method_uses_language(method);
+      std::optional<double> paper_route = lang                  ? std::optional<double>(1.0)
+                                          : method == "reference" ? std::nullopt
                                           : method == "rce"     ? std::nullopt
                                                                 : std::optional<double>(1.0 / 9);
       const std::string note = compare_note(
           route, paper_route, 0.15,
-          method == "slgp_lang" ? "an instructed route is only completed when the planner gets past both walls; "
+          lang ? "an instructed route is only completed when the planner gets past both walls; "
                                   "trapped episodes count as wrong or 'none'"
                                 : "a non-language method takes the same doors whatever the instruction, so its "
                                   "accuracy depends on how the routes are drawn, not on chance",
@@ -419,7 +440,7 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
     const AblationCell base = profile.base_cell();
     json rows = json::array();
     md += "## Table 3: ablations\n\n";
-    md += fmt::format("slgp_lang on {} route episodes per variant and seed, one parameter varied from the Table 2 "
+    md += fmt::format("slgp_lang_paper (the paper's objective) on {} route episodes per variant and seed, one parameter varied from the Table 2 "
                       "configuration. Viol. = wall contact. Min safe mass: the smallest safe mass over the CEM "
                       "iterations of the Figure 3 run ({} iterations, H = {}; α > 0 rows use the moment-matched "
                       "Gaussian of SPEC §4, the last row samples the mixture exactly). Each cell: ours (paper).\n\n",
@@ -562,7 +583,7 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
   {
     json rows = json::array();
     md += "## Table 6: constraint weight × safety threshold\n\n";
-    md += fmt::format("slgp_lang with hybrid elites (τ filters the elites; with the default soft elites τ would not "
+    md += fmt::format("slgp_lang_paper with hybrid elites (τ filters the elites; with the default soft elites τ would not "
                       "change the plan), λ_ℓ = 5, {} route episodes per cell and seed. Each cell: ours (paper).\n\n",
                       profile.sweep_episodes);
     md += "| c_w | τ | wall hit | route acc. | goal dist. | where and why ours differs |\n|---|---|---|---|---|---|\n";

@@ -141,6 +141,13 @@ void CemPlanner::allocate() {
   r.std_after.resize(d, 1);
 }
 
+void CemPlanner::reset_episode() {
+  best_.valid = false;
+  route_.reset();
+  route_from_.reset();
+  previous_control_.resize(0);
+}
+
 void CemPlanner::begin(const PlanningProblem& problem, Rng&) {
   validate();
   const Plan previous = best_;

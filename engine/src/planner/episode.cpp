@@ -16,6 +16,7 @@ EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, i
   result.instructed_route = spec.instructed_route;
   cd::State state = spec.start;
   result.path.push_back(state);
+  planner.reset_episode();
   cd::RouteTracker tracker;
   PlanningProblem problem{state, spec.goal_x, spec.goal_y, spec.lateral_targets};
   double planning_ms = 0, smoothness = 0;

@@ -69,6 +69,7 @@ class CemPlanner : public Planner {
   const CemParams& cem_params() const { return params_; }
   void validate() const override;
   void begin(const PlanningProblem& problem, Rng& rng) override;
+  void reset_episode() override;
   const IterationReport& iterate(Rng& rng) override;
   int iterations_per_plan() const override { return params_.iterations; }
   int iterations_done() const override { return iteration_; }

@@ -70,6 +70,9 @@ class Planner {
   // Throws slgp::Error when a parameter combination is invalid (K > N, ...).
   virtual void validate() const = 0;
   virtual void begin(const PlanningProblem& problem, Rng& rng) = 0;
+  // Forgets what one planning call hands the next (the previous control, the
+  // chosen route): a new episode starts from here. run_episode calls it.
+  virtual void reset_episode() {}
   virtual const IterationReport& iterate(Rng& rng) = 0;
   virtual int iterations_per_plan() const = 0;
   virtual int iterations_done() const = 0;
