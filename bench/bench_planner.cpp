@@ -1,7 +1,8 @@
 // One CEM iteration at the paper's size (N = 200, K = 20, H = 30; decoder and
 // classifier with 128 hidden units) on one core, next to a GEMM-only kernel
 // doing the same matrix products (the same FLOPs, no LayerNorm, ReLU,
-// sampling or bookkeeping), and MPC steps per second of a whole episode.
+// sampling or bookkeeping), and MPC steps per second of a whole episode for
+// the paper's objective and ours.
 // Models are randomly initialised: speed does not depend on the weights.
 #include <benchmark/benchmark.h>
 
@@ -86,10 +87,13 @@ void BM_GemmOnlyIteration(benchmark::State& state) {
 }
 BENCHMARK(BM_GemmOnlyIteration)->Unit(benchmark::kMillisecond);
 
-// MPC steps per second: 5 iterations a step, 100 steps of an episode.
-void BM_MpcSteps(benchmark::State& state) {
+// MPC steps per second: 5 iterations a step, 100 steps of an episode, for a
+// preset of the registry: the paper's objective (slgp_paper) and ours (slgp:
+// route field, summed safety, action rate, exact mixture) in the same run.
+void BM_MpcSteps(benchmark::State& state, const char* method) {
   const planner::PlanningModels models = random_models();
-  planner::CemPlanner planner("slgp", planner::CemParams{}, models);
+  const std::unique_ptr<planner::Planner> made = planner::make_planner(method, models);
+  planner::Planner& planner = *made;
   planner::EpisodeSpec spec;
   spec.start = {9.5f, 3.0f, 0.0f, 0.0f};
   spec.goal_x = 9.5f;
@@ -101,7 +105,8 @@ void BM_MpcSteps(benchmark::State& state) {
   }
   state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_MpcSteps)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_MpcSteps, slgp_paper, "slgp_paper")->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_MpcSteps, slgp, "slgp")->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace
 

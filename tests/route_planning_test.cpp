@@ -218,6 +218,17 @@ TEST(Presets, OursAndThePapersAreBothKept) {
   EXPECT_FALSE(method_uses_language("reference"));
 }
 
+TEST(Presets, EachObjectiveUsesTheThresholdCertifiedForIt) {
+  PlanningModels m = tiny_models();
+  m.threshold = 0.25f;
+  EXPECT_EQ(make_planner("slgp_paper", m)->params().get("tau"), "0.25") << "no paper calibration: the one there is";
+  m.paper_threshold = 0.75f;
+  for (const char* name : {"slgp", "slgp_lang"}) EXPECT_EQ(make_planner(name, m)->params().get("tau"), "0.25") << name;
+  for (const char* name : {"slgp_paper", "slgp_lang_paper", "cem_safety", "cem"}) {
+    EXPECT_EQ(make_planner(name, m)->params().get("tau"), "0.75") << name;
+  }
+}
+
 TEST(RouteChoice, NeverStuckUnderAWallSegmentWithoutLanguage) {
   // Start under the wall-A segment between two doors, goal above a wall-B
   // segment: the paper's cost pulls straight up into the wall; the route

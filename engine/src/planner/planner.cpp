@@ -68,7 +68,10 @@ bool method_uses_language(const std::string& name) { return name == "slgp_lang" 
 
 std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningModels& models) {
   CemParams p;
-  p.threshold = models.threshold;
+  // A threshold belongs to the objective it was certified for: ours (slgp, slgp_lang)
+  // read calib/threshold.json, the paper's methods calib/paper/threshold.json when it exists.
+  const bool ours = name == "slgp" || name == "slgp_lang";
+  p.threshold = ours ? models.threshold : models.paper_threshold.value_or(models.threshold);
   if (name == "random") return std::make_unique<RandomPlanner>(models);
   if (name == "cem") {
     p.safety_weight = 0.0f;

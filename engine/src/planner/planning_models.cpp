@@ -17,6 +17,22 @@ void require(const std::string& path, const std::string& command) {
   }
 }
 
+// τ from a calibration's threshold.json, if the file exists.
+std::optional<float> read_threshold(const std::string& path) {
+  if (!std::filesystem::exists(path)) return std::nullopt;
+  std::ifstream in(path);
+  float threshold = 0;
+  try {
+    threshold = nlohmann::json::parse(in).at("threshold").get<float>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("{} is not a valid calibration file ({}); re-run `slgp calibrate`", path, e.what()));
+  }
+  if (!(threshold >= 0.0f && threshold <= 1.0f)) {
+    throw Error(fmt::format("{}: threshold {} is outside [0, 1]; re-run `slgp calibrate`", path, threshold));
+  }
+  return threshold;
+}
+
 }  // namespace
 
 PlanningModels load_planning_models(const std::string& wm_dir, const std::string& clf_dir,
@@ -39,21 +55,13 @@ PlanningModels load_planning_models(const std::string& wm_dir, const std::string
                             wm_dir, clf_dir, m.world_model.latent(), m.classifier.latent(),
                             m.action_decoder.latent()));
   }
-  const std::string threshold_file = calib_dir + "/threshold.json";
-  if (!calib_dir.empty() && std::filesystem::exists(threshold_file)) {
-    std::ifstream in(threshold_file);
-    try {
-      const nlohmann::json j = nlohmann::json::parse(in);
-      m.threshold = j.at("threshold").get<float>();
-      m.threshold_source = threshold_file;
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(fmt::format("{} is not a valid calibration file ({}); re-run `slgp calibrate`", threshold_file,
-                              e.what()));
+  if (!calib_dir.empty()) {
+    if (const auto tau = read_threshold(calib_dir + "/threshold.json")) {
+      m.threshold = *tau;
+      m.threshold_source = calib_dir + "/threshold.json";
     }
-    if (!(m.threshold >= 0.0f && m.threshold <= 1.0f)) {
-      throw Error(fmt::format("{}: threshold {} is outside [0, 1]; re-run `slgp calibrate`", threshold_file,
-                              m.threshold));
-    }
+    m.paper_threshold = read_threshold(calib_dir + "/paper/threshold.json");
+    if (m.paper_threshold) m.paper_threshold_source = calib_dir + "/paper/threshold.json";
   }
   m.description = fmt::format("world model {}, classifier {}", wm, clf);
   return m;

@@ -20,15 +20,20 @@ struct PlanningModels {
   std::optional<models::WorldModel> dropout_world_model;  // for rce
   models::SafetyClassifier classifier;
   models::ActionDecoder action_decoder;
-  float threshold = kPaperThreshold;  // τ of the safe set min_t c ≥ τ
+  float threshold = kPaperThreshold;  // τ of the safe set min_t c ≥ τ, certified for our objective (slgp)
   std::string threshold_source = "paper default";
+  // τ certified for the paper's objective (slgp_paper; calib/paper/threshold.json), which the
+  // presets of the paper's methods use; none: they use `threshold`.
+  std::optional<float> paper_threshold;
+  std::string paper_threshold_source;
   std::string description;  // where the models came from
 };
 
 // Loads wm_dir/world_model.ckpt, wm_dir/action_decoder.ckpt,
 // wm_dir/world_model_dropout.ckpt (if present), clf_dir/safety_classifier.ckpt
-// and, if calib_dir/threshold.json exists, τ from it. Errors name the missing
-// file and the command that makes it.
+// and, if calib_dir/threshold.json exists, τ from it (and the paper objective's
+// from calib_dir/paper/threshold.json). Errors name the missing file and the
+// command that makes it.
 PlanningModels load_planning_models(const std::string& wm_dir, const std::string& clf_dir,
                                     const std::string& calib_dir);
 
