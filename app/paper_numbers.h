@@ -44,6 +44,8 @@ inline const Table2Row kTable2[] = {
     {"slgp_lang", "SLGP_lang (our objective)", 1.00, 0.48, 0.158, 1.00},
     // Not in the paper: the achievable floor (SPEC §9), simulator dynamics and true labels.
     {"reference", "privileged reference (floor)", std::nullopt, std::nullopt, std::nullopt, std::nullopt},
+    {"reference_lang", "privileged reference, instructed (floor)", std::nullopt, std::nullopt, std::nullopt,
+     std::nullopt},
 };
 
 // Table 3: group "cw", "lambda", "horizon", "alpha" and the varied value.

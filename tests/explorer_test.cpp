@@ -239,6 +239,17 @@ TEST_F(ExplorerSessionTest, TabCompletesCommandsAndParameters) {
   EXPECT_EQ(e.text(), "export rollouts ");
 }
 
+TEST_F(ExplorerSessionTest, WithoutAnInstructionTheShortestRouteIsFollowedAndShown) {
+  fast();
+  ASSERT_TRUE(session->execute("start 15.5,3").ok);
+  ASSERT_TRUE(session->execute("goal 15.5,15.5").ok);
+  ASSERT_TRUE(session->execute("step").ok);
+  const std::string text = compose_screen(*session, {"", 0, ""}, {120, 40, true}).text();
+  EXPECT_NE(text.find("shortest route red, blue"), std::string::npos) << text;
+  ASSERT_TRUE(session->planner().route().has_value());
+  EXPECT_EQ(*session->planner().route(), (planner::DoorChoice{2, 2}));
+}
+
 TEST_F(ExplorerSessionTest, ScreenShowsEveryPanel) {
   session->execute("go through the red door then the green door");
   session->execute("step");

@@ -75,12 +75,13 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
       ASSERT_TRUE(row["success_rate"]["ours"].is_object()) << row.dump();
       EXPECT_EQ(row["success_rate"]["ours"]["n"], 2) << row["method"];
       // The privileged reference is not in the paper; every other row has the paper's number.
-      EXPECT_EQ(row["success_rate"]["paper"].is_number(), row["method"] != "reference") << row["method"];
+      const bool floor = row["method"].get<std::string>().starts_with("reference");
+      EXPECT_EQ(row["success_rate"]["paper"].is_number(), !floor) << row["method"];
     }
     // Both objectives, and the floor, in Table 2 and in Table 1.
     std::set<std::string> methods;
     for (const auto& row : report["tables"]["table2_methods"]["rows"]) methods.insert(row["method"]);
-    for (const char* m : {"slgp", "slgp_paper", "slgp_lang", "slgp_lang_paper", "reference"}) {
+    for (const char* m : {"slgp", "slgp_paper", "slgp_lang", "slgp_lang_paper", "reference", "reference_lang"}) {
       EXPECT_TRUE(methods.count(m)) << m;
     }
     ASSERT_TRUE(report["tables"].contains("table1_paper_objective"));
@@ -161,6 +162,7 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
     EXPECT_NE(models.find("--seeds 1 --only collect"), std::string::npos) << models;
     EXPECT_NE(models.find("--seeds 2 --only collect"), std::string::npos) << models;
     EXPECT_NE(evaluation.find("--only ablations --cells "), std::string::npos) << evaluation;
+    EXPECT_NE(evaluation.find("--seeds 2 --only calibrate_paper"), std::string::npos) << evaluation;
     EXPECT_NE(read_file(dir / "jobs" / "stage3_report.txt").find(" report "), std::string::npos);
     // A stage-2 job on finished outputs is a no-op that says so.
     const auto job = run_slgp("reproduce --quick --seeds 1 --only safemass" + out);

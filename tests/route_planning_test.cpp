@@ -197,7 +197,7 @@ TEST(Execution, TheEliteMeanIsExecutedWhenAsked) {
 }
 
 TEST(Presets, OursAndThePapersAreBothKept) {
-  for (const char* name : {"slgp", "slgp_lang", "reference"}) {
+  for (const char* name : {"slgp", "slgp_lang", "reference", "reference_lang"}) {
     auto p = make_planner(name, tiny_models());
     for (const char* key : {"route_cost", "auto_route", "safety_sum", "exact_mixture", "execute_mean"}) {
       EXPECT_EQ(p->params().get(key), "true") << name << " " << key;
@@ -216,6 +216,7 @@ TEST(Presets, OursAndThePapersAreBothKept) {
   EXPECT_TRUE(method_uses_language("slgp_lang_paper"));
   EXPECT_FALSE(method_uses_language("slgp_paper"));
   EXPECT_FALSE(method_uses_language("reference"));
+  EXPECT_TRUE(method_uses_language("reference_lang"));
 }
 
 TEST(Presets, EachObjectiveUsesTheThresholdCertifiedForIt) {

@@ -32,7 +32,7 @@ EmittedJobs emit_jobs(const PipelineOptions& o, const std::string& program) {
   for (uint64_t seed : o.seeds) {
     models += fmt::format("{} --seeds {} --only collect,wm,wm_dropout,clf,lang,calibrate\n", base, seed);
     ++count;
-    for (const char* phases : {"samplecomplexity,evaluate", "routes", "safemass"}) {
+    for (const char* phases : {"calibrate_paper", "samplecomplexity,evaluate", "routes", "safemass"}) {
       evaluation += fmt::format("{} --seeds {} --only {}\n", base, seed, phases);
       ++count;
     }

@@ -57,8 +57,8 @@ struct Profile {
   int per_route = 3;
   std::vector<std::string> table2_methods = {"random",     "cem",  "rce",        "cem_safety",
                                              "slgp_paper", "slgp", "mpc_oracle", "reference"};
-  std::vector<std::string> route_methods = {"random", "cem",       "cem_safety",      "slgp_paper",
-                                            "slgp",   "reference", "slgp_lang_paper", "slgp_lang"};
+  std::vector<std::string> route_methods = {"random", "cem",           "cem_safety",      "slgp_paper",
+                                            "slgp",   "reference_lang", "slgp_lang_paper", "slgp_lang"};
   // Figure 3 (safe mass per iteration; the paper: N = 200, H = 10, 50 iterations).
   int safemass_samples = 200, safemass_horizon = 10, safemass_iterations = 50, safemass_prior_samples = 10'000;
   // Table 4.

@@ -240,6 +240,19 @@ std::vector<std::string> find_seed_folders(const std::vector<std::string>& dirs)
   return found;
 }
 
+// The wall-contact floor beside an ablation table: the privileged reference on
+// the route episodes, and our objective on the same episodes.
+std::string floor_sentence(const std::vector<SeedData>& seeds) {
+  auto wall = [&](const char* method) {
+    return over_seeds(seeds, [&](const SeedData& s) { return method_value(s.routes, method, "/wall_contact/mean"); });
+  };
+  const Stat floor = wall("reference_lang"), ours = wall("slgp_lang");
+  if (floor.empty()) return "";
+  return fmt::format("Wall-contact floor on the route episodes (the privileged reference_lang): {}; our objective "
+                     "(slgp_lang) there: {}.\n\n",
+                     format_stat(floor, Unit::kPercent, 1), format_stat(ours, Unit::kPercent, 1));
+}
+
 Report build_report(const std::vector<std::string>& seed_dirs) {
   std::vector<SeedData> seeds;
   for (const std::string& d : seed_dirs) seeds.push_back(load_seed(d));
@@ -415,8 +428,8 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
       };
       const Stat route = m("/route_accuracy"), success = m("/success_rate"), wall = m("/wall_contact/mean");
       const bool lang = planner::method_uses_language(method);
-      std::optional<double> paper_route = lang                  ? std::optional<double>(1.0)
-                                          : method == "reference" ? std::nullopt
+      std::optional<double> paper_route = method.starts_with("reference") ? std::nullopt
+                                          : lang                  ? std::optional<double>(1.0)
                                           : method == "rce"     ? std::nullopt
                                                                 : std::optional<double>(1.0 / 9);
       const std::string note = compare_note(
@@ -445,6 +458,7 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
                       "iterations of the Figure 3 run ({} iterations, H = {}; α > 0 rows use the moment-matched "
                       "Gaussian of SPEC §4, the last row samples the mixture exactly). Each cell: ours (paper).\n\n",
                       profile.ablation_episodes, profile.safemass_iterations, profile.safemass_horizon);
+    md += floor_sentence(seeds);
     md += "| variant | goal dist. | viol. | route acc. | min safe mass | where and why ours differs |\n"
           "|---|---|---|---|---|---|\n";
     // Smallest safe mass of the Figure 3 run at α with the given mixture update, over seeds.
@@ -586,6 +600,7 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
     md += fmt::format("slgp_lang_paper with hybrid elites (τ filters the elites; with the default soft elites τ would not "
                       "change the plan), λ_ℓ = 5, {} route episodes per cell and seed. Each cell: ours (paper).\n\n",
                       profile.sweep_episodes);
+    md += floor_sentence(seeds);
     md += "| c_w | τ | wall hit | route acc. | goal dist. | where and why ours differs |\n|---|---|---|---|---|---|\n";
     for (const AblationCell& cell : profile.table6_cells_list()) {
       auto v = [&](const std::string& ptr) {

@@ -199,6 +199,8 @@ void CemPlanner::update_route() {
     return;
   }
   const colordoor::State& s = problem_.state;
+  FieldParams fp;
+  fp.clearance_weight = params_.clearance_weight;
   if (problem_.lateral_targets) {
     route_ = doors_from_targets(*problem_.lateral_targets);
     route_from_.reset();
@@ -208,8 +210,6 @@ void CemPlanner::update_route() {
     const bool same_goal = field_ && field_->goal_x() == problem_.goal_x && field_->goal_y() == problem_.goal_y;
     const bool walked = route_from_ && std::hypot(s.x - route_from_->x, s.y - route_from_->y) < 1.0f;
     if (!(route_ && same_goal && walked)) {
-      FieldParams fp;
-      fp.clearance_weight = params_.clearance_weight;
       route_ = choose_route(s.x, s.y, problem_.goal_x, problem_.goal_y, fp);
     }
     route_from_ = s;
@@ -217,8 +217,6 @@ void CemPlanner::update_route() {
     route_ = DoorChoice{kAnyDoor, kAnyDoor};
     route_from_.reset();
   }
-  FieldParams fp;
-  fp.clearance_weight = params_.clearance_weight;
   if (!field_ || !field_->matches(problem_.goal_x, problem_.goal_y, *route_, fp)) {
     field_.emplace(problem_.goal_x, problem_.goal_y, *route_, fp);
   }

@@ -36,6 +36,7 @@ constexpr Method kMethods[] = {
     {"mpc_oracle", "CEM over raw actions with the ground-truth simulator and true labels, H = 10, greedy"},
     {"reference", "privileged reference (the achievable floor): slgp's objective and horizon over raw actions "
                   "with the ground-truth simulator and true labels"},
+    {"reference_lang", "the privileged reference following a language instruction (the floor of route episodes)"},
 };
 
 // Our objective (docs/PLANNER.md, each value measured there), on top of the paper's preset.
@@ -64,7 +65,9 @@ std::string method_description(const std::string& name) {
   return "";
 }
 
-bool method_uses_language(const std::string& name) { return name == "slgp_lang" || name == "slgp_lang_paper"; }
+bool method_uses_language(const std::string& name) {
+  return name == "slgp_lang" || name == "slgp_lang_paper" || name == "reference_lang";
+}
 
 std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningModels& models) {
   CemParams p;
@@ -98,7 +101,7 @@ std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningMod
     use_our_objective(p);
     return std::make_unique<CemPlanner>(name, p, models);
   }
-  if (name == "reference") {
+  if (name == "reference" || name == "reference_lang") {
     use_our_objective(p);
     p.threshold = 0.5f;  // true labels are 0 or 1
     return std::make_unique<OraclePlanner>(name, p, models);
