@@ -92,7 +92,8 @@ void run_calibrate(CalibrateOptions o) {
                             o.method));
   }
   // τ from a file is a float: print it as the number it was written as.
-  const double initial = o.initial_threshold.value_or(std::stod(fmt::format("{:.7g}", models.threshold)));
+  const double initial = o.initial_threshold.value_or(
+      std::stod(fmt::format("{:.7g}", planner::threshold_for(o.method, models))));
   prototype->params().set("tau", fmt::format("{:.9g}", initial));
   prototype->validate();
   const int horizon = std::stoi(prototype->params().get("horizon"));
@@ -130,7 +131,7 @@ void run_calibrate(CalibrateOptions o) {
                "≤ {:.4g} at {:.0f}% confidence, starting at τ = {} ({})\n",
                o.method, horizon, elite_mode ? prototype->params().get("elite_mode") : "—", o.collection.samples,
                o.collection.threads, o.config.target_fsr, 100 * o.config.confidence, initial,
-               o.initial_threshold ? "--initial-threshold" : models.threshold_source);
+               o.initial_threshold ? "--initial-threshold" : planner::threshold_source_for(o.method, models));
     if (!reads_threshold) {
       fmt::print("soft elites never read τ: the planner's data are the same at every τ, so one round is the fixed "
                  "point\n");

@@ -172,6 +172,10 @@ void run_evaluate(const EvaluateOptions& o) {
                  {"threshold", models.threshold},
                  {"threshold_source", models.threshold_source},
                  {"methods", json::array()}};
+  if (models.paper_threshold) {
+    report["paper_threshold"] = *models.paper_threshold;  // the τ of the paper's presets
+    report["paper_threshold_source"] = models.paper_threshold_source;
+  }
   if (o.per_route > 0) {
     report["per_route"] = o.per_route;
     report["aligner"] = aligner_path;

@@ -162,7 +162,9 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
     EXPECT_NE(models.find("--seeds 1 --only collect"), std::string::npos) << models;
     EXPECT_NE(models.find("--seeds 2 --only collect"), std::string::npos) << models;
     EXPECT_NE(evaluation.find("--only ablations --cells "), std::string::npos) << evaluation;
-    EXPECT_NE(evaluation.find("--seeds 2 --only calibrate_paper"), std::string::npos) << evaluation;
+    // The paper objective's τ exists before any evaluation reads it.
+    EXPECT_NE(models.find("--seeds 2 --only collect,wm,wm_dropout,clf,lang,calibrate,calibrate_paper"),
+              std::string::npos) << models;
     EXPECT_NE(read_file(dir / "jobs" / "stage3_report.txt").find(" report "), std::string::npos);
     // A stage-2 job on finished outputs is a no-op that says so.
     const auto job = run_slgp("reproduce --quick --seeds 1 --only safemass" + out);

@@ -200,6 +200,27 @@ bool ExplorerSession::following_instruction() const {
   return match_ && match_->accepted && match_->lateral_targets && planner::method_uses_language(method_);
 }
 
+std::string ExplorerSession::followed_doors() const {
+  const auto route = planner_->route();
+  if (!route) return "";
+  std::string doors;
+  for (int w = 0; w < 2; ++w) {
+    const int slot = (*route)[static_cast<size_t>(w)];
+    if (slot == planner::kAnyDoor) continue;
+    doors += (doors.empty() ? "" : ", ") +
+             std::string(cd::color_name(cd::door_at_slot(static_cast<cd::Wall>(w), slot).color));
+  }
+  return doors;
+}
+
+std::string ExplorerSession::planning_call_line() const {
+  std::string how;
+  if (following_instruction()) how = " following the instruction";
+  else if (const std::string doors = followed_doors(); !doors.empty()) how = " by the shortest route (" + doors + ")";
+  return fmt::format("planning call from ({:.2f}, {:.2f}) to the goal ({:.2f}, {:.2f}){}", state_.x, state_.y,
+                     goal_x_, goal_y_, how);
+}
+
 const planner::Plan* ExplorerSession::best_plan() const {
   if (!has_report_ || !planner_->best().valid) return nullptr;
   return &planner_->best();
@@ -437,11 +458,9 @@ void ExplorerSession::cmd_step(const std::vector<std::string>& args, CommandResu
   if (args.size() > 1) throw Error("usage: step [n]");
   const int n = args.empty() ? 1 : parse_int(args[0], 1, kMaxStepsPerCommand, "step's count");
   for (int i = 0; i < n; ++i) {
-    const bool new_call = !planning_open_ || plan_complete_;
-    if (new_call) {
-      add(result, LogKind::kInfo,
-          fmt::format("planning call from ({:.2f}, {:.2f}) to the goal ({:.2f}, {:.2f}){}", state_.x, state_.y,
-                      goal_x_, goal_y_, following_instruction() ? " following the instruction" : ""));
+    if (!planning_open_ || plan_complete_) {
+      begin_planning();  // first, so the line can name the route the call follows
+      add(result, LogKind::kInfo, planning_call_line());
     }
     add(result, LogKind::kResult, iteration_line(iterate_once()));
   }
@@ -457,9 +476,7 @@ void ExplorerSession::cmd_step(const std::vector<std::string>& args, CommandResu
 
 void ExplorerSession::cmd_plan(CommandResult& result) {
   begin_planning();
-  add(result, LogKind::kInfo,
-      fmt::format("planning call from ({:.2f}, {:.2f}) to the goal ({:.2f}, {:.2f}){}", state_.x, state_.y, goal_x_,
-                  goal_y_, following_instruction() ? " following the instruction" : ""));
+  add(result, LogKind::kInfo, planning_call_line());
   while (!plan_complete_) add(result, LogKind::kResult, iteration_line(iterate_once()));
   const planner::Plan& best = planner_->best();
   const auto last = best.states.cols() - 1;

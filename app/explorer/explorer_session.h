@@ -125,6 +125,8 @@ class ExplorerSession {
   const std::optional<language::Match>& match() const { return match_; }
   // Whether the planner follows the instruction (an accepted match and a language method).
   bool following_instruction() const;
+  // The door colours of the route the planner follows ("blue, green"), empty when it follows none.
+  std::string followed_doors() const;
   // The last CEM iteration of the current planning call (null before the first).
   const planner::IterationReport* last_report() const { return has_report_ ? &planner_->last_report() : nullptr; }
   const planner::Plan* best_plan() const;
@@ -166,6 +168,8 @@ class ExplorerSession {
   void invalidate_plan();
   void record_episode();
   std::string iteration_line(const planner::IterationReport& r) const;
+  // "planning call from … to the goal …", with the instruction or the route it follows.
+  std::string planning_call_line() const;
   void add(CommandResult& result, LogKind kind, std::string text);
   void push_log(LogLine line);
 

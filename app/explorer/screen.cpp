@@ -379,17 +379,9 @@ std::vector<std::string> cem_lines(const ExplorerSession& s, int width, bool uni
                                 cd::goal_distance(s.state(), s.goal_x(), s.goal_y())));
   }
   // Without an instruction, slgp follows the doors of the shortest route (known after its first iteration).
-  std::string no_instruction = "steering to the goal (no instruction)";
-  if (const auto route = s.planner().route(); route && r) {
-    std::string doors;
-    for (int w = 0; w < 2; ++w) {
-      const int slot = (*route)[static_cast<size_t>(w)];
-      if (slot == planner::kAnyDoor) continue;
-      doors += (doors.empty() ? "" : ", ") +
-               std::string(cd::color_name(cd::door_at_slot(static_cast<cd::Wall>(w), slot).color));
-    }
-    if (!doors.empty()) no_instruction = "no instruction: shortest route " + doors;
-  }
+  const std::string doors = r ? s.followed_doors() : "";
+  const std::string no_instruction =
+      doors.empty() ? "steering to the goal (no instruction)" : "no instruction: shortest route " + doors;
   std::string status = s.playing()             ? "PLAYING - any key stops"
                        : s.reached_goal()      ? "goal reached - `reset` starts again"
                        : s.following_instruction() ? "following the instruction"

@@ -30,9 +30,9 @@ EmittedJobs emit_jobs(const PipelineOptions& o, const std::string& program) {
   std::string models, evaluation;
   int count = 0;
   for (uint64_t seed : o.seeds) {
-    models += fmt::format("{} --seeds {} --only collect,wm,wm_dropout,clf,lang,calibrate\n", base, seed);
+    models += fmt::format("{} --seeds {} --only collect,wm,wm_dropout,clf,lang,calibrate,calibrate_paper\n", base, seed);
     ++count;
-    for (const char* phases : {"calibrate_paper", "samplecomplexity,evaluate", "routes", "safemass"}) {
+    for (const char* phases : {"samplecomplexity,evaluate", "routes", "safemass"}) {
       evaluation += fmt::format("{} --seeds {} --only {}\n", base, seed, phases);
       ++count;
     }

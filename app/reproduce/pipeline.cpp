@@ -286,12 +286,17 @@ void phase_samplecomplexity(const SeedContext& c) {
 }
 
 json evaluation_header(const planner::PlanningModels& models, const SeedContext& c) {
-  return {{"seed", c.seed},
-          {"profile", c.profile.name},
-          {"threshold", models.threshold},
-          {"threshold_source", models.threshold_source},
-          {"max_steps", c.profile.max_steps},
-          {"planner_settings", c.profile.planner_settings}};
+  json header = {{"seed", c.seed},
+                 {"profile", c.profile.name},
+                 {"threshold", models.threshold},
+                 {"threshold_source", models.threshold_source},
+                 {"max_steps", c.profile.max_steps},
+                 {"planner_settings", c.profile.planner_settings}};
+  if (models.paper_threshold) {  // the τ of the paper's presets (calib/paper/)
+    header["paper_threshold"] = *models.paper_threshold;
+    header["paper_threshold_source"] = models.paper_threshold_source;
+  }
+  return header;
 }
 
 void phase_evaluate(const SeedContext& c) {

@@ -69,12 +69,23 @@ bool method_uses_language(const std::string& name) {
   return name == "slgp_lang" || name == "slgp_lang_paper" || name == "reference_lang";
 }
 
+namespace {
+bool paper_threshold_applies(const std::string& method, const PlanningModels& models) {
+  return models.paper_threshold && method != "slgp" && method != "slgp_lang";
+}
+}  // namespace
+
+float threshold_for(const std::string& method, const PlanningModels& models) {
+  return paper_threshold_applies(method, models) ? *models.paper_threshold : models.threshold;
+}
+
+std::string threshold_source_for(const std::string& method, const PlanningModels& models) {
+  return paper_threshold_applies(method, models) ? models.paper_threshold_source : models.threshold_source;
+}
+
 std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningModels& models) {
   CemParams p;
-  // A threshold belongs to the objective it was certified for: ours (slgp, slgp_lang)
-  // read calib/threshold.json, the paper's methods calib/paper/threshold.json when it exists.
-  const bool ours = name == "slgp" || name == "slgp_lang";
-  p.threshold = ours ? models.threshold : models.paper_threshold.value_or(models.threshold);
+  p.threshold = threshold_for(name, models);
   if (name == "random") return std::make_unique<RandomPlanner>(models);
   if (name == "cem") {
     p.safety_weight = 0.0f;

@@ -95,6 +95,11 @@ std::string method_description(const std::string& name);
 // Whether the method follows instructions (plans with lateral targets); the
 // others get the same episodes without them.
 bool method_uses_language(const std::string& name);
+// The τ a method starts with: a threshold belongs to the objective it was
+// certified for — ours (slgp, slgp_lang) calib/threshold.json, the paper's
+// methods calib/paper/threshold.json when there is one — and where it came from.
+float threshold_for(const std::string& method, const PlanningModels& models);
+std::string threshold_source_for(const std::string& method, const PlanningModels& models);
 // Throws slgp::Error for an unknown name (listing the known ones) or when the
 // method needs a model that is missing (rce without the dropout world model).
 std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningModels& models);
