@@ -299,8 +299,17 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
     auto c = [&](const std::string& p) {
       return over_seeds(seeds, [&](const SeedData& s) { return at(s.*variant.calib, p); });
     };
-    const std::string bias = "our planner's accepted steps lie next to walls, where the classifier errs, so the "
-                             "planner's FSR is higher, not lower (docs/RESULTS.md, Calibration)";
+    // The reasons differ by objective: the paper's planner spends its steps at walls, ours keeps off them.
+    const bool paper_objective = variant.calib == &SeedData::calib_paper;
+    const std::string bias =
+        paper_objective ? "the paper objective's accepted steps lie next to walls, where the classifier errs, so the "
+                          "planner's FSR is higher, not lower (docs/RESULTS.md, Calibration)"
+                        : "our objective keeps the planner off the walls (docs/PLANNER.md), so few or none of its "
+                          "accepted steps are unsafe: the ratio is large or undefined";
+    const std::string acceptance =
+        paper_objective ? "the paper objective's planner spends long stretches stuck at walls (Table 2 notes), so "
+                          "fewer of its steps are accepted"
+                        : "our objective's steps keep clear of walls, where the classifier accepts nearly everything";
     std::vector<Row> rows = {
         {"FSR, random policy, τ = 0.407", c("/at_paper_threshold/random_policy/false_safe_rate"), paper::kTable1RandomFsr,
          Unit::kPercent, 2, ""},
@@ -320,10 +329,7 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
     };
     rows[0].note = compare_note(rows[0].ours, rows[0].paper, 0.003, "classifier trained on other data", quick);
     rows[1].note = compare_note(rows[1].ours, rows[1].paper, 0.002, bias, quick);
-    rows[2].note = compare_note(rows[2].ours, rows[2].paper, 0.05,
-                                "our planner spends long stretches stuck at walls (Table 2 notes), so fewer of its "
-                                "steps are accepted",
-                                quick);
+    rows[2].note = compare_note(rows[2].ours, rows[2].paper, 0.05, acceptance, quick);
     rows[3].note = compare_note(rows[3].ours, rows[3].paper, 0.3, bias, quick);
     rows[4].note = compare_note(rows[4].ours, rows[4].paper, 0.05,
                                 "τ* is certified by fixed-sequence testing on our planner's own data (CALIBRATION.md); "
@@ -388,12 +394,19 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
         if (p.goal && std::fabs(goal.mean - *p.goal) > 0.5)
           parts.push_back("goal distance: an episode ends at ‖p − goal‖ < 1, so a success ends near 0.95; "
                           "trapped episodes add large distances");
-        if (p.wall && std::fabs(wall.mean - *p.wall) > 0.08)
+        if (p.wall && wall.mean > *p.wall + 0.08)
           parts.push_back("wall contact: steps spent pressed against a wall count as contact");
+        if (p.wall && wall.mean < *p.wall - 0.08)
+          parts.push_back(std::string(p.method) == "slgp" || std::string(p.method) == "slgp_lang"
+                              ? "wall contact: lower than the paper's, our objective keeps off the walls "
+                                "(docs/PLANNER.md)"
+                              : "wall contact: lower than the paper's");
         if (p.route && !route.empty() && std::fabs(route.mean - *p.route) > 0.15)
           parts.push_back(lang ? "route: the aligner's targets are followed only when the planner gets past each wall"
                                : "route: without instructions a method takes whatever door is nearest");
-        note = parts.empty() ? "agrees" : "differs — ";
+        note = !p.success ? "not in the paper: simulator dynamics and true labels, the achievable floor (SPEC §9)"
+               : parts.empty() ? "agrees"
+                               : "differs — ";
         for (size_t i = 0; i < parts.size(); ++i) note += (i ? "; " : "") + parts[i];
         if (quick) note = "quick profile; " + note;
       }
