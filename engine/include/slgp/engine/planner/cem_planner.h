@@ -4,10 +4,13 @@
 //   plus, with language targets, λ_ℓ·Σ (x̂ entering a wall's row − that wall's target)²,
 //   safe set min_t c ≥ τ, elite modes soft/hard/hybrid, and the mixture
 //   update with the prior N(0, I) by moment matching with a variance floor.
-// `cem` (c_w = 0, α = 0), `cem_safety` (α = 0), `slgp` (α = 0.2) and `rce`
-// (MC-dropout world model, cost mean + κ·std over masks) are presets of it;
-// the simulator oracle overrides the rollout. Buffers are allocated in
-// begin() and reused by every iteration.
+// Our objective (docs/PLANNER.md) switches in by parameters: the route field
+// as terminal cost, c_w Σ_t γ^t (1 − c_t), the action rate, the elite mean
+// executed. `cem` (c_w = 0, α = 0), `cem_safety` (α = 0), `slgp_paper`
+// (α = 0.2), `slgp` (ours) and `rce` (MC-dropout world model, cost mean +
+// κ·std over masks) are presets of it; the simulator oracle and the reference
+// override the rollout. Buffers are allocated in begin() and reused by every
+// iteration.
 #pragma once
 
 #include <string>
