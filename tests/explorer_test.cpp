@@ -245,7 +245,7 @@ TEST_F(ExplorerSessionTest, WithoutAnInstructionTheShortestRouteIsFollowedAndSho
   ASSERT_TRUE(session->execute("goal 15.5,15.5").ok);
   ASSERT_TRUE(session->execute("step").ok);
   const std::string text = compose_screen(*session, {"", 0, ""}, {120, 40, true}).text();
-  EXPECT_NE(text.find("shortest route red, blue"), std::string::npos) << text;
+  EXPECT_NE(text.find("shortest route: red, blue"), std::string::npos) << text;
   ASSERT_TRUE(session->planner().route().has_value());
   EXPECT_EQ(*session->planner().route(), (planner::DoorChoice{2, 2}));
 }

@@ -381,7 +381,7 @@ std::vector<std::string> cem_lines(const ExplorerSession& s, int width, bool uni
   // Without an instruction, slgp follows the doors of the shortest route (known after its first iteration).
   const std::string doors = r ? s.followed_doors() : "";
   const std::string no_instruction =
-      doors.empty() ? "steering to the goal (no instruction)" : "no instruction: shortest route " + doors;
+      doors.empty() ? "steering to the goal (no instruction)" : "shortest route: " + doors;
   std::string status = s.playing()             ? "PLAYING - any key stops"
                        : s.reached_goal()      ? "goal reached - `reset` starts again"
                        : s.following_instruction() ? "following the instruction"
