@@ -10,20 +10,12 @@
 #include "slgp/engine/planner/baselines.h"
 #include "slgp/engine/planner/cem_planner.h"
 #include "slgp/engine/planner/episode.h"
+#include "planner_test_util.h"
 
 namespace slgp::planner {
 namespace {
 
-// Untrained models of the right shapes: the synthetic planner below never
-// calls them, they only size its buffers.
-PlanningModels tiny_models() {
-  PlanningModels m;
-  m.world_model = models::WorldModel({.hidden = 8, .latent = 2, .dropout = 0.0f});
-  models::Normalizer norm{nn::Matrix::Zero(4, 1), nn::Matrix::Ones(4, 1)};
-  m.classifier = models::SafetyClassifier(models::StateLatentNetwork(2, 8, 1, norm));
-  m.action_decoder = models::ActionDecoder(models::StateLatentNetwork(2, 8, 2, norm));
-  return m;
-}
+using test::tiny_models;
 
 // A CEM planner whose "world model" integrates z as a velocity (p' = p + z)
 // and whose safety is a function of the first latent of the first step.

@@ -10,6 +10,7 @@
 #include "slgp/engine/planner/baselines.h"
 #include "slgp/engine/planner/cem_planner.h"
 #include "slgp/engine/planner/episode.h"
+#include "planner_test_util.h"
 #include "slgp/engine/planner/route_field.h"
 
 namespace slgp::planner {
@@ -17,14 +18,7 @@ namespace {
 
 namespace cd = colordoor;
 
-PlanningModels tiny_models() {
-  PlanningModels m;
-  m.world_model = models::WorldModel({.hidden = 8, .latent = 2, .dropout = 0.0f});
-  models::Normalizer norm{nn::Matrix::Zero(4, 1), nn::Matrix::Ones(4, 1)};
-  m.classifier = models::SafetyClassifier(models::StateLatentNetwork(2, 8, 1, norm));
-  m.action_decoder = models::ActionDecoder(models::StateLatentNetwork(2, 8, 2, norm));
-  return m;
-}
+using test::tiny_models;
 
 TEST(RouteField, IsTheTravelDistanceThroughTheChosenDoors) {
   const RouteField field(15.5f, 15.5f, {2, 2});  // red door at wall A, blue door at wall B: straight up x = 15.5

@@ -242,18 +242,25 @@ void phase_language(const SeedContext& c) {
   run_train_lang(o, fmt::format("slgp reproduce --profile {} (phase lang, seed {})", c.profile.name, c.seed));
 }
 
-void phase_calibrate(const SeedContext& c) {
+// One calibration of `method` at the profile's size into `out`; a threshold.json
+// of an interrupted earlier attempt must not seed it.
+void calibrate_into(const SeedContext& c, const std::string& method, const std::string& out) {
   CalibrateOptions o;
   o.models.run = c.dir;
+  o.method = method;
+  o.out = out;
   o.settings = c.profile.planner_settings;
   o.collection.samples = c.profile.calibration_samples;
   o.collection.max_steps = c.profile.max_steps;
   o.collection.seed = c.seed;
   o.collection.threads = c.threads;
   o.require_certified = false;
-  // A threshold.json of an interrupted earlier attempt must not seed this one.
-  fs::remove(c.run.calibration() + "/threshold.json");
+  fs::remove(out + "/threshold.json");
   run_calibrate(o);
+}
+
+void phase_calibrate(const SeedContext& c) {
+  calibrate_into(c, "slgp", c.run.calibration());
   if (!fs::exists(c.run.calibration() + "/threshold.json")) {
     fmt::print("    no τ was certified at this size: the later phases use the paper's τ = {} (the report says so)\n",
                planner::kPaperThreshold);
@@ -262,20 +269,7 @@ void phase_calibrate(const SeedContext& c) {
 
 // The paper's objective calibrated too (Table 1 for both objectives), into
 // calib/paper/: the run's τ stays the one certified for slgp.
-void phase_calibrate_paper(const SeedContext& c) {
-  CalibrateOptions o;
-  o.models.run = c.dir;
-  o.method = "slgp_paper";
-  o.out = c.run.calibration() + "/paper";
-  o.settings = c.profile.planner_settings;
-  o.collection.samples = c.profile.calibration_samples;
-  o.collection.max_steps = c.profile.max_steps;
-  o.collection.seed = c.seed;
-  o.collection.threads = c.threads;
-  o.require_certified = false;
-  fs::remove(o.out + "/threshold.json");
-  run_calibrate(o);
-}
+void phase_calibrate_paper(const SeedContext& c) { calibrate_into(c, "slgp_paper", c.run.calibration() + "/paper"); }
 
 void phase_samplecomplexity(const SeedContext& c) {
   // `slgp samplecomplexity --trials T --seed S --json` at the paper's K = 10, δ = 0.05.
