@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "slgp/engine/error.h"
 #include "slgp/engine/planner/baselines.h"
 #include "slgp/engine/planner/cem_planner.h"
 #include "slgp/engine/planner/episode.h"
@@ -211,6 +212,16 @@ TEST(Presets, OursAndThePapersAreBothKept) {
   EXPECT_FALSE(method_uses_language("slgp_paper"));
   EXPECT_FALSE(method_uses_language("reference"));
   EXPECT_TRUE(method_uses_language("reference_lang"));
+}
+
+TEST(Presets, OurParametersAreRangeChecked) {
+  auto p = make_planner("slgp", tiny_models());
+  for (const char* bad : {"safety_discount=1.5", "safety_discount=-0.1", "action_rate_weight=-1", "route_weight=nan",
+                          "clearance_weight=1e9", "latent_prior_weight=inf", "route_cost=maybe", "execute_mean=2"}) {
+    EXPECT_THROW(p->params().set_assignment(bad), Error) << bad;
+  }
+  p->params().set_assignment("safety_discount=0.9");
+  EXPECT_EQ(p->params().get("safety_discount"), "0.9");
 }
 
 TEST(Presets, EachObjectiveUsesTheThresholdCertifiedForIt) {
