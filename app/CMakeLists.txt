@@ -2,6 +2,7 @@
 add_executable(slgp
   main.cpp
   cli_common.cpp
+  resource_budget.cpp
   run_folder.cpp
   env_command.cpp
   collect_command.cpp
@@ -29,6 +30,7 @@ add_library(slgp_explorer STATIC
   explorer/line_editor.cpp
   explorer/script_mode.cpp
   explorer/tui.cpp
+  explorer/terminal_check.cpp
 )
 target_include_directories(slgp_explorer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(slgp_explorer PRIVATE ${CURSES_INCLUDE_DIRS})

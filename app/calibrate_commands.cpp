@@ -16,6 +16,7 @@
 #include "command_runs.h"
 #include "commands.h"
 #include "model_options.h"
+#include "resource_budget.h"
 #include "paper_numbers.h"
 #include "run_folder.h"
 #include "slgp/data/dataset.h"
@@ -80,10 +81,16 @@ void run_calibrate(CalibrateOptions o) {
     throw Error(fmt::format("--epsilon must be one-step, one-step-euclidean or horizon (got '{}')", o.epsilon));
   }
   if (o.method == "mpc_oracle") throw Error("mpc_oracle plans raw actions with true labels: nothing to calibrate");
-  if (o.collection.threads <= 0) o.collection.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  o.collection.threads = resolve_threads(o.collection.threads);
+  if (o.collection.samples < 1) throw Error(fmt::format("--samples must be at least 1 (got {})", o.collection.samples));
+  // Each executed step's record (state, latent, labels, scores, open-loop check: ~80 bytes), its
+  // calibration / held-out copy, and the last episode beyond --samples.
+  check_memory(fmt::format("--samples {}", o.collection.samples),
+               200.0 * (static_cast<double>(o.collection.samples) + o.collection.max_steps));
   o.collection.open_loop_check = !o.no_open_loop;
 
-  planner::PlanningModels models = o.models.load();
+  // A calibration there (perhaps of older models) is only the starting τ.
+  planner::PlanningModels models = o.models.load(planner::CalibrationUse::kStartingPoint);
   auto prototype = planner::make_planner(o.method, models);
   for (const std::string& s : o.settings) prototype->params().set_assignment(s);
   if (!prototype->params().find("tau") || !prototype->params().find("horizon")) {
@@ -96,6 +103,7 @@ void run_calibrate(CalibrateOptions o) {
       std::stod(fmt::format("{:.7g}", planner::threshold_for(o.method, models))));
   prototype->params().set("tau", fmt::format("{:.9g}", initial));
   prototype->validate();
+  check_planner_memory(*prototype, o.collection.threads, "--set");
   const int horizon = std::stoi(prototype->params().get("horizon"));
   const auto* elite_mode = prototype->params().find("elite_mode");
   const bool reads_threshold = elite_mode && prototype->params().get("elite_mode") != "soft";
@@ -188,7 +196,7 @@ void run_calibrate(CalibrateOptions o) {
   const json report_json = cal::to_json(report);
   write_json_file(out + "/report.json", report_json);
   write_text_file(out + "/report.md", cal::to_markdown(report));
-  if (report.certified) write_json_file(out + "/threshold.json", cal::threshold_json(report));
+  if (report.certified) write_json_file(out + "/threshold.json", cal::threshold_json(report, models.hashes));
   if (o.json) {
     print_json(report_json);
   } else {
@@ -284,7 +292,9 @@ void run_samplecomplexity(const SampleComplexityOptions& o) {
   config.p_safe = parse_list(o.p_safe, "--p-safe");
   config.trials.clear();
   for (double t : parse_list(o.trials, "--trials")) {
-    if (t < 1 || t != std::floor(t)) throw Error(fmt::format("--trials expects positive integers (got {})", t));
+    if (t < 1 || t != std::floor(t) || t > 10'000'000) {
+      throw Error(fmt::format("--trials expects whole numbers from 1 to 10,000,000 (got {})", t));
+    }
     config.trials.push_back(static_cast<int>(t));
   }
   const std::vector<int>& trial_counts = config.trials;
@@ -366,6 +376,7 @@ void register_calibrate_commands(CLI::App& app) {
                     "Tau of the first round (default: the models' current tau)");
     cmd->add_flag("--no-open-loop", o->no_open_loop, "Skip executing every plan open loop (trajectory check)");
     cmd->add_flag("--json", o->json, "Machine-readable output");
+    add_max_memory_option(cmd);
     cmd->callback([o] { run_calibrate(*o); });
   }
   {

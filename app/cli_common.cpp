@@ -3,10 +3,12 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -15,14 +17,97 @@
 
 namespace slgp::app {
 
-std::vector<std::string> split_list(const std::string& text) {
+std::vector<std::string> split_list(const std::string& text, const std::string& option) {
   std::vector<std::string> items;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (!item.empty()) items.push_back(item);
+  size_t start = 0;
+  while (true) {
+    const size_t comma = text.find(',', start);
+    std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const size_t first = item.find_first_not_of(' '), last = item.find_last_not_of(' ');
+    item = first == std::string::npos ? std::string() : item.substr(first, last - first + 1);
+    if (item.empty()) {
+      throw Error(fmt::format("{} has an empty item in '{}': give comma-separated names without blanks", option, text));
+    }
+    items.push_back(std::move(item));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
   }
   return items;
+}
+
+namespace {
+
+bool is_decimal_float(const std::string& text) {
+  // [-+]digits[.digits][e[-+]digits] or [-+].digits..., and finite.
+  size_t i = 0;
+  if (i < text.size() && (text[i] == '-' || text[i] == '+')) ++i;
+  size_t digits = 0;
+  while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) ++i, ++digits;
+  if (i < text.size() && text[i] == '.') {
+    ++i;
+    while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) ++i, ++digits;
+  }
+  if (digits == 0) return false;
+  if (i < text.size() && (text[i] == 'e' || text[i] == 'E')) {
+    ++i;
+    if (i < text.size() && (text[i] == '-' || text[i] == '+')) ++i;
+    size_t exponent = 0;
+    while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) ++i, ++exponent;
+    if (exponent == 0) return false;
+  }
+  if (i != text.size()) return false;
+  return std::isfinite(std::strtod(text.c_str(), nullptr));
+}
+
+bool is_decimal_integer(const std::string& text, bool allow_sign) {
+  size_t i = 0;
+  if (allow_sign && i < text.size() && (text[i] == '-' || text[i] == '+')) ++i;
+  if (i == text.size()) return false;
+  for (; i < text.size(); ++i) {
+    if (!std::isdigit(static_cast<unsigned char>(text[i]))) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void check_numeric_options(CLI::App& app) {
+  const CLI::Validator finite(
+      [](std::string& text) {
+        return is_decimal_float(text) ? std::string()
+                                      : fmt::format("expects a finite decimal number, got '{}'", text);
+      },
+      "", "finite");
+  const CLI::Validator whole(
+      [](std::string& text) {
+        return is_decimal_integer(text, true) ? std::string()
+                                              : fmt::format("expects a whole decimal number, got '{}'", text);
+      },
+      "", "integer");
+  const CLI::Validator natural(
+      [](std::string& text) {
+        return is_decimal_integer(text, false)
+                   ? std::string()
+                   : fmt::format("expects a whole decimal number of at least 0, got '{}'", text);
+      },
+      "", "natural");
+  for (CLI::Option* option : app.get_options()) {
+    std::string type = option->get_type_name();  // "INT", or "INT:>= 1" with a described validator
+    type = type.substr(0, type.find(':'));
+    if (type == "FLOAT") option->check(finite);
+    else if (type == "INT") option->check(whole);
+    else if (type == "UINT") option->check(natural);
+  }
+  for (CLI::App* sub : app.get_subcommands({})) check_numeric_options(*sub);
+}
+
+CLI::Validator at_least(long long minimum) {
+  return CLI::Validator(
+      [minimum](std::string& text) {
+        const long long value = std::strtoll(text.c_str(), nullptr, 10);
+        return value >= minimum ? std::string() : fmt::format("must be at least {} (got {})", minimum, text);
+      },
+      fmt::format(">= {}", minimum), "at_least");
 }
 
 std::vector<float> parse_numbers(const std::string& text, size_t count, const std::string& option,
@@ -34,12 +119,13 @@ std::vector<float> parse_numbers(const std::string& text, size_t count, const st
     const std::string piece = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     size_t used = 0;
     float value = 0;
-    try {
-      value = std::stof(piece, &used);
-    } catch (const std::exception&) {
-      used = 0;
+    std::string trimmed = piece;
+    while (!trimmed.empty() && trimmed.front() == ' ') trimmed.erase(trimmed.begin());
+    while (!trimmed.empty() && trimmed.back() == ' ') trimmed.pop_back();
+    if (is_decimal_float(trimmed)) {
+      value = std::strtof(trimmed.c_str(), nullptr);
+      used = piece.size();
     }
-    while (used < piece.size() && piece[used] == ' ') ++used;
     if (piece.empty() || used != piece.size() || !std::isfinite(value)) {
       throw Error(fmt::format("{} expects {} numbers {}, but '{}' is not a finite number", option, count, names,
                               piece));
@@ -52,6 +138,12 @@ std::vector<float> parse_numbers(const std::string& text, size_t count, const st
     throw Error(fmt::format("{} expects {} numbers {}, got {} in '{}'", option, count, names, values.size(), text));
   }
   return values;
+}
+
+int resolve_threads(int requested, const std::string& option) {
+  if (requested < 0) throw Error(fmt::format("{} must be at least 0, 0 for every core (got {})", option, requested));
+  if (requested > 1024) throw Error(fmt::format("{} must be at most 1024 (got {})", option, requested));
+  return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 bool stdout_is_terminal() { return ::isatty(STDOUT_FILENO) == 1; }

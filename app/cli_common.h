@@ -8,19 +8,37 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "slgp/engine/progress.h"
 
 namespace slgp::app {
 
-// Parses "a,b,c" into exactly `count` finite floats; throws slgp::Error naming
-// the option (e.g. "--state expects 4 numbers x,y,vx,vy, got '1,2'").
-// "a,b,,c" -> {"a", "b", "c"} (empty items dropped).
-std::vector<std::string> split_list(const std::string& text);
+// The exit codes of `slgp` (README, "Exit codes").
+inline constexpr int kExitOk = 0, kExitUserError = 1, kExitInternalError = 2, kExitRejectedInstruction = 3,
+                     kExitInterrupted = 130;
+
+// "a,b,c" -> {"a", "b", "c"}; an empty item ("a,,b", "a,", "") throws
+// slgp::Error naming `option`.
+std::vector<std::string> split_list(const std::string& text, const std::string& option = "the list");
+
+// Parses "a,b,c" into exactly `count` finite decimal floats; throws slgp::Error
+// naming the option (e.g. "--state expects 4 numbers x,y,vx,vy, got '1,2'").
 
 std::vector<float> parse_numbers(const std::string& text, size_t count, const std::string& option,
                                  const std::string& names);
+
+// Every numeric option of `app` and its subcommands, recursively, gets a check
+// run before CLI11 converts the text: floating options accept finite decimal
+// numbers only (no inf, nan or hex), integer options decimal digits only (no
+// sign on unsigned ones, no 0x/0b prefixes, no exponent).
+void check_numeric_options(CLI::App& app);
+// "must be at least N" with the value, for counts (CLI::PositiveNumber prints a 309-digit range).
+CLI::Validator at_least(long long minimum);
+
+// --threads: 0 means every core; a negative count throws slgp::Error.
+int resolve_threads(int requested, const std::string& option = "--threads");
 
 bool stdout_is_terminal();
 // True when colours should be used on stdout: a terminal, and NO_COLOR unset.

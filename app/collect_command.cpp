@@ -6,6 +6,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "resource_budget.h"
 #include "run_folder.h"
 #include "slgp/data/collect.h"
 #include "slgp/data/dataset_info.h"
@@ -21,6 +22,8 @@ struct CollectOptions {
 
 void run_collect(const CollectOptions& o) {
   const std::string out = resolve_path(o.out, o.run, &RunFolder::dataset, "--out");
+  // The transitions in memory, then the file buffer (state, action, next state, labels, episode: 50 bytes each).
+  check_memory(fmt::format("--transitions {}", o.config.transitions), 50.0 * static_cast<double>(o.config.transitions));
   const auto start = std::chrono::steady_clock::now();
   ProgressBar bar("collect", "transitions");
   const data::Dataset dataset = data::collect(o.config, bar.callback(), &interrupt_token());
@@ -51,7 +54,7 @@ void register_collect_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("collect", "Collect random-policy transitions into a dataset file");
   auto& c = o->config;
   cmd->add_option("--transitions", c.transitions, "Number of transitions")->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(at_least(1));
   cmd->add_option("--seed", c.seed, "Random seed")->capture_default_str();
   cmd->add_option("--out", o->out, "Output file (default: RUN/dataset.bin)");
   cmd->add_option("--run", o->run, "Run folder (writes RUN/dataset.bin)");
@@ -64,6 +67,7 @@ void register_collect_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads", c.threads, "Worker threads (the data do not depend on it)")->capture_default_str();
   cmd->add_flag("--json", o->json, "Machine-readable summary");
+  add_max_memory_option(cmd);
   cmd->callback([o] { run_collect(*o); });
 }
 

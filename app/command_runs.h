@@ -77,6 +77,7 @@ struct SafeMassOptions {
   int iterations = 50, horizon = 10, prior_samples = 10000;
   uint64_t seed = 0;
   bool json = false;
+  planner::CalibrationUse calibration = planner::CalibrationUse::kRequired;  // the pipeline: kIfPresent
 };
 // Figure 3: safe mass per iteration for each α (and, for α > 0, each mixture
 // update) with p_min and the bound's per-iteration binomial test; writes

@@ -16,6 +16,7 @@
 #include "cli_common.h"
 #include "command_runs.h"
 #include "commands.h"
+#include "resource_budget.h"
 #include "reproduce/json_files.h"
 #include "run_folder.h"
 #include "slgp/data/aggregate.h"
@@ -63,9 +64,17 @@ json run_round(const DaggerOptions& o, int round, const std::string& out, const 
   // The base data first: a bad file must fail before minutes of planning.
   const data::Dataset base = data::load_dataset(base_data);
   fs::create_directories(dir);
+  // Every round plans at the run's τ (its calibration of the run's own
+  // classifier), whichever classifier the round starts from.
+  const planner::PlanningModels run_models = o.models.load(planner::CalibrationUse::kStartingPoint);
   ModelOptions mo = o.models;
   mo.clf = base_clf;
-  planner::PlanningModels models = mo.load();
+  planner::PlanningModels models = mo.load(planner::CalibrationUse::kUncalibrated);
+  models.threshold = run_models.threshold;
+  models.threshold_source = run_models.threshold_source;
+  models.calibrated = run_models.calibrated;
+  models.paper_threshold = run_models.paper_threshold;
+  models.paper_threshold_source = run_models.paper_threshold_source;
   auto prototype = planner::make_planner(o.method, models);
   for (const std::string& s : o.settings) prototype->params().set_assignment(s);
   prototype->validate();
@@ -75,7 +84,7 @@ json run_round(const DaggerOptions& o, int round, const std::string& out, const 
   collection.samples = o.steps;
   collection.max_steps = o.max_steps;
   collection.seed = o.seed * 1000 + static_cast<uint64_t>(round);
-  collection.threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  collection.threads = resolve_threads(o.threads);
   collection.open_loop_check = false;
   if (!o.json) {
     fmt::print("round {}: {} planner steps with {} at τ = {:.4g}, classifier {}\n", round, o.steps, o.method, tau,
@@ -109,7 +118,7 @@ json run_round(const DaggerOptions& o, int round, const std::string& out, const 
 
   ModelOptions refined = o.models;
   refined.clf = t.out;
-  planner::PlanningModels after_models = refined.load();
+  planner::PlanningModels after_models = refined.load(planner::CalibrationUse::kUncalibrated);  // its classifier only
   cal::score_steps(test, after_models.classifier);
   const json after = classifier_on_steps(test, tau);
   json report = {{"round", round},
@@ -159,7 +168,11 @@ std::string markdown(const json& rounds, const DaggerOptions& o, const std::stri
 
 void run_dagger(const DaggerOptions& o) {
   if (o.rounds < 1) throw Error(fmt::format("--rounds must be at least 1 (got {})", o.rounds));
-  if (o.steps < 1) throw Error(fmt::format("--steps must be positive (got {})", o.steps));
+  if (o.steps < 1) throw Error(fmt::format("--steps must be at least 1 (got {})", o.steps));
+  if (o.rounds > 100) throw Error(fmt::format("--rounds must be at most 100 (got {})", o.rounds));
+  resolve_threads(o.threads);
+  // The planner steps of a round (~200 bytes each, as calibrate) and the aggregated dataset (50 bytes a transition).
+  check_memory(fmt::format("--steps {}", o.steps), 250.0 * (static_cast<double>(o.steps) + o.max_steps));
   if (o.method == "mpc_oracle" || o.method == "random") {
     throw Error(fmt::format("dagger needs a latent CEM planner with a classifier (slgp, cem_safety, cem, rce), not {}",
                             o.method));
@@ -218,6 +231,7 @@ void register_dagger_command(CLI::App& app) {
   cmd->add_option("--epochs", o->train.epochs, "Classifier epochs a round")->capture_default_str();
   cmd->add_option("--set", o->settings, "Planner parameter key=value (repeatable)");
   cmd->add_flag("--json", o->json, "Machine-readable output");
+  add_max_memory_option(cmd);
   cmd->callback([o] { run_dagger(*o); });
 }
 

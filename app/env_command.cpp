@@ -106,10 +106,7 @@ void run_step(const StepOptions& o) {
     throw Error(fmt::format("--repeat must be between 1 and 1000000 (got {})", o.repeat));
   }
   cd::State state{s[0], s[1], s[2], s[3]};
-  if (cd::disc_overlaps_wall(state.x, state.y)) {
-    throw Error(fmt::format("--state position ({}, {}) is not free: the agent disc (radius {}) overlaps a wall cell",
-                            state.x, state.y, cd::kAgentRadius));
-  }
+  if (const auto problem = cd::state_problem(state)) throw Error(fmt::format("--state {} {}", o.state, *problem));
   const bool clipped = a[0] < -1 || a[0] > 1 || a[1] < -1 || a[1] > 1;
   const cd::Action action{a[0], a[1]};
   json states = json::array();

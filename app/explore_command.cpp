@@ -4,6 +4,7 @@
 // CEM step). The explorer itself lives in app/explorer/.
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -38,10 +39,15 @@ explorer::ExplorerConfig explorer_config(const ExploreOptions& o) {
   c.wm_dir = o.models.wm_dir();
   c.clf_dir = o.models.clf_dir();
   c.calib_dir = o.models.calib_dir();
-  try {
-    c.aligner_path = o.language.aligner_path(o.models.run);
-  } catch (const Error&) {
-    c.aligner_path = "";  // the session says that instructions cannot be matched
+  if (o.models.uncalibrated) c.calibration = planner::CalibrationUse::kUncalibrated;
+  if (!o.language.lang.empty()) {
+    c.aligner_path = o.language.aligner_path(o.models.run);  // asked for: a wrong folder is an error
+  } else {
+    try {
+      c.aligner_path = o.language.aligner_path(o.models.run);
+    } catch (const Error&) {
+      c.aligner_path = "";  // none found: the session says that instructions cannot be matched
+    }
   }
   c.bundled = o.models.run.empty() && o.models.wm.empty() && o.models.clf.empty();
   c.models_label = c.bundled ? "bundled models (assets/models)" : fmt::format("run {}", o.models.run.empty() ? c.wm_dir : o.models.run);
@@ -70,12 +76,19 @@ void run_measure(explorer::ExplorerSession& session, const ExploreOptions& o) {
 
 void run_explore(const ExploreOptions& o) {
   const bool interactive_terminal = ::isatty(STDIN_FILENO) == 1 && ::isatty(STDOUT_FILENO) == 1;
+  // The script first: a bad path fails before the models load.
+  std::ifstream file;
+  if (!o.script.empty()) {
+    if (std::filesystem::is_directory(o.script)) {
+      throw Error(fmt::format("--script {} is a folder; give a file of explorer commands, one a line", o.script));
+    }
+    file.open(o.script);
+    if (!file) throw Error(fmt::format("cannot read the script {}", o.script));
+  }
   explorer::ExplorerSession session(explorer_config(o));
   if (o.measure) return run_measure(session, o);
   int status = 0;
   if (!o.script.empty()) {
-    std::ifstream file(o.script);
-    if (!file) throw Error(fmt::format("cannot read the script {}", o.script));
     status = explorer::run_script(session, file, std::cout);
   } else if (!interactive_terminal) {
     status = explorer::run_script(session, std::cin, std::cout);

@@ -25,7 +25,7 @@ using json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
 
 // Exit status of `slgp match` for a rejected instruction (0: matched, 1: an error).
-constexpr int kRejectedExitCode = 3;
+constexpr int kRejectedExitCode = kExitRejectedInstruction;
 
 std::string default_corpus() { return render::find_asset("language/templates.txt").parent_path().string(); }
 std::string default_lexicon() { return render::find_asset("language/lexicon.json").string(); }

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   register_explore_command(app);
   std::string explorer_run;
   app.add_option("--run", explorer_run, "Without a subcommand: open the explorer on this run folder's models");
+  check_numeric_options(app);
   install_interrupt_handlers();
   try {
     app.parse(argc, argv);
@@ -37,17 +38,23 @@ int main(int argc, char** argv) {
       std::cout << "\nOn a terminal `slgp` opens the explorer; `slgp explore --script FILE` runs its commands "
                    "without one.\n";
     }
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command's own status (the explorer's script mode)
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; every argument error is a user error (CLI11's own codes are 100+).
+    return app.exit(e) == 0 ? kExitOk : kExitUserError;
   } catch (const slgp::Cancelled& e) {
     fmt::print(stderr, "interrupted: {}\n", e.what());
-    return 130;
+    return kExitInterrupted;
   } catch (const slgp::Error& e) {
     fmt::print(stderr, "error: {}\n", e.what());
-    return 1;
+    return kExitUserError;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "error: out of memory; lower the sizes you asked for (see --max-memory)\n");
+    return kExitUserError;
   } catch (const std::exception& e) {
     fmt::print(stderr, "internal error: {}\n", e.what());
-    return 2;
+    return kExitInternalError;
   }
-  return 0;
+  return kExitOk;
 }

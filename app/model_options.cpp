@@ -2,6 +2,8 @@
 
 #include <filesystem>
 
+#include <fmt/format.h>
+
 #include "run_folder.h"
 #include "slgp/render/assets.h"
 
@@ -20,6 +22,8 @@ void ModelOptions::add_to(CLI::App* command) {
   command->add_option("--wm", wm, "World-model folder (overrides --run)");
   command->add_option("--clf", clf, "Classifier folder (overrides --run)");
   command->add_option("--calib", calib, "Calibration folder with threshold.json (overrides --run)");
+  command->add_flag("--uncalibrated", uncalibrated,
+                    "Plan at the paper's tau = 0.407 without a calibration of these models (every output says so)");
 }
 
 std::string ModelOptions::wm_dir() const {
@@ -40,12 +44,28 @@ std::string ModelOptions::calib_dir() const {
   try {
     return bundled("calib", "threshold.json");
   } catch (const std::exception&) {
-    return "";  // no bundled calibration: the paper's τ
+    return "";  // no bundled calibration: an error unless --uncalibrated
   }
 }
 
-planner::PlanningModels ModelOptions::load() const {
-  return planner::load_planning_models(wm_dir(), clf_dir(), calib_dir());
+planner::PlanningModels ModelOptions::load(planner::CalibrationUse use) const {
+  if (uncalibrated) use = planner::CalibrationUse::kUncalibrated;
+  return planner::load_planning_models(wm_dir(), clf_dir(), calib_dir(), use);
+}
+
+std::string threshold_line(const planner::PlanningModels& models) {
+  if (!models.calibrated) return fmt::format("warning: {}", models.threshold_source);
+  return fmt::format("τ = {} ({})", models.threshold, models.threshold_source);
+}
+
+void add_threshold_fields(nlohmann::ordered_json& j, const planner::PlanningModels& models) {
+  j["threshold"] = models.threshold;
+  j["threshold_source"] = models.threshold_source;
+  j["calibrated"] = models.calibrated;
+  if (models.paper_threshold) {
+    j["paper_threshold"] = *models.paper_threshold;  // the τ of the paper's presets
+    j["paper_threshold_source"] = models.paper_threshold_source;
+  }
 }
 
 }  // namespace slgp::app

@@ -6,6 +6,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "slgp/engine/planner/planning_models.h"
 
@@ -13,13 +14,20 @@ namespace slgp::app {
 
 struct ModelOptions {
   std::string run, wm, clf, calib;
+  bool uncalibrated = false;  // --uncalibrated: plan at the paper's τ and say so
 
   void add_to(CLI::App* command);
   // Resolved folders (bundled assets when nothing was given).
   std::string wm_dir() const;
   std::string clf_dir() const;
   std::string calib_dir() const;
-  planner::PlanningModels load() const;
+  // `use` is the command's need; --uncalibrated turns it into kUncalibrated.
+  planner::PlanningModels load(planner::CalibrationUse use = planner::CalibrationUse::kRequired) const;
 };
+
+// "τ = 0.001 (assets/models/calib/threshold.json)", or the uncalibrated warning.
+std::string threshold_line(const planner::PlanningModels& models);
+// The threshold fields every JSON output carries: threshold, threshold_source, calibrated.
+void add_threshold_fields(nlohmann::ordered_json& j, const planner::PlanningModels& models);
 
 }  // namespace slgp::app

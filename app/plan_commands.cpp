@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "lang_options.h"
 #include "model_options.h"
+#include "resource_budget.h"
 #include "run_folder.h"
 #include "slgp/engine/calibration/statistics.h"
 #include "slgp/engine/error.h"
@@ -35,17 +36,14 @@ void apply_settings(planner::Planner& p, const std::vector<std::string>& setting
 
 cd::State parse_state(const std::string& text) {
   const auto v = parse_numbers(text, 4, "--state", "x,y,vx,vy");
-  if (cd::disc_overlaps_wall(v[0], v[1])) {
-    throw Error(fmt::format("--state position ({}, {}) is not free: the agent overlaps a wall", v[0], v[1]));
-  }
-  return {v[0], v[1], v[2], v[3]};
+  const cd::State state{v[0], v[1], v[2], v[3]};
+  if (const auto problem = cd::state_problem(state)) throw Error(fmt::format("--state {} {}", text, *problem));
+  return state;
 }
 
 std::array<float, 2> parse_goal(const std::string& text) {
   const auto v = parse_numbers(text, 2, "--goal", "x,y");
-  if (cd::disc_overlaps_wall(v[0], v[1])) {
-    throw Error(fmt::format("--goal ({}, {}) is not a free position", v[0], v[1]));
-  }
+  if (const auto problem = cd::position_problem(v[0], v[1])) throw Error(fmt::format("--goal {} {}", text, *problem));
   return {v[0], v[1]};
 }
 
@@ -60,8 +58,11 @@ struct PlanOptions {
 void run_plan(const PlanOptions& o) {
   const cd::State state = parse_state(o.state);
   const auto goal = parse_goal(o.goal);
-  auto planner = planner::make_planner(o.method, o.models.load());
+  const planner::PlanningModels models = o.models.load();
+  auto planner = planner::make_planner(o.method, models);
   apply_settings(*planner, o.settings);
+  check_planner_memory(*planner, 1, "--set");
+  planner->set_cancel_token(&interrupt_token());
   if (o.show_params) {
     fmt::print("{} parameters:\n{}", planner->name(), planner->params().describe());
     return;
@@ -70,6 +71,7 @@ void run_plan(const PlanOptions& o) {
   planner->begin({state, goal[0], goal[1], std::nullopt}, rng);
   json iterations = json::array();
   while (planner->iterations_done() < planner->iterations_per_plan()) {
+    if (interrupt_token().cancelled()) throw Cancelled("interrupted between iterations");
     const planner::IterationReport& r = planner->iterate(rng);
     iterations.push_back({{"iteration", r.iteration},
                           {"safe_mass", r.safe_mass},
@@ -96,12 +98,13 @@ void run_plan(const PlanOptions& o) {
                    {"found_at_iteration", best.found_at_iteration},
                    {"states", states}}},
                  {"first_action", {action.ax, action.ay}}};
+  add_threshold_fields(report, models);
   if (o.json) {
     print_json(report);
     return;
   }
-  fmt::print("{} from ({:.2f}, {:.2f}) to goal ({:.2f}, {:.2f})\n", planner->name(), state.x, state.y, goal[0],
-             goal[1]);
+  fmt::print("{} from ({:.2f}, {:.2f}) to goal ({:.2f}, {:.2f}); {}\n", planner->name(), state.x, state.y, goal[0],
+             goal[1], threshold_line(models));
   fmt::print("{:>4} {:>10} {:>9} {:>10} {:>11} {:>9} {:>8}\n", "iter", "safe mass", "feasible", "best cost",
              "elite mean", "fallback", "ms");
   for (const auto& it : iterations) {
@@ -123,16 +126,24 @@ struct EvaluateOptions {
   uint64_t seed = 42;
   std::string out;
   bool json = false, paths = false;
-  int per_route = 0;           // language: route-specific episodes per route (0: random goals)
+  int per_route = -1;          // language: route-specific episodes per route (-1: not given, random goals)
   LanguageOptions language;
 };
 
 void run_evaluate(const EvaluateOptions& o) {
-  const std::vector<std::string> methods = split_list(o.methods);
+  const std::vector<std::string> methods = split_list(o.methods, "--methods");
   if (methods.empty()) throw Error("--methods is empty");
-  if (o.episodes < 1) throw Error(fmt::format("--episodes must be positive (got {})", o.episodes));
-  if (o.max_steps < 1) throw Error(fmt::format("--max-steps must be positive (got {})", o.max_steps));
-  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (o.episodes < 1) throw Error(fmt::format("--episodes must be at least 1 (got {})", o.episodes));
+  if (o.max_steps < 1) throw Error(fmt::format("--max-steps must be at least 1 (got {})", o.max_steps));
+  if (o.per_route == 0 || o.per_route < -1) throw Error(fmt::format("--per-route must be at least 1 (got {})", o.per_route));
+  const int threads = resolve_threads(o.threads);
+  {
+    // Per episode and method: its spec, its result and their JSON (~4 KiB), and with --paths the path twice.
+    const double episodes = o.per_route > 0 ? 9.0 * o.per_route : static_cast<double>(o.episodes);
+    const double per_episode = 4096.0 + (o.paths ? 160.0 * o.max_steps : 0.0);
+    check_memory(fmt::format("{} episodes of {} methods{}", episodes, methods.size(), o.paths ? " with --paths" : ""),
+                 episodes * static_cast<double>(methods.size()) * per_episode);
+  }
   const planner::PlanningModels models = o.models.load();
   // Build every planner first so a bad name or setting fails before any work.
   std::vector<std::unique_ptr<planner::Planner>> planners;
@@ -143,11 +154,11 @@ void run_evaluate(const EvaluateOptions& o) {
       if (planners.back()->params().find(key)) planners.back()->params().set_assignment(s);
     }
     planners.back()->validate();
+    check_planner_memory(*planners.back(), threads, "--set");
   }
   // Language (issue 6): --per-route N gives 9 N route-specific episodes with held-out instructions.
   std::vector<language::RouteEpisode> route_episodes;
   std::string aligner_path;
-  if (o.per_route < 0) throw Error(fmt::format("--per-route must be positive (got {})", o.per_route));
   if (o.per_route > 0) {
     aligner_path = o.language.aligner_path(o.models.run);
     language::Aligner aligner = language::Aligner::load_file(aligner_path);
@@ -168,14 +179,10 @@ void run_evaluate(const EvaluateOptions& o) {
                                                       : planner::random_goal_episodes(o.episodes, o.seed);
   json report = {{"seed", o.seed},
                  {"episodes", static_cast<int>(specs.size())},
-                 {"threads", threads},
-                 {"threshold", models.threshold},
-                 {"threshold_source", models.threshold_source},
-                 {"methods", json::array()}};
-  if (models.paper_threshold) {
-    report["paper_threshold"] = *models.paper_threshold;  // the τ of the paper's presets
-    report["paper_threshold_source"] = models.paper_threshold_source;
-  }
+                 {"threads", threads}};
+  add_threshold_fields(report, models);
+  report["methods"] = json::array();
+  if (!o.json) fmt::print("{}\n", threshold_line(models));
   if (o.per_route > 0) {
     report["per_route"] = o.per_route;
     report["aligner"] = aligner_path;
@@ -223,7 +230,7 @@ void run_evaluate(const EvaluateOptions& o) {
 void run_safemass(const SafeMassOptions& o) {
   const cd::State state = parse_state(o.state);
   const auto goal = parse_goal(o.goal);
-  const planner::PlanningModels models = o.models.load();
+  const planner::PlanningModels models = o.models.load(o.calibration);
   const planner::PlanningProblem problem{state, goal[0], goal[1], std::nullopt};
   auto configure = [&](planner::Planner& p) {
     apply_settings(p, o.settings);
@@ -236,11 +243,14 @@ void run_safemass(const SafeMassOptions& o) {
   configure(*prior);
   prior->params().set("samples", std::to_string(o.prior_samples));
   prior->params().set("elites", "1");
+  prior->validate();
+  check_planner_memory(*prior, 1, "--prior-samples");
+  prior->set_cancel_token(&interrupt_token());
   Rng prior_rng = Rng::stream(o.seed, 999);
   prior->begin(problem, prior_rng);
   const double p_min = prior->iterate(prior_rng).safe_mass;
   std::vector<std::string> updates;
-  for (const std::string& u : split_list(o.updates)) {
+  for (const std::string& u : split_list(o.updates, "--updates")) {
     if (u != "moment" && u != "exact") {
       throw Error(fmt::format("--updates expects moment and/or exact (got '{}')", u));
     }
@@ -249,7 +259,7 @@ void run_safemass(const SafeMassOptions& o) {
   if (updates.empty()) throw Error("--updates is empty: give moment, exact or both");
   json runs = json::array();
   bool moment_held = true, exact_held = true;
-  for (const std::string& alpha_text : split_list(o.alphas)) {
+  for (const std::string& alpha_text : split_list(o.alphas, "--alphas")) {
     auto probe = planner::make_planner("slgp", models);
     probe->params().set("alpha", alpha_text);
     const double alpha = std::stod(probe->params().get("alpha"));
@@ -261,6 +271,8 @@ void run_safemass(const SafeMassOptions& o) {
       p->params().set("alpha", alpha_text);
       p->params().set("exact_mixture", update == "exact" ? "true" : "false");
       p->validate();
+      check_planner_memory(*p, 1, "--set");
+      p->set_cancel_token(&interrupt_token());
       Rng rng = Rng::stream(o.seed, 0);
       p->begin(problem, rng);
       std::vector<double> mass;
@@ -356,6 +368,7 @@ void register_plan_commands(CLI::App& app) {
     cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
     cmd->add_flag("--params", o->show_params, "List the method's parameters and exit");
     cmd->add_flag("--json", o->json, "Machine-readable output");
+    add_max_memory_option(cmd);
     cmd->callback([o] { run_plan(*o); });
   }
   {
@@ -375,6 +388,7 @@ void register_plan_commands(CLI::App& app) {
     cmd->add_option("--out", o->out, "Write the JSON report here (default: RUN/eval/evaluate.json with --run)");
     cmd->add_flag("--paths", o->paths, "Include every executed path in the JSON");
     cmd->add_flag("--json", o->json, "Machine-readable output");
+    add_max_memory_option(cmd);
     cmd->callback([o] { run_evaluate(*o); });
   }
   {
@@ -395,6 +409,7 @@ void register_plan_commands(CLI::App& app) {
     cmd->add_option("--set", o->settings, "Planner parameter key=value (repeatable)");
     cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
     cmd->add_flag("--json", o->json, "Machine-readable output");
+    add_max_memory_option(cmd);
     cmd->callback([o] { run_safemass(*o); });
   }
 }

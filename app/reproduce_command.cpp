@@ -27,7 +27,7 @@ namespace rp = reproduce;
 
 std::vector<uint64_t> parse_seeds(const std::string& text) {
   std::vector<uint64_t> seeds;
-  for (const std::string& item : split_list(text)) {
+  for (const std::string& item : split_list(text, "--seeds")) {
     size_t used = 0;
     unsigned long long v = 0;
     try {
@@ -66,9 +66,9 @@ void run_reproduce(const ReproduceOptions& o, bool profile_given) {
   p.threads = o.threads;
   p.dagger = o.dagger;
   if (o.threads < 0) throw Error(fmt::format("--threads must be positive or 0 (got {})", o.threads));
-  p.phases = split_list(o.only);
+  if (!o.only.empty()) p.phases = split_list(o.only, "--only");
   for (const std::string& phase : p.phases) rp::check_phase_name(phase);
-  p.cells = split_list(o.cells);
+  if (!o.cells.empty()) p.cells = split_list(o.cells, "--cells");
   if (!p.cells.empty() && std::find(p.phases.begin(), p.phases.end(), "ablations") == p.phases.end()) {
     throw Error("--cells selects ablation cells: give it with --only ablations");
   }

@@ -48,13 +48,30 @@ json history_summary(const models::TrainingHistory& h) {
 }
 
 [[noreturn]] void report_interrupt(const std::string& what, const models::TrainingHistory& h,
-                                   const std::string& best_path, const std::string& resume_hint) {
+                                   const std::string& best_path, const std::string& state_path,
+                                   const std::string& command) {
   std::string kept = h.best_epoch > 0
                          ? fmt::format("the best checkpoint so far (epoch {}, validation loss {:.6f}) is kept in {}",
                                        h.best_epoch, h.best_validation_loss, best_path)
                          : std::string("no epoch finished, so no checkpoint was written");
-  throw Cancelled(fmt::format("{} stopped after {} complete epochs; {}; continue with `{} --resume`", what,
-                              h.completed_epochs(), kept, resume_hint));
+  const std::string next = fs::exists(state_path) ? fmt::format("continue with `{} --resume`", command)
+                                                  : fmt::format("start again with `{}`", command);
+  throw Cancelled(fmt::format("{} stopped after {} complete epochs; {}; {}", what, h.completed_epochs(), kept, next));
+}
+
+// After new checkpoints in a run folder: a calibration there certified other
+// models, which every planning command will now refuse; say so here.
+void note_stale_calibration(const std::string& run) {
+  if (run.empty()) return;
+  for (const std::string& file : {RunFolder{run}.calibration() + "/threshold.json",
+                                  RunFolder{run}.calibration() + "/paper/threshold.json"}) {
+    if (fs::exists(file)) {
+      fmt::print(stderr,
+                 "note: {} was certified for the previous models and no longer applies; re-run `slgp calibrate "
+                 "--run {}`{}\n",
+                 file, run, file.ends_with("paper/threshold.json") ? " --method slgp_paper --out " + RunFolder{run}.calibration() + "/paper" : "");
+    }
+  }
 }
 
 }  // namespace
@@ -104,10 +121,12 @@ void run_train_wm(const TrainWmOptions& o) {
       bar.callback(), &interrupt_token());
   bar.finish();
   if (history.interrupted) {
-    report_interrupt("world-model training", history, best_path,
-                     fmt::format("slgp train-wm --data {} --out {}", data_path, out));
+    report_interrupt("world-model training", history, best_path, state_path,
+                     fmt::format("slgp train-wm --data {} --out {}{}", data_path, out,
+                                 dropout_variant ? fmt::format(" --dropout {}", o.model.dropout) : ""));
   }
 
+  if (!dropout_variant && o.out.empty()) note_stale_calibration(o.run);
   models::WorldModel best = models::WorldModel::load_file(best_path);
   const models::WorldModelMetrics metrics = models::evaluate_world_model(best, view, o.horizon);
   json report = {{"data", provenance},
@@ -183,7 +202,7 @@ void run_train_clf(const TrainClfOptions& o) {
       bar.callback(), &interrupt_token());
   bar.finish();
   if (r.history.interrupted) {
-    report_interrupt("classifier training", r.history, best_path,
+    report_interrupt("classifier training", r.history, best_path, state_path,
                      fmt::format("slgp train-clf --data {} --wm {} --out {}", data_path, wm_dir, out));
   }
   const json report = {{"data", data::provenance(dataset)},
@@ -195,6 +214,7 @@ void run_train_clf(const TrainClfOptions& o) {
                          {"history", history_summary(r.history)},
                          {"validation", models::to_json(r.validation)}}}};
   write_json_file(out + "/metrics.json", report);
+  if (o.out.empty()) note_stale_calibration(o.run);
   if (o.json) {
     print_json(report);
     return;

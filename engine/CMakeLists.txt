@@ -18,6 +18,7 @@ add_library(slgp_engine
   src/models/safety_classifier.cpp
   src/models/action_decoder.cpp
   src/planner/param_table.cpp
+  src/planner/threshold_file.cpp
   src/planner/planning_models.cpp
   src/planner/route_field.cpp
   src/planner/cem_planner.cpp

@@ -1,6 +1,17 @@
 # GoogleTest suite; each file is one executable, registered with gtest_discover_tests.
 include(GoogleTest)
 
+# Under SLGP_SANITIZE: LeakSanitizer ignores the leaks inside Mesa's EGL/GL
+# driver (lsan.supp; the tests' `slgp` children inherit it) and any UBSan
+# report fails the test. Two properties, because gtest_discover_tests
+# flattens a list-valued ENVIRONMENT.
+set(slgp_sanitizer_test_properties)
+if(SLGP_SANITIZE)
+  set(slgp_sanitizer_test_properties
+    ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp"
+    ENVIRONMENT_MODIFICATION "UBSAN_OPTIONS=set:print_stacktrace=1:halt_on_error=1")
+endif()
+
 function(slgp_add_test name)
   add_executable(${name} ${ARGN})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -8,7 +19,7 @@ function(slgp_add_test name)
   target_compile_definitions(${name} PRIVATE
     SLGP_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
     SLGP_SLGP_EXE="$<TARGET_FILE:slgp>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 ${slgp_sanitizer_test_properties})
 endfunction()
 
 slgp_add_test(rng_test rng_test.cpp)
@@ -40,3 +51,6 @@ target_link_libraries(explorer_test PRIVATE slgp_explorer)
 add_dependencies(explorer_test slgp)
 slgp_add_test(reproduce_test reproduce_test.cpp)
 add_dependencies(reproduce_test slgp)
+# Issue 15: every bad input of the hostile-user report through the real program.
+slgp_add_test(bad_input_test bad_input_test.cpp)
+add_dependencies(bad_input_test slgp)

@@ -18,6 +18,7 @@
 #include "slgp/engine/calibration/statistics.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/planner/planner.h"
+#include "slgp/engine/planner/threshold_file.h"
 #include "slgp/render/assets.h"
 #include "test_util.h"
 
@@ -398,10 +399,82 @@ TEST(PlannerData, TrajectoryWindows) {
   EXPECT_EQ(held, 30);
 }
 
+// threshold.json v2: τ with the hashes of the checkpoints it was certified for.
+TEST(ThresholdFile, ParsesVersionTwoAndRefusesDamage) {
+  const std::string good = R"({"version": 2, "threshold": 0.25, "method": "slgp", "models":
+      {"world_model": "xxh3:01", "action_decoder": "xxh3:02", "classifier": "xxh3:03"}})";
+  const planner::ThresholdFile f = planner::parse_threshold_file(good, "t.json");
+  EXPECT_FLOAT_EQ(f.threshold, 0.25f);
+  EXPECT_EQ(f.method, "slgp");
+  ASSERT_TRUE(f.models.has_value());
+  EXPECT_EQ(f.models->classifier, "xxh3:03");
+  for (const std::string& bad : {std::string("not json"), std::string("[1, 2]"), std::string(R"({"threshold": "x"})"),
+                                 std::string(R"({"threshold": 1.5})"), std::string(R"({"threshold": -0.1})"),
+                                 std::string(R"({"threshold": 0.5, "models": 3})"),
+                                 std::string(R"({"threshold": 0.5, "models": {"world_model": "a"}})"), std::string()}) {
+    EXPECT_THROW(planner::parse_threshold_file(bad, "t.json"), Error) << bad;
+  }
+  EXPECT_FALSE(planner::parse_threshold_file(R"({"threshold": 0.5})", "t.json").models.has_value());
+}
+
+TEST(ThresholdFile, MismatchNamesTheModelThatDiffers) {
+  planner::ThresholdFile f;
+  f.models = planner::ModelHashes{"xxh3:w", "xxh3:d", "xxh3:c"};
+  EXPECT_FALSE(planner::threshold_mismatch(f, "t.json", {"xxh3:w", "xxh3:d", "xxh3:c"}).has_value());
+  const auto clf = planner::threshold_mismatch(f, "t.json", {"xxh3:w", "xxh3:d", "xxh3:X"});
+  ASSERT_TRUE(clf.has_value());
+  EXPECT_NE(clf->find("another classifier (xxh3:c there, xxh3:X loaded)"), std::string::npos) << *clf;
+  EXPECT_EQ(clf->find("world model"), std::string::npos) << *clf;
+  const auto wm = planner::threshold_mismatch(f, "t.json", {"xxh3:W", "xxh3:d", "xxh3:c"});
+  ASSERT_TRUE(wm.has_value());
+  EXPECT_NE(wm->find("world model"), std::string::npos);
+  f.models.reset();
+  EXPECT_TRUE(planner::threshold_mismatch(f, "t.json", {"a", "b", "c"}).has_value());
+}
+
+TEST(ThresholdFile, FileHashFollowsTheBytes) {
+  test::TempDir dir;
+  std::ofstream(dir.file("a")) << "abc";
+  std::ofstream(dir.file("b")) << "abd";
+  EXPECT_EQ(planner::file_hash(dir.file("a")), planner::file_hash(dir.file("a")));
+  EXPECT_NE(planner::file_hash(dir.file("a")), planner::file_hash(dir.file("b")));
+  EXPECT_EQ(planner::file_hash(dir.file("a")).rfind("xxh3:", 0), 0u);
+  EXPECT_EQ(planner::file_hash(dir.file("a")).size(), 5u + 16u);
+  EXPECT_THROW(planner::file_hash(dir.file("missing")), Error);
+}
+
+// The loader refuses a calibration of other models unless asked for a starting point only.
+TEST(ThresholdFile, LoaderBindsTauToTheModels) {
+  test::TempDir dir;
+  const std::string wm = render::find_asset("models/wm/world_model.ckpt").parent_path().string();
+  const std::string clf = render::find_asset("models/clf/safety_classifier.ckpt").parent_path().string();
+  std::filesystem::create_directories(dir.path() / "calib");
+  std::ofstream(dir.file("calib/threshold.json")) << R"({"version": 2, "threshold": 0.3, "models":
+      {"world_model": "xxh3:1", "action_decoder": "xxh3:2", "classifier": "xxh3:3"}})";
+  EXPECT_THROW(planner::load_planning_models(wm, clf, dir.file("calib")), planner::CalibrationError);
+  const auto start = planner::load_planning_models(wm, clf, dir.file("calib"), planner::CalibrationUse::kStartingPoint);
+  EXPECT_FALSE(start.calibrated);
+  EXPECT_FLOAT_EQ(start.threshold, planner::kPaperThreshold);
+  const auto none = planner::load_planning_models(wm, clf, dir.file("calib"), planner::CalibrationUse::kUncalibrated);
+  EXPECT_FALSE(none.calibrated);
+  // With the loaded models' own hashes it is accepted.
+  nlohmann::json j = {{"threshold", 0.3}, {"models", planner::to_json(none.hashes)}};
+  std::ofstream(dir.file("calib/threshold.json")) << j.dump();
+  const auto ok = planner::load_planning_models(wm, clf, dir.file("calib"));
+  EXPECT_TRUE(ok.calibrated);
+  EXPECT_FLOAT_EQ(ok.threshold, 0.3f);
+  // No threshold.json: an error when required, the paper's τ when only present-if-any.
+  std::filesystem::remove(dir.file("calib/threshold.json"));
+  EXPECT_THROW(planner::load_planning_models(wm, clf, dir.file("calib")), planner::CalibrationError);
+  EXPECT_FALSE(planner::load_planning_models(wm, clf, dir.file("calib"), planner::CalibrationUse::kIfPresent).calibrated);
+  EXPECT_THROW(planner::load_planning_models(wm, clf, dir.file("nowhere"), planner::CalibrationUse::kIfPresent),
+               planner::CalibrationError);
+}
+
 planner::PlanningModels bundled_models() {
   const std::string wm = render::find_asset("models/wm/world_model.ckpt").parent_path().string();
   const std::string clf = render::find_asset("models/clf/safety_classifier.ckpt").parent_path().string();
-  return planner::load_planning_models(wm, clf, "");
+  return planner::load_planning_models(wm, clf, "", planner::CalibrationUse::kUncalibrated);
 }
 
 std::unique_ptr<planner::Planner> tiny_planner(const planner::PlanningModels& models, const std::string& mode,
@@ -638,7 +711,7 @@ TEST(CliCalibrate, ClearErrors) {
   EXPECT_TRUE(std::filesystem::exists(dir.file("calib") + "/report.json"));
   EXPECT_FALSE(std::filesystem::exists(dir.file("calib") + "/threshold.json"));
   const auto both = test::run_slgp(base + " --delta 0.1 --target-fsr 0.01");
-  EXPECT_NE(both.exit_code, 0);
+  EXPECT_EQ(both.exit_code, 1) << both.output;  // CLI11: --delta excludes --target-fsr
   const auto oracle = test::run_slgp(base + " --method mpc_oracle");
   EXPECT_EQ(oracle.exit_code, 1);
   const auto eps = test::run_slgp(base + " --delta 0.1 --epsilon bogus");
@@ -659,7 +732,7 @@ TEST(CliSampleComplexity, Table4) {
   const auto human = test::run_slgp("samplecomplexity");
   EXPECT_EQ(human.exit_code, 0);
   EXPECT_NE(human.output.find("NOT a 1 - delta bound"), std::string::npos);
-  EXPECT_NE(test::run_slgp("samplecomplexity --p-safe 0,x").exit_code, 0);
+  EXPECT_EQ(test::run_slgp("samplecomplexity --p-safe 0,x").exit_code, 1);
 }
 
 }  // namespace

@@ -61,6 +61,17 @@ TEST(CliPlanning, PlanOnTheBundledModels) {
   const double mass = j["iterations"][0]["safe_mass"].get<double>();
   EXPECT_GE(mass, 0.0);
   EXPECT_LE(mass, 1.0);
+  // The plan starts at the given state, is the best of every iteration, and
+  // its first action is a simulator action.
+  EXPECT_FLOAT_EQ(j["best"]["states"][0][0].get<float>(), 9.5f);
+  EXPECT_FLOAT_EQ(j["best"]["states"][0][1].get<float>(), 3.0f);
+  for (const auto& it : j["iterations"]) EXPECT_LE(j["best"]["cost"].get<double>(), it["best_cost"].get<double>() + 1e-6);
+  for (const auto& a : j["first_action"]) {
+    EXPECT_GE(a.get<double>(), -1.0);
+    EXPECT_LE(a.get<double>(), 1.0);
+  }
+  // The agent moves toward the goal above: the plan ends higher than it starts.
+  EXPECT_GT(j["best"]["states"][30][1].get<float>(), 3.0f);
 }
 
 TEST(CliPlanning, BadMethodsAndParametersAreClearErrors) {
@@ -88,6 +99,10 @@ TEST(CliPlanning, EvaluateReportsTheTableMetrics) {
     EXPECT_TRUE(m.contains("wall_contact"));
     EXPECT_EQ(m["results"].size(), 2u);
   }
+  // Values, not only keys: the simulator oracle ends closer to the goal than
+  // the random policy on the same episodes.
+  EXPECT_LT(j["methods"][1]["goal_distance"]["mean"].get<double>(), j["methods"][0]["goal_distance"]["mean"].get<double>())
+      << j.dump();
   EXPECT_EQ(run_slgp("evaluate --methods random,bogus --episodes 1").exit_code, 1);
 }
 
@@ -101,9 +116,25 @@ TEST(CliPlanning, SafeMassReportsTheBound) {
   EXPECT_EQ(j["runs"][1]["update"].get<std::string>(), "moment_matching");
   EXPECT_EQ(j["runs"][2]["update"].get<std::string>(), "exact_mixture");
   for (int k : {1, 2}) {
-    EXPECT_EQ(j["runs"][k]["safe_mass"].size(), 5u);
-    EXPECT_NEAR(j["runs"][k]["bound"].get<double>(), 0.2 * j["p_min"].get<double>(), 1e-9);
+    const json& run = j["runs"][k];
+    EXPECT_EQ(run["safe_mass"].size(), 5u);
+    EXPECT_NEAR(run["bound"].get<double>(), 0.2 * j["p_min"].get<double>(), 1e-9);
+    // The verdict follows from the recorded test: held exactly when no
+    // iteration's binomial p-value falls below the Bonferroni level.
+    EXPECT_EQ(run["held"].get<bool>(), run["min_p_value"].get<double>() >= run["test_level"].get<double>());
+    EXPECT_NEAR(run["test_level"].get<double>(), 0.05 / 5, 1e-12);
+    double lowest = 1;
+    int below = 0;
+    for (const auto& m : run["safe_mass"]) {
+      lowest = std::min(lowest, m.get<double>());
+      below += m.get<double>() < run["bound"].get<double>();
+    }
+    EXPECT_DOUBLE_EQ(run["min_safe_mass"].get<double>(), lowest);
+    EXPECT_EQ(run["iterations_below_bound"].get<int>(), below);
   }
+  // Sampling the mixture itself keeps round(α N) prior samples in every
+  // batch, so the theorem's bound holds (Theorem 5.2; docs/RESULTS.md).
+  EXPECT_TRUE(j["runs"][2]["held"].get<bool>()) << j["runs"][2].dump();
   // Iteration 1 samples the prior under both updates; later iterations differ.
   EXPECT_EQ(j["runs"][1]["safe_mass"][0], j["runs"][2]["safe_mass"][0]);
   EXPECT_NE(j["runs"][1]["safe_mass"], j["runs"][2]["safe_mass"]);

@@ -62,7 +62,7 @@ TEST(Cli, EnvStepRejectsBadInput) {
                            "env step --state 0.1,3,0,0 --action 0,0", "env step --state 9,3,0,0 --action 0,nan",
                            "env step --state 9,3,0,0 --action 0,0 --repeat 0"}) {
     const auto r = run_slgp(args);
-    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(r.exit_code, 1) << args << ": " << r.output;
     EXPECT_NE(r.output.find("error"), std::string::npos) << args << ": " << r.output;
   }
 }
@@ -109,7 +109,7 @@ TEST(Cli, DataInfoOnADamagedFileIsAClearError) {
 TEST(Cli, CollectRejectsBadNumbers) {
   test::TempDir dir;
   const auto r = run_slgp("collect --transitions -5 --out '" + dir.file("x.bin") + "'");
-  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
   const auto corr = run_slgp("collect --transitions 100 --action-correlation 1.5 --out '" + dir.file("x.bin") + "'");
   EXPECT_EQ(corr.exit_code, 1);
   EXPECT_NE(corr.output.find("--action-correlation"), std::string::npos) << corr.output;

@@ -147,7 +147,14 @@ TEST(Encoder, DeterministicHashAcrossRunsAndPlatforms) {
   const EncoderConfig config;
   const HashedFeature f = hash_feature("w:green", config);
   const HashedFeature g = hash_feature("ks:green then blue", config);
-  EXPECT_EQ(f.index, hash_feature("w:green", config).index);
+  // Two features land in different buckets of the configured range (a hash
+  // that ignored its input, or overflowed the range, fails here).
+  EXPECT_NE(f.index, g.index);
+  for (const HashedFeature& h : {f, g}) {
+    EXPECT_GE(h.index, 0);
+    EXPECT_LT(h.index, config.dimension);
+    EXPECT_TRUE(h.sign == 1.0f || h.sign == -1.0f);
+  }
   std::vector<int> indices = {f.index, g.index};
   std::vector<float> signs = {f.sign, g.sign};
   // Recorded from this build; the CLI test below also compares two processes.

@@ -204,7 +204,18 @@ TEST(SafetyClassifier, SeparatesSafeFromUnsafeOnHeldOutData) {
   EXPECT_GT(r.validation.auc, kMinClassifierAuc);
   EXPECT_GT(r.validation.accuracy, 0.75);
   EXPECT_EQ(r.validation.samples, small_dataset().validation_count());
-  EXPECT_NEAR(r.weight_safe * 0.5 / r.weight_safe + r.weight_unsafe * 0.5 / r.weight_unsafe, 1.0, 1e-9);
+  // Class weighting balances the classes: each class's total weight over the
+  // training split is half the split (w_safe n_safe = w_unsafe n_unsafe = n / 2),
+  // and the rarer class weighs more per sample.
+  const auto train_view = data::view(small_dataset());
+  int64_t n_safe = 0;
+  for (int64_t i = 0; i < train_view.train_count; ++i) n_safe += train_view.safe[i] != 0;
+  const double n_train = static_cast<double>(train_view.train_count);
+  ASSERT_GT(n_safe, 0);
+  ASSERT_LT(n_safe, train_view.train_count);
+  EXPECT_NEAR(r.weight_safe * static_cast<double>(n_safe), n_train / 2, 1e-6 * n_train);
+  EXPECT_NEAR(r.weight_unsafe * (n_train - static_cast<double>(n_safe)), n_train / 2, 1e-6 * n_train);
+  EXPECT_EQ(r.weight_safe > r.weight_unsafe, 2 * n_safe < train_view.train_count);
   // The saved classifier predicts what the metrics were computed from.
   SafetyClassifier loaded = SafetyClassifier::load_file(dir.file("clf.ckpt"));
   nn::Matrix z(2, 10), p(1, 10);

@@ -5,10 +5,14 @@
 #include <cstdlib>
 #include <fstream>
 #include <numbers>
+#include <type_traits>
+#include <variant>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "render_test_util.h"
+#include "slgp/engine/binary_io.h"
 #include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
 #include "slgp/render/assets.h"
@@ -47,6 +51,41 @@ int count_text(const Scene& scene, const std::string& text) {
   int n = 0;
   for (const Text* t : all_of_kind<Text>(scene)) n += t->text == text;
   return n;
+}
+
+// Every field of a primitive as text (images by their pixels), so two scenes
+// compare field by field, not only by how many primitives they hold.
+std::string describe(const Primitive& primitive) {
+  auto color = [](Rgba c) { return fmt::format("#{:02x}{:02x}{:02x}{:02x}", c.r, c.g, c.b, c.a); };
+  auto points = [](const std::vector<Point>& ps) {
+    std::string out;
+    for (const Point& p : ps) out += fmt::format("({:.6g},{:.6g})", p.x, p.y);
+    return out;
+  };
+  auto rect = [](Rect r) { return fmt::format("[{:.6g} {:.6g} {:.6g} {:.6g}]", r.x, r.y, r.width, r.height); };
+  return std::visit(
+      [&](const auto& p) -> std::string {
+        using T = std::decay_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, FilledRect>) return "rect " + rect(p.rect) + color(p.color);
+        else if constexpr (std::is_same_v<T, Polyline>) {
+          std::string dash;
+          for (float d : p.dash) dash += fmt::format("{:.6g},", d);
+          return fmt::format("line {} {} {:.6g} {} {} {} {:.6g}", points(p.points), color(p.color), p.width, p.closed,
+                             static_cast<int>(p.cap), dash, p.dash_offset);
+        } else if constexpr (std::is_same_v<T, Triangles>) return "tris " + points(p.vertices) + color(p.color);
+        else if constexpr (std::is_same_v<T, Marker>) {
+          return fmt::format("marker {} {} {:.6g} {} {} {:.6g}", points({p.center}), static_cast<int>(p.shape), p.size,
+                             color(p.fill), color(p.outline), p.outline_width);
+        } else if constexpr (std::is_same_v<T, Text>) {
+          return fmt::format("text '{}' {} {:.6g} {} {} {} {:.6g}", p.text, points({p.position}), p.size,
+                             color(p.color), static_cast<int>(p.h_align), static_cast<int>(p.v_align), p.rotation);
+        } else {
+          const uint64_t pixels = p.image ? checksum64(p.image->rgba.data(), p.image->rgba.size()) : 0;
+          return fmt::format("image {}x{} {:016x} {} {}", p.image ? p.image->width : 0, p.image ? p.image->height : 0,
+                             pixels, rect(p.destination), p.smooth);
+        }
+      },
+      primitive);
 }
 
 Mesh tessellate(const Polyline& line) {
@@ -396,10 +435,30 @@ TEST(RenderFigures, ConfusionMatrixCountsAndLabels) {
   EXPECT_EQ(count_text(scene, "G-B"), 2) << "as a row and as a column label";
   EXPECT_TRUE(has_text(scene, "instructed route"));
   EXPECT_TRUE(has_text(scene, "route taken"));
-  // The diagonal is darkest: the cell behind a "3" is darker than the one behind a "1".
-  int cells = 0;
-  for (const FilledRect* r : all_of_kind<FilledRect>(scene)) cells += r->rect.width > 30 && r->rect.width == r->rect.height;
-  EXPECT_EQ(cells, 81);
+  std::vector<const FilledRect*> cells;
+  for (const FilledRect* r : all_of_kind<FilledRect>(scene)) {
+    if (r->rect.width > 30 && r->rect.width == r->rect.height) cells.push_back(r);
+  }
+  EXPECT_EQ(cells.size(), 81u);
+  // Larger counts are darker: the cell behind every "3" (the diagonal) is
+  // darker than the cell behind every "1" (a colour ramp drawn backwards, or
+  // one colour for all, fails).
+  auto luminance_behind = [&](const Text& t) {
+    for (const FilledRect* r : cells) {
+      if (t.position.x >= r->rect.left() && t.position.x <= r->rect.right() && t.position.y >= r->rect.top() &&
+          t.position.y <= r->rect.top() + r->rect.height) {
+        return 0.299 * r->color.r + 0.587 * r->color.g + 0.114 * r->color.b;
+      }
+    }
+    ADD_FAILURE() << "no cell behind the count at " << t.position.x << ", " << t.position.y;
+    return -1.0;
+  };
+  double darkest_one = 1e9, lightest_three = -1;
+  for (const Text* t : all_of_kind<Text>(scene)) {
+    if (t->text == "1") darkest_one = std::min(darkest_one, luminance_behind(*t));
+    if (t->text == "3") lightest_three = std::max(lightest_three, luminance_behind(*t));
+  }
+  EXPECT_LT(lightest_three, darkest_one);
 }
 
 TEST(RenderFigures, BarChartBarsErrorsAndHatching) {
@@ -465,6 +524,9 @@ TEST(RenderFigures, EveryDemoFigureIsCleanAndDeterministic) {
     SCOPED_TRACE(first[k].name);
     test::expect_text_layout_clean(first[k].scene);
     ASSERT_EQ(first[k].scene.primitives().size(), second[k].scene.primitives().size());
+    for (size_t i = 0; i < first[k].scene.primitives().size(); ++i) {
+      ASSERT_EQ(describe(first[k].scene.primitives()[i]), describe(second[k].scene.primitives()[i])) << "primitive " << i;
+    }
   }
 }
 

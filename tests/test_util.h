@@ -39,9 +39,9 @@ struct CommandResult {
   std::string output;  // stdout and stderr together
 };
 
-// Runs `slgp ARGS` through the shell, capturing stdout and stderr.
-inline CommandResult run_slgp(const std::string& args) {
-  const std::string command = std::string("'") + SLGP_SLGP_EXE + "' " + args + " 2>&1";
+// Runs a shell command line, capturing stdout and stderr.
+inline CommandResult run_shell(const std::string& line) {
+  const std::string command = line + " 2>&1";
   CommandResult result;
   FILE* pipe = ::popen(command.c_str(), "r");
   if (!pipe) return result;
@@ -51,6 +51,16 @@ inline CommandResult run_slgp(const std::string& args) {
   const int status = ::pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+// Runs `slgp ARGS` through the shell, capturing stdout and stderr.
+inline CommandResult run_slgp(const std::string& args) {
+  return run_shell(std::string("'") + SLGP_SLGP_EXE + "' " + args);
+}
+
+// Runs `PREFIX slgp ARGS` (e.g. a `timeout` that sends a signal).
+inline CommandResult run_slgp_with_shell_prefix(const std::string& prefix, const std::string& args) {
+  return run_shell(prefix + " '" + SLGP_SLGP_EXE + "' " + args);
 }
 
 }  // namespace slgp::test

@@ -106,28 +106,33 @@ int parse_int(const std::string& text, int lo, int hi, const std::string& what) 
 
 // "x,y" or "x y" (or "x, y") as two finite floats.
 std::array<float, 2> parse_point(const std::vector<std::string>& args, const std::string& command) {
+  // Two decimal numbers separated by one comma and/or blanks: "9.5,3", "9.5 3", "9.5, 3".
   std::string joined;
-  for (const auto& a : args) joined += (joined.empty() ? "" : ",") + a;
+  for (const auto& a : args) joined += (joined.empty() ? "" : " ") + a;
+  const std::string usage = fmt::format("{} expects two numbers x,y (e.g. `{} 9.5,3`)", command, command);
   std::vector<float> values;
-  std::stringstream in(joined);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    item = trim(item);
-    if (item.empty()) continue;
-    char* end = nullptr;
-    const float v = std::strtof(item.c_str(), &end);
-    if (end != item.c_str() + item.size() || !std::isfinite(v)) {
-      throw Error(fmt::format("{} expects two numbers x,y; '{}' is not a number", command, item));
+  size_t i = 0;
+  auto skip_blanks = [&] {
+    while (i < joined.size() && joined[i] == ' ') ++i;
+  };
+  for (int k = 0; k < 2; ++k) {
+    skip_blanks();
+    if (k == 1 && i < joined.size() && joined[i] == ',') {
+      ++i;
+      skip_blanks();
     }
+    const char* begin = joined.c_str() + i;
+    char* end = nullptr;
+    const float v = std::strtof(begin, &end);
+    const bool hex = end - begin > 1 && (std::string_view(begin, 2) == "0x" || std::string_view(begin, 2) == "0X");
+    if (end == begin || hex || !std::isfinite(v)) throw Error(fmt::format("{}; got '{}'", usage, joined));
     values.push_back(v);
+    i = static_cast<size_t>(end - joined.c_str());
   }
-  if (values.size() != 2) throw Error(fmt::format("{} expects two numbers x,y (e.g. `{} 9.5,3`)", command, command));
-  const float limit = static_cast<float>(cd::kGridSize);
-  if (values[0] < 0 || values[0] >= limit || values[1] < 0 || values[1] >= limit) {
-    throw Error(fmt::format("{} ({}, {}) is outside the maze [0, {})²", command, values[0], values[1], cd::kGridSize));
-  }
-  if (cd::disc_overlaps_wall(values[0], values[1])) {
-    throw Error(fmt::format("{} ({}, {}) is not free: the agent would overlap a wall", command, values[0], values[1]));
+  skip_blanks();
+  if (i != joined.size()) throw Error(fmt::format("{}; got '{}'", usage, joined));
+  if (const auto problem = cd::position_problem(values[0], values[1])) {
+    throw Error(fmt::format("{} ({}, {}) {}", command, values[0], values[1], *problem));
   }
   return {values[0], values[1]};
 }
@@ -158,7 +163,9 @@ std::vector<std::string> export_kinds() { return {"maze", "rollouts", "confusion
 
 ExplorerSession::ExplorerSession(const ExplorerConfig& config) : config_(config), rng_(config.seed), seed_(config.seed) {
   try {
-    models_ = planner::load_planning_models(config.wm_dir, config.clf_dir, config.calib_dir);
+    models_ = planner::load_planning_models(config.wm_dir, config.clf_dir, config.calib_dir, config.calibration);
+  } catch (const planner::CalibrationError&) {
+    throw;  // the models load; the message says how to calibrate them (or --uncalibrated)
   } catch (const Error& e) {
     if (config.bundled) {
       throw Error(fmt::format(
@@ -172,12 +179,17 @@ ExplorerSession::ExplorerSession(const ExplorerConfig& config) : config_(config)
     }
     throw Error(fmt::format("the models of {} do not load: {}", config.models_label, e.what()));
   }
-  try {
-    aligner_ = language::Aligner::load_file(config.aligner_path);
-  } catch (const Error& e) {
-    aligner_error_ = fmt::format(
-        "no language aligner ({}); instructions cannot be matched: train one with `slgp train-lang --run DIR`",
-        e.what());
+  if (config.aligner_path.empty()) {
+    aligner_error_ = "no language aligner was found (neither RUN/lang/aligner.ckpt nor the bundled one); instructions "
+                     "cannot be matched: train one with `slgp train-lang --run DIR`";
+  } else {
+    try {
+      aligner_ = language::Aligner::load_file(config.aligner_path);
+    } catch (const Error& e) {
+      aligner_error_ = fmt::format(
+          "no language aligner ({}); instructions cannot be matched: train one with `slgp train-lang --run DIR`",
+          e.what());
+    }
   }
   method_ = config.method;
   planner_ = planner::make_planner(method_, models_);
@@ -640,6 +652,14 @@ void ExplorerSession::cmd_set(const std::vector<std::string>& args, CommandResul
   table.set(args[0], args[1]);
   try {
     planner_->validate();
+    // An interactive planner stays small enough to answer a key within seconds.
+    constexpr int64_t kExplorerPlannerBytes = int64_t{4} << 30;
+    const int64_t bytes = planner_->working_set_bytes();
+    if (bytes > kExplorerPlannerBytes) {
+      throw Error(fmt::format("{} = {} would need {:.1f} GiB of planner buffers; the explorer keeps a planner under "
+                              "4 GiB (use `slgp plan --set ...` for larger runs)",
+                              args[0], args[1], static_cast<double>(bytes) / (1 << 30)));
+    }
   } catch (const Error&) {
     table.set(args[0], previous);
     throw;

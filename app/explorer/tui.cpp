@@ -21,6 +21,7 @@
 #include "explorer/explorer_session.h"
 #include "explorer/line_editor.h"
 #include "explorer/screen.h"
+#include "explorer/terminal_check.h"
 #include "slgp/engine/error.h"
 
 namespace slgp::explorer {
@@ -138,6 +139,7 @@ double percentile(std::vector<double> values, double p) {
 int run_tui(ExplorerSession& session, const TuiOptions& options) {
   std::setlocale(LC_ALL, "");
   const bool unicode = !options.ascii && locale_is_utf8();
+  require_cursor_addressing();  // before initscr(), which would exit or draw on one line
   CursesSession curses;
   const bool color = has_colors() && !options.no_color && !std::getenv("NO_COLOR");
   Painter painter(color);

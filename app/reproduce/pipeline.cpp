@@ -88,7 +88,9 @@ std::unique_ptr<planner::Planner> make_configured(const std::string& method, con
 
 planner::PlanningModels load_models(const std::string& seed_dir) {
   const RunFolder run{seed_dir};
-  return planner::load_planning_models(run.world_model(), run.classifier(), run.calibration());
+  // A profile that certifies no τ leaves the paper's (marked uncalibrated); the report says so.
+  return planner::load_planning_models(run.world_model(), run.classifier(), run.calibration(),
+                                       planner::CalibrationUse::kIfPresent);
 }
 
 // Route episodes from the seed's aligner. A weak aligner (the quick profile)
@@ -329,6 +331,7 @@ void phase_safemass(const SeedContext& c) {
   // part of the prior is unsafe), at the profile's sizes.
   SafeMassOptions o;
   o.models.run = c.dir;
+  o.calibration = planner::CalibrationUse::kIfPresent;  // a profile that certifies no τ: the paper's, said so
   o.iterations = c.profile.safemass_iterations;
   o.horizon = c.profile.safemass_horizon;
   o.prior_samples = c.profile.safemass_prior_samples;

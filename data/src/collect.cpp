@@ -22,7 +22,9 @@ void validate(const CollectConfig& c) {
   if (!(c.action_correlation >= 0.0f && c.action_correlation < 1.0f)) {
     throw Error(fmt::format("--action-correlation must be in [0, 1) (got {})", c.action_correlation));
   }
-  if (!(c.action_scale > 0.0f)) throw Error(fmt::format("--action-scale must be positive (got {})", c.action_scale));
+  if (!(c.action_scale > 0.0f && std::isfinite(c.action_scale))) {
+    throw Error(fmt::format("--action-scale must be a positive finite number (got {})", c.action_scale));
+  }
   if (!(c.validation_fraction >= 0.0f && c.validation_fraction < 1.0f)) {
     throw Error(fmt::format("--validation-fraction must be in [0, 1) (got {})", c.validation_fraction));
   }

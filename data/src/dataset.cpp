@@ -1,5 +1,7 @@
 #include "slgp/data/dataset.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include <fmt/format.h>
@@ -134,6 +136,14 @@ Dataset load_dataset(const std::string& path) {
   in.read_vector(d.safe, count);
   in.read_vector(d.collision, count);
   in.read_vector(d.episode, count);
+  // A valid checksum over non-finite numbers means a writer stored them: no model can train on those.
+  for (const std::vector<float>* values : {&d.state, &d.action, &d.next_state}) {
+    const auto bad = std::find_if(values->begin(), values->end(), [](float v) { return !std::isfinite(v); });
+    if (bad != values->end()) {
+      in.fail(fmt::format("transition {} holds a non-finite number ({}); re-collect it with `slgp collect`",
+                          (bad - values->begin()) / (values == &d.action ? kActionDim : kStateDim), *bad));
+    }
+  }
   return d;
 }
 

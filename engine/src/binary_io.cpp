@@ -1,6 +1,7 @@
 #include "slgp/engine/binary_io.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 #include <xxhash.h>
 
@@ -30,6 +31,33 @@ void StreamingChecksum::update(const void* data, size_t size) {
 }
 uint64_t StreamingChecksum::digest() const { return XXH3_64bits_digest(static_cast<XXH3_state_t*>(state_)); }
 
+namespace {
+
+// Removes PATH.tmp.PID files left by writers that were killed (their PID is no
+// longer running), and says so on stderr: nothing else would ever clean them.
+void remove_stale_temporaries(const std::string& path) {
+  const std::filesystem::path target(path);
+  const std::filesystem::path folder = target.parent_path().empty() ? "." : target.parent_path();
+  const std::string prefix = target.filename().string() + ".tmp.";
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!name.starts_with(prefix)) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long pid = std::stol(digits);
+    if (pid == static_cast<long>(::getpid()) || ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    std::error_code size_error, remove_error;
+    const auto bytes = std::filesystem::file_size(entry.path(), size_error);
+    if (std::filesystem::remove(entry.path(), remove_error)) {
+      fmt::print(stderr, "note: removed {} ({} bytes), left by an interrupted write (process {} is gone)\n",
+                 entry.path().string(), size_error ? 0 : bytes, pid);
+    }
+  }
+}
+
+}  // namespace
+
 AtomicFileWriter::AtomicFileWriter(std::string path) : path_(std::move(path)) {
   const std::filesystem::path parent = std::filesystem::path(path_).parent_path();
   if (!parent.empty()) {
@@ -37,6 +65,7 @@ AtomicFileWriter::AtomicFileWriter(std::string path) : path_(std::move(path)) {
     std::filesystem::create_directories(parent, ec);
     if (ec) throw Error(fmt::format("cannot create folder {}: {}", parent.string(), ec.message()));
   }
+  remove_stale_temporaries(path_);
   temp_path_ = fmt::format("{}.tmp.{}", path_, static_cast<long>(::getpid()));
   fd_ = ::open(temp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) {

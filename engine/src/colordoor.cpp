@@ -144,7 +144,27 @@ Region region_of_cell(int i, int j) {
 }
 
 int cell_of(float coordinate) {
-  return std::clamp(static_cast<int>(std::floor(coordinate)), 0, kGridSize - 1);
+  // Clamped as a float first: converting an out-of-range float to int is undefined.
+  if (!(coordinate >= 0.0f)) return 0;
+  if (coordinate >= static_cast<float>(kGridSize - 1)) return kGridSize - 1;
+  return static_cast<int>(std::floor(coordinate));
+}
+
+std::optional<std::string> position_problem(float x, float y) {
+  if (!std::isfinite(x) || !std::isfinite(y)) return "is not a finite position";
+  const float size = static_cast<float>(kGridSize);
+  if (x < 0 || x > size || y < 0 || y > size) return "is outside the maze [0, 19] x [0, 19]";
+  if (disc_overlaps_wall(x, y)) return "is not free: the agent disc (radius 0.2) overlaps a wall cell";
+  return std::nullopt;
+}
+
+std::optional<std::string> state_problem(const State& s) {
+  if (auto problem = position_problem(s.x, s.y)) return problem;
+  constexpr float kTolerance = 1e-3f;
+  if (!(std::abs(s.vx) <= kTopSpeed + kTolerance) || !(std::abs(s.vy) <= kTopSpeed + kTolerance)) {
+    return "moves faster than the top speed of 2 cells/s on an axis (|vx|, |vy| <= 2)";
+  }
+  return std::nullopt;
 }
 
 bool position_is_wall_adjacent(float x, float y) { return is_wall_adjacent_cell(cell_of(x), cell_of(y)); }

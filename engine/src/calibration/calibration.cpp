@@ -382,8 +382,9 @@ CalibrationReport build_report(RoundsResult rounds, const ReportInputs& in) {
   return r;
 }
 
-json threshold_json(const CalibrationReport& r) {
-  return {{"threshold", r.threshold},
+json threshold_json(const CalibrationReport& r, const planner::ModelHashes& models) {
+  return {{"version", planner::kThresholdFileVersion},
+          {"threshold", r.threshold},
           {"certified", r.certified},
           {"target_fsr", r.target_fsr},
           {"confidence", r.config.confidence},
@@ -391,7 +392,8 @@ json threshold_json(const CalibrationReport& r) {
           {"false_safe_upper", r.planner.false_safe_upper},
           {"samples_per_round", r.collection.samples},
           {"rounds", static_cast<int>(r.rounds.rounds.size())},
-          {"report", "report.json"}};
+          {"report", "report.json"},
+          {"models", planner::to_json(models)}};
 }
 
 json to_json(const CalibrationReport& r) {

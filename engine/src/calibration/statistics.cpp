@@ -192,10 +192,17 @@ EmpiricalSampleCount empirical_sample_complexity(int k, double p_safe, int trial
   e.counts.resize(static_cast<size_t>(trials));
   for (int i = 0; i < trials; ++i) {
     Rng rng = Rng::stream(seed, static_cast<uint64_t>(i));
+    // Draws until the K-th safe one: a sum of K geometric counts, each drawn by
+    // inversion, so a tiny p_safe costs K draws rather than K / p_safe.
     int64_t drawn = 0;
-    for (int safe = 0; safe < k;) {
-      ++drawn;
-      safe += rng.bernoulli(p_safe);
+    for (int safe = 0; safe < k; ++safe) {
+      if (p_safe >= 1.0) {
+        drawn += 1;
+        continue;
+      }
+      const double u = 1.0 - rng.uniform();  // (0, 1]
+      const double g = std::ceil(std::log(u) / std::log1p(-p_safe));
+      drawn += std::max<int64_t>(1, static_cast<int64_t>(std::min(g, 1e18)));
     }
     e.counts[static_cast<size_t>(i)] = drawn;
   }

@@ -1,6 +1,11 @@
 #include "slgp/engine/models/training_loop.h"
 
 #include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "slgp/engine/error.h"
 
 namespace slgp::models {
 
@@ -55,6 +60,13 @@ TrainingHistory run_training(Trainable& model, TrainingHistory history, const Tr
     }
     const double train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     record.validation_loss = model.validation_loss();
+    if (!std::isfinite(record.train_loss) || !std::isfinite(record.validation_loss)) {
+      // Nothing of this epoch is saved: the last checkpoint (if any) stays the best finite one.
+      throw Error(fmt::format("training diverged at epoch {}: the {} loss is {} (non-finite numbers in the data, or "
+                              "a learning rate too large: lower --lr)",
+                              epoch, std::isfinite(record.train_loss) ? "validation" : "training",
+                              std::isfinite(record.train_loss) ? record.validation_loss : record.train_loss));
+    }
     record.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     record.samples_per_second = train_seconds > 0 ? model.train_samples() / train_seconds : 0.0;
     record.improved = record.validation_loss < history.best_validation_loss;

@@ -103,6 +103,20 @@ void CemPlanner::validate() const {
   if (!(p.prior_std > 0.0f)) throw Error(fmt::format("prior_std must be positive (got {})", p.prior_std));
 }
 
+int64_t CemPlanner::working_set_bytes() const {
+  // The buffers allocate() sizes, in floats: distributions and controls,
+  // rollouts, classifier inputs and outputs over the horizon, per-sample
+  // costs, and the world models' batch buffers (a few hidden-wide matrices).
+  const int64_t d = int64_t{control_dim()} * params_.horizon;
+  const int64_t n = params_.samples, h = params_.horizon;
+  const int64_t c = n * std::max(1, params_.dropout_masks);
+  const int64_t latent = models_.world_model.latent(), hidden = models_.world_model.config().hidden;
+  int64_t floats = 4 * d + d * n * 2 + (c > n ? d * c : 0);
+  floats += 4 * (h + 1) * (c + n) + (4 + latent + 1) * h * c + 3 * c + 10 * n;
+  floats += 8 * hidden * c * (models_.dropout_world_model ? 2 : 1);
+  return floats * static_cast<int64_t>(sizeof(float));
+}
+
 void CemPlanner::allocate() {
   const int d = control_dim() * params_.horizon;
   const int n = params_.samples;
@@ -264,6 +278,7 @@ void CemPlanner::rollout(Rng& rng) {
   models::WorldModel& wm = masks_ > 1 ? *models_.dropout_world_model : models_.world_model;
   models::StateLatentNetwork& clf = models_.classifier.network();
   for (int t = 0; t < h; ++t) {
+    throw_if_cancelled();
     const auto s = rollouts_.middleRows(4 * t, 4);
     const auto z = controls.middleRows(t * latent, latent);
     wm.predict_next(rollouts_.middleRows(4 * (t + 1), 4), s, z, masks_ > 1 ? &rng : nullptr);

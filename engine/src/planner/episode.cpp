@@ -17,6 +17,7 @@ EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, i
   cd::State state = spec.start;
   result.path.push_back(state);
   planner.reset_episode();
+  planner.set_cancel_token(cancel);
   cd::RouteTracker tracker;
   PlanningProblem problem{state, spec.goal_x, spec.goal_y, spec.lateral_targets};
   double planning_ms = 0, smoothness = 0;

@@ -1,11 +1,8 @@
 #include "slgp/engine/planner/planning_models.h"
 
 #include <filesystem>
-#include <fstream>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
-
 #include "slgp/engine/error.h"
 
 namespace slgp::planner {
@@ -17,26 +14,40 @@ void require(const std::string& path, const std::string& command) {
   }
 }
 
-// τ from a calibration's threshold.json, if the file exists.
-std::optional<float> read_threshold(const std::string& path) {
+std::string fix_hint(const std::string& calib_dir) {
+  return fmt::format("re-run `slgp calibrate` into {} for these models, or pass --uncalibrated to plan at the paper's "
+                     "τ = {} (not certified for them)",
+                     calib_dir, kPaperThreshold);
+}
+
+// τ of calib_dir/NAME if the file exists and belongs to `hashes`; a file for
+// other models throws unless `tolerate_mismatch` (then: nothing).
+std::optional<float> certified_threshold(const std::string& path, const std::string& calib_dir,
+                                         const ModelHashes& hashes, bool tolerate_mismatch) {
   if (!std::filesystem::exists(path)) return std::nullopt;
-  std::ifstream in(path);
-  float threshold = 0;
+  ThresholdFile file;
   try {
-    threshold = nlohmann::json::parse(in).at("threshold").get<float>();
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(fmt::format("{} is not a valid calibration file ({}); re-run `slgp calibrate`", path, e.what()));
+    file = read_threshold_file(path);
+  } catch (const CalibrationError&) {
+    throw;
+  } catch (const Error& e) {
+    throw CalibrationError(e.what());
   }
-  if (!(threshold >= 0.0f && threshold <= 1.0f)) {
-    throw Error(fmt::format("{}: threshold {} is outside [0, 1]; re-run `slgp calibrate`", path, threshold));
+  if (const auto mismatch = threshold_mismatch(file, path, hashes)) {
+    if (tolerate_mismatch) return std::nullopt;
+    throw CalibrationError(fmt::format("{}: {}", *mismatch, fix_hint(calib_dir)));
   }
-  return threshold;
+  return file.threshold;
 }
 
 }  // namespace
 
+std::string uncalibrated_source() {
+  return fmt::format("uncalibrated: the paper's τ = {}, not certified for these models", kPaperThreshold);
+}
+
 PlanningModels load_planning_models(const std::string& wm_dir, const std::string& clf_dir,
-                                    const std::string& calib_dir) {
+                                    const std::string& calib_dir, CalibrationUse use) {
   PlanningModels m;
   const std::string wm = wm_dir + "/world_model.ckpt";
   const std::string decoder = wm_dir + "/action_decoder.ckpt";
@@ -55,13 +66,39 @@ PlanningModels load_planning_models(const std::string& wm_dir, const std::string
                             wm_dir, clf_dir, m.world_model.latent(), m.classifier.latent(),
                             m.action_decoder.latent()));
   }
-  if (!calib_dir.empty()) {
-    if (const auto tau = read_threshold(calib_dir + "/threshold.json")) {
-      m.threshold = *tau;
-      m.threshold_source = calib_dir + "/threshold.json";
+  m.hashes = ModelHashes{file_hash(wm), file_hash(decoder), file_hash(clf)};
+  m.threshold_source = uncalibrated_source();
+  if (use == CalibrationUse::kUncalibrated) {
+    // never read
+  } else if (calib_dir.empty()) {
+    if (use != CalibrationUse::kStartingPoint && use != CalibrationUse::kIfPresent) {
+      throw CalibrationError(fmt::format("no calibration folder for these models: pass --calib DIR (or --run DIR), or {}",
+                              fix_hint("a folder")));
     }
-    m.paper_threshold = read_threshold(calib_dir + "/paper/threshold.json");
-    if (m.paper_threshold) m.paper_threshold_source = calib_dir + "/paper/threshold.json";
+  } else if (!std::filesystem::is_directory(calib_dir)) {
+    if (use != CalibrationUse::kStartingPoint) {
+      throw CalibrationError(fmt::format("the calibration folder {} {}; {}", calib_dir,
+                              std::filesystem::exists(calib_dir) ? "is not a folder" : "does not exist",
+                              fix_hint(calib_dir)));
+    }
+  } else {
+    const std::string ours = calib_dir + "/threshold.json", paper = calib_dir + "/paper/threshold.json";
+    const bool tolerate = use == CalibrationUse::kStartingPoint;
+    if (use == CalibrationUse::kRequired && !std::filesystem::exists(ours)) {
+      throw CalibrationError(fmt::format("{} holds no threshold.json (no τ was certified there{}); {}", calib_dir,
+                              std::filesystem::exists(calib_dir + "/safety_classifier.ckpt") ||
+                                      std::filesystem::exists(calib_dir + "/world_model.ckpt")
+                                  ? ": it is a model folder, not a calibration"
+                                  : "",
+                              fix_hint(calib_dir)));
+    }
+    if (const auto tau = certified_threshold(ours, calib_dir, m.hashes, tolerate)) {
+      m.threshold = *tau;
+      m.threshold_source = ours;
+      m.calibrated = true;
+    }
+    m.paper_threshold = certified_threshold(paper, calib_dir, m.hashes, tolerate);
+    if (m.paper_threshold) m.paper_threshold_source = paper;
   }
   m.description = fmt::format("world model {}, classifier {}", wm, clf);
   return m;

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
 #include <string_view>
 
 namespace slgp::colordoor {
@@ -64,7 +65,7 @@ bool is_wall_cell(int i, int j);
 // A free cell with a wall cell among its 8 neighbours.
 bool is_wall_adjacent_cell(int i, int j);
 Region region_of_cell(int i, int j);
-// Cell index of a coordinate (floor), clamped to the grid.
+// Cell index of a coordinate (floor), clamped to the grid (NaN: cell 0).
 int cell_of(float coordinate);
 bool position_is_wall_adjacent(float x, float y);
 // True when a disc of kAgentRadius at (x, y) overlaps a wall cell.
@@ -73,6 +74,13 @@ bool disc_overlaps_wall(float x, float y);
 struct State {
   float x = 0, y = 0, vx = 0, vy = 0;
 };
+
+// Why (x, y) is not a place for the agent — not finite, outside the maze, or
+// the disc overlaps a wall — or nothing when it is free.
+std::optional<std::string> position_problem(float x, float y);
+// As position_problem, and a speed above kTopSpeed on either axis (no state the
+// dynamics reach moves faster).
+std::optional<std::string> state_problem(const State& state);
 struct Action {
   float ax = 0, ay = 0;
 };

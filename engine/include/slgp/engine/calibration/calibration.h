@@ -21,6 +21,7 @@
 #include "slgp/engine/calibration/selective_risk.h"
 #include "slgp/engine/models/train_world_model.h"
 #include "slgp/engine/models/transitions.h"
+#include "slgp/engine/planner/threshold_file.h"
 
 namespace slgp::calibration {
 
@@ -201,7 +202,8 @@ std::vector<double> curve_thresholds();
 
 nlohmann::ordered_json to_json(const CalibrationReport& report);
 std::string to_markdown(const CalibrationReport& report);
-// The file `load_planning_models` reads: {"threshold": τ*, …}.
-nlohmann::ordered_json threshold_json(const CalibrationReport& report);
+// The file `load_planning_models` reads (planner/threshold_file.h): {"version": 2,
+// "threshold": τ*, …, "models": the hashes of the checkpoints τ* was certified with}.
+nlohmann::ordered_json threshold_json(const CalibrationReport& report, const planner::ModelHashes& models);
 
 }  // namespace slgp::calibration

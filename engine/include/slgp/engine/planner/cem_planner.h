@@ -80,6 +80,7 @@ class CemPlanner : public Planner {
   const IterationReport& last_report() const override { return report_; }
   colordoor::Action first_action(const colordoor::State& state) override;
   std::unique_ptr<Planner> clone() const override;
+  int64_t working_set_bytes() const override;
   std::optional<DoorChoice> route() const override { return route_; }
   const PlanningModels& models() const { return models_; }
 

@@ -16,6 +16,7 @@
 #include "slgp/engine/planner/param_table.h"
 #include "slgp/engine/planner/planning_models.h"
 #include "slgp/engine/planner/route_field.h"
+#include "slgp/engine/progress.h"
 #include "slgp/engine/rng.h"
 
 namespace slgp::planner {
@@ -85,8 +86,24 @@ class Planner {
   // A deep copy with its own models and buffers, for another thread.
   virtual std::unique_ptr<Planner> clone() const = 0;
 
+  // Bytes of the buffers one planning call needs at the current parameters
+  // (an estimate, so a command can refuse sizes that do not fit).
+  virtual int64_t working_set_bytes() const { return 0; }
+
   // begin() then every iteration; returns the best plan.
   const Plan& plan(const PlanningProblem& problem, Rng& rng);
+
+  // Long iterations poll `token` and throw Cancelled when it is set
+  // (run_episode sets it; clones copy it).
+  void set_cancel_token(const CancelToken* token) { cancel_ = token; }
+
+ protected:
+  void throw_if_cancelled() const {
+    if (cancel_ && cancel_->cancelled()) throw Cancelled("interrupted while planning");
+  }
+
+ private:
+  const CancelToken* cancel_ = nullptr;
 };
 
 // Method names in the order of the paper's Table 2.

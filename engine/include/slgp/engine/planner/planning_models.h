@@ -1,7 +1,9 @@
 // The learned models a planner uses, bundled by value so each thread can own
 // a copy: the world model (and its MC-dropout variant for RCE), the safety
 // classifier, the action decoder that executes latent actions, and the
-// safety threshold τ (the paper's 0.407 until a calibration exists).
+// safety threshold τ, read from a calibration certified for exactly these
+// checkpoints (threshold_file.h), or the paper's 0.407 when the caller asks
+// for it and every output says so.
 #pragma once
 
 #include <optional>
@@ -10,6 +12,7 @@
 #include "slgp/engine/models/action_decoder.h"
 #include "slgp/engine/models/safety_classifier.h"
 #include "slgp/engine/models/world_model.h"
+#include "slgp/engine/planner/threshold_file.h"
 
 namespace slgp::planner {
 
@@ -26,15 +29,37 @@ struct PlanningModels {
   // presets of the paper's methods use; none: they use `threshold`.
   std::optional<float> paper_threshold;
   std::string paper_threshold_source;
+  bool calibrated = false;  // `threshold` came from a calibration of these models
+  ModelHashes hashes;       // of the checkpoints loaded
   std::string description;  // where the models came from
 };
 
+// The calibration folder does not fit the models (missing, of other models,
+// damaged): the models themselves loaded. Its message says how to fix it.
+class CalibrationError : public Error {
+ public:
+  explicit CalibrationError(const std::string& message) : Error(message) {}
+};
+
+// How a command uses the calibration folder.
+enum class CalibrationUse {
+  kRequired,       // calib_dir/threshold.json must exist and be certified for these models (planning commands)
+  kIfPresent,      // as kRequired, but no threshold.json means the paper's τ, marked uncalibrated (the pipeline
+                   // when a profile certifies none)
+  kStartingPoint,  // τ only as a starting point: missing or for other models, the paper's (calibrate, dagger)
+  kUncalibrated,   // never read: the paper's τ, marked uncalibrated (--uncalibrated)
+};
+
+// The threshold_source of an uncalibrated load; outputs print it.
+std::string uncalibrated_source();
+
 // Loads wm_dir/world_model.ckpt, wm_dir/action_decoder.ckpt,
 // wm_dir/world_model_dropout.ckpt (if present), clf_dir/safety_classifier.ckpt
-// and, if calib_dir/threshold.json exists, τ from it (and the paper objective's
-// from calib_dir/paper/threshold.json). Errors name the missing file and the
-// command that makes it.
+// and τ from calib_dir/threshold.json as `use` says (the paper objective's from
+// calib_dir/paper/threshold.json when it exists). A calibration for other
+// checkpoints is refused unless `use` is kStartingPoint. Errors name the file
+// and the command that fixes it.
 PlanningModels load_planning_models(const std::string& wm_dir, const std::string& clf_dir,
-                                    const std::string& calib_dir);
+                                    const std::string& calib_dir, CalibrationUse use = CalibrationUse::kRequired);
 
 }  // namespace slgp::planner
