@@ -92,8 +92,8 @@ void check_numeric_options(CLI::App& app) {
       },
       "", "natural");
   for (CLI::Option* option : app.get_options()) {
-    std::string type = option->get_type_name();  // "INT", or "INT:>= 1" with a described validator
-    type = type.substr(0, type.find(':'));
+    std::string type = option->get_type_name();  // "INT", or "INT:>= 1" / "INT in [1 - 9]" with a validator
+    type = type.substr(0, type.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZ"));
     if (type == "FLOAT") option->check(finite);
     else if (type == "INT") option->check(whole);
     else if (type == "UINT") option->check(natural);

@@ -191,9 +191,10 @@ void register_lang_commands(CLI::App& app) {
     cmd->add_option("--lexicon", o->lexicon, "Lexicon JSON (default: bundled assets/language/lexicon.json)");
     cmd->add_option("--seed", o->train.seed, "Seed of corpus draws, demonstrations and training")
         ->capture_default_str();
-    cmd->add_option("--epochs", o->train.epochs, "Maximum epochs")->capture_default_str();
+    cmd->add_option("--epochs", o->train.epochs, "Maximum epochs")->capture_default_str()
+        ->check(CLI::Range(1, 100000));
     cmd->add_option("--patience", o->train.patience, "Early-stopping patience")->capture_default_str();
-    cmd->add_option("--batch", o->train.batch, "Mini-batch size")->capture_default_str();
+    cmd->add_option("--batch", o->train.batch, "Mini-batch size")->capture_default_str()->check(CLI::Range(1, 65536));
     cmd->add_option("--lr", o->train.learning_rate, "Adam learning rate")->capture_default_str();
     cmd->add_option("--anchor-weight", o->train.anchor_weight,
                     "Weight of the prototype anchor added to the InfoNCE loss (0: Eq. 3 alone)")
@@ -211,7 +212,8 @@ void register_lang_commands(CLI::App& app) {
     cmd->add_option("--dimension", o->encoder.dimension, "Hashed feature buckets")->capture_default_str();
     cmd->add_option("--word-weight", o->encoder.word_weight, "Weight of word n-gram features (skeleton: 1)")
         ->capture_default_str();
-    cmd->add_option("--hidden", o->aligner.hidden, "Hidden units of the aligner")->capture_default_str();
+    cmd->add_option("--hidden", o->aligner.hidden, "Hidden units of the aligner")->capture_default_str()
+        ->check(CLI::Range(1, 4096));
     cmd->add_option("--temperature", o->aligner.temperature, "InfoNCE temperature tau_c (cells^2)")
         ->capture_default_str();
     cmd->add_option("--match-radius", o->aligner.match_radius, "Largest accepted distance to a prototype (cells)")

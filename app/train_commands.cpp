@@ -236,14 +236,19 @@ void register_train_commands(CLI::App& app) {
     cmd->add_option("--run", o->run, "Run folder");
     cmd->add_option("--out", o->out, "Output folder (default: RUN/wm)");
     auto& t = o->train;
-    cmd->add_option("--epochs", t.epochs, "Maximum epochs")->capture_default_str();
-    cmd->add_option("--batch", t.batch, "Mini-batch size")->capture_default_str();
-    cmd->add_option("--lr", t.learning_rate, "Adam learning rate")->capture_default_str();
-    cmd->add_option("--kl-weight", t.kl_weight, "Weight of the KL term")->capture_default_str();
-    cmd->add_option("--patience", t.patience, "Early-stopping patience (epochs)")->capture_default_str();
+    cmd->add_option("--epochs", t.epochs, "Maximum epochs")->capture_default_str()->check(CLI::Range(1, 100000));
+    cmd->add_option("--batch", t.batch, "Mini-batch size")->capture_default_str()->check(CLI::Range(1, 65536));
+    cmd->add_option("--lr", t.learning_rate, "Adam learning rate")->capture_default_str()
+        ->check(CLI::Range(1e-9, 1.0));
+    cmd->add_option("--kl-weight", t.kl_weight, "Weight of the KL term")->capture_default_str()
+        ->check(CLI::Range(0.0, 1000.0));
+    cmd->add_option("--patience", t.patience, "Early-stopping patience (epochs)")->capture_default_str()
+        ->check(CLI::Range(1, 100000));
     cmd->add_option("--seed", t.seed, "Seed of initialisation, shuffling and noise")->capture_default_str();
-    cmd->add_option("--hidden", o->model.hidden, "Hidden units per layer")->capture_default_str();
-    cmd->add_option("--latent", o->model.latent, "Latent action dimension")->capture_default_str();
+    cmd->add_option("--hidden", o->model.hidden, "Hidden units per layer")->capture_default_str()
+        ->check(CLI::Range(1, 4096));
+    cmd->add_option("--latent", o->model.latent, "Latent action dimension")->capture_default_str()
+        ->check(CLI::Range(1, 64));
     cmd->add_option("--dropout", o->model.dropout,
                     "Dropout after hidden layers: > 0 trains the MC-dropout variant (RCE) into world_model_dropout.ckpt")
         ->capture_default_str();
@@ -251,8 +256,9 @@ void register_train_commands(CLI::App& app) {
                     "Share of transitions whose actions train the action decoder")
         ->capture_default_str();
     cmd->add_option("--decoder-epochs", o->decoder.epochs, "Maximum epochs of the action decoder")
-        ->capture_default_str();
-    cmd->add_option("--horizon", o->horizon, "Steps of the open-loop rollout error curve")->capture_default_str();
+        ->capture_default_str()->check(CLI::Range(1, 100000));
+    cmd->add_option("--horizon", o->horizon, "Steps of the open-loop rollout error curve")->capture_default_str()
+        ->check(CLI::Range(1, 800));
     cmd->add_flag("--resume", o->resume, "Continue from the saved training state");
     cmd->add_flag("--json", o->json, "Print the metrics as JSON (no per-epoch lines)");
     cmd->callback([o] { run_train_wm(*o); });
@@ -265,11 +271,14 @@ void register_train_commands(CLI::App& app) {
     cmd->add_option("--run", o->run, "Run folder");
     cmd->add_option("--out", o->out, "Output folder (default: RUN/clf)");
     auto& t = o->train;
-    cmd->add_option("--epochs", t.epochs, "Maximum epochs")->capture_default_str();
-    cmd->add_option("--batch", t.batch, "Mini-batch size")->capture_default_str();
-    cmd->add_option("--lr", t.learning_rate, "Adam learning rate")->capture_default_str();
-    cmd->add_option("--patience", t.patience, "Early-stopping patience (epochs)")->capture_default_str();
-    cmd->add_option("--hidden", t.hidden, "Hidden units per layer")->capture_default_str();
+    cmd->add_option("--epochs", t.epochs, "Maximum epochs")->capture_default_str()->check(CLI::Range(1, 100000));
+    cmd->add_option("--batch", t.batch, "Mini-batch size")->capture_default_str()->check(CLI::Range(1, 65536));
+    cmd->add_option("--lr", t.learning_rate, "Adam learning rate")->capture_default_str()
+        ->check(CLI::Range(1e-9, 1.0));
+    cmd->add_option("--patience", t.patience, "Early-stopping patience (epochs)")->capture_default_str()
+        ->check(CLI::Range(1, 100000));
+    cmd->add_option("--hidden", t.hidden, "Hidden units per layer")->capture_default_str()
+        ->check(CLI::Range(1, 4096));
     cmd->add_option("--seed", t.seed, "Seed of initialisation and shuffling")->capture_default_str();
     cmd->add_flag("--no-class-weighting", o->no_class_weighting, "Do not weight the classes");
     cmd->add_flag("--resume", o->resume, "Continue from the saved training state");

@@ -124,6 +124,9 @@ TEST(BadInput, NonFiniteAndMalformedNumbers) {
            {"samplecomplexity --trials 1e12", 1, "--trials expects whole numbers from 1 to 10,000,000 (got 1000000000000)"},
            {"collect --transitions 0 --out '" + dir.file("d.bin") + "'", 1, "must be at least 1 (got 0)"},
            {"collect --transitions 1.5 --out '" + dir.file("d.bin") + "'", 1, "expects a whole decimal number"},
+           {"train-wm --hidden 100000 --data x --out '" + dir.file("wm") + "'", 1, "Value 100000 not in range 1 to 4096"},
+           {"train-clf --batch 0 --data x --wm y --out '" + dir.file("c") + "'", 1, "not in range 1 to 65536"},
+           {"train-lang --hidden 99999 --out '" + dir.file("l") + "'", 1, "not in range 1 to 4096"},
        }) {
     expect_case(c);
   }
