@@ -54,3 +54,5 @@ add_dependencies(reproduce_test slgp)
 # Issue 15: every bad input of the hostile-user report through the real program.
 slgp_add_test(bad_input_test bad_input_test.cpp)
 add_dependencies(bad_input_test slgp)
+slgp_add_test(cli_coverage_test cli_coverage_test.cpp)
+add_dependencies(cli_coverage_test slgp)
