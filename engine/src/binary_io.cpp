@@ -147,7 +147,7 @@ void BinaryReader::require(size_t size, const std::string& field) const {
 
 void BinaryReader::read_bytes(void* out, size_t size) {
   require(size, "header field");
-  std::memcpy(out, bytes_.data() + position_, size);
+  if (size > 0) std::memcpy(out, bytes_.data() + position_, size);  // out may be null for an empty array
   position_ += size;
 }
 

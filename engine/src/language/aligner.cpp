@@ -467,7 +467,12 @@ Aligner Aligner::load_file(const std::string& path) {
 std::optional<Corpus> corpus_of(const Aligner& aligner) {
   const nlohmann::json& meta = aligner.metadata();
   if (!meta.contains("corpus")) return std::nullopt;
-  return parse_corpus(meta.at("corpus").at("templates").get<std::string>(), meta.at("corpus").at("vocabulary"));
+  try {
+    return parse_corpus(meta.at("corpus").at("templates").get<std::string>(), meta.at("corpus").at("vocabulary"));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("the aligner's corpus metadata is damaged ({}); retrain it with `slgp train-lang`",
+                            e.what()));
+  }
 }
 
 nlohmann::json to_json(const AlignerTrainConfig& c) {
