@@ -134,6 +134,26 @@ void BM_GemmChainForwardBackward(benchmark::State& state) {
 }
 BENCHMARK(BM_GemmChainForwardBackward);
 
+// MC-dropout on a hidden layer of the world model for rce's 1,000 columns
+// (N 200 x M 5, 128 units): the mask drawn element by element and applied
+// (Dropout::forward, as prediction did before issue 17's first step) against
+// dropout_in_place (four keeps per 64-bit draw, no mask kept), in one run.
+void BM_McDropout(benchmark::State& state) {
+  const bool in_place = state.range(0) == 1;
+  nn::Matrix y = nn::Matrix::Ones(128, 1000), mask(128, 1000);
+  const nn::Dropout dropout{0.1f, true};
+  Rng rng(3);
+  for (auto _ : state) {
+    if (in_place) nn::dropout_in_place(y, 0.1f, rng);
+    else dropout.forward(y, mask, y, rng);
+    benchmark::DoNotOptimize(y.data());
+    y.setOnes();
+  }
+  state.SetLabel(in_place ? "dropout_in_place" : "sample_mask + apply");
+  state.SetItemsProcessed(state.iterations() * y.size());
+}
+BENCHMARK(BM_McDropout)->Arg(0)->Arg(1);
+
 }  // namespace
 }  // namespace slgp::nn
 

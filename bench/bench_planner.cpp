@@ -25,6 +25,9 @@ planner::PlanningModels random_models() {
   models::StateLatentNetwork decoder(2, 128, 2, norm);
   decoder.net().init(rng);
   m.action_decoder = models::ActionDecoder(decoder);
+  // rce's MC-dropout world model (p = 0.1, as `slgp train-wm --dropout 0.1`).
+  m.dropout_world_model = models::WorldModel(models::WorldModelConfig{.dropout = 0.1f});
+  m.dropout_world_model->init(rng);
   return m;
 }
 
@@ -107,6 +110,20 @@ void BM_MpcSteps(benchmark::State& state, const char* method) {
 }
 BENCHMARK_CAPTURE(BM_MpcSteps, slgp_paper, "slgp_paper")->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_CAPTURE(BM_MpcSteps, slgp, "slgp")->Unit(benchmark::kMillisecond)->Iterations(2);
+
+// One planning call (an MPC step's 5 iterations) from the start, per preset:
+// rce runs M = 5 MC-dropout masks per sample, so its ratio to slgp is the
+// figure of issue 17 (target <= 6x).
+void BM_PlanCall(benchmark::State& state, const char* method) {
+  const planner::PlanningModels models = random_models();
+  const std::unique_ptr<planner::Planner> planner = planner::make_planner(method, models);
+  const planner::PlanningProblem problem{{9.5f, 3.0f, 0.0f, 0.0f}, 9.5f, 15.5f, std::nullopt};
+  Rng rng(5);
+  for (auto _ : state) benchmark::DoNotOptimize(planner->plan(problem, rng).cost);
+}
+BENCHMARK_CAPTURE(BM_PlanCall, slgp_paper, "slgp_paper")->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK_CAPTURE(BM_PlanCall, slgp, "slgp")->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK_CAPTURE(BM_PlanCall, rce, "rce")->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 

@@ -310,6 +310,37 @@ TEST(Dropout, FixedMaskForwardAndGradientCheck) {
   expect_gradients_match(dx, numeric_gradient(loss, x), "Dropout dx");
 }
 
+// MC-dropout at prediction: keeps are Bernoulli(1 - p) to within 2^-17, kept
+// elements are scaled by 1 / (1 - p), every column draws its own, a seed gives
+// the same keeps again, and p = 0 is the identity.
+TEST(Dropout, InPlaceKeepsOneMinusPAndScales) {
+  const float p = 0.1f;
+  Matrix y = Matrix::Ones(128, 2000);
+  Rng rng(11);
+  dropout_in_place(y, p, rng);
+  int64_t kept = 0;
+  for (Eigen::Index i = 0; i < y.size(); ++i) {
+    const float v = y.data()[i];
+    ASSERT_TRUE(v == 0.0f || std::abs(v - 1.0f / (1.0f - p)) < 1e-6f) << v;
+    kept += v != 0.0f;
+  }
+  // 256,000 Bernoulli(0.9) draws: mean 230,400, std 152; 5 std either side.
+  EXPECT_NEAR(static_cast<double>(kept), 0.9 * y.size(), 5 * std::sqrt(0.09 * y.size()));
+  EXPECT_FALSE(y.col(0).isApprox(y.col(1))) << "columns draw their own keeps";
+  Matrix again = Matrix::Ones(128, 2000);
+  Rng same(11);
+  dropout_in_place(again, p, same);
+  EXPECT_TRUE(again == y);
+  Matrix identity = Matrix::Constant(5, 3, 2.0f);
+  dropout_in_place(identity, 0.0f, rng);
+  EXPECT_TRUE((identity.array() == 2.0f).all());
+  // An odd row count (not a multiple of the four keeps per draw) works too.
+  Matrix odd = Matrix::Ones(7, 3000);
+  dropout_in_place(odd, 0.5f, rng);
+  const double kept_half = static_cast<double>((odd.array() != 0.0f).count());
+  EXPECT_NEAR(kept_half, 0.5 * odd.size(), 5 * std::sqrt(0.25 * odd.size()));
+}
+
 TEST(Dropout, MasksAreSeededAndKeepOneMinusP) {
   const Dropout dropout{0.25f, true};
   Matrix mask_a(100, 1000), mask_b(100, 1000), mask_c(100, 1000);

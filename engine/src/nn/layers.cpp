@@ -9,6 +9,7 @@
 
 #include "slgp/engine/nn/layers.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -130,6 +131,26 @@ void Dropout::forward(MatrixRef y, MatrixRef mask, const ConstMatrixRef& x, Rng&
   }
   sample_mask(mask, rng);
   dropout_apply(y, x, mask);
+}
+
+void dropout_in_place(MatrixRef y, float probability, Rng& rng) {
+  assert(probability >= 0.0f && probability < 1.0f);
+  if (probability == 0.0f) return;
+  const float keep_scale = 1.0f / (1.0f - probability);
+  const auto threshold = static_cast<uint32_t>(std::lround(static_cast<double>(probability) * 65536.0));
+  constexpr Eigen::Index kBlock = 256;  // uniforms drawn per pass, on the stack (prediction never allocates)
+  uint16_t uniforms[kBlock];
+  for (Eigen::Index j = 0; j < y.cols(); ++j) {
+    float* column = y.col(j).data();
+    for (Eigen::Index start = 0; start < y.rows(); start += kBlock) {
+      const Eigen::Index m = std::min(kBlock, y.rows() - start);
+      for (Eigen::Index i = 0; i < m; i += 4) {
+        const uint64_t bits = rng.next_u64();
+        for (int k = 0; k < 4; ++k) uniforms[i + k] = static_cast<uint16_t>(bits >> (16 * k));
+      }
+      for (Eigen::Index i = 0; i < m; ++i) column[start + i] *= uniforms[i] >= threshold ? keep_scale : 0.0f;
+    }
+  }
 }
 
 void dropout_apply(MatrixRef y, const ConstMatrixRef& x, const ConstMatrixRef& mask) {

@@ -114,7 +114,6 @@ void Mlp::reserve(int max_batch) {
   for (Matrix& buffer : hidden_grad_) buffer = Matrix::Zero(hidden, max_batch);
   for (Matrix& buffer : predict_hidden_) buffer = Matrix::Zero(hidden, max_batch);
   predict_inverse_std_ = Matrix::Zero(1, max_batch);
-  predict_mask_ = has_dropout ? Matrix::Zero(hidden, max_batch) : Matrix();
 }
 
 void Mlp::check_batch(Eigen::Index rows, Eigen::Index cols, int expected_rows, const char* what) const {
@@ -213,7 +212,6 @@ void Mlp::predict(MatrixRef y, const ConstMatrixRef& x, Rng* mc_dropout_rng) {
 void Mlp::predict_chunk(MatrixRef y, const ConstMatrixRef& x, Rng* mc_dropout_rng) {
   const Eigen::Index n = x.cols();
   const bool use_dropout = mc_dropout_rng != nullptr && config_.dropout > 0.0f;
-  const Dropout dropout{config_.dropout, true};
   // The layer input lives in predict_hidden_[current] (after the first layer).
   // With LayerNorm the Linear output goes to the other buffer, which then holds
   // x̂ while the normalised output overwrites the (consumed) input buffer.
@@ -230,7 +228,7 @@ void Mlp::predict_chunk(MatrixRef y, const ConstMatrixRef& x, Rng* mc_dropout_rn
     }
     MatrixRef activation = predict_hidden_[current].leftCols(n);
     relu_forward(activation, activation);
-    if (use_dropout) dropout.forward(activation, predict_mask_.leftCols(n), activation, *mc_dropout_rng);
+    if (use_dropout) dropout_in_place(activation, config_.dropout, *mc_dropout_rng);
   }
   const ConstMatrixRef last_input =
       config_.hidden_layers == 0 ? x : ConstMatrixRef(predict_hidden_[current].leftCols(n));

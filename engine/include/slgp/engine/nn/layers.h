@@ -94,4 +94,11 @@ void dropout_apply(MatrixRef y, const ConstMatrixRef& x, const ConstMatrixRef& m
 // dx = dy * mask. dx may be the same buffer as dy.
 void dropout_backward(MatrixRef dx, const ConstMatrixRef& dy, const ConstMatrixRef& mask);
 
+// MC-dropout at prediction time, where no mask is kept: y *= keep / (1 - p)
+// in place with fresh keeps, column by column. Each 64-bit draw gives four
+// 16-bit uniforms u, kept when u >= round(p 2^16), so p is used to within
+// 2^-17 (0.1 acts as 0.100006) at a quarter of the draws of sample_mask, in a
+// loop the compiler vectorises.
+void dropout_in_place(MatrixRef y, float probability, Rng& rng);
+
 }  // namespace slgp::nn

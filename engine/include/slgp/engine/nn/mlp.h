@@ -114,7 +114,6 @@ class Mlp {
   Matrix hidden_grad_[2];             // (H, B): gradients, alternating between layers
   Matrix predict_hidden_[2];          // (H, B): predict()'s activations, alternating
   Matrix predict_inverse_std_;        // (1, B)
-  Matrix predict_mask_;               // (H, B): only when config_.dropout > 0
 };
 
 }  // namespace slgp::nn
