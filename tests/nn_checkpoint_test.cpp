@@ -13,6 +13,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "nn_test_util.h"
 #include "slgp/engine/error.h"
@@ -194,6 +195,20 @@ TEST(Checkpoint, AdamRoundTripResumesIdentically) {
     ADD_FAILURE() << "loading Adam state for different parameters did not throw";
   } catch (const Error& error) {
     EXPECT_THAT(error.what(), AllOf(HasSubstr("optimizer state 'optimizer'"), HasSubstr("parameters")));
+  }
+}
+
+// A network config whose integers are floats far outside int (a fuzz finding:
+// nlohmann's get<int>() casts them, which is undefined) is a clear error.
+TEST(Checkpoint, ConfigIntegersAreCheckedBeforeConversion) {
+  const nlohmann::json good = {{"input", 4}, {"hidden", 8}, {"output", 1}, {"hidden_layers", 2},
+                               {"layer_norm", true}, {"dropout", 0.0}};
+  EXPECT_EQ(good.get<MlpConfig>().hidden, 8);
+  for (const nlohmann::json& bad : {nlohmann::json(4.18447e20), nlohmann::json(-3), nlohmann::json(2.5),
+                                    nlohmann::json(uint64_t{1} << 40), nlohmann::json("8")}) {
+    nlohmann::json config = good;
+    config["hidden"] = bad;
+    EXPECT_THROW(config.get<MlpConfig>(), Error) << bad.dump();
   }
 }
 

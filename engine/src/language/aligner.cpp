@@ -10,6 +10,7 @@
 #include "slgp/engine/error.h"
 #include "slgp/engine/nn/adam.h"
 #include "slgp/engine/nn/checkpoint.h"
+#include "slgp/engine/json_number.h"
 
 namespace slgp::language {
 namespace {
@@ -231,8 +232,8 @@ nlohmann::json to_json(const AlignerConfig& c) {
 AlignerConfig aligner_config_from_json(const nlohmann::json& json) {
   AlignerConfig c;
   try {
-    c.hidden = json.at("hidden").get<int>();
-    c.hidden_layers = json.at("hidden_layers").get<int>();
+    c.hidden = json_count(json.at("hidden"), "hidden");
+    c.hidden_layers = json_count(json.at("hidden_layers"), "hidden_layers");
     c.temperature = json.at("temperature").get<float>();
     c.match_radius = json.at("match_radius").get<float>();
     c.signature_center = json.at("signature_center").get<float>();

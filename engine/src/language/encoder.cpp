@@ -7,6 +7,7 @@
 
 #include "slgp/engine/binary_io.h"
 #include "slgp/engine/error.h"
+#include "slgp/engine/json_number.h"
 
 namespace slgp::language {
 namespace {
@@ -27,9 +28,9 @@ nlohmann::json to_json(const EncoderConfig& c) {
 EncoderConfig encoder_config_from_json(const nlohmann::json& json) {
   EncoderConfig c;
   try {
-    c.dimension = json.at("dimension").get<int>();
+    c.dimension = json_count(json.at("dimension"), "dimension");
     c.hash_seed = json.at("hash_seed").get<uint64_t>();
-    c.features_version = json.at("features_version").get<int>();
+    c.features_version = json_count(json.at("features_version"), "features_version");
     c.word_weight = json.at("word_weight").get<float>();
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("encoder configuration: {}", e.what()));

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "slgp/engine/error.h"
+#include "slgp/engine/json_number.h"
 
 namespace slgp::models {
 
@@ -31,13 +32,13 @@ nlohmann::json to_json(const TrainingHistory& h) {
 TrainingHistory history_from_json(const nlohmann::json& j) {
   TrainingHistory h;
   for (const auto& e : j.at("epochs")) {
-    h.epochs.push_back({e.at("epoch").get<int>(), e.at("train_loss").get<double>(),
+    h.epochs.push_back({json_count(e.at("epoch"), "epoch"), e.at("train_loss").get<double>(),
                         e.at("validation_loss").get<double>(), e.at("seconds").get<double>(),
                         e.at("samples_per_second").get<double>(), e.at("improved").get<bool>()});
   }
-  h.best_epoch = j.at("best_epoch").get<int>();
+  h.best_epoch = json_count(j.at("best_epoch"), "best_epoch");
   h.best_validation_loss = j.at("best_validation_loss").get<double>();
-  h.epochs_since_best = j.at("epochs_since_best").get<int>();
+  h.epochs_since_best = json_count(j.at("epochs_since_best"), "epochs_since_best");
   h.stopped_early = j.at("stopped_early").get<bool>();
   h.training_seconds = j.at("training_seconds").get<double>();
   return h;

@@ -7,6 +7,7 @@
 
 #include "slgp/engine/error.h"
 #include "slgp/engine/nn/checkpoint.h"
+#include "slgp/engine/json_number.h"
 
 namespace slgp::models {
 
@@ -16,8 +17,8 @@ void to_json(nlohmann::json& j, const WorldModelConfig& c) {
 
 void from_json(const nlohmann::json& j, WorldModelConfig& c) {
   try {
-    c.hidden = j.at("hidden").get<int>();
-    c.latent = j.at("latent").get<int>();
+    c.hidden = json_count(j.at("hidden"), "hidden");
+    c.latent = json_count(j.at("latent"), "latent");
     c.dropout = j.at("dropout").get<float>();
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("world model config is incomplete: {}", e.what()));

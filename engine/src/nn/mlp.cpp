@@ -16,6 +16,7 @@
 
 #include "slgp/engine/error.h"
 #include "slgp/engine/nn/checkpoint.h"
+#include "slgp/engine/json_number.h"
 
 namespace slgp::nn {
 namespace {
@@ -66,10 +67,10 @@ void from_json(const nlohmann::json& json, MlpConfig& config) {
     return json.at(key);
   };
   try {
-    config.input = field("input").get<int>();
-    config.hidden = field("hidden").get<int>();
-    config.output = field("output").get<int>();
-    config.hidden_layers = field("hidden_layers").get<int>();
+    config.input = json_count(field("input"), "input");
+    config.hidden = json_count(field("hidden"), "hidden");
+    config.output = json_count(field("output"), "output");
+    config.hidden_layers = json_count(field("hidden_layers"), "hidden_layers");
     config.layer_norm = field("layer_norm").get<bool>();
     config.dropout = field("dropout").get<float>();
   } catch (const nlohmann::json::exception& error) {
