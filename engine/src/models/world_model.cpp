@@ -26,7 +26,9 @@ void from_json(const nlohmann::json& j, WorldModelConfig& c) {
 }
 
 WorldModel::WorldModel(const WorldModelConfig& config) : config_(config) {
-  if (config.hidden <= 0 || config.latent <= 0 || config.dropout < 0.0f || config.dropout >= 1.0f) {
+  // Upper bounds as the CLI's (train-wm --hidden, --latent): a damaged checkpoint cannot ask for overflowing sizes.
+  if (config.hidden <= 0 || config.hidden > 4096 || config.latent <= 0 || config.latent > 64 ||
+      !(config.dropout >= 0.0f && config.dropout < 1.0f)) {
     throw Error(fmt::format("invalid world model config: hidden {} latent {} dropout {}", config.hidden,
                             config.latent, config.dropout));
   }

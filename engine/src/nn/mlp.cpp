@@ -25,10 +25,14 @@ void validate(const MlpConfig& config) {
   const auto require = [](bool ok, const std::string& problem) {
     if (!ok) throw Error(fmt::format("invalid network config: {}", problem));
   };
-  require(config.input >= 1, fmt::format("input must be at least 1 (got {})", config.input));
-  require(config.output >= 1, fmt::format("output must be at least 1 (got {})", config.output));
-  require(config.hidden >= 1, fmt::format("hidden must be at least 1 (got {})", config.hidden));
-  require(config.hidden_layers >= 0, fmt::format("hidden_layers must be at least 0 (got {})", config.hidden_layers));
+  // Upper bounds keep every size product inside int64 (a damaged checkpoint may ask for anything).
+  require(config.input >= 1 && config.input <= 65536, fmt::format("input must be in [1, 65536] (got {})", config.input));
+  require(config.output >= 1 && config.output <= 65536,
+          fmt::format("output must be in [1, 65536] (got {})", config.output));
+  require(config.hidden >= 1 && config.hidden <= 65536,
+          fmt::format("hidden must be in [1, 65536] (got {})", config.hidden));
+  require(config.hidden_layers >= 0 && config.hidden_layers <= 64,
+          fmt::format("hidden_layers must be in [0, 64] (got {})", config.hidden_layers));
   require(config.dropout >= 0.0f && config.dropout < 1.0f,
           fmt::format("dropout must be in [0, 1) (got {})", config.dropout));
 }
