@@ -9,6 +9,7 @@
 
 #include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
+#include "slgp/engine/json_number.h"
 
 namespace slgp::language {
 namespace {
@@ -40,7 +41,7 @@ std::vector<std::string> split_words(const std::string& text) {
 Lexicon Lexicon::from_json(const nlohmann::json& json) {
   if (!json.is_object()) throw Error("lexicon: expected a JSON object");
   Lexicon lexicon;
-  lexicon.version_ = json.value("version", 1);
+  lexicon.version_ = json.contains("version") ? json_count(json.at("version"), "lexicon version") : 1;
   lexicon.colors_ = string_list(json, "colors");
   lexicon.unknown_colors_ = string_list(json, "unknown_colors");
   lexicon.door_words_ = string_list(json, "door_words");

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "slgp/engine/json_number.h"
 #include "slgp/engine/models/world_model.h"
 #include "slgp/engine/nn/checkpoint.h"
 
@@ -55,7 +56,16 @@ void StateLatentNetwork::save_file(const std::string& path, const std::string& k
 StateLatentNetwork StateLatentNetwork::from_checkpoint(const nn::Checkpoint& checkpoint) {
   if (!checkpoint.metadata.contains("network")) checkpoint.fail("no network description in the metadata");
   const nn::MlpConfig config = nn::Mlp::saved_config(checkpoint, "net");
-  const int latent = checkpoint.metadata["network"].value("latent", 0);
+  const nlohmann::json& description = checkpoint.metadata["network"];
+  if (!description.is_object() || !description.contains("latent")) {
+    checkpoint.fail("the network description has no latent size");
+  }
+  int latent = 0;
+  try {
+    latent = json_count(description.at("latent"), "latent");  // a float or huge number is an error, not a cast
+  } catch (const Error& e) {
+    checkpoint.fail(e.what());
+  }
   if (config.input != kStateDim + latent) {
     checkpoint.fail("its network input does not match a 4-dimensional state and its latent size; " +
                     checkpoint.retrain_hint());
