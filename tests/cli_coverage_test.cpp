@@ -94,8 +94,13 @@ TEST(CliCoverage, InterruptedTrainingResumesWhereItStopped) {
 TEST(CliCoverage, InterruptedPipelineKeepsFinishedPhasesAndResumes) {
   test::TempDir dir;
   const std::string out = quoted(dir.file("r"));
-  const auto interrupted =
-      test::run_slgp_with_shell_prefix("timeout --preserve-status -s INT 6", "reproduce --quick --seeds 1 --out " + out);
+  // SIGINT once the world model's phase is done (not after a fixed time, which
+  // a loaded machine may spend before the first phase ends).
+  const std::string marker = dir.file("r/seed-1/phases/wm.json");
+  const auto interrupted = test::run_shell(
+      "{ '" + std::string(SLGP_SLGP_EXE) + "' reproduce --quick --seeds 1 --out " + out +
+      " 2>&1 & pid=$!; for i in $(seq 1200); do [ -e '" + marker + "' ] && break; sleep 0.1; done; kill -INT $pid; "
+      "wait $pid; }");
   ASSERT_EQ(interrupted.exit_code, 130) << interrupted.output;
   EXPECT_NE(interrupted.output.find("interrupted"), std::string::npos) << interrupted.output;
   const auto resumed = run_slgp("reproduce --quick --seeds 1 --out " + out);
