@@ -26,6 +26,7 @@ struct TrainWmOptions {
   models::WorldModelTrainConfig train;
   models::ActionDecoderTrainConfig decoder;
   int horizon = 30;
+  int threads = 0;  // gradient-shard workers, 0: every core
   bool resume = false, json = false;
 };
 // Trains the world model (the dropout variant when model.dropout > 0), then
@@ -35,6 +36,7 @@ void run_train_wm(const TrainWmOptions& options);
 struct TrainClfOptions {
   std::string data, run, wm, out;
   models::ClassifierTrainConfig train;
+  int threads = 0;  // gradient-shard workers, 0: every core
   bool no_class_weighting = false, resume = false, json = false;
 };
 // Trains the safety classifier; writes OUT/metrics.json last.

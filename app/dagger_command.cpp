@@ -112,6 +112,7 @@ json run_round(const DaggerOptions& o, int round, const std::string& out, const 
   t.wm = o.models.wm_dir();
   t.out = dir + "/clf";
   t.train = o.train;
+  t.threads = o.threads;
   t.resume = fs::exists(t.out + "/safety_classifier_training.ckpt");
   t.json = o.json;
   run_train_clf(t);

@@ -98,7 +98,9 @@ void run_train_wm(const TrainWmOptions& o) {
   Rng init_rng = Rng::stream(o.train.seed, 0);
   model.init(init_rng);
   model.fit_normalizers(view);
-  models::WorldModelTrainer trainer(model, view, o.train, best_path, state_path, provenance);
+  models::WorldModelTrainConfig train = o.train;
+  train.threads = resolve_threads(o.threads);
+  models::WorldModelTrainer trainer(model, view, train, best_path, state_path, provenance);
   models::TrainingHistory history;
   if (o.resume) {
     history = trainer.resume(state_path);
@@ -147,6 +149,7 @@ void run_train_wm(const TrainWmOptions& o) {
   if (!dropout_variant) {
     models::ActionDecoderTrainConfig decoder = o.decoder;
     decoder.seed = o.train.seed;
+    decoder.threads = train.threads;
     const models::ActionDecoderTrainingResult d = models::train_action_decoder(
         best, view, decoder, decoder_path, provenance, nullptr, &interrupt_token(), o.horizon);
     if (d.history.interrupted) {
@@ -184,6 +187,7 @@ void run_train_clf(const TrainClfOptions& o) {
     throw Error(fmt::format("--resume: there is no training state {} to resume from", state_path));
   }
   models::ClassifierTrainConfig config = o.train;
+  config.threads = resolve_threads(o.threads);
   config.class_weighting = !o.no_class_weighting;
   const data::Dataset dataset = data::load_dataset(data_path);
   const models::TransitionView view = data::view(dataset);
@@ -259,6 +263,9 @@ void register_train_commands(CLI::App& app) {
         ->capture_default_str()->check(CLI::Range(1, 100000));
     cmd->add_option("--horizon", o->horizon, "Steps of the open-loop rollout error curve")->capture_default_str()
         ->check(CLI::Range(1, 800));
+    cmd->add_option("--threads", o->threads,
+                    "Workers for the gradient shards (0: every core); the trained model does not depend on it")
+        ->capture_default_str();
     cmd->add_flag("--resume", o->resume, "Continue from the saved training state");
     cmd->add_flag("--json", o->json, "Print the metrics as JSON (no per-epoch lines)");
     cmd->callback([o] { run_train_wm(*o); });
@@ -280,6 +287,9 @@ void register_train_commands(CLI::App& app) {
     cmd->add_option("--hidden", t.hidden, "Hidden units per layer")->capture_default_str()
         ->check(CLI::Range(1, 4096));
     cmd->add_option("--seed", t.seed, "Seed of initialisation and shuffling")->capture_default_str();
+    cmd->add_option("--threads", o->threads,
+                    "Workers for the gradient shards (0: every core); the trained model does not depend on it")
+        ->capture_default_str();
     cmd->add_flag("--no-class-weighting", o->no_class_weighting, "Do not weight the classes");
     cmd->add_flag("--resume", o->resume, "Continue from the saved training state");
     cmd->add_flag("--json", o->json, "Print the metrics as JSON");

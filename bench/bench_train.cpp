@@ -1,8 +1,10 @@
 // Training throughput: one epoch of the world model (encoder + decoder, batch
-// 256) and of the safety classifier over 1M random-policy transitions, on one
-// core (rates from CPU time, which a shared machine inflates less than wall
-// time), with the achieved GFLOP/s (3 × the forward FLOPs of the Linear layers
-// per sample, as in bench_mlp) so it can be read against the GEMM figure.
+// 256) and of the safety classifier over 1M random-policy transitions, at 1
+// and 2 threads (the argument: gradient-shard workers, data_parallel.h), with
+// the achieved GFLOP/s (3 × the forward FLOPs of the Linear layers per
+// sample, as in bench_mlp) so it can be read against the GEMM figure. Wall
+// time (UseRealTime), since the point of the threads is the wall time; the
+// 1-thread row is the reference for the 2-thread one in the same run.
 #include <benchmark/benchmark.h>
 
 #include "slgp/data/collect.h"
@@ -30,7 +32,8 @@ void BM_WorldModelEpoch1M(benchmark::State& state) {
   Rng rng(0);
   model.init(rng);
   model.fit_normalizers(view);
-  models::WorldModelTrainer trainer(model, view, models::WorldModelTrainConfig{}, "", "");
+  models::WorldModelTrainer trainer(model, view, models::WorldModelTrainConfig{.threads = static_cast<int>(state.range(0))},
+                                    "", "");
   int epoch = 0;
   for (auto _ : state) benchmark::DoNotOptimize(trainer.train_epoch(++epoch, nullptr, nullptr));
   const double flops_per_sample =
@@ -42,7 +45,7 @@ void BM_WorldModelEpoch1M(benchmark::State& state) {
   state.counters["s_per_1M_samples"] = benchmark::Counter(samples / 1e6, benchmark::Counter::kIsRate |
                                                                               benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_WorldModelEpoch1M)->Unit(benchmark::kSecond)->Iterations(2);
+BENCHMARK(BM_WorldModelEpoch1M)->Unit(benchmark::kSecond)->Iterations(2)->Arg(1)->Arg(2)->UseRealTime();
 
 void BM_ClassifierEpoch1M(benchmark::State& state) {
   const models::TransitionView view = data::view(dataset());
@@ -52,7 +55,8 @@ void BM_ClassifierEpoch1M(benchmark::State& state) {
   const Eigen::Index n = view.train_count;
   nn::Matrix inputs = nn::Matrix::Random(6, n), targets(1, n);
   for (Eigen::Index i = 0; i < n; ++i) targets(0, i) = view.safe[i];
-  models::SupervisedTrainer trainer(net, models::SupervisedLoss::kWeightedBce, {}, inputs, targets,
+  models::SupervisedTrainer trainer(net, models::SupervisedLoss::kWeightedBce,
+                                    {.threads = static_cast<int>(state.range(0))}, inputs, targets,
                                     inputs.leftCols(1000), targets.leftCols(1000), nullptr, nullptr);
   int epoch = 0;
   for (auto _ : state) benchmark::DoNotOptimize(trainer.train_epoch(++epoch, nullptr, nullptr));
@@ -61,7 +65,7 @@ void BM_ClassifierEpoch1M(benchmark::State& state) {
   state.counters["GFLOP/s"] = benchmark::Counter(samples * 3.0 * net.flops_per_sample() * 1e-9,
                                                  benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_ClassifierEpoch1M)->Unit(benchmark::kSecond)->Iterations(2);
+BENCHMARK(BM_ClassifierEpoch1M)->Unit(benchmark::kSecond)->Iterations(2)->Arg(1)->Arg(2)->UseRealTime();
 
 }  // namespace
 

@@ -2,12 +2,14 @@
 # Knows nothing of terminals, GL or the command line.
 add_library(slgp_engine
   src/rng.cpp
+  src/parallel.cpp
   src/binary_io.cpp
   src/colordoor.cpp
   src/nn/layers.cpp
   src/nn/losses.cpp
   src/nn/adam.cpp
   src/nn/mlp.cpp
+  src/nn/data_parallel.cpp
   src/nn/checkpoint.cpp
   src/models/normalizer.cpp
   src/models/world_model.cpp

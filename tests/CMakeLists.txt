@@ -23,6 +23,7 @@ function(slgp_add_test name)
 endfunction()
 
 slgp_add_test(rng_test rng_test.cpp)
+slgp_add_test(parallel_test parallel_test.cpp)
 slgp_add_test(binary_io_test binary_io_test.cpp)
 slgp_add_test(colordoor_test colordoor_test.cpp)
 slgp_add_test(dataset_test dataset_test.cpp)

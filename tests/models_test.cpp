@@ -251,6 +251,61 @@ TEST(SafetyClassifier, ResumedTrainingEqualsUninterruptedTraining) {
   EXPECT_EQ(pa, pb);
 }
 
+// Data-parallel training (gradient shards, data_parallel.h): one thread,
+// two or four give bit-identical models, for the plain world model, the
+// MC-dropout one (dropout masks drawn per shard) and the classifier.
+TEST(DataParallelTraining, WorldModelIsTheSameAtAnyThreadCount) {
+  const auto view = data::view(small_dataset());
+  for (const float dropout : {0.0f, 0.1f}) {
+    std::vector<std::vector<nn::Matrix>> weights;
+    for (const int threads : {1, 2, 4}) {
+      WorldModel model(WorldModelConfig{.dropout = dropout});
+      Rng rng = Rng::stream(3, 0);
+      model.init(rng);
+      model.fit_normalizers(view);
+      WorldModelTrainConfig config = fast_config();
+      config.threads = threads;
+      config.batch = 250;  // shards of unequal size (63, 63, 62, 62) and a short last batch
+      WorldModelTrainer trainer(model, view, config, "", "");
+      run_training(trainer, {}, {.max_epochs = 1, .patience = 20}, nullptr, nullptr, nullptr);
+      std::vector<nn::Matrix> w;
+      for (const nn::Parameter* p : model.parameters()) w.push_back(p->value);
+      weights.push_back(w);
+    }
+    for (size_t t = 1; t < weights.size(); ++t) {
+      ASSERT_EQ(weights[t].size(), weights[0].size());
+      for (size_t i = 0; i < weights[0].size(); ++i) {
+        EXPECT_EQ(weights[t][i], weights[0][i]) << "dropout " << dropout << ", parameter " << i;
+      }
+    }
+    // And training moved the weights (the comparison is not of untouched models).
+    WorldModel untouched(WorldModelConfig{.dropout = dropout});
+    Rng rng = Rng::stream(3, 0);
+    untouched.init(rng);
+    EXPECT_NE(untouched.parameters()[0]->value, weights[0][0]);
+  }
+}
+
+TEST(DataParallelTraining, ClassifierIsTheSameAtAnyThreadCount) {
+  const auto view = data::view(small_dataset());
+  WorldModel model = trained().model;
+  nn::Matrix z(2, 64);
+  model.encode_mean(z, view.states().leftCols(64), view.next_states().leftCols(64));
+  std::vector<nn::Matrix> predictions;
+  for (const int threads : {1, 3}) {
+    test::TempDir dir;
+    ClassifierTrainConfig config;
+    config.epochs = 1;
+    config.threads = threads;
+    train_safety_classifier(model, view, config, dir.file("clf.ckpt"), "", false, {}, nullptr, nullptr, nullptr);
+    SafetyClassifier c = SafetyClassifier::load_file(dir.file("clf.ckpt"));
+    nn::Matrix p(1, 64);
+    c.probability_safe(p, view.states().leftCols(64), z);
+    predictions.push_back(p);
+  }
+  EXPECT_EQ(predictions[0], predictions[1]);
+}
+
 TEST(ClassifierMetrics, HandComputedValues) {
   // Scores and labels (1 = safe): AUC counts the 8 safe/unsafe pairs.
   const std::vector<float> p = {0.9f, 0.8f, 0.3f, 0.6f, 0.2f, 0.55f};

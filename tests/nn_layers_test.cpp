@@ -217,6 +217,28 @@ TEST(LayerNorm, InPlaceMatchesSeparateBuffers) {
   EXPECT_TRUE(grad.isApprox(dx));
 }
 
+// The fused inference pass gives bit for bit what forward() then ReLU give,
+// in place too, at the planner's width (so planning results do not move).
+TEST(LayerNorm, FusedInferenceEqualsForwardThenRelu) {
+  Rng rng(9);
+  for (const int features : {6, 128, 131}) {
+    LayerNorm norm(features);
+    norm.gain.value = random_matrix(features, 1, rng);
+    norm.bias.value = random_matrix(features, 1, rng);
+    const Matrix x = random_matrix(features, 37, rng, 3.0f);
+    Matrix y(features, 37), normalized(features, 37), inverse_std(1, 37);
+    norm.forward(y, normalized, inverse_std, x);
+    relu_forward(y, y);
+    Matrix fused(features, 37);
+    norm.forward_relu(fused, x);
+    EXPECT_EQ(fused, y) << features << " features";
+    Matrix in_place = x;
+    norm.forward_relu(in_place, in_place);
+    EXPECT_EQ(in_place, y) << features << " features, in place";
+    EXPECT_GT((y.array() == 0.0f).count(), 0);  // the ReLU did cut something
+  }
+}
+
 TEST(LayerNorm, BackwardAccumulatesParameterGradients) {
   Rng rng(9);
   LayerNorm norm(4);

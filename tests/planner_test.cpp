@@ -299,5 +299,41 @@ TEST(Evaluation, SameNumbersAtAnyThreadCount) {
   EXPECT_NE(random_goal_episodes(4, 8)[2].goal_x, specs[2].goal_x);
 }
 
+// Several jobs in one pool (the pipeline's tables and ablation cells) give
+// each job what it gives alone, at any thread count, and report each job once.
+TEST(Evaluation, JobsInOnePoolGiveWhatEachGivesAlone) {
+  auto oracle = make_planner("mpc_oracle", tiny_models());
+  oracle->params().set("samples", "30");
+  oracle->params().set("elites", "5");
+  auto random = make_planner("random", tiny_models());
+  const std::vector<EpisodeJob> jobs = {{oracle.get(), random_goal_episodes(3, 7), 7},
+                                        {random.get(), random_goal_episodes(2, 9), 9},
+                                        {oracle.get(), random_goal_episodes(2, 11), 11}};
+  for (const int threads : {1, 3}) {
+    std::vector<int> reported(jobs.size(), 0);
+    int64_t last_done = 0, last_total = 0;
+    const auto all = evaluate_episode_jobs(
+        jobs, threads, 40, [&](int64_t done, int64_t total) { last_done = done, last_total = total; }, nullptr,
+        [&](size_t j, const std::vector<EpisodeResult>& r) {
+          ++reported[j];
+          EXPECT_EQ(r.size(), jobs[j].specs.size());
+        });
+    EXPECT_EQ(last_done, 7);
+    EXPECT_EQ(last_total, 7);
+    ASSERT_EQ(all.size(), jobs.size());
+    for (size_t j = 0; j < jobs.size(); ++j) {
+      EXPECT_EQ(reported[j], 1) << "job " << j;
+      const auto alone = evaluate_episodes(*jobs[j].prototype, jobs[j].specs, jobs[j].seed, 1, 40);
+      ASSERT_EQ(all[j].size(), alone.size());
+      for (size_t i = 0; i < alone.size(); ++i) {
+        EXPECT_EQ(all[j][i].steps, alone[i].steps) << "job " << j << " episode " << i << ", " << threads << " threads";
+        EXPECT_EQ(all[j][i].path.back().x, alone[i].path.back().x);
+        EXPECT_EQ(all[j][i].path.back().y, alone[i].path.back().y);
+        EXPECT_GT(all[j][i].seconds, 0.0);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace slgp::planner

@@ -7,7 +7,10 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <thread>
+#include <functional>
+#include <numeric>
+
+#include <sys/resource.h>
 
 #include <fmt/format.h>
 
@@ -22,6 +25,7 @@
 #include "slgp/engine/language/route_episodes.h"
 #include "slgp/engine/planner/episode.h"
 #include "slgp/engine/planner/planner.h"
+#include "slgp/engine/parallel.h"
 #include "slgp/engine/progress.h"
 #include "slgp/engine/rng.h"
 
@@ -36,30 +40,12 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// Relative cost of each phase, used only for the ETA; the measured speed of
-// finished phases rescales them. Full: seconds of the seed-42 run on the
-// 2-core machine (docs/BENCHMARKS.md; dagger estimated from the calibrate
-// phase's steps per second); quick: seconds of a quick run.
-double phase_weight(const std::string& profile, const std::string& phase) {
-  struct Weight {
-    const char* phase;
-    double quick, full;
-  };
-  static const Weight kWeights[] = {
-      {"collect", 0.3, 1},      {"wm", 1, 380},           {"wm_dropout", 1, 750},     {"clf", 1, 200},
-      {"lang", 3, 40},          {"calibrate", 4, 1530},   {"calibrate_paper", 4, 1530},
-      {"samplecomplexity", 0.2, 1},                         {"evaluate", 6, 1790},
-      {"routes", 10, 690},      {"safemass", 1, 1},       {"ablations", 12, 990},
-      {"dagger", 5, 3500},
-  };
-  for (const Weight& w : kWeights) {
-    if (phase == w.phase) return profile == "quick" ? w.quick : w.full;
-  }
-  return 1;
-}
-
-int thread_count(int requested) {
-  return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+// CPU seconds (user + system) of this process and its threads so far.
+double process_cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return sec(usage.ru_utime) + sec(usage.ru_stime);
 }
 
 void check_cancelled() {
@@ -112,38 +98,84 @@ std::pair<std::vector<language::RouteEpisode>, uint64_t> draw_route_episodes(con
                           seed_dir, last_error, marker_path(seed_dir, "lang")));
 }
 
+// One method of a table (or one ablation cell) with its episodes.
+struct MethodRun {
+  std::string method;
+  std::unique_ptr<planner::Planner> planner;
+  std::vector<planner::EpisodeSpec> specs;
+};
+
+MethodRun method_run(const std::string& method, const planner::PlanningModels& models,
+                     const std::vector<std::string>& profile_settings, const std::vector<std::string>& extra,
+                     const std::vector<planner::EpisodeSpec>& plain,
+                     const std::vector<language::RouteEpisode>* routes) {
+  return {method, make_configured(method, models, profile_settings, extra),
+          routes ? language::specs_for_method(*routes, planner::method_uses_language(method)) : plain};
+}
+
+// A method's entry of an evaluation file: its summary, parameters, the
+// seconds its episodes took (summed over the workers) and every episode.
+json method_report(const MethodRun& run, const std::vector<planner::EpisodeResult>& results, bool routes,
+                   bool with_paths) {
+  const planner::MethodSummary s = planner::summarize(run.method, results);
+  json m = json(planner::to_json(s));
+  m["params"] = json(run.planner->params().to_json());
+  double episode_seconds = 0;
+  for (const auto& r : results) episode_seconds += r.seconds;
+  m["episode_seconds"] = episode_seconds;
+  m["results"] = json::array();
+  for (const auto& r : results) m["results"].push_back(json(planner::to_json(r, with_paths)));
+  if (routes) m["confusion"] = json(language::to_json(language::route_confusion(results)));
+  return m;
+}
+
+void print_method_line(const json& m, const std::string& name) {
+  const double route = m["route_accuracy"].is_number() ? m["route_accuracy"].get<double>() : -1.0;
+  fmt::print("    {:<15} success {:>4.0f}%  goal {:>6.2f}  wall {:>5.1f}%{}  ({} of episodes)\n", name, 100 * m["success_rate"].get<double>(),
+             m["goal_distance"]["mean"].get<double>(), 100 * m["wall_contact"]["mean"].get<double>(),
+             route >= 0 ? fmt::format("  route {:>4.0f}%", 100 * route) : std::string(),
+             format_duration(m["episode_seconds"].get<double>()));
+  std::fflush(stdout);
+}
+
+// Runs every episode of every run in one pool (no core waits on one method's
+// slowest episode) and calls `on_done` with each run's results as soon as its
+// last episode finishes (one call at a time). Every run's episode i draws from
+// Rng::stream(seed, i), as a run on its own would.
+void run_methods(const std::vector<MethodRun>& runs, uint64_t seed, int threads, int max_steps,
+                 const std::string& label,
+                 const std::function<void(size_t, const std::vector<planner::EpisodeResult>&)>& on_done) {
+  std::vector<planner::EpisodeJob> jobs;
+  for (const MethodRun& r : runs) jobs.push_back({r.planner.get(), r.specs, seed});
+  ProgressBar bar(label, "episodes");
+  try {
+    planner::evaluate_episode_jobs(jobs, threads, max_steps, bar.callback(), &interrupt_token(), on_done);
+  } catch (const Cancelled&) {
+    bar.finish();
+    throw Cancelled(fmt::format("interrupted while evaluating ({})", label));
+  }
+  bar.finish();
+  if (interrupt_token().cancelled()) throw Cancelled(fmt::format("interrupted while evaluating ({})", label));
+}
+
 // Runs `methods` on the episodes and returns {"methods": [summary + results
 // (+ confusion)]}. Route episodes give methods that follow instructions the
 // lateral targets; `plain` is used when `routes` is null.
 json evaluate_methods(const planner::PlanningModels& models, const std::vector<std::string>& methods,
-                      const std::vector<std::string>& profile_settings, const std::vector<std::string>& extra,
+                      const std::vector<std::string>& profile_settings,
                       const std::vector<planner::EpisodeSpec>& plain,
                       const std::vector<language::RouteEpisode>* routes, uint64_t seed, int threads, int max_steps,
                       bool with_paths, const std::string& label) {
+  std::vector<MethodRun> runs;
+  for (const std::string& method : methods) runs.push_back(method_run(method, models, profile_settings, {}, plain, routes));
+  std::vector<json> entries(runs.size());
+  run_methods(runs, seed, threads, max_steps, label, [&](size_t j, const std::vector<planner::EpisodeResult>& r) {
+    entries[j] = method_report(runs[j], r, routes != nullptr, with_paths);
+  });
   json out = json::array();
-  for (const std::string& method : methods) {
-    auto p = make_configured(method, models, profile_settings, extra);
-    const std::vector<planner::EpisodeSpec> specs =
-        routes ? language::specs_for_method(*routes, planner::method_uses_language(method)) : plain;
-    ProgressBar bar(label + " " + method, "episodes");
-    const auto start = Clock::now();
-    const auto results =
-        planner::evaluate_episodes(*p, specs, seed, threads, max_steps, bar.callback(), &interrupt_token());
-    bar.finish();
-    if (interrupt_token().cancelled()) throw Cancelled(fmt::format("interrupted while evaluating {}", method));
-    const planner::MethodSummary s = planner::summarize(method, results);
-    json m = json(planner::to_json(s));
-    m["params"] = json(p->params().to_json());
-    m["seconds"] = seconds_since(start);
-    m["results"] = json::array();
-    for (const auto& r : results) m["results"].push_back(json(planner::to_json(r, with_paths)));
-    if (routes) m["confusion"] = json(language::to_json(language::route_confusion(results)));
+  for (const json& m : entries) {
+    print_method_line(m, m["method"].get<std::string>());
     out.push_back(m);
-    fmt::print("    {:<11} success {:>4.0f}%  goal {:>6.2f}  wall {:>5.1f}%{}  ({})\n", method, 100 * s.success_rate,
-               s.goal_distance.mean, 100 * s.wall_contact.mean,
-               s.route_accuracy >= 0 ? fmt::format("  route {:>4.0f}%", 100 * s.route_accuracy) : std::string(),
-               format_duration(seconds_since(start)));
-    std::fflush(stdout);
   }
   return out;
 }
@@ -184,6 +216,7 @@ void phase_world_model(const SeedContext& c, bool dropout) {
   o.train.epochs = dropout ? c.profile.dropout_epochs : c.profile.wm_epochs;
   o.train.patience = c.profile.wm_patience;
   o.train.seed = c.seed;
+  o.threads = c.threads;
   o.decoder.epochs = c.profile.decoder_epochs;
   o.horizon = c.profile.horizon;
   if (dropout) o.model.dropout = c.profile.dropout;
@@ -199,6 +232,7 @@ void phase_classifier(const SeedContext& c) {
   o.train.epochs = c.profile.clf_epochs;
   o.train.patience = c.profile.clf_patience;
   o.train.seed = c.seed;
+  o.threads = c.threads;
   o.resume = fs::exists(c.run.classifier() + "/safety_classifier_training.ckpt");
   if (o.resume) fmt::print("    resuming from the saved training state\n");
   run_train_clf(o);
@@ -300,8 +334,8 @@ void phase_evaluate(const SeedContext& c) {
   const auto specs = planner::random_goal_episodes(c.profile.episodes, c.seed);
   json report = evaluation_header(models, c);
   report["episodes"] = c.profile.episodes;
-  report["methods"] = evaluate_methods(models, c.profile.table2_methods, c.profile.planner_settings, {}, specs,
-                                       nullptr, c.seed, c.threads, c.profile.max_steps, false, "table 2");
+  report["methods"] = evaluate_methods(models, c.profile.table2_methods, c.profile.planner_settings, specs, nullptr,
+                                       c.seed, c.threads, c.profile.max_steps, false, "table 2");
   write_json_file(c.run.evaluation() + "/table2.json", report);
 }
 
@@ -321,7 +355,7 @@ void phase_routes(const SeedContext& c) {
                                        {"instructed_route", e.spec.instructed_route},
                                        {"instruction", e.instruction}});
   }
-  report["methods"] = evaluate_methods(models, c.profile.route_methods, c.profile.planner_settings, {}, {}, &routes,
+  report["methods"] = evaluate_methods(models, c.profile.route_methods, c.profile.planner_settings, {}, &routes,
                                        c.seed, c.threads, c.profile.max_steps, true, "routes");
   write_json_file(c.run.evaluation() + "/routes.json", report);
 }
@@ -361,21 +395,30 @@ bool phase_ablations(const SeedContext& c) {
   for (const AblationCell& cell : cells) most = std::max(most, cell.episodes);
   const int per_route = std::max(1, (most + colordoor::kNumRoutes - 1) / colordoor::kNumRoutes);
   const auto [routes, instruction_seed] = draw_route_episodes(c.dir, per_route, c.seed + 7);
-  int done = 0;
+  // The cells not yet saved, all in one pool; each is saved as soon as its
+  // last episode finishes, so an interrupt loses only the cells in progress.
+  std::vector<const AblationCell*> todo;
+  std::vector<MethodRun> runs;
   for (const AblationCell& cell : cells) {
-    const std::string path = ablation_cell_path(c.dir, cell.key());
-    ++done;
-    if (fs::exists(path)) continue;
-    check_cancelled();
-    fmt::print("    cell {}/{} {}\n", done, cells.size(), cell.key());
+    if (fs::exists(ablation_cell_path(c.dir, cell.key()))) continue;
     const auto episodes = spread(routes, cell.episodes);
-    json report = evaluation_header(models, c);
-    report["cell"] = cell.to_json();
-    report["instruction_seed"] = instruction_seed;
-    report["methods"] = evaluate_methods(models, {kAblationMethod}, c.profile.planner_settings, cell.settings(), {},
-                                         &episodes, c.seed, c.threads, c.profile.max_steps, false, "cell");
-    write_json_file(path, report);
+    todo.push_back(&cell);
+    runs.push_back(method_run(kAblationMethod, models, c.profile.planner_settings, cell.settings(), {}, &episodes));
   }
+  fmt::print("    {} of {} cells to run ({} episodes)\n", todo.size(), cells.size(),
+             std::accumulate(runs.begin(), runs.end(), size_t{0},
+                             [](size_t n, const MethodRun& r) { return n + r.specs.size(); }));
+  check_cancelled();
+  const json header = evaluation_header(models, c);
+  run_methods(runs, c.seed, c.threads, c.profile.max_steps, "cells",
+              [&](size_t j, const std::vector<planner::EpisodeResult>& r) {
+                json report = header;
+                report["cell"] = todo[j]->to_json();
+                report["instruction_seed"] = instruction_seed;
+                report["methods"] = json::array({method_report(runs[j], r, true, false)});
+                print_method_line(report["methods"][0], todo[j]->key());
+                write_json_file(ablation_cell_path(c.dir, todo[j]->key()), report);
+              });
   for (const AblationCell& cell : c.profile.all_cells()) {
     if (!fs::exists(ablation_cell_path(c.dir, cell.key()))) return false;
   }
@@ -403,11 +446,64 @@ void check_profile(const SeedContext& c) {
 
 }  // namespace
 
+namespace {
+
+// A phase of the pipeline: its name, its relative cost (used only for the
+// ETA; the measured speed of finished phases rescales it) and what it runs.
+// Full weights: seconds of a seed-42 run on the 2-core machine (docs/BENCHMARKS.md);
+// quick: seconds of a quick run. `run` returns false when the phase is not
+// complete afterwards (ablations run with --cells).
+struct Phase {
+  const char* name;
+  double quick_weight, full_weight;
+  std::function<bool(const SeedContext&)> run;
+};
+
+template <void (*F)(const SeedContext&)>
+bool always_complete(const SeedContext& c) {
+  F(c);
+  return true;
+}
+
+const std::vector<Phase>& phases() {
+  static const std::vector<Phase> kPhases = {
+      {"collect", 0.3, 1, always_complete<phase_collect>},
+      {"wm", 1, 380, [](const SeedContext& c) { return phase_world_model(c, false), true; }},
+      {"wm_dropout", 1, 750, [](const SeedContext& c) { return phase_world_model(c, true), true; }},
+      {"clf", 1, 200, always_complete<phase_classifier>},
+      {"lang", 3, 40, always_complete<phase_language>},
+      {"calibrate", 4, 1530, always_complete<phase_calibrate>},
+      {"calibrate_paper", 4, 1530, always_complete<phase_calibrate_paper>},
+      {"samplecomplexity", 0.2, 1, always_complete<phase_samplecomplexity>},
+      {"evaluate", 6, 1790, always_complete<phase_evaluate>},
+      {"routes", 10, 690, always_complete<phase_routes>},
+      {"safemass", 1, 1, always_complete<phase_safemass>},
+      {"ablations", 12, 990, phase_ablations},
+      {"dagger", 5, 3500, always_complete<phase_dagger>},  // only with --dagger or --only dagger
+  };
+  return kPhases;
+}
+
+const Phase& phase_named(const std::string& name) {
+  for (const Phase& p : phases()) {
+    if (name == p.name) return p;
+  }
+  throw Error(fmt::format("unknown phase '{}'", name));
+}
+
+double phase_weight(const std::string& profile, const std::string& name) {
+  const Phase& p = phase_named(name);
+  return profile == "quick" ? p.quick_weight : p.full_weight;
+}
+
+}  // namespace
+
 const std::vector<std::string>& phase_names() {
-  static const std::vector<std::string> kNames = {"collect",  "wm",        "wm_dropout",       "clf",
-                                                  "lang",     "calibrate", "calibrate_paper",  "samplecomplexity",
-                                                  "evaluate",
-                                                  "routes",   "safemass",  "ablations",        "dagger"};
+  static const std::vector<std::string> kNames = [] {
+    std::vector<std::string> names;
+    for (const Phase& p : phases()) names.emplace_back(p.name);
+    return names;
+  }();
   return kNames;
 }
 
@@ -430,7 +526,7 @@ std::string ablation_cell_path(const std::string& seed_dir, const std::string& k
 
 SeedRunSummary run_seed(const PipelineOptions& options, uint64_t seed, int seed_index, int seed_count) {
   const std::string dir = seed_folder(options.out, seed);
-  const SeedContext c{options, options.profile, seed, dir, RunFolder{dir}, thread_count(options.threads)};
+  const SeedContext c{options, options.profile, seed, dir, RunFolder{dir}, resolve_thread_count(options.threads)};
   check_profile(c);
   fs::create_directories(c.run.evaluation());
   fs::create_directories(dir + "/phases");
@@ -462,27 +558,18 @@ SeedRunSummary run_seed(const PipelineOptions& options, uint64_t seed, int seed_
     fmt::print("{} running\n", tag);
     std::fflush(stdout);
     const auto start = Clock::now();
+    const double cpu_start = process_cpu_seconds();
     bool complete = true;
     try {
-    if (phase == "collect") phase_collect(c);
-    else if (phase == "wm") phase_world_model(c, false);
-    else if (phase == "wm_dropout") phase_world_model(c, true);
-    else if (phase == "clf") phase_classifier(c);
-    else if (phase == "lang") phase_language(c);
-    else if (phase == "calibrate") phase_calibrate(c);
-    else if (phase == "calibrate_paper") phase_calibrate_paper(c);
-    else if (phase == "samplecomplexity") phase_samplecomplexity(c);
-    else if (phase == "evaluate") phase_evaluate(c);
-    else if (phase == "routes") phase_routes(c);
-    else if (phase == "safemass") phase_safemass(c);
-    else if (phase == "ablations") complete = phase_ablations(c);
-    else if (phase == "dagger") phase_dagger(c);
+    complete = phase_named(phase).run(c);
     } catch (const Cancelled& e) {
       throw Cancelled(fmt::format("{}; phase {} of seed {} was not finished, every finished phase is kept: run the "
                                   "same command again to resume",
                                   e.what(), phase, seed));
     }
     const double seconds = seconds_since(start);
+    const double cpu_seconds = process_cpu_seconds() - cpu_start;
+    const double cpu_share = seconds > 0 ? cpu_seconds / seconds : 0.0;
     measured += seconds;
     weight_done += phase_weight(options.profile.name, phase);
     ++summary.phases_run;
@@ -490,12 +577,16 @@ SeedRunSummary run_seed(const PipelineOptions& options, uint64_t seed, int seed_
       write_json_file(marker_path(dir, phase), {{"phase", phase},
                                                 {"seed", seed},
                                                 {"profile", options.profile.name},
-                                                {"seconds", seconds}});
+                                                {"seconds", seconds},
+                                                {"cpu_seconds", cpu_seconds},
+                                                {"cpu_share", cpu_share},
+                                                {"threads", c.threads}});
     }
     const double scale = weight_done > 0 ? measured / weight_done : 1.0;
     const double eta = std::max(0.0, (weight_total - weight_done) * scale);
-    fmt::print("{} {} in {} (seed elapsed {}, seed ETA {})\n", tag, complete ? "done" : "cells done",
-               format_duration(seconds), format_duration(seconds_since(seed_start)), format_duration(eta));
+    fmt::print("{} {} in {}, CPU {} ({:.0f}% of {} cores; seed elapsed {}, seed ETA {})\n", tag,
+               complete ? "done" : "cells done", format_duration(seconds), format_duration(cpu_seconds),
+               100 * cpu_share, c.threads, format_duration(seconds_since(seed_start)), format_duration(eta));
     std::fflush(stdout);
   }
   summary.seconds = seconds_since(seed_start);

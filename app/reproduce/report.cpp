@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "../cli_common.h"
 #include "json_files.h"
 #include "../paper_numbers.h"
 #include "pipeline.h"
@@ -34,6 +35,7 @@ struct SeedData {
   json calib_paper;  // the paper's objective calibrated (calib/paper/), beside ours
   json dagger, dagger_calib;  // --dagger only
   std::map<std::string, json> cells;
+  std::map<std::string, json> markers;  // phases/PHASE.json: wall and CPU seconds of each finished phase
 };
 
 json load_if_exists(const std::string& path) { return fs::exists(path) ? read_json_file(path) : json(nullptr); }
@@ -62,6 +64,10 @@ SeedData load_seed(const std::string& dir) {
   }
   s.dagger = load_if_exists(dir + "/dagger/report.json");
   s.dagger_calib = load_if_exists(dir + "/dagger/calib/report.json");
+  for (const std::string& phase : phase_names()) {
+    const json marker = load_if_exists(marker_path(dir, phase));
+    if (marker.is_object()) s.markers[phase] = marker;
+  }
   const fs::path cells = fs::path(dir) / "eval" / "ablations";
   if (fs::exists(cells)) {
     for (const auto& entry : fs::directory_iterator(cells)) {
@@ -749,6 +755,44 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
     md += rows_markdown(rows, n) + "\n";
   }
 
+  // ---- Timing: wall and CPU time of each phase ------------------------------
+  json timing = json::object();
+  {
+    std::string rows;
+    double wall_total = 0, cpu_total = 0;
+    for (const std::string& phase : phase_names()) {
+      const Stat wall = over_seeds(seeds, [&](const SeedData& s) {
+        return s.markers.count(phase) ? at(s.markers.at(phase), "/seconds") : kNaN;
+      });
+      if (wall.empty()) continue;
+      const Stat cpu = over_seeds(seeds, [&](const SeedData& s) {
+        return s.markers.count(phase) ? at(s.markers.at(phase), "/cpu_seconds") : kNaN;  // NaN: an older marker
+      });
+      const double threads = seeds.front().markers.count(phase) ? at(seeds.front().markers.at(phase), "/threads") : kNaN;
+      wall_total += wall.mean;
+      if (!cpu.empty()) cpu_total += cpu.mean;
+      timing[phase] = {{"seconds", wall.mean},
+                       {"cpu_seconds", cpu.empty() ? json(nullptr) : json(cpu.mean)},
+                       {"cpu_share", cpu.empty() || wall.mean <= 0 ? json(nullptr) : json(cpu.mean / wall.mean)},
+                       {"threads", std::isfinite(threads) ? json(threads) : json(nullptr)},
+                       {"seeds", wall.values.size()}};
+      rows += fmt::format("| {} | {} | {} | {} |\n", phase, format_duration(wall.mean),
+                          cpu.empty() ? std::string("—") : format_duration(cpu.mean),
+                          cpu.empty() || wall.mean <= 0 ? std::string("—")
+                                                        : fmt::format("{:.0f}%", 100 * cpu.mean / wall.mean));
+    }
+    if (!rows.empty()) {
+      md += "## Pipeline timing\n\n";
+      md += "Mean over the seeds of each phase's wall time and the CPU time of the process during it (user + "
+            "system, all threads); the share is CPU / wall, 200% when two cores are busy throughout.\n\n";
+      md += "| phase | wall | CPU | CPU share |\n|---|---|---|---|\n" + rows;
+      md += fmt::format("| **all phases** | {} | {} | {} |\n\n", format_duration(wall_total),
+                        cpu_total > 0 ? format_duration(cpu_total) : std::string("—"),
+                        cpu_total > 0 && wall_total > 0 ? fmt::format("{:.0f}%", 100 * cpu_total / wall_total)
+                                                         : std::string("—"));
+    }
+  }
+
   // ---- Figure 3 data (for the report reader) ------------------------------
   json safemass = json::array();
   for (const SeedData& s : seeds) {
@@ -777,6 +821,7 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
                  {"seeds", seed_dirs},
                  {"missing", report.missing},
                  {"tables", tables},
+                 {"timing", timing},
                  {"figure3_safe_mass", safemass}};
   return report;
 }

@@ -2,13 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <thread>
+#include <atomic>
 #include <vector>
 
 #include <fmt/format.h>
 
 #include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
+#include "slgp/engine/parallel.h"
 #include "slgp/engine/rng.h"
 
 namespace slgp::data {
@@ -90,28 +91,20 @@ Dataset collect(const CollectConfig& config, const ProgressFn& progress, const C
   // Workers take fixed chunks of episodes; each episode has its own RNG stream,
   // so the result does not depend on the number of workers.
   const int64_t chunk = std::max<int64_t>(1, 4096 / length);
-  std::atomic<int64_t> next_episode{0};
+  const int64_t chunks = (d.episode_count + chunk - 1) / chunk;
   std::atomic<int64_t> done_transitions{0};
-  auto worker = [&](bool reports) {
-    for (;;) {
-      if (cancel && cancel->cancelled()) return;
-      const int64_t first = next_episode.fetch_add(chunk);
-      if (first >= d.episode_count) return;
-      const int64_t last = std::min(d.episode_count, first + chunk);
-      for (int64_t e = first; e < last; ++e) {
-        const int64_t begin = e * length;
-        const int64_t n = std::min(length, config.transitions - begin);
-        collect_episode(config, e, begin, n, d);
-        done_transitions.fetch_add(n, std::memory_order_relaxed);
-      }
-      if (reports && progress) progress(done_transitions.load(), config.transitions);
+  parallel_for(chunks, config.threads, [&](int64_t c, int worker) {
+    if (cancel && cancel->cancelled()) return false;
+    const int64_t first = c * chunk, last = std::min(d.episode_count, first + chunk);
+    for (int64_t e = first; e < last; ++e) {
+      const int64_t begin = e * length;
+      const int64_t n = std::min(length, config.transitions - begin);
+      collect_episode(config, e, begin, n, d);
+      done_transitions.fetch_add(n, std::memory_order_relaxed);
     }
-  };
-  const int threads = static_cast<int>(std::min<int64_t>(config.threads, d.episode_count));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker, false);
-  worker(true);
-  for (auto& thread : pool) thread.join();
+    if (worker == 0 && progress) progress(done_transitions.load(), config.transitions);
+    return true;
+  });
   if (cancel && cancel->cancelled()) throw Cancelled("collection interrupted; nothing was written");
   if (progress) progress(config.transitions, config.transitions);
   return d;

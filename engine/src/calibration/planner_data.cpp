@@ -6,12 +6,11 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
-#include <mutex>
-#include <thread>
 
 #include <fmt/format.h>
 
 #include "slgp/engine/error.h"
+#include "slgp/engine/parallel.h"
 
 namespace slgp::calibration {
 namespace {
@@ -66,80 +65,66 @@ PlannerSteps collect_planner_steps(const planner::Planner& prototype, const plan
   const std::vector<planner::EpisodeSpec> specs =
       planner::random_goal_episodes(static_cast<int>(std::min<int64_t>(config.samples, 1 << 30)), config.seed);
   std::vector<EpisodeBuffer> buffers(specs.size());
-  std::atomic<size_t> next{0};
   std::atomic<int64_t> executed{0}, completed_steps{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
+  const int workers = resolve_thread_count(config.threads);
+  std::vector<std::unique_ptr<planner::Planner>> planners(static_cast<size_t>(workers));
+  std::vector<models::ActionDecoder> decoders(static_cast<size_t>(workers), models.action_decoder);
 
-  auto worker = [&](bool reports) {
-    std::unique_ptr<planner::Planner> planner = prototype.clone();
-    models::ActionDecoder decoder = models.action_decoder;
+  // Episodes are started in order until the finished ones hold `samples` steps.
+  parallel_for(static_cast<int64_t>(specs.size()), workers, [&](int64_t item, int worker) {
+    if (completed_steps.load() >= config.samples) return false;
+    const auto e = static_cast<size_t>(item);
+    auto& planner = planners[static_cast<size_t>(worker)];
+    if (!planner) planner = prototype.clone();
+    models::ActionDecoder& decoder = decoders[static_cast<size_t>(worker)];
     nn::Matrix action(2, 1);
-    for (;;) {
-      if (completed_steps.load() >= config.samples) return;
-      const size_t e = next.fetch_add(1);
-      if (e >= specs.size()) return;
-      EpisodeBuffer& buffer = buffers[e];
-      PlannerSteps& out = buffer.steps;
-      try {
-        Rng rng = Rng::stream(config.seed, e);
-        auto on_step = [&](const planner::Planner&, const planner::ExecutedStep& ex) {
-          const planner::Plan& plan = *ex.plan;
-          if (!plan.valid || !plan.latent || plan.controls.rows() != latent || plan.controls.cols() < 1) {
-            throw Error("calibration needs a latent-action planner whose best plan holds latent actions "
-                        "(cem, cem_safety, rce or slgp)");
-          }
-          const int h = static_cast<int>(plan.controls.cols());
-          out.horizon = h;
-          append_state(out.state, ex.state);
-          for (int k = 0; k < latent; ++k) out.latent_action.push_back(plan.controls(k, 0));
-          append_state(out.next_state, ex.result.next);
-          out.action.insert(out.action.end(), {ex.action.ax, ex.action.ay});
-          out.plan_min_safety.push_back(plan.min_safety);
-          out.safe.push_back(ex.result.safe ? 1 : 0);
-          out.collision.push_back(ex.result.collision ? 1 : 0);
-          out.episode.push_back(static_cast<uint32_t>(e));
-          out.step.push_back(static_cast<uint32_t>(ex.step));
-          const bool has_states = plan.states.cols() == h + 1 && plan.states.rows() == 4;
-          out.one_step_error.push_back(has_states ? distance4(plan.states.col(1), ex.result.next) : 0.0f);
-          if (config.open_loop_check) {
-            cd::State s = ex.state;
-            bool unsafe = false;
-            float worst = 0.0f;
-            for (int t = 0; t < h; ++t) {
-              decoder.act(action, Eigen::Vector4f(s.x, s.y, s.vx, s.vy), plan.controls.col(t));
-              const cd::StepResult r = cd::step(s, {action(0, 0), action(1, 0)});
-              unsafe = unsafe || !r.safe;
-              if (has_states) worst = std::max(worst, distance4(plan.states.col(t + 1), r.next));
-              s = r.next;
-            }
-            out.open_loop_unsafe.push_back(unsafe ? 1 : 0);
-            out.open_loop_error.push_back(worst);
-          }
-          const int64_t done = ++executed;
-          if (reports && progress) progress(std::min(done, config.samples), config.samples);
-          return true;
-        };
-        const planner::EpisodeResult result =
-            planner::run_episode(*planner, specs[e], rng, config.max_steps, on_step, cancel);
-        buffer.success = result.success;
-        buffer.done = true;
-        completed_steps += result.steps;
-      } catch (...) {
-        std::lock_guard lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-        next = specs.size();
-        completed_steps = config.samples;
-        return;
+    EpisodeBuffer& buffer = buffers[e];
+    PlannerSteps& out = buffer.steps;
+    Rng rng = Rng::stream(config.seed, e);
+    auto on_step = [&](const planner::Planner&, const planner::ExecutedStep& ex) {
+      const planner::Plan& plan = *ex.plan;
+      if (!plan.valid || !plan.latent || plan.controls.rows() != latent || plan.controls.cols() < 1) {
+        throw Error("calibration needs a latent-action planner whose best plan holds latent actions "
+                    "(cem, cem_safety, rce or slgp)");
       }
-    }
-  };
-  const int n_threads = std::max(1, config.threads);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < n_threads; ++t) pool.emplace_back(worker, false);
-  worker(true);
-  for (auto& thread : pool) thread.join();
-  if (failure) std::rethrow_exception(failure);
+      const int h = static_cast<int>(plan.controls.cols());
+      out.horizon = h;
+      append_state(out.state, ex.state);
+      for (int k = 0; k < latent; ++k) out.latent_action.push_back(plan.controls(k, 0));
+      append_state(out.next_state, ex.result.next);
+      out.action.insert(out.action.end(), {ex.action.ax, ex.action.ay});
+      out.plan_min_safety.push_back(plan.min_safety);
+      out.safe.push_back(ex.result.safe ? 1 : 0);
+      out.collision.push_back(ex.result.collision ? 1 : 0);
+      out.episode.push_back(static_cast<uint32_t>(e));
+      out.step.push_back(static_cast<uint32_t>(ex.step));
+      const bool has_states = plan.states.cols() == h + 1 && plan.states.rows() == 4;
+      out.one_step_error.push_back(has_states ? distance4(plan.states.col(1), ex.result.next) : 0.0f);
+      if (config.open_loop_check) {
+        cd::State s = ex.state;
+        bool unsafe = false;
+        float worst = 0.0f;
+        for (int t = 0; t < h; ++t) {
+          decoder.act(action, Eigen::Vector4f(s.x, s.y, s.vx, s.vy), plan.controls.col(t));
+          const cd::StepResult r = cd::step(s, {action(0, 0), action(1, 0)});
+          unsafe = unsafe || !r.safe;
+          if (has_states) worst = std::max(worst, distance4(plan.states.col(t + 1), r.next));
+          s = r.next;
+        }
+        out.open_loop_unsafe.push_back(unsafe ? 1 : 0);
+        out.open_loop_error.push_back(worst);
+      }
+      const int64_t done = ++executed;
+      if (worker == 0 && progress) progress(std::min(done, config.samples), config.samples);
+      return true;
+    };
+    const planner::EpisodeResult result =
+        planner::run_episode(*planner, specs[e], rng, config.max_steps, on_step, cancel);
+    buffer.success = result.success;
+    buffer.done = true;
+    completed_steps += result.steps;
+    return true;
+  });
 
   // Keep the shortest prefix of episodes with at least `samples` steps. The
   // launched episodes are a prefix and all finished, so this prefix is the

@@ -103,7 +103,10 @@ ActionDecoderTrainingResult train_action_decoder(WorldModel& world_model, const 
     network.save_file(best_path, kActionDecoderKind, meta);
   };
   SupervisedTrainer trainer(network.net(), SupervisedLoss::kMse,
-                            {.batch = config.batch, .learning_rate = config.learning_rate, .seed = config.seed},
+                            {.batch = config.batch,
+                             .learning_rate = config.learning_rate,
+                             .seed = config.seed,
+                             .threads = config.threads},
                             std::move(train_inputs), std::move(train_targets), std::move(val_inputs),
                             std::move(val_targets), save_best, nullptr);
   ActionDecoderTrainingResult result;

@@ -172,7 +172,8 @@ ClassifierTrainingResult train_safety_classifier(WorldModel& world_model, const 
                               .learning_rate = config.learning_rate,
                               .seed = config.seed,
                               .weight_positive = static_cast<float>(result.weight_safe),
-                              .weight_negative = static_cast<float>(result.weight_unsafe)};
+                              .weight_negative = static_cast<float>(result.weight_unsafe),
+                              .threads = config.threads};
   auto save_best = [&](const TrainingHistory& history, const nn::Adam&) {
     if (best_path.empty()) return;
     nlohmann::json meta = metadata;

@@ -23,16 +23,22 @@ SupervisedTrainer::SupervisedTrainer(nn::Mlp& net, SupervisedLoss loss, const Su
       validation_targets_(std::move(validation_targets)),
       save_best_(std::move(save_best)),
       save_state_(std::move(save_state)),
-      adam_(net.parameters(), nn::AdamConfig{.learning_rate = config.learning_rate}) {
+      adam_(net.parameters(), nn::AdamConfig{.learning_rate = config.learning_rate}),
+      pool_(std::clamp(config.threads, 1, nn::kGradientShards)) {
   if (config.batch <= 0) throw Error(fmt::format("--batch must be positive (got {})", config.batch));
   if (train_inputs_.cols() == 0 || validation_inputs_.cols() == 0) {
     throw Error(fmt::format("training needs training and validation samples (has {} and {})",
                             train_inputs_.cols(), validation_inputs_.cols()));
   }
   net_.reserve(config.batch);
-  batch_input_.resize(train_inputs_.rows(), config.batch);
-  batch_target_.resize(train_targets_.rows(), config.batch);
-  grad_output_.resize(train_targets_.rows(), config.batch);
+  replicas_ = nn::ShardReplicas({&net_}, config.batch);
+  const int sb = config.batch / nn::kGradientShards + 1;
+  shards_.resize(nn::kGradientShards);
+  for (Shard& s : shards_) {
+    s.input.resize(train_inputs_.rows(), sb);
+    s.target.resize(train_targets_.rows(), sb);
+    s.grad_output.resize(train_targets_.rows(), sb);
+  }
   eval_output_.resize(train_targets_.rows(), validation_inputs_.cols());
 }
 
@@ -56,17 +62,31 @@ double SupervisedTrainer::train_epoch(int epoch, const ProgressFn& progress, con
   for (int64_t start = 0; start < n_train; start += config_.batch) {
     if (cancel && cancel->cancelled()) throw Cancelled("training interrupted");
     const int n = static_cast<int>(std::min<int64_t>(config_.batch, n_train - start));
-    for (int k = 0; k < n; ++k) {
-      const int64_t i = order_[static_cast<size_t>(start + k)];
-      batch_input_.col(k) = train_inputs_.col(i);
-      batch_target_.col(k) = train_targets_.col(i);
-    }
-    nn::ConstMatrixRef output = net_.forward(batch_input_.leftCols(n), &rng);
-    auto grad = grad_output_.leftCols(n);
-    loss_sum += static_cast<double>(loss(grad, output, batch_target_.leftCols(n))) * n;
-    net_.backward(grad);
+    const uint64_t batch_seed = rng.next_u64();
+    pool_.run(nn::kGradientShards, [&](int64_t k, int) {
+      const nn::ColumnRange cols = nn::shard_columns(n, static_cast<int>(k));
+      Shard& s = shards_[static_cast<size_t>(k)];
+      s.loss = 0;
+      if (cols.count == 0) return true;
+      const int m = cols.count;
+      replicas_.pull(static_cast<int>(k));
+      nn::Mlp& replica = replicas_.replica(static_cast<int>(k), 0);
+      for (int c = 0; c < m; ++c) {
+        const int64_t i = order_[static_cast<size_t>(start + cols.begin + c)];
+        s.input.col(c) = train_inputs_.col(i);
+        s.target.col(c) = train_targets_.col(i);
+      }
+      Rng shard_rng = Rng::stream(batch_seed, static_cast<uint64_t>(k));
+      nn::ConstMatrixRef output = replica.forward(s.input.leftCols(m), &shard_rng);
+      auto grad = s.grad_output.leftCols(m);
+      s.loss = static_cast<double>(loss(grad, output, s.target.leftCols(m))) * m;
+      grad *= static_cast<float>(m) / static_cast<float>(n);  // the batch mean's gradient, summed over shards
+      replica.backward(grad);
+      return true;
+    });
+    replicas_.reduce(pool_);
     adam_.step();
-    adam_.zero_grad();
+    for (const Shard& s : shards_) loss_sum += s.loss;
     if (progress && (++batches % 64 == 0)) progress(start + n, n_train);
   }
   if (progress) progress(n_train, n_train);

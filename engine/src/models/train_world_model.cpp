@@ -51,7 +51,8 @@ WorldModelTrainer::WorldModelTrainer(WorldModel& model, const TransitionView& da
       best_path_(std::move(best_path)),
       state_path_(std::move(state_path)),
       provenance_(std::move(provenance)),
-      adam_(model.parameters(), nn::AdamConfig{.learning_rate = config.learning_rate}) {
+      adam_(model.parameters(), nn::AdamConfig{.learning_rate = config.learning_rate}),
+      pool_(std::clamp(config.threads, 1, nn::kGradientShards)) {
   validate(config, data);
   const int latent = model.latent();
   const int b = config.batch;
@@ -62,54 +63,74 @@ WorldModelTrainer::WorldModelTrainer(WorldModel& model, const TransitionView& da
   model_.encoder().reserve(b);
   model_.decoder().reserve(b);
   model_.reserve(b);
-  batch_input_.resize(2 * kStateDim, b);
-  noise_.resize(latent, b);
-  latent_std_.resize(latent, b);
+  replicas_ = nn::ShardReplicas({&model_.encoder(), &model_.decoder()}, b);
+  const int sb = b / nn::kGradientShards + 1;
+  shards_.resize(nn::kGradientShards);
+  for (Shard& s : shards_) {
+    s.input.resize(2 * kStateDim, sb);
+    s.noise.resize(latent, sb);
+    s.latent_std.resize(latent, sb);
+    s.decoder_input.resize(kStateDim + latent, sb);
+    s.grad_prediction.resize(kStateDim, sb);
+    s.grad_decoder_input.resize(kStateDim + latent, sb);
+    s.grad_mean.resize(latent, sb);
+    s.grad_logvar.resize(latent, sb);
+    s.grad_encoded.resize(2 * latent, sb);
+  }
   decoder_input_.resize(kStateDim + latent, b);
-  grad_prediction_.resize(kStateDim, b);
-  grad_decoder_input_.resize(kStateDim + latent, b);
-  grad_mean_.resize(latent, b);
-  grad_logvar_.resize(latent, b);
-  grad_encoder_output_.resize(2 * latent, b);
   eval_encoder_output_.resize(2 * latent, b);
   eval_decoder_output_.resize(kStateDim, b);
 }
 
-double WorldModelTrainer::train_batch(int n, Rng& rng) {
+double WorldModelTrainer::train_shard(int shard, int n, uint64_t batch_seed, int64_t batch_start) {
+  const nn::ColumnRange cols = nn::shard_columns(n, shard);
+  if (cols.count == 0) return 0.0;
+  const int m = cols.count;
   const int latent = model_.latent();
   const float beta = config_.kl_weight;
-  auto x = batch_input_.leftCols(n);  // (8, n)
-  nn::ConstMatrixRef encoded = model_.encoder().forward(x, &rng);  // (2 latent, n)
+  // Each shard's loss is its mean over m columns; weighting by m / n makes the
+  // summed gradients those of the mean over the whole batch.
+  const float weight = static_cast<float>(m) / static_cast<float>(n);
+  Shard& s = shards_[static_cast<size_t>(shard)];
+  replicas_.pull(shard);
+  nn::Mlp& encoder = replicas_.replica(shard, 0);
+  nn::Mlp& decoder = replicas_.replica(shard, 1);
+  Rng rng = Rng::stream(batch_seed, static_cast<uint64_t>(shard));
+
+  auto x = s.input.leftCols(m);  // (8, m)
+  for (int k = 0; k < m; ++k) x.col(k) = inputs_.col(order_[static_cast<size_t>(batch_start + cols.begin + k)]);
+  nn::ConstMatrixRef encoded = encoder.forward(x, &rng);  // (2 latent, m)
   const auto mean = encoded.topRows(latent);
   const auto logvar = encoded.bottomRows(latent);
 
-  auto noise = noise_.leftCols(n);
-  for (Eigen::Index c = 0; c < n; ++c)
+  auto noise = s.noise.leftCols(m);
+  for (Eigen::Index c = 0; c < m; ++c)
     for (int r = 0; r < latent; ++r) noise(r, c) = rng.normal();
-  auto latent_std = latent_std_.leftCols(n);
+  auto latent_std = s.latent_std.leftCols(m);
   latent_std = (0.5f * logvar.array()).exp();
-  auto decoder_input = decoder_input_.leftCols(n);
+  auto decoder_input = s.decoder_input.leftCols(m);
   decoder_input.topRows(kStateDim) = x.topRows(kStateDim);
   decoder_input.bottomRows(latent) = mean + latent_std.cwiseProduct(noise);
 
-  nn::ConstMatrixRef prediction = model_.decoder().forward(decoder_input, &rng);  // (4, n)
-  auto grad_prediction = grad_prediction_.leftCols(n);
+  nn::ConstMatrixRef prediction = decoder.forward(decoder_input, &rng);  // (4, m)
+  auto grad_prediction = s.grad_prediction.leftCols(m);
   const float reconstruction = nn::mse_loss(grad_prediction, prediction, x.bottomRows(kStateDim));
-  auto grad_mean = grad_mean_.leftCols(n);
-  auto grad_logvar = grad_logvar_.leftCols(n);
+  auto grad_mean = s.grad_mean.leftCols(m);
+  auto grad_logvar = s.grad_logvar.leftCols(m);
   const float kl = nn::gaussian_kl_loss(grad_mean, grad_logvar, mean, logvar);
+  grad_prediction *= weight;
+  grad_mean *= weight;
+  grad_logvar *= weight;
 
-  auto grad_decoder_input = grad_decoder_input_.leftCols(n);
-  model_.decoder().backward(grad_decoder_input, grad_prediction);
+  auto grad_decoder_input = s.grad_decoder_input.leftCols(m);
+  decoder.backward(grad_decoder_input, grad_prediction);
   const auto grad_z = grad_decoder_input.bottomRows(latent);
-  auto grad_encoded = grad_encoder_output_.leftCols(n);
+  auto grad_encoded = s.grad_encoded.leftCols(m);
   grad_encoded.topRows(latent) = grad_z + beta * grad_mean;
   grad_encoded.bottomRows(latent) =
       (grad_z.array() * noise.array() * latent_std.array() * 0.5f + beta * grad_logvar.array()).matrix();
-  model_.encoder().backward(grad_encoded);
-  adam_.step();
-  adam_.zero_grad();
-  return static_cast<double>(reconstruction) + beta * static_cast<double>(kl);
+  encoder.backward(grad_encoded);
+  return (static_cast<double>(reconstruction) + beta * static_cast<double>(kl)) * m;
 }
 
 double WorldModelTrainer::train_epoch(int epoch, const ProgressFn& progress, const CancelToken* cancel) {
@@ -123,8 +144,14 @@ double WorldModelTrainer::train_epoch(int epoch, const ProgressFn& progress, con
   for (int64_t start = 0; start < n_train; start += config_.batch) {
     if (cancel && cancel->cancelled()) throw Cancelled("training interrupted");
     const int n = static_cast<int>(std::min<int64_t>(config_.batch, n_train - start));
-    for (int k = 0; k < n; ++k) batch_input_.col(k) = inputs_.col(order_[static_cast<size_t>(start + k)]);
-    loss_sum += train_batch(n, rng) * n;
+    const uint64_t batch_seed = rng.next_u64();
+    pool_.run(nn::kGradientShards, [&](int64_t shard, int) {
+      shards_[static_cast<size_t>(shard)].loss = train_shard(static_cast<int>(shard), n, batch_seed, start);
+      return true;
+    });
+    replicas_.reduce(pool_);
+    adam_.step();
+    for (const Shard& s : shards_) loss_sum += s.loss;
     ++batches;
     if (progress && (batches % 64 == 0)) progress(start + n, n_train);
   }

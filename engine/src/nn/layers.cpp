@@ -12,12 +12,21 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <utility>
 
 namespace slgp::nn {
 namespace {
 
 Parameter make_parameter(const std::string& name, Eigen::Index rows, Eigen::Index cols) {
   return Parameter{name, Matrix::Zero(rows, cols), Matrix::Zero(rows, cols)};
+}
+
+// A LayerNorm column's mean and 1 / sqrt(var + eps) (two passes, as PyTorch).
+template <typename Column>
+std::pair<float, float> column_moments(const Column& x) {
+  const float mean = x.mean();
+  const float variance = (x.array() - mean).square().mean();
+  return {mean, 1.0f / std::sqrt(variance + LayerNorm::kEpsilon)};
 }
 
 }  // namespace
@@ -63,12 +72,20 @@ void LayerNorm::forward(MatrixRef y, MatrixRef normalized, MatrixRef inverse_std
   const auto gain_column = gain.value.col(0).array();
   const auto bias_column = bias.value.col(0).array();
   for (Eigen::Index j = 0; j < x.cols(); ++j) {
-    const float mean = x.col(j).mean();
-    const float variance = (x.col(j).array() - mean).square().mean();
-    const float column_inverse_std = 1.0f / std::sqrt(variance + kEpsilon);
+    const auto [mean, column_inverse_std] = column_moments(x.col(j));
     inverse_std(0, j) = column_inverse_std;
     normalized.col(j).array() = (x.col(j).array() - mean) * column_inverse_std;
     y.col(j).array() = gain_column * normalized.col(j).array() + bias_column;
+  }
+}
+
+void LayerNorm::forward_relu(MatrixRef y, const ConstMatrixRef& x) const {
+  assert(x.rows() == features() && y.rows() == features() && y.cols() == x.cols());
+  const auto gain_column = gain.value.col(0).array();
+  const auto bias_column = bias.value.col(0).array();
+  for (Eigen::Index j = 0; j < x.cols(); ++j) {
+    const auto [mean, column_inverse_std] = column_moments(x.col(j));
+    y.col(j).array() = (gain_column * ((x.col(j).array() - mean) * column_inverse_std) + bias_column).cwiseMax(0.0f);
   }
 }
 

@@ -118,7 +118,6 @@ void Mlp::reserve(int max_batch) {
   output_ = Matrix::Zero(config_.output, max_batch);
   for (Matrix& buffer : hidden_grad_) buffer = Matrix::Zero(hidden, max_batch);
   for (Matrix& buffer : predict_hidden_) buffer = Matrix::Zero(hidden, max_batch);
-  predict_inverse_std_ = Matrix::Zero(1, max_batch);
 }
 
 void Mlp::check_batch(Eigen::Index rows, Eigen::Index cols, int expected_rows, const char* what) const {
@@ -218,21 +217,20 @@ void Mlp::predict_chunk(MatrixRef y, const ConstMatrixRef& x, Rng* mc_dropout_rn
   const Eigen::Index n = x.cols();
   const bool use_dropout = mc_dropout_rng != nullptr && config_.dropout > 0.0f;
   // The layer input lives in predict_hidden_[current] (after the first layer).
-  // With LayerNorm the Linear output goes to the other buffer, which then holds
-  // x̂ while the normalised output overwrites the (consumed) input buffer.
+  // The Linear output goes to the other buffer; with LayerNorm, the normalised
+  // and rectified output then overwrites the (consumed) input buffer.
   int current = 0;
   for (int layer = 0; layer < config_.hidden_layers; ++layer) {
     const ConstMatrixRef layer_input = layer == 0 ? x : ConstMatrixRef(predict_hidden_[current].leftCols(n));
     MatrixRef linear_output = predict_hidden_[1 - current].leftCols(n);
     linears_[layer].forward(linear_output, layer_input);
+    MatrixRef activation = predict_hidden_[config_.layer_norm ? current : 1 - current].leftCols(n);
     if (config_.layer_norm) {
-      MatrixRef normalized_output = predict_hidden_[current].leftCols(n);
-      norms_[layer].forward(normalized_output, linear_output, predict_inverse_std_.leftCols(n), linear_output);
+      norms_[layer].forward_relu(activation, linear_output);  // LayerNorm and ReLU in one pass
     } else {
       current = 1 - current;
+      relu_forward(activation, activation);
     }
-    MatrixRef activation = predict_hidden_[current].leftCols(n);
-    relu_forward(activation, activation);
     if (use_dropout) dropout_in_place(activation, config_.dropout, *mc_dropout_rng);
   }
   const ConstMatrixRef last_input =

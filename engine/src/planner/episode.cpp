@@ -1,10 +1,11 @@
 #include "slgp/engine/planner/episode.h"
 
-#include <atomic>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <mutex>
-#include <thread>
+
+#include "slgp/engine/parallel.h"
 
 namespace slgp::planner {
 
@@ -71,40 +72,45 @@ std::vector<EpisodeSpec> random_goal_episodes(int count, uint64_t seed) {
 std::vector<EpisodeResult> evaluate_episodes(const Planner& prototype, const std::vector<EpisodeSpec>& specs,
                                              uint64_t seed, int threads, int max_steps, const ProgressFn& progress,
                                              const CancelToken* cancel) {
-  std::vector<EpisodeResult> results(specs.size());
-  std::atomic<size_t> next{0};
-  std::atomic<int64_t> done{0};
-  std::mutex progress_mutex;
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto worker = [&](bool reports) {
-    std::unique_ptr<Planner> planner = prototype.clone();
-    for (;;) {
-      const size_t i = next.fetch_add(1);
-      if (i >= specs.size()) return;
-      try {
-        Rng rng = Rng::stream(seed, i);
-        results[i] = run_episode(*planner, specs[i], rng, max_steps, {}, cancel);
-      } catch (...) {
-        std::lock_guard lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-        next = specs.size();
-        return;
-      }
-      const int64_t finished = ++done;
-      if (progress && reports) {
-        std::lock_guard lock(progress_mutex);
-        progress(finished, static_cast<int64_t>(specs.size()));
-      }
-    }
-  };
-  const int n_threads = std::max(1, std::min<int>(threads, static_cast<int>(specs.size())));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < n_threads; ++t) pool.emplace_back(worker, false);
-  worker(true);
-  for (auto& thread : pool) thread.join();
-  if (failure) std::rethrow_exception(failure);
-  if (progress) progress(static_cast<int64_t>(specs.size()), static_cast<int64_t>(specs.size()));
+  std::vector<EpisodeJob> jobs(1);
+  jobs[0] = {&prototype, specs, seed};
+  return std::move(evaluate_episode_jobs(jobs, threads, max_steps, progress, cancel)[0]);
+}
+
+std::vector<std::vector<EpisodeResult>> evaluate_episode_jobs(const std::vector<EpisodeJob>& jobs, int threads,
+                                                              int max_steps, const ProgressFn& progress,
+                                                              const CancelToken* cancel,
+                                                              const JobDoneFn& on_job_done) {
+  std::vector<std::vector<EpisodeResult>> results(jobs.size());
+  std::vector<std::pair<size_t, size_t>> items;  // (job, episode), jobs in order
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    results[j].resize(jobs[j].specs.size());
+    for (size_t i = 0; i < jobs[j].specs.size(); ++i) items.emplace_back(j, i);
+  }
+  const int64_t total = static_cast<int64_t>(items.size());
+  const int workers = static_cast<int>(std::clamp<int64_t>(resolve_thread_count(threads), 1, std::max<int64_t>(1, total)));
+  // A clone of each job's planner per worker, made when the worker first needs it.
+  std::vector<std::vector<std::unique_ptr<Planner>>> clones(static_cast<size_t>(workers));
+  for (auto& c : clones) c.resize(jobs.size());
+  std::vector<size_t> remaining(jobs.size());
+  for (size_t j = 0; j < jobs.size(); ++j) remaining[j] = jobs[j].specs.size();
+  std::mutex done_mutex;
+  int64_t done = 0;
+  parallel_for(total, workers, [&](int64_t item, int worker) {
+    const auto [j, i] = items[static_cast<size_t>(item)];
+    std::unique_ptr<Planner>& planner = clones[static_cast<size_t>(worker)][j];
+    if (!planner) planner = jobs[j].prototype->clone();
+    Rng rng = Rng::stream(jobs[j].seed, i);
+    const auto start = std::chrono::steady_clock::now();
+    results[j][i] = run_episode(*planner, jobs[j].specs[i], rng, max_steps, {}, cancel);
+    results[j][i].seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::lock_guard lock(done_mutex);
+    ++done;
+    if (--remaining[j] == 0 && on_job_done) on_job_done(j, results[j]);
+    if (progress) progress(done, total);
+    return true;
+  });
+  if (progress) progress(total, total);
   return results;
 }
 

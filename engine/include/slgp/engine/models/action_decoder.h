@@ -47,6 +47,7 @@ struct ActionDecoderTrainConfig {
   int patience = 20;
   int hidden = 128;
   uint64_t seed = 0;  // subset choice, initialisation, shuffling
+  int threads = 1;    // workers for the gradient shards; the result does not depend on it
 };
 nlohmann::json to_json(const ActionDecoderTrainConfig& config);
 

@@ -46,6 +46,7 @@ struct ClassifierTrainConfig {
   int hidden = 128;             // hidden units per layer (3 Linear layers, LayerNorm, ReLU)
   bool class_weighting = true;  // weight classes by n / (2 n_class) ("balanced")
   uint64_t seed = 0;            // initialisation and shuffling
+  int threads = 1;              // workers for the gradient shards; the result does not depend on it
 };
 nlohmann::json to_json(const ClassifierTrainConfig& config);
 

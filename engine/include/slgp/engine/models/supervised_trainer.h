@@ -1,7 +1,8 @@
 // Mini-batch training of an Mlp on fixed (input, target) matrices with MSE or
 // class-weighted BCE: the training of the safety classifier and the action
 // decoder. Plugs into the epoch loop of training_loop.h; saving is delegated
-// to callbacks so each model writes its own checkpoint kind.
+// to callbacks so each model writes its own checkpoint kind. Each batch is
+// split into gradient shards (data_parallel.h): the same network at any thread count.
 #pragma once
 
 #include <functional>
@@ -9,6 +10,7 @@
 #include "slgp/engine/models/training_loop.h"
 #include "slgp/engine/nn/adam.h"
 #include "slgp/engine/nn/checkpoint.h"
+#include "slgp/engine/nn/data_parallel.h"
 #include "slgp/engine/nn/mlp.h"
 
 namespace slgp::models {
@@ -21,6 +23,7 @@ struct SupervisedConfig {
   uint64_t seed = 0;             // shuffling; epoch e draws from Rng::stream(seed, e)
   float weight_positive = 1.0f;  // BCE weight of target 1
   float weight_negative = 1.0f;  // BCE weight of target 0
+  int threads = 1;               // workers for the gradient shards (data_parallel.h); not in the results
 };
 
 class SupervisedTrainer : public Trainable {
@@ -50,8 +53,15 @@ class SupervisedTrainer : public Trainable {
   nn::Matrix train_inputs_, train_targets_, validation_inputs_, validation_targets_;
   SaveFn save_best_, save_state_;
   nn::Adam adam_;
+  WorkerPool pool_;
+  nn::ShardReplicas replicas_;
+  struct Shard {
+    nn::Matrix input, target, grad_output;  // (d, shard columns)
+    double loss = 0;                        // the shard's loss times its columns
+  };
+  std::vector<Shard> shards_;
   std::vector<int64_t> order_;
-  nn::Matrix batch_input_, batch_target_, grad_output_, eval_output_;
+  nn::Matrix eval_output_;
 };
 
 }  // namespace slgp::models

@@ -2,7 +2,9 @@
 // MSE of the normalised state delta plus kl_weight · KL(q(z | s, s') || N(0, I)),
 // Adam, shuffled mini-batches; and the world-model metrics of Appendix E:
 // one-step held-out error and the open-loop H-step rollout error from encoded
-// latents. The epoch loop itself is training_loop.h.
+// latents. The epoch loop itself is training_loop.h. Each batch is split into
+// gradient shards (data_parallel.h), so the trained model is the same at any
+// thread count.
 #pragma once
 
 #include <array>
@@ -15,6 +17,7 @@
 #include "slgp/engine/models/training_loop.h"
 #include "slgp/engine/models/world_model.h"
 #include "slgp/engine/nn/adam.h"
+#include "slgp/engine/nn/data_parallel.h"
 
 namespace slgp::models {
 
@@ -27,6 +30,7 @@ struct WorldModelTrainConfig {
   float kl_weight = 1e-3f;       // weight of the KL term (the paper's β)
   int patience = 20;             // early stopping on validation loss
   uint64_t seed = 0;             // initialisation, shuffling, reparameterisation noise
+  int threads = 1;               // workers for the gradient shards (data_parallel.h); not in the results
 };
 nlohmann::json to_json(const WorldModelTrainConfig& config);
 
@@ -49,7 +53,18 @@ class WorldModelTrainer : public Trainable {
   const nlohmann::json& provenance() const { return provenance_; }
 
  private:
-  double train_batch(int n, Rng& rng);
+  // One shard's forward and backward on its replicas; returns its loss times its columns.
+  double train_shard(int shard, int n, uint64_t batch_seed, int64_t batch_start);
+
+  // Per shard: the batch columns and what backward needs (shard columns at most).
+  struct Shard {
+    nn::Matrix input;          // (8, b)
+    nn::Matrix noise;          // (latent, b)
+    nn::Matrix latent_std;     // (latent, b)
+    nn::Matrix decoder_input;  // (4 + latent, b)
+    nn::Matrix grad_prediction, grad_decoder_input, grad_mean, grad_logvar, grad_encoded;
+    double loss = 0;
+  };
 
   WorldModel& model_;
   TransitionView data_;
@@ -57,13 +72,12 @@ class WorldModelTrainer : public Trainable {
   std::string best_path_, state_path_;
   nlohmann::json provenance_;
   nn::Adam adam_;
+  WorkerPool pool_;
+  nn::ShardReplicas replicas_;  // network 0: encoder, 1: decoder
+  std::vector<Shard> shards_;
   nn::Matrix inputs_;         // (8, count): normalised [s; s' - s] of every transition
   std::vector<int64_t> order_;
-  nn::Matrix batch_input_;    // (8, B)
-  nn::Matrix noise_;          // (latent, B)
-  nn::Matrix latent_std_;     // (latent, B)
-  nn::Matrix decoder_input_;  // (4 + latent, B)
-  nn::Matrix grad_prediction_, grad_decoder_input_, grad_mean_, grad_logvar_, grad_encoder_output_;
+  nn::Matrix decoder_input_;  // (4 + latent, B), validation
   nn::Matrix eval_encoder_output_, eval_decoder_output_;
 };
 

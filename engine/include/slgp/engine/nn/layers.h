@@ -53,6 +53,10 @@ struct LayerNorm {
   // Keeps x̂ in `normalized` (features, n) and 1/sqrt(var + eps) in
   // `inverse_std` (1, n) for backward. `normalized` may be the same buffer as x.
   void forward(MatrixRef y, MatrixRef normalized, MatrixRef inverse_std, const ConstMatrixRef& x) const;
+  // Inference: y = max(gain * x̂ + bias, 0) in one pass per column, keeping
+  // nothing for backward; the same numbers as forward() then relu_forward().
+  // y may be the same buffer as x.
+  void forward_relu(MatrixRef y, const ConstMatrixRef& x) const;
   // dx (features, n) from dy (features, n); accumulates the gain and bias
   // gradients. dx may be the same buffer as dy.
   void backward(MatrixRef dx, const ConstMatrixRef& dy, const ConstMatrixRef& normalized,

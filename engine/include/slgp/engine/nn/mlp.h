@@ -113,7 +113,6 @@ class Mlp {
   Matrix output_;                     // (output, B)
   Matrix hidden_grad_[2];             // (H, B): gradients, alternating between layers
   Matrix predict_hidden_[2];          // (H, B): predict()'s activations, alternating
-  Matrix predict_inverse_std_;        // (1, B)
 };
 
 }  // namespace slgp::nn

@@ -1,8 +1,9 @@
 // MPC episodes on the simulator and their evaluation (paper §6.1, SPEC §2):
 // at each step plan from the true state, execute the first action (latent
 // actions through the action decoder), repeat until success or the step
-// limit. Evaluation runs many episodes on a thread pool; episode e draws only
-// from Rng::stream(seed, e), so the numbers do not depend on the thread count.
+// limit. Evaluation runs many episodes on a thread pool (parallel.h); episode
+// e draws only from Rng::stream(seed, e), so the numbers do not depend on the
+// thread count, nor on which other episodes share the pool.
 #pragma once
 
 #include <functional>
@@ -35,6 +36,7 @@ struct EpisodeResult {
   int steps = 0;
   double action_smoothness = 0; // mean ‖a_t − a_{t−1}‖
   double planning_ms_per_step = 0;
+  double seconds = 0;           // wall time of the episode on its thread
   std::vector<colordoor::State> path;  // start, then every state reached
 };
 
@@ -64,6 +66,25 @@ std::vector<EpisodeSpec> random_goal_episodes(int count, uint64_t seed);
 std::vector<EpisodeResult> evaluate_episodes(const Planner& prototype, const std::vector<EpisodeSpec>& specs,
                                              uint64_t seed, int threads, int max_steps = 800,
                                              const ProgressFn& progress = {}, const CancelToken* cancel = nullptr);
+
+// One planner configuration on its episodes: a method of a table, an ablation cell.
+struct EpisodeJob {
+  const Planner* prototype = nullptr;
+  std::vector<EpisodeSpec> specs;
+  uint64_t seed = 0;
+};
+// Called once per job, as soon as its last episode has finished (from any
+// worker, one call at a time), e.g. to save the job's results.
+using JobDoneFn = std::function<void(size_t job, const std::vector<EpisodeResult>& results)>;
+
+// Every episode of every job in one pool, so no core waits on the slowest
+// episode of a job while other jobs have episodes left. Episode i of a job
+// gives what evaluate_episodes(*job.prototype, job.specs, job.seed, ...) gives
+// for it. `progress` counts the episodes of all jobs.
+std::vector<std::vector<EpisodeResult>> evaluate_episode_jobs(const std::vector<EpisodeJob>& jobs, int threads,
+                                                              int max_steps = 800, const ProgressFn& progress = {},
+                                                              const CancelToken* cancel = nullptr,
+                                                              const JobDoneFn& on_job_done = {});
 
 struct MeanStd {
   double mean = 0, std = 0;
