@@ -19,7 +19,13 @@ option(SLGP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SLGP_BUILD_BENCH "Build the benchmarks in bench/" ON)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
-set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG")
+if(SLGP_SANITIZE)
+  # The sanitizers' recommended level, assertions on (-O3 compiles about twice
+  # as slowly for the same findings).
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -g")
+else()
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG")
+endif()
 
 add_library(slgp_options INTERFACE)
 target_compile_options(slgp_options INTERFACE -Wall -Wextra)

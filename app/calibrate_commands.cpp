@@ -80,7 +80,9 @@ void run_calibrate(CalibrateOptions o) {
   if (o.epsilon != "one-step" && o.epsilon != "one-step-euclidean" && o.epsilon != "horizon") {
     throw Error(fmt::format("--epsilon must be one-step, one-step-euclidean or horizon (got '{}')", o.epsilon));
   }
-  if (o.method == "mpc_oracle") throw Error("mpc_oracle plans raw actions with true labels: nothing to calibrate");
+  if (planner::method_traits(o.method).kind == planner::MethodKind::kSimulator) {
+    throw Error(fmt::format("{} plans raw actions with the simulator and true labels: nothing to calibrate", o.method));
+  }
   o.collection.threads = resolve_threads(o.collection.threads);
   if (o.collection.samples < 1) throw Error(fmt::format("--samples must be at least 1 (got {})", o.collection.samples));
   // Each executed step's record (state, latent, labels, scores, open-loop check: ~80 bytes), its

@@ -2,18 +2,20 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <csignal>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <iostream>
 #include <sstream>
-#include <thread>
 
 #include <fmt/format.h>
 
 #include "slgp/engine/binary_io.h"
 #include "slgp/engine/error.h"
+#include "slgp/engine/parallel.h"
 
 namespace slgp::app {
 
@@ -143,7 +145,7 @@ std::vector<float> parse_numbers(const std::string& text, size_t count, const st
 int resolve_threads(int requested, const std::string& option) {
   if (requested < 0) throw Error(fmt::format("{} must be at least 0, 0 for every core (got {})", option, requested));
   if (requested > 1024) throw Error(fmt::format("{} must be at most 1024 (got {})", option, requested));
-  return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return resolve_thread_count(requested);
 }
 
 bool stdout_is_terminal() { return ::isatty(STDOUT_FILENO) == 1; }
@@ -208,9 +210,26 @@ CancelToken& interrupt_token() {
 }
 
 namespace {
+// Monotonic milliseconds of the first signal (0: none yet).
+std::atomic<int64_t> first_signal_ms{0};
+
+int64_t monotonic_ms() {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);  // async-signal-safe
+  return static_cast<int64_t>(now.tv_sec) * 1000 + now.tv_nsec / 1'000'000 + 1;
+}
+
 extern "C" void on_interrupt(int) {
-  // A second signal ends the process at once.
-  if (interrupt_token().requested.exchange(true)) std::_Exit(130);
+  // A second signal ends the process at once — a second Ctrl-C, not the copy
+  // that arrives with the first (GNU timeout signals the command and then its
+  // process group, so the command gets the same signal twice within microseconds).
+  const int64_t now = monotonic_ms();
+  int64_t expected = 0;
+  if (first_signal_ms.compare_exchange_strong(expected, now)) {
+    interrupt_token().requested = true;
+    return;
+  }
+  if (now - expected >= 500) std::_Exit(130);
 }
 }  // namespace
 

@@ -174,7 +174,7 @@ void run_dagger(const DaggerOptions& o) {
   resolve_threads(o.threads);
   // The planner steps of a round (~200 bytes each, as calibrate) and the aggregated dataset (50 bytes a transition).
   check_memory(fmt::format("--steps {}", o.steps), 250.0 * (static_cast<double>(o.steps) + o.max_steps));
-  if (o.method == "mpc_oracle" || o.method == "random") {
+  if (planner::method_traits(o.method).kind != planner::MethodKind::kLatentCem) {
     throw Error(fmt::format("dagger needs a latent CEM planner with a classifier (slgp, cem_safety, cem, rce), not {}",
                             o.method));
   }

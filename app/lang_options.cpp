@@ -17,9 +17,7 @@ namespace cd = colordoor;
 namespace fs = std::filesystem;
 constexpr const char* kAlignerFile = "aligner.ckpt";
 
-std::string doors(int route) {
-  return fmt::format("{}, {}", cd::color_name(cd::route_color_a(route)), cd::color_name(cd::route_color_b(route)));
-}
+std::string doors(int route) { return cd::route_colors_text(route); }
 
 }  // namespace
 

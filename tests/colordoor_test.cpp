@@ -210,5 +210,13 @@ TEST(Episode, SuccessRadius) {
   EXPECT_EQ(kMaxEpisodeSteps, 800);
 }
 
+TEST(Routes, NamedFromTheirDoorsInOnePlace) {
+  const int red_green = route_id(Color::kRed, Color::kGreen);
+  EXPECT_EQ(route_colors_text(red_green), "red, green");
+  EXPECT_EQ(route_colors_text(red_green, " then "), "red then green");
+  EXPECT_EQ(route_short_label(red_green), std::to_string(red_green) + " rg");
+  EXPECT_EQ(route_short_label(route_id(Color::kGreen, Color::kBlue)), "1 gb");
+}
+
 }  // namespace
 }  // namespace slgp::colordoor

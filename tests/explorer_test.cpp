@@ -62,6 +62,24 @@ class ExplorerSessionTest : public ::testing::Test {
   std::unique_ptr<ExplorerSession> session;
 };
 
+// The CEM panel says when τ is not certified for the models (--uncalibrated).
+TEST(ExplorerPanels, AnUncalibratedThresholdIsShownOnTheCemPanel) {
+  auto panel_text = [](const ExplorerSession& s) {
+    std::string text;
+    for (const std::string& line : cem_lines(s, 80)) text += line + "\n";
+    return text;
+  };
+  const ExplorerSession calibrated(bundled_config());
+  EXPECT_TRUE(calibrated.calibrated());
+  EXPECT_EQ(panel_text(calibrated).find("UNCALIBRATED"), std::string::npos) << panel_text(calibrated);
+  ExplorerConfig config = bundled_config();
+  config.calib_dir.clear();
+  config.calibration = planner::CalibrationUse::kUncalibrated;
+  const ExplorerSession uncalibrated(config);
+  EXPECT_FALSE(uncalibrated.calibrated());
+  EXPECT_NE(panel_text(uncalibrated).find("tau 0.407 UNCALIBRATED"), std::string::npos) << panel_text(uncalibrated);
+}
+
 TEST_F(ExplorerSessionTest, StepRunsOneIterationAtATime) {
   EXPECT_EQ(session->last_report(), nullptr);
   const CommandResult r = session->execute("step");

@@ -299,6 +299,34 @@ TEST(Evaluation, SameNumbersAtAnyThreadCount) {
   EXPECT_NE(random_goal_episodes(4, 8)[2].goal_x, specs[2].goal_x);
 }
 
+// The method table: every registered name builds a planner of that name
+// whose plans are what its kind says (latent for random and latent CEM, raw
+// actions for the simulator planners), the *_lang methods and only they
+// follow instructions, and rce is refused without its dropout model.
+TEST(MethodRegistry, TraitsDescribeWhatEachPresetBuilds) {
+  PlanningModels models = tiny_models();
+  models.dropout_world_model = models::WorldModel({.hidden = 8, .latent = 2, .dropout = 0.1f});
+  const PlanningProblem problem{{4.0f, 3.0f, 0.0f, 0.0f}, 13.0f, 3.5f, std::nullopt};
+  for (const std::string& name : method_names()) {
+    const MethodTraits& t = method_traits(name);
+    EXPECT_EQ(t.name, name);
+    EXPECT_FALSE(method_description(name).empty()) << name;
+    EXPECT_EQ(t.follows_instructions, name.find("_lang") != std::string::npos) << name;
+    EXPECT_EQ(method_uses_language(name), t.follows_instructions) << name;
+    auto p = make_planner(name, models);
+    EXPECT_EQ(p->name(), name);
+    if (!t.own_sizes) p->params().set("samples", "16"), p->params().set("elites", "4"), p->params().set("horizon", "5");
+    Rng rng(1);
+    p->plan(problem, rng);
+    EXPECT_EQ(p->best().latent, t.kind != MethodKind::kSimulator) << name;
+  }
+  EXPECT_THROW(method_traits("slgp2"), Error);
+  EXPECT_FALSE(method_uses_language("slgp2"));
+  EXPECT_TRUE(method_traits("slgp").our_objective);
+  EXPECT_FALSE(method_traits("slgp_paper").our_objective);
+  EXPECT_THROW(make_planner("rce", tiny_models()), Error);
+}
+
 // Several jobs in one pool (the pipeline's tables and ablation cells) give
 // each job what it gives alone, at any thread count, and report each job once.
 TEST(Evaluation, JobsInOnePoolGiveWhatEachGivesAlone) {

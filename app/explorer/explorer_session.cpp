@@ -137,9 +137,7 @@ std::array<float, 2> parse_point(const std::vector<std::string>& args, const std
   return {values[0], values[1]};
 }
 
-std::string route_doors(int route) {
-  return fmt::format("{}, {}", cd::color_name(cd::route_color_a(route)), cd::color_name(cd::route_color_b(route)));
-}
+std::string route_doors(int route) { return cd::route_colors_text(route); }
 
 std::string param_or_dash(const planner::ParamTable& table, const char* name) {
   return table.find(name) ? table.get(name) : std::string("-");
@@ -773,8 +771,7 @@ void ExplorerSession::cmd_export(const std::vector<std::string>& args, CommandRe
         throw Error("no finished episode with a two-door instruction yet: type one, `play`, then export again");
       }
       for (int r = 0; r < cd::kNumRoutes; ++r) {
-        const std::string label = fmt::format("{} {}{}", r, cd::color_name(cd::route_color_a(r)).substr(0, 1),
-                                              cd::color_name(cd::route_color_b(r)).substr(0, 1));
+        const std::string label = cd::route_short_label(r);
         data.row_labels.push_back(label);
         data.column_labels.push_back(label);
       }

@@ -112,6 +112,8 @@ class ExplorerSession {
 
   // ---- State for the front ends (read-only) ----
   const planner::Planner& planner() const { return *planner_; }
+  // Whether τ was certified for these models (false: --uncalibrated, the paper's τ).
+  bool calibrated() const { return models_.calibrated; }
   // The planner's parameters, read-only (Planner::params() has no const overload).
   const planner::ParamTable& params() const { return const_cast<planner::Planner&>(*planner_).params(); }
   const std::string& method() const { return method_; }

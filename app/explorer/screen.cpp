@@ -362,9 +362,9 @@ std::vector<std::string> cem_lines(const ExplorerSession& s, int width, bool uni
   const planner::IterationReport* r = s.last_report();
   lines.push_back(fmt::format("method {}  iter {}/{}  mode {}", s.method(), r ? r->iteration : 0,
                               s.planner().iterations_per_plan(), param("elite_mode")));
-  lines.push_back(fmt::format("{} {}  {} {}  N {}  K {}  H {}", unicode ? "α" : "alpha", param("alpha"),
-                              unicode ? "τ" : "tau", param("tau"), param("samples"), param("elites"),
-                              param("horizon")));
+  lines.push_back(fmt::format("{} {}  {} {}{}  N {}  K {}  H {}", unicode ? "α" : "alpha", param("alpha"),
+                              unicode ? "τ" : "tau", param("tau"), s.calibrated() ? "" : " UNCALIBRATED",
+                              param("samples"), param("elites"), param("horizon")));
   if (r) {
     lines.push_back(fmt::format("safe mass {} {:.3f}  feasible {}/{}", sparkline(s.safe_mass_history(), 12, unicode),
                                 r->safe_mass, r->feasible, r->samples));

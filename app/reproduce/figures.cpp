@@ -37,9 +37,7 @@ std::string route_short(int route) {
   return fmt::format("{} {}{}", route, letters[route / 3], letters[route % 3]);
 }
 
-std::string route_long(int route) {
-  return fmt::format("{} then {}", cd::color_name(cd::route_color_a(route)), cd::color_name(cd::route_color_b(route)));
-}
+std::string route_long(int route) { return cd::route_colors_text(route, " then "); }
 
 const json* find_method(const json& evaluation, const std::string& method) {
   if (evaluation.is_null() || !evaluation.contains("methods")) return nullptr;

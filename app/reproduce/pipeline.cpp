@@ -54,7 +54,7 @@ void check_cancelled() {
 
 // The profile's planner settings apply to the latent planners; the oracle and
 // the random baseline keep their own short horizons and sample counts.
-bool takes_profile_settings(const std::string& method) { return method != "mpc_oracle" && method != "random"; }
+bool takes_profile_settings(const std::string& method) { return !planner::method_traits(method).own_sizes; }
 
 std::unique_ptr<planner::Planner> make_configured(const std::string& method, const planner::PlanningModels& models,
                                                   const std::vector<std::string>& profile_settings,

@@ -403,7 +403,7 @@ Report build_report(const std::vector<std::string>& seed_dirs) {
         if (p.wall && wall.mean > *p.wall + 0.08)
           parts.push_back("wall contact: steps spent pressed against a wall count as contact");
         if (p.wall && wall.mean < *p.wall - 0.08)
-          parts.push_back(std::string(p.method) == "slgp" || std::string(p.method) == "slgp_lang"
+          parts.push_back(planner::method_traits(p.method).our_objective
                               ? "wall contact: lower than the paper's, our objective keeps off the walls "
                                 "(docs/PLANNER.md)"
                               : "wall contact: lower than the paper's");

@@ -112,6 +112,18 @@ int route_id(Color door_a, Color door_b) { return 3 * static_cast<int>(door_a) +
 Color route_color_a(int route) { return static_cast<Color>(route / 3); }
 Color route_color_b(int route) { return static_cast<Color>(route % 3); }
 
+std::string route_colors_text(int route, std::string_view separator) {
+  std::string text(color_name(route_color_a(route)));
+  text += separator;
+  text += color_name(route_color_b(route));
+  return text;
+}
+
+std::string route_short_label(int route) {
+  return std::to_string(route) + " " + color_name(route_color_a(route)).front() +
+         color_name(route_color_b(route)).front();
+}
+
 std::string_view region_name(Region region) {
   switch (region) {
     case Region::kWall: return "wall";

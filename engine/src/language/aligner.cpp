@@ -33,9 +33,7 @@ bool same_colors(int route, const std::vector<int>& colors) {
   return named == doors;
 }
 
-std::string route_doors(int route) {
-  return fmt::format("{}, {}", cd::color_name(cd::route_color_a(route)), cd::color_name(cd::route_color_b(route)));
-}
+std::string route_doors(int route) { return cd::route_colors_text(route); }
 
 // Features and targets of a set of instructions, for training.
 struct EncodedSet {

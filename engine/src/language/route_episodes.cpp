@@ -10,10 +10,7 @@ namespace {
 namespace cd = colordoor;
 constexpr uint64_t kRouteEpisodeSalt = 0x726F757465ull;
 
-std::string route_label(int route) {
-  return fmt::format("{} {}{}", route, cd::color_name(cd::route_color_a(route)).front(),
-                     cd::color_name(cd::route_color_b(route)).front());
-}
+std::string route_label(int route) { return cd::route_short_label(route); }
 
 }  // namespace
 

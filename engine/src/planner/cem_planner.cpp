@@ -187,7 +187,7 @@ void CemPlanner::begin(const PlanningProblem& problem, Rng&) {
   }
   iteration_ = 0;
   best_.valid = false;
-  best_.latent = true;
+  best_.latent = latent_controls();
   best_.cost = std::numeric_limits<float>::infinity();
   best_.controls.resize(d, params_.horizon);
   best_.states.resize(4, params_.horizon + 1);

@@ -17,28 +17,6 @@ const Plan& Planner::plan(const PlanningProblem& problem, Rng& rng) {
 
 namespace {
 
-struct Method {
-  const char* name;
-  const char* description;
-};
-
-constexpr Method kMethods[] = {
-    {"random", "a latent action from the prior N(0, I) each step, executed through the action decoder"},
-    {"cem", "CEM in the latent space, no safety term, no mixture (alpha = 0, c_w = 0)"},
-    {"rce", "robust CEM: MC-dropout world model, M = 5 masks per sample, cost mean + kappa std, no mixture"},
-    {"cem_safety", "CEM with the calibrated safety penalty (c_w = 1), no mixture (alpha = 0)"},
-    {"slgp", "safety-filtered CEM, our objective: route field through the doors of the shortest route, "
-             "expected unsafe steps (c_w = 3), action rate, elite mean executed, exact mixture (alpha = 0.2)"},
-    {"slgp_lang", "slgp following a language instruction: the instructed doors instead of the shortest route"},
-    {"slgp_paper", "the paper's objective: (y - y*)^2 + (x - x*)^2 + c_w (1 - min c), moment-matched mixture, "
-                   "soft elites"},
-    {"slgp_lang_paper", "slgp_paper following a language instruction: stage-aware lateral targets, lambda_l = 5"},
-    {"mpc_oracle", "CEM over raw actions with the ground-truth simulator and true labels, H = 10, greedy"},
-    {"reference", "privileged reference (the achievable floor): slgp's objective and horizon over raw actions "
-                  "with the ground-truth simulator and true labels"},
-    {"reference_lang", "the privileged reference following a language instruction (the floor of route episodes)"},
-};
-
 // Our objective (docs/PLANNER.md, each value measured there), on top of the paper's preset.
 void use_our_objective(CemParams& p) {
   p.exact_mixture = true;
@@ -50,30 +28,108 @@ void use_our_objective(CemParams& p) {
   p.action_rate_weight = 0.1f;
 }
 
+void no_preset(CemParams&) {}
+void plain_cem(CemParams& p) {
+  p.safety_weight = 0.0f;
+  p.mixture_alpha = 0.0f;
+}
+void cem_with_safety(CemParams& p) { p.mixture_alpha = 0.0f; }
+void robust_cem(CemParams& p) {
+  p.mixture_alpha = 0.0f;
+  p.safety_weight = 0.0f;
+  p.dropout_masks = 5;
+}
+void privileged_reference(CemParams& p) {
+  use_our_objective(p);
+  p.threshold = 0.5f;  // true labels are 0 or 1
+}
+void simulator_oracle(CemParams& p) {
+  p.horizon = 10;
+  p.mixture_alpha = 0.0f;
+  p.threshold = 0.5f;  // true labels are 0 or 1
+}
+
+struct Method {
+  MethodTraits traits;
+  void (*preset)(CemParams&);  // applied to CemParams{} after τ is set
+};
+
+using K = MethodKind;
+// {name, description, kind, follows instructions, our objective, own sizes}, preset.
+const Method kMethods[] = {
+    {{"random", "a latent action from the prior N(0, I) each step, executed through the action decoder", K::kRandom,
+      false, false, true},
+     no_preset},
+    {{"cem", "CEM in the latent space, no safety term, no mixture (alpha = 0, c_w = 0)", K::kLatentCem, false, false,
+      false},
+     plain_cem},
+    {{"rce", "robust CEM: MC-dropout world model, M = 5 masks per sample, cost mean + kappa std, no mixture",
+      K::kLatentCem, false, false, false},
+     robust_cem},
+    {{"cem_safety", "CEM with the calibrated safety penalty (c_w = 1), no mixture (alpha = 0)", K::kLatentCem, false,
+      false, false},
+     cem_with_safety},
+    {{"slgp", "safety-filtered CEM, our objective: route field through the doors of the shortest route, "
+              "expected unsafe steps (c_w = 3), action rate, elite mean executed, exact mixture (alpha = 0.2)",
+      K::kLatentCem, false, true, false},
+     use_our_objective},
+    {{"slgp_lang", "slgp following a language instruction: the instructed doors instead of the shortest route",
+      K::kLatentCem, true, true, false},
+     use_our_objective},
+    {{"slgp_paper", "the paper's objective: (y - y*)^2 + (x - x*)^2 + c_w (1 - min c), moment-matched mixture, "
+                    "soft elites",
+      K::kLatentCem, false, false, false},
+     no_preset},
+    // The paper's preset; the episodes carry the lateral targets.
+    {{"slgp_lang_paper", "slgp_paper following a language instruction: stage-aware lateral targets, lambda_l = 5",
+      K::kLatentCem, true, false, false},
+     no_preset},
+    {{"mpc_oracle", "CEM over raw actions with the ground-truth simulator and true labels, H = 10, greedy",
+      K::kSimulator, false, false, true},
+     simulator_oracle},
+    {{"reference", "privileged reference (the achievable floor): slgp's objective and horizon over raw actions "
+                   "with the ground-truth simulator and true labels",
+      K::kSimulator, false, true, false},
+     privileged_reference},
+    {{"reference_lang", "the privileged reference following a language instruction (the floor of route episodes)",
+      K::kSimulator, true, true, false},
+     privileged_reference},
+};
+
+const Method* find_method(const std::string& name) {
+  for (const Method& m : kMethods) {
+    if (name == m.traits.name) return &m;
+  }
+  return nullptr;
+}
+
+bool paper_threshold_applies(const std::string& method, const PlanningModels& models) {
+  const Method* m = find_method(method);
+  return models.paper_threshold && !(m && m->traits.our_objective);
+}
+
 }  // namespace
 
 std::vector<std::string> method_names() {
   std::vector<std::string> names;
-  for (const Method& m : kMethods) names.emplace_back(m.name);
+  for (const Method& m : kMethods) names.emplace_back(m.traits.name);
   return names;
 }
 
+const MethodTraits& method_traits(const std::string& name) {
+  if (const Method* m = find_method(name)) return m->traits;
+  throw Error(fmt::format("unknown method '{}'; known methods: {}", name, fmt::join(method_names(), ", ")));
+}
+
 std::string method_description(const std::string& name) {
-  for (const Method& m : kMethods) {
-    if (name == m.name) return m.description;
-  }
-  return "";
+  const Method* m = find_method(name);
+  return m ? m->traits.description : "";
 }
 
 bool method_uses_language(const std::string& name) {
-  return name == "slgp_lang" || name == "slgp_lang_paper" || name == "reference_lang";
+  const Method* m = find_method(name);
+  return m && m->traits.follows_instructions;
 }
-
-namespace {
-bool paper_threshold_applies(const std::string& method, const PlanningModels& models) {
-  return models.paper_threshold && method != "slgp" && method != "slgp_lang";
-}
-}  // namespace
 
 float threshold_for(const std::string& method, const PlanningModels& models) {
   return paper_threshold_applies(method, models) ? *models.paper_threshold : models.threshold;
@@ -84,46 +140,19 @@ std::string threshold_source_for(const std::string& method, const PlanningModels
 }
 
 std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningModels& models) {
+  const MethodTraits& traits = method_traits(name);  // throws for an unknown name
+  const Method& method = *find_method(name);
+  if (traits.kind == MethodKind::kRandom) return std::make_unique<RandomPlanner>(models);
   CemParams p;
   p.threshold = threshold_for(name, models);
-  if (name == "random") return std::make_unique<RandomPlanner>(models);
-  if (name == "cem") {
-    p.safety_weight = 0.0f;
-    p.mixture_alpha = 0.0f;
-    return std::make_unique<CemPlanner>(name, p, models);
+  method.preset(p);
+  if (p.dropout_masks > 0 && !models.dropout_world_model) {
+    throw Error(fmt::format("{} needs the MC-dropout world model (wm/world_model_dropout.ckpt); "
+                            "train it with `slgp train-wm --dropout 0.1`",
+                            name));
   }
-  if (name == "cem_safety") {
-    p.mixture_alpha = 0.0f;
-    return std::make_unique<CemPlanner>(name, p, models);
-  }
-  if (name == "rce") {
-    if (!models.dropout_world_model) {
-      throw Error("rce needs the MC-dropout world model (wm/world_model_dropout.ckpt); "
-                  "train it with `slgp train-wm --dropout 0.1`");
-    }
-    p.mixture_alpha = 0.0f;
-    p.safety_weight = 0.0f;
-    p.dropout_masks = 5;
-    return std::make_unique<CemPlanner>(name, p, models);
-  }
-  // The paper's preset; slgp_lang_paper differs only by the episodes carrying lateral targets.
-  if (name == "slgp_paper" || name == "slgp_lang_paper") return std::make_unique<CemPlanner>(name, p, models);
-  if (name == "slgp" || name == "slgp_lang") {
-    use_our_objective(p);
-    return std::make_unique<CemPlanner>(name, p, models);
-  }
-  if (name == "reference" || name == "reference_lang") {
-    use_our_objective(p);
-    p.threshold = 0.5f;  // true labels are 0 or 1
-    return std::make_unique<OraclePlanner>(name, p, models);
-  }
-  if (name == "mpc_oracle") {
-    p.horizon = 10;
-    p.mixture_alpha = 0.0f;
-    p.threshold = 0.5f;  // true labels are 0 or 1
-    return std::make_unique<OraclePlanner>(name, p, models);
-  }
-  throw Error(fmt::format("unknown method '{}'; known methods: {}", name, fmt::join(method_names(), ", ")));
+  if (traits.kind == MethodKind::kSimulator) return std::make_unique<OraclePlanner>(name, p, models);
+  return std::make_unique<CemPlanner>(name, p, models);
 }
 
 }  // namespace slgp::planner

@@ -57,6 +57,11 @@ int door_slot_at_x(float x);
 int route_id(Color door_a, Color door_b);
 Color route_color_a(int route);
 Color route_color_b(int route);
+// A route's door colours, wall A first, joined by `separator`: "red, green"
+// with ", ", "red then green" with " then " — the one place a route is named.
+std::string route_colors_text(int route, std::string_view separator = ", ");
+// Its id and the colours' initials, for table headers: "6 rg".
+std::string route_short_label(int route);
 
 enum class Region : uint8_t { kWall, kBottomRoom, kMiddleRoom, kTopRoom, kDoorA, kDoorB };
 std::string_view region_name(Region region);

@@ -44,6 +44,7 @@ class OraclePlanner : public CemPlanner {
   OraclePlanner(const OraclePlanner& other) = default;
   void rollout(Rng& rng) override;
   int control_dim() const override { return 2; }
+  bool latent_controls() const override { return false; }
 };
 
 }  // namespace slgp::planner

@@ -90,6 +90,8 @@ class CemPlanner : public Planner {
   // min_safety_ and unsafe_sum_ (Σ_t γ^t (1 − c_t)), both (N · masks), from controls_ (d H, N).
   virtual void rollout(Rng& rng);
   virtual int control_dim() const { return models_.world_model.latent(); }
+  // Whether the controls are latent actions (Plan::latent); raw actions for the oracle.
+  virtual bool latent_controls() const { return true; }
   void build_table();
   void allocate();
   // The lateral target for a trajectory ending at height y (stage-aware with

@@ -106,11 +106,30 @@ class Planner {
   const CancelToken* cancel_ = nullptr;
 };
 
+// What a method plans with, so callers ask a trait instead of comparing names.
+enum class MethodKind {
+  kRandom,     // a latent action from the prior each step (no planning)
+  kLatentCem,  // CEM over latent actions with the learned models: calibratable, DAgger-able
+  kSimulator,  // CEM over raw actions with the true simulator and labels (privileged)
+};
+
+// One row of the method registry (planner.cpp holds the table and each preset).
+struct MethodTraits {
+  const char* name;
+  const char* description;
+  MethodKind kind;
+  bool follows_instructions;  // episodes give it an instruction's lateral targets (the *_lang methods)
+  bool our_objective;         // our objective (docs/PLANNER.md): τ from calib/, the others from calib/paper/
+  bool own_sizes;             // keeps its own N and H: a profile's planner settings do not apply
+};
+
 // Method names in the order of the paper's Table 2.
 std::vector<std::string> method_names();
+// Throws slgp::Error naming the known methods when `name` is not one.
+const MethodTraits& method_traits(const std::string& name);
 std::string method_description(const std::string& name);
 // Whether the method follows instructions (plans with lateral targets); the
-// others get the same episodes without them.
+// others get the same episodes without them. False for an unknown name.
 bool method_uses_language(const std::string& name);
 // The τ a method starts with: a threshold belongs to the objective it was
 // certified for — ours (slgp, slgp_lang) calib/threshold.json, the paper's
