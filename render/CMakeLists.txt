@@ -35,3 +35,8 @@ target_link_libraries(slgp_render PUBLIC slgp_engine PRIVATE ${EGL_LIBRARY} ${GL
 target_compile_definitions(slgp_render PRIVATE SLGP_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 # Third-party code: not held to the project's warning flags.
 set_source_files_properties(src/stb_impl.cpp PROPERTIES COMPILE_OPTIONS "-w")
+# Sanitizer builds keep the EGL/GL driver loaded until exit (egl_context.cpp),
+# so LeakSanitizer can name its libraries; only this file gets the define.
+if(SLGP_SANITIZE)
+  set_source_files_properties(src/egl_context.cpp PROPERTIES COMPILE_DEFINITIONS SLGP_SANITIZER_BUILD)
+endif()

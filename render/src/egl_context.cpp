@@ -1,5 +1,10 @@
 #include "egl_context.h"
 
+#ifdef SLGP_SANITIZER_BUILD
+#include <dlfcn.h>
+#include <link.h>
+#endif
+
 #include <EGL/eglext.h>
 
 #include <cstdlib>
@@ -53,6 +58,21 @@ struct OpenDisplay {
   std::string description;
 };
 
+#ifdef SLGP_SANITIZER_BUILD
+// Sanitizer builds only: marks every loaded library (the EGL and GL driver the
+// display just loaded among them) as never unloaded, so that LeakSanitizer,
+// which runs after the driver's libraries would have been closed, can still
+// name them and tests/lsan.supp can ignore the driver's exit-time allocations.
+void keep_driver_libraries_loaded() {
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void*) {
+        if (info->dlpi_name && *info->dlpi_name) dlopen(info->dlpi_name, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+        return 0;
+      },
+      nullptr);
+}
+#endif
+
 bool initialize(EGLDisplay display, std::string& failure) {
   auto& users = display_users();
   std::lock_guard lock(users.mutex);
@@ -61,6 +81,9 @@ bool initialize(EGLDisplay display, std::string& failure) {
     failure = last_error("eglInitialize");
     return false;
   }
+#ifdef SLGP_SANITIZER_BUILD
+  keep_driver_libraries_loaded();
+#endif
   ++users.count[display];
   return true;
 }
@@ -72,6 +95,9 @@ void release(EGLDisplay display) {
   if (it == users.count.end()) return;
   if (--it->second == 0) {
     users.count.erase(it);
+#ifdef SLGP_SANITIZER_BUILD
+    keep_driver_libraries_loaded();  // what the contexts loaded since initialize() too
+#endif
     eglTerminate(display);
   }
 }
