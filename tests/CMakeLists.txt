@@ -6,7 +6,10 @@ include(GoogleTest)
 # report fails the test. Two properties, because gtest_discover_tests
 # flattens a list-valued ENVIRONMENT.
 set(slgp_sanitizer_test_properties)
+# A whole quick reproduction takes ~9 minutes under the sanitizers.
+set(slgp_test_timeout 300)
 if(SLGP_SANITIZE)
+  set(slgp_test_timeout 1200)
   set(slgp_sanitizer_test_properties
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp"
     ENVIRONMENT_MODIFICATION "UBSAN_OPTIONS=set:print_stacktrace=1:halt_on_error=1")
@@ -19,7 +22,7 @@ function(slgp_add_test name)
   target_compile_definitions(${name} PRIVATE
     SLGP_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
     SLGP_SLGP_EXE="$<TARGET_FILE:slgp>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 ${slgp_sanitizer_test_properties})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${slgp_test_timeout} ${slgp_sanitizer_test_properties})
 endfunction()
 
 slgp_add_test(rng_test rng_test.cpp)
