@@ -77,6 +77,7 @@ void note_stale_calibration(const std::string& run) {
 }  // namespace
 
 void run_train_wm(const TrainWmOptions& o) {
+  const int threads = resolve_threads(o.threads);  // checked before anything is read
   const std::string data_path = resolve_path(o.data, o.run, &RunFolder::dataset, "--data");
   const std::string out = resolve_path(o.out, o.run, &RunFolder::world_model, "--out");
   const bool dropout_variant = o.model.dropout > 0.0f;
@@ -99,7 +100,7 @@ void run_train_wm(const TrainWmOptions& o) {
   model.init(init_rng);
   model.fit_normalizers(view);
   models::WorldModelTrainConfig train = o.train;
-  train.threads = resolve_threads(o.threads);
+  train.threads = threads;
   models::WorldModelTrainer trainer(model, view, train, best_path, state_path, provenance);
   models::TrainingHistory history;
   if (o.resume) {
@@ -178,6 +179,7 @@ void run_train_wm(const TrainWmOptions& o) {
 
 
 void run_train_clf(const TrainClfOptions& o) {
+  const int threads = resolve_threads(o.threads);  // checked before anything is read
   const std::string data_path = resolve_path(o.data, o.run, &RunFolder::dataset, "--data");
   const std::string wm_dir = resolve_path(o.wm, o.run, &RunFolder::world_model, "--wm");
   const std::string out = resolve_path(o.out, o.run, &RunFolder::classifier, "--out");
@@ -187,7 +189,7 @@ void run_train_clf(const TrainClfOptions& o) {
     throw Error(fmt::format("--resume: there is no training state {} to resume from", state_path));
   }
   models::ClassifierTrainConfig config = o.train;
-  config.threads = resolve_threads(o.threads);
+  config.threads = threads;
   config.class_weighting = !o.no_class_weighting;
   const data::Dataset dataset = data::load_dataset(data_path);
   const models::TransitionView view = data::view(dataset);

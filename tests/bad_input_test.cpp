@@ -159,6 +159,8 @@ TEST(BadInput, ListsAndCountsAreNotSilentlyAdjusted) {
            {"evaluate --per-route 0 --methods random", 1, "--per-route must be at least 1 (got 0)"},
            {"evaluate --threads -3 --methods random", 1, "--threads must be at least 0"},
            {"calibrate --threads -3 --data x --out '" + dir.file("c") + "'", 1, "--threads must be at least 0"},
+           {"train-wm --threads -3 --data x --out '" + dir.file("w") + "'", 1, "--threads must be at least 0"},
+           {"train-clf --threads -3 --data x --wm x --out '" + dir.file("k") + "'", 1, "--threads must be at least 0"},
            {"reproduce --out '" + dir.file("r") + "' --seeds 1,,2", 1, "--seeds has an empty item"},
            {"explore --script '" + dir.file("script_dir") + "'", 1, "is a folder"},
            {"samplecomplexity --p-safe 1e-12 --trials 10 --k 10 --json", 0, "\"rows\""},
