@@ -16,7 +16,7 @@ add_executable(slgp
 target_sources(slgp PRIVATE lang_commands.cpp lang_options.cpp)
 target_link_libraries(slgp PRIVATE slgp_engine slgp_data slgp_render CLI11::CLI11)
 # Calibration (issue 7): calibrate, samplecomplexity.
-target_sources(slgp PRIVATE calibrate_commands.cpp)
+target_sources(slgp PRIVATE calibrate_commands.cpp calibration_markdown.cpp)
 # DAgger refinement of the classifier (issue 9).
 target_sources(slgp PRIVATE dagger_command.cpp)
 # Explorer (issue 8): the interpreter, screen composition, script mode and the
@@ -39,4 +39,4 @@ target_link_libraries(slgp_explorer PUBLIC slgp_engine slgp_render PRIVATE ${CUR
 target_sources(slgp PRIVATE explore_command.cpp)
 target_link_libraries(slgp PRIVATE slgp_explorer)
 # Reproduction pipeline (issue 9): reproduce, report.
-target_sources(slgp PRIVATE reproduce_command.cpp reproduce/profile.cpp reproduce/pipeline.cpp reproduce/report.cpp reproduce/report_writer.cpp reproduce/figures.cpp reproduce/jobs.cpp reproduce/json_files.cpp)
+target_sources(slgp PRIVATE reproduce_command.cpp reproduce/profile.cpp reproduce/pipeline.cpp reproduce/report.cpp reproduce/report_data.cpp reproduce/report_tables.cpp reproduce/report_writer.cpp reproduce/figures.cpp reproduce/jobs.cpp reproduce/json_files.cpp)

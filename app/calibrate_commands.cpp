@@ -12,12 +12,14 @@
 
 #include <fmt/format.h>
 
+#include "command_flags.h"
+#include "calibration_markdown.h"
 #include "cli_common.h"
 #include "command_runs.h"
 #include "commands.h"
 #include "model_options.h"
 #include "resource_budget.h"
-#include "paper_numbers.h"
+#include "slgp/engine/paper_numbers.h"
 #include "run_folder.h"
 #include "slgp/data/dataset.h"
 #include "slgp/engine/binary_io.h"
@@ -72,66 +74,139 @@ double epsilon_for_delta(const std::string& name, const models::WorldModelMetric
   throw Error(fmt::format("--epsilon must be one-step, one-step-euclidean or horizon (got '{}')", name));
 }
 
-}  // namespace
+// The planner to calibrate, set up from the options, at the starting τ.
+struct CalibrationPlanner {
+  std::unique_ptr<planner::Planner> prototype;
+  double initial = 0;          // the starting τ
+  int horizon = 0;
+  std::string elite_mode;      // "—" for a planner without elites
+  bool reads_threshold = false;  // false: soft elites, τ does not change the plan
+};
 
-void run_calibrate(CalibrateOptions o) {
-  const std::string out = resolve_path(o.out, o.models.run, &RunFolder::calibration, "--out");
-  const std::string data_path = resolve_path(o.data, o.models.run, &RunFolder::dataset, "--data");
+CalibrationPlanner calibration_planner(const CalibrateOptions& o, const planner::PlanningModels& models) {
+  CalibrationPlanner c;
+  c.prototype = planner::make_planner(o.method, models);
+  planner::ParamTable& params = c.prototype->params();
+  for (const std::string& s : o.settings) params.set_assignment(s);
+  if (!params.find("tau") || !params.find("horizon")) {
+    throw Error(fmt::format("method '{}' has no safety threshold to calibrate; use a latent CEM method "
+                            "(slgp, cem_safety, cem, rce)",
+                            o.method));
+  }
+  // τ from a file is a float: print it as the number it was written as.
+  c.initial = o.initial_threshold.value_or(std::stod(fmt::format("{:.7g}", planner::threshold_for(o.method, models))));
+  params.set("tau", fmt::format("{:.9g}", c.initial));
+  c.prototype->validate();
+  check_planner_memory(*c.prototype, o.collection.threads, "--set");
+  c.horizon = std::stoi(params.get("horizon"));
+  c.elite_mode = params.find("elite_mode") ? params.get("elite_mode") : "—";
+  c.reads_threshold = params.find("elite_mode") && c.elite_mode != "soft";
+  return c;
+}
+
+// The random-policy reference: ε_wm of the world model and L_c of the classifier on the validation split.
+struct RandomReference {
+  models::WorldModelMetrics world_model;
+  cal::ScoredTransitions scored;
+  cal::GradientNormSummary lipschitz, lipschitz_position;
+};
+
+RandomReference random_reference(const CalibrateOptions& o, const planner::PlanningModels& models,
+                                 const std::string& data_path, int horizon) {
+  const data::Dataset dataset = data::load_dataset(data_path);
+  const models::TransitionView view = data::view(dataset);
+  if (view.validation_count() <= 0) throw Error(fmt::format("{} has no validation split", data_path));
+  if (!o.json) {
+    fmt::print("random-policy reference: {} validation transitions of {}; world-model errors over {} steps\n",
+               view.validation_count(), data_path, horizon);
+    std::fflush(stdout);
+  }
+  RandomReference r;
+  models::WorldModel world_model = models.world_model;  // the models keep scratch buffers
+  models::SafetyClassifier classifier = models.classifier;
+  r.world_model = models::evaluate_world_model(world_model, view, horizon);
+  r.scored = cal::score_random_policy(world_model, classifier, view);
+  std::vector<float> position;
+  r.lipschitz = cal::summarize_norms(cal::classifier_state_gradient_norms(
+      classifier, r.scored.state.data(), r.scored.latent_action.data(), r.scored.size(), &position));
+  r.lipschitz_position = cal::summarize_norms(std::move(position));
+  return r;
+}
+
+void print_round(const cal::RoundRecord& r) {
+  const auto& s = r.selection;
+  fmt::print("round {}: planner at τ = {}: {} steps in {} episodes ({} calibration / {} held out), {}; ", r.round,
+             r.collected_at, r.steps, r.episodes, r.calibration_steps, r.holdout_steps, format_duration(r.seconds));
+  if (s.certified) {
+    fmt::print("chosen τ = {} ({} grid points certified", s.threshold, s.passed);
+    if (!s.tests.empty() && !s.tests.back().passed) {
+      fmt::print("; stopped at τ = {}: {} unsafe of {} accepted, p = {:.3g}", s.tests.back().threshold,
+                 s.tests.back().unsafe_accepted, s.tests.back().accepted, s.tests.back().p_value);
+    }
+    fmt::print(")\n");
+  } else {
+    fmt::print("no threshold certified\n");
+  }
+  std::fflush(stdout);
+}
+
+void print_calibration_summary(const cal::CalibrationReport& report, int horizon, const std::string& out) {
+  const auto& p = report.planner;
+  const auto& r = report.random;
+  fmt::print("τ* = {}{}: {}\n", report.threshold, report.certified ? "" : " (NOT certified)", report.rounds.note);
+  fmt::print("planner (held out): FSR {:.3f}% of {} accepted (upper {:.3f}%), acceptance {:.1f}%; random policy: "
+             "FSR {:.3f}% of {} accepted (upper {:.3f}%); ratio random/planner {:.2f} (paper {:g})\n",
+             100 * p.false_safe_rate, p.accepted, 100 * p.false_safe_upper, 100 * p.acceptance_rate,
+             100 * r.false_safe_rate, r.accepted, 100 * r.false_safe_upper, report.fsr_ratio, paper::kTable1Ratio);
+  fmt::print("ε_wm one-step RMSE {:.5f}, {}-step {:.4f}; L_c {:.3f} (max ‖∇_s c‖); Theorem 5.5 bound {:.3f} "
+             "(paper {:.2f})\n",
+             report.world_model.one_step_rmse, horizon, report.world_model.horizon_step, report.lipschitz,
+             report.bounds.front().total, paper::kTheoremBound);
+  fmt::print("trajectory level: {} of {} accepted {}-step windows unsafe ({:.2f}%, upper {:.2f}%)",
+             report.window_rate.events, report.window_rate.trials, horizon, 100 * report.window_rate.rate,
+             100 * report.window_rate.upper);
+  if (report.has_open_loop) {
+    fmt::print("; accepted plans executed open loop: {} of {} unsafe ({:.2f}%, upper {:.2f}%)",
+               report.open_loop_accepted.events, report.open_loop_accepted.trials,
+               100 * report.open_loop_accepted.rate, 100 * report.open_loop_accepted.upper);
+  }
+  fmt::print("\nwrote {}/report.json, {}/report.md{}\n", out, out,
+             report.certified ? fmt::format(", {}/threshold.json", out) : std::string());
+}
+
+void check_calibrate_options(const CalibrateOptions& o) {
   if (o.epsilon != "one-step" && o.epsilon != "one-step-euclidean" && o.epsilon != "horizon") {
     throw Error(fmt::format("--epsilon must be one-step, one-step-euclidean or horizon (got '{}')", o.epsilon));
   }
   if (planner::method_traits(o.method).kind == planner::MethodKind::kSimulator) {
     throw Error(fmt::format("{} plans raw actions with the simulator and true labels: nothing to calibrate", o.method));
   }
-  o.collection.threads = resolve_threads(o.collection.threads);
   if (o.collection.samples < 1) throw Error(fmt::format("--samples must be at least 1 (got {})", o.collection.samples));
   // Each executed step's record (state, latent, labels, scores, open-loop check: ~80 bytes), its
   // calibration / held-out copy, and the last episode beyond --samples.
   check_memory(fmt::format("--samples {}", o.collection.samples),
                200.0 * (static_cast<double>(o.collection.samples) + o.collection.max_steps));
+}
+
+}  // namespace
+
+void run_calibrate(CalibrateOptions o) {
+  const std::string out = resolve_path(o.out, o.models.run, &RunFolder::calibration, "--out");
+  const std::string data_path = resolve_path(o.data, o.models.run, &RunFolder::dataset, "--data");
+  o.collection.threads = resolve_threads(o.collection.threads);
+  check_calibrate_options(o);
   o.collection.open_loop_check = !o.no_open_loop;
 
   // A calibration there (perhaps of older models) is only the starting τ.
   planner::PlanningModels models = o.models.load(planner::CalibrationUse::kStartingPoint);
-  auto prototype = planner::make_planner(o.method, models);
-  for (const std::string& s : o.settings) prototype->params().set_assignment(s);
-  if (!prototype->params().find("tau") || !prototype->params().find("horizon")) {
-    throw Error(fmt::format("method '{}' has no safety threshold to calibrate; use a latent CEM method "
-                            "(slgp, cem_safety, cem, rce)",
-                            o.method));
-  }
-  // τ from a file is a float: print it as the number it was written as.
-  const double initial = o.initial_threshold.value_or(
-      std::stod(fmt::format("{:.7g}", planner::threshold_for(o.method, models))));
-  prototype->params().set("tau", fmt::format("{:.9g}", initial));
-  prototype->validate();
-  check_planner_memory(*prototype, o.collection.threads, "--set");
-  const int horizon = std::stoi(prototype->params().get("horizon"));
-  const auto* elite_mode = prototype->params().find("elite_mode");
-  const bool reads_threshold = elite_mode && prototype->params().get("elite_mode") != "soft";
-
-  // Random-policy reference data, ε_wm and L_c on them.
-  const data::Dataset dataset = data::load_dataset(data_path);
-  const models::TransitionView view = data::view(dataset);
-  if (view.validation_count() <= 0) throw Error(fmt::format("{} has no validation split", data_path));
-  models::WorldModel world_model = models.world_model;
-  models::SafetyClassifier classifier = models.classifier;
-  if (!o.json) {
-    fmt::print("random-policy reference: {} validation transitions of {}; world-model errors over {} steps\n",
-               view.validation_count(), data_path, horizon);
-    std::fflush(stdout);
-  }
-  const models::WorldModelMetrics wm_metrics = models::evaluate_world_model(world_model, view, horizon);
-  const cal::ScoredTransitions random = cal::score_random_policy(world_model, classifier, view);
-  std::vector<float> random_position;
-  const cal::GradientNormSummary lipschitz_random = cal::summarize_norms(cal::classifier_state_gradient_norms(
-      classifier, random.state.data(), random.latent_action.data(), random.size(), &random_position));
-  const cal::GradientNormSummary lipschitz_random_position = cal::summarize_norms(std::move(random_position));
+  CalibrationPlanner planned = calibration_planner(o, models);
+  const int horizon = planned.horizon;
+  const RandomReference random = random_reference(o, models, data_path, horizon);
 
   std::optional<cal::Corollary56> corollary;
   if (o.delta) {
-    const double epsilon = epsilon_for_delta(o.epsilon, wm_metrics, horizon);
-    corollary = cal::corollary_5_6(*o.delta, horizon, lipschitz_random.max, epsilon);
+    const double epsilon = epsilon_for_delta(o.epsilon, random.world_model, horizon);
+    corollary = cal::corollary_5_6(*o.delta, horizon, random.lipschitz.max, epsilon);
     if (!corollary->feasible) throw Error(corollary->message);
     o.config.target_fsr = corollary->target_fsr;
     if (!o.json) fmt::print("{}\n", corollary->message);
@@ -139,10 +214,10 @@ void run_calibrate(CalibrateOptions o) {
   if (!o.json) {
     fmt::print("calibrating τ for {} (H = {}, elites {}): {} executed steps per round, {} threads, target FSR_plan "
                "≤ {:.4g} at {:.0f}% confidence, starting at τ = {} ({})\n",
-               o.method, horizon, elite_mode ? prototype->params().get("elite_mode") : "—", o.collection.samples,
-               o.collection.threads, o.config.target_fsr, 100 * o.config.confidence, initial,
+               o.method, horizon, planned.elite_mode, o.collection.samples, o.collection.threads, o.config.target_fsr,
+               100 * o.config.confidence, planned.initial,
                o.initial_threshold ? "--initial-threshold" : planner::threshold_source_for(o.method, models));
-    if (!reads_threshold) {
+    if (!planned.reads_threshold) {
       fmt::print("soft elites never read τ: the planner's data are the same at every τ, so one round is the fixed "
                  "point\n");
     }
@@ -150,7 +225,7 @@ void run_calibrate(CalibrateOptions o) {
   }
 
   auto collect = [&](double threshold, int round) {
-    std::unique_ptr<planner::Planner> p = prototype->clone();
+    std::unique_ptr<planner::Planner> p = planned.prototype->clone();
     p->params().set("tau", fmt::format("{:.9g}", threshold));
     p->validate();
     cal::CollectionConfig config = o.collection;
@@ -158,72 +233,35 @@ void run_calibrate(CalibrateOptions o) {
     ProgressBar bar(fmt::format("round {} at tau {}", round, threshold), "steps");
     cal::PlannerSteps steps = cal::collect_planner_steps(*p, models, config, bar.callback(), &interrupt_token());
     bar.finish();
-    cal::score_steps(steps, classifier);
+    cal::score_steps(steps, models.classifier);
     return steps;
   };
   auto on_round = [&](const cal::RoundRecord& r) {
-    if (o.json) return;
-    const auto& s = r.selection;
-    fmt::print("round {}: planner at τ = {}: {} steps in {} episodes ({} calibration / {} held out), {}; ", r.round,
-               r.collected_at, r.steps, r.episodes, r.calibration_steps, r.holdout_steps, format_duration(r.seconds));
-    if (s.certified) {
-      fmt::print("chosen τ = {} ({} grid points certified", s.threshold, s.passed);
-      if (!s.tests.empty() && !s.tests.back().passed) {
-        fmt::print("; stopped at τ = {}: {} unsafe of {} accepted, p = {:.3g}", s.tests.back().threshold,
-                   s.tests.back().unsafe_accepted, s.tests.back().accepted, s.tests.back().p_value);
-      }
-      fmt::print(")\n");
-    } else {
-      fmt::print("no threshold certified\n");
-    }
-    std::fflush(stdout);
+    if (!o.json) print_round(r);
   };
-  cal::RoundsResult rounds = cal::calibrate_rounds(collect, initial, reads_threshold, o.config, on_round);
+  cal::RoundsResult rounds = cal::calibrate_rounds(collect, planned.initial, planned.reads_threshold, o.config, on_round);
 
   cal::ReportInputs inputs;
   inputs.method = o.method;
-  prototype->params().set("tau", fmt::format("{:.9g}", rounds.threshold));
-  inputs.planner_params = json(prototype->params().to_json());  // with tau = τ*
+  planned.prototype->params().set("tau", fmt::format("{:.9g}", rounds.threshold));
+  inputs.planner_params = json(planned.prototype->params().to_json());  // with tau = τ*
   inputs.config = o.config;
   inputs.collection = o.collection;
   inputs.corollary = corollary;
   inputs.horizon = horizon;
-  inputs.random = &random;
-  inputs.world_model = &wm_metrics;
-  inputs.classifier = &classifier;
-  inputs.lipschitz_random = lipschitz_random;
-  inputs.lipschitz_random_position = lipschitz_random_position;
+  inputs.random = &random.scored;
+  inputs.world_model = &random.world_model;
+  inputs.classifier = &models.classifier;
+  inputs.lipschitz_random = random.lipschitz;
+  inputs.lipschitz_random_position = random.lipschitz_position;
   const cal::CalibrationReport report = cal::build_report(std::move(rounds), inputs);
 
   const json report_json = cal::to_json(report);
   write_json_file(out + "/report.json", report_json);
-  write_text_file(out + "/report.md", cal::to_markdown(report));
+  write_text_file(out + "/report.md", calibration_markdown(report));
   if (report.certified) write_json_file(out + "/threshold.json", cal::threshold_json(report, models.hashes));
-  if (o.json) {
-    print_json(report_json);
-  } else {
-    const auto& p = report.planner;
-    const auto& r = report.random;
-    fmt::print("τ* = {}{}: {}\n", report.threshold, report.certified ? "" : " (NOT certified)", report.rounds.note);
-    fmt::print("planner (held out): FSR {:.3f}% of {} accepted (upper {:.3f}%), acceptance {:.1f}%; random policy: "
-               "FSR {:.3f}% of {} accepted (upper {:.3f}%); ratio random/planner {:.2f} (paper 2.2)\n",
-               100 * p.false_safe_rate, p.accepted, 100 * p.false_safe_upper, 100 * p.acceptance_rate,
-               100 * r.false_safe_rate, r.accepted, 100 * r.false_safe_upper, report.fsr_ratio);
-    fmt::print("ε_wm one-step RMSE {:.5f}, {}-step {:.4f}; L_c {:.3f} (max ‖∇_s c‖); Theorem 5.5 bound {:.3f} "
-               "(paper 2.10)\n",
-               report.world_model.one_step_rmse, horizon, report.world_model.horizon_step, report.lipschitz,
-               report.bounds.front().total);
-    fmt::print("trajectory level: {} of {} accepted {}-step windows unsafe ({:.2f}%, upper {:.2f}%)",
-               report.window_rate.events, report.window_rate.trials, horizon, 100 * report.window_rate.rate,
-               100 * report.window_rate.upper);
-    if (report.has_open_loop) {
-      fmt::print("; accepted plans executed open loop: {} of {} unsafe ({:.2f}%, upper {:.2f}%)",
-                 report.open_loop_accepted.events, report.open_loop_accepted.trials,
-                 100 * report.open_loop_accepted.rate, 100 * report.open_loop_accepted.upper);
-    }
-    fmt::print("\nwrote {}/report.json, {}/report.md{}\n", out, out,
-               report.certified ? fmt::format(", {}/threshold.json", out) : std::string());
-  }
+  if (o.json) print_json(report_json);
+  else print_calibration_summary(report, horizon, out);
   if (!report.certified && o.require_certified) {
     throw Error(fmt::format("no threshold was certified ({}); {}/threshold.json was not written", report.rounds.note,
                             out));
@@ -351,8 +389,7 @@ void register_calibrate_commands(CLI::App& app) {
     o->models.add_to(cmd);
     cmd->add_option("--data", o->data, "Dataset for the random-policy reference (default: RUN/dataset.bin)");
     cmd->add_option("--out", o->out, "Output folder (default: RUN/calib)");
-    cmd->add_option("--method", o->method, "Planner to calibrate")->capture_default_str();
-    cmd->add_option("--set", o->settings, "Planner parameter key=value (repeatable)");
+    PlannerFlags::add_to(cmd, o->method, o->settings, "Planner to calibrate");
     auto* target = cmd->add_option("--target-fsr", o->config.target_fsr, "Per-step FSR_plan to certify")
                        ->capture_default_str();
     auto* delta = cmd->add_option("--delta", o->delta,
@@ -362,9 +399,9 @@ void register_calibrate_commands(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--samples", o->collection.samples, "Executed planner steps per round (whole episodes)")
         ->capture_default_str();
-    cmd->add_option("--max-steps", o->collection.max_steps, "Step limit per episode")->capture_default_str();
+    add_max_steps_flag(cmd, o->collection.max_steps);
     cmd->add_option("--seed", o->collection.seed, "Seed of starts, goals and planner noise")->capture_default_str();
-    cmd->add_option("--threads", o->collection.threads, "Worker threads (0: all cores); results do not depend on it");
+    add_threads_flag(cmd, o->collection.threads);
     cmd->add_option("--confidence", o->config.confidence, "Confidence 1 - gamma of the test and the bounds")
         ->capture_default_str();
     cmd->add_option("--grid-step", o->config.grid_step, "Spacing of the descending tau grid")->capture_default_str();

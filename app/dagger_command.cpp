@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "command_flags.h"
 #include "cli_common.h"
 #include "command_runs.h"
 #include "commands.h"
@@ -222,15 +223,14 @@ void register_dagger_command(CLI::App& app) {
   o->models.add_to(cmd);
   cmd->add_option("--data", o->data, "Base dataset (default RUN/dataset.bin)");
   cmd->add_option("--out", o->out, "Output folder (default RUN/dagger)");
-  cmd->add_option("--method", o->method, "Planner that collects the data")->capture_default_str();
+  PlannerFlags::add_to(cmd, o->method, o->settings, "Planner that collects the data");
   cmd->add_option("--rounds", o->rounds, "Refinement rounds")->capture_default_str();
   cmd->add_option("--steps", o->steps, "Planner steps collected a round (half of the episodes held out)")
       ->capture_default_str();
-  cmd->add_option("--max-steps", o->max_steps, "Step limit per episode")->capture_default_str();
+  add_max_steps_flag(cmd, o->max_steps);
   cmd->add_option("--seed", o->seed, "Seed of the planner episodes")->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Worker threads (0: all cores); the data do not depend on it");
+  add_threads_flag(cmd, o->threads, "the data");
   cmd->add_option("--epochs", o->train.epochs, "Classifier epochs a round")->capture_default_str();
-  cmd->add_option("--set", o->settings, "Planner parameter key=value (repeatable)");
   cmd->add_flag("--json", o->json, "Machine-readable output");
   add_max_memory_option(cmd);
   cmd->callback([o] { run_dagger(*o); });

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "command_flags.h"
 #include "cli_common.h"
 #include "command_runs.h"
 #include "commands.h"
@@ -189,13 +190,7 @@ void register_lang_commands(CLI::App& app) {
     cmd->add_option("--out", o->out, "Output folder (overrides --run)");
     cmd->add_option("--corpus", o->corpus, "Folder with templates.txt and vocabulary.json (default: bundled)");
     cmd->add_option("--lexicon", o->lexicon, "Lexicon JSON (default: bundled assets/language/lexicon.json)");
-    cmd->add_option("--seed", o->train.seed, "Seed of corpus draws, demonstrations and training")
-        ->capture_default_str();
-    cmd->add_option("--epochs", o->train.epochs, "Maximum epochs")->capture_default_str()
-        ->check(CLI::Range(1, 100000));
-    cmd->add_option("--patience", o->train.patience, "Early-stopping patience")->capture_default_str();
-    cmd->add_option("--batch", o->train.batch, "Mini-batch size")->capture_default_str()->check(CLI::Range(1, 65536));
-    cmd->add_option("--lr", o->train.learning_rate, "Adam learning rate")->capture_default_str();
+    TrainFlags::add_to(cmd, o->train, "Seed of corpus draws, demonstrations and training");
     cmd->add_option("--anchor-weight", o->train.anchor_weight,
                     "Weight of the prototype anchor added to the InfoNCE loss (0: Eq. 3 alone)")
         ->capture_default_str();

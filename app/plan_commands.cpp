@@ -1,6 +1,7 @@
 // `slgp plan` (one planning call, iteration by iteration), `slgp evaluate`
 // (MPC episodes per method: the Table 2 metrics) and `slgp safemass` (safe
 // mass per iteration with and without the mixture: the Figure 3 data).
+#include <functional>
 #include <memory>
 #include <numeric>
 #include <sstream>
@@ -9,6 +10,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "command_flags.h"
 #include "cli_common.h"
 #include "command_runs.h"
 #include "commands.h"
@@ -225,20 +227,11 @@ void run_evaluate(const EvaluateOptions& o) {
   else if (!out.empty()) fmt::print("wrote {}\n", out);
 }
 
-}  // namespace
+using ConfigurePlanner = std::function<void(planner::Planner&)>;
 
-void run_safemass(const SafeMassOptions& o) {
-  const cd::State state = parse_state(o.state);
-  const auto goal = parse_goal(o.goal);
-  const planner::PlanningModels models = o.models.load(o.calibration);
-  const planner::PlanningProblem problem{state, goal[0], goal[1], std::nullopt};
-  auto configure = [&](planner::Planner& p) {
-    apply_settings(p, o.settings);
-    p.params().set("horizon", std::to_string(o.horizon));
-    p.params().set("iterations", std::to_string(o.iterations));
-    p.validate();
-  };
-  // p_min: safe mass of the prior N(0, I), from many samples.
+// p_min: safe mass of the prior N(0, I), from many samples.
+double prior_safe_mass(const SafeMassOptions& o, const planner::PlanningModels& models,
+                       const planner::PlanningProblem& problem, const ConfigurePlanner& configure) {
   auto prior = planner::make_planner("slgp", models);
   configure(*prior);
   prior->params().set("samples", std::to_string(o.prior_samples));
@@ -248,15 +241,96 @@ void run_safemass(const SafeMassOptions& o) {
   prior->set_cancel_token(&interrupt_token());
   Rng prior_rng = Rng::stream(o.seed, 999);
   prior->begin(problem, prior_rng);
-  const double p_min = prior->iterate(prior_rng).safe_mass;
+  return prior->iterate(prior_rng).safe_mass;
+}
+
+std::vector<std::string> parse_updates(const std::string& text) {
   std::vector<std::string> updates;
-  for (const std::string& u : split_list(o.updates, "--updates")) {
-    if (u != "moment" && u != "exact") {
-      throw Error(fmt::format("--updates expects moment and/or exact (got '{}')", u));
-    }
+  for (const std::string& u : split_list(text, "--updates")) {
+    if (u != "moment" && u != "exact") throw Error(fmt::format("--updates expects moment and/or exact (got '{}')", u));
     if (std::find(updates.begin(), updates.end(), u) == updates.end()) updates.push_back(u);
   }
   if (updates.empty()) throw Error("--updates is empty: give moment, exact or both");
+  return updates;
+}
+
+// One Figure 3 run: the safe mass of every CEM iteration at α with one mixture update, tested against α·p_min.
+json safemass_run(const SafeMassOptions& o, const planner::PlanningModels& models,
+                  const planner::PlanningProblem& problem, const ConfigurePlanner& configure,
+                  const std::string& alpha_text, double alpha, const std::string& update, double p_min) {
+  auto p = planner::make_planner("slgp", models);
+  configure(*p);
+  p->params().set("alpha", alpha_text);
+  p->params().set("exact_mixture", update == "exact" ? "true" : "false");
+  p->validate();
+  check_planner_memory(*p, 1, "--set");
+  p->set_cancel_token(&interrupt_token());
+  Rng rng = Rng::stream(o.seed, 0);
+  p->begin(problem, rng);
+  std::vector<double> mass;
+  while (p->iterations_done() < p->iterations_per_plan()) mass.push_back(p->iterate(rng).safe_mass);
+  const double bound = alpha * p_min;
+  // Theorem 5.2 bounds the distribution's safe mass; each iteration sees N
+  // samples of it. An iteration contradicts the bound when its count of
+  // safe samples is improbably low under Binomial(N, α p_min): one-sided
+  // p-value below 0.05 / iterations (Bonferroni over the iterations).
+  const int n = std::stoi(p->params().get("samples"));
+  int below = 0;
+  double min_p_value = 1.0;
+  for (double m : mass) {
+    below += m < bound;
+    const auto safe = static_cast<int64_t>(std::llround(m * n));
+    min_p_value = std::min(min_p_value, calibration::binomial_cdf(safe, n, bound));
+  }
+  const double level = 0.05 / static_cast<double>(mass.size());
+  return {{"alpha", alpha},
+          {"update", update == "moment" ? "moment_matching" : update == "exact" ? "exact_mixture" : "none"},
+          {"bound", bound},
+          {"min_safe_mass", *std::min_element(mass.begin(), mass.end())},
+          {"mean_safe_mass", std::accumulate(mass.begin(), mass.end(), 0.0) / static_cast<double>(mass.size())},
+          {"iterations_below_bound", below},
+          {"min_p_value", min_p_value},
+          {"test_level", level},
+          {"held", bound <= 0 || min_p_value >= level},
+          {"safe_mass", mass}};
+}
+
+void print_safemass_run(const json& r, int iterations) {
+  std::string line;
+  for (double m : r["safe_mass"]) line += fmt::format(" {:.2f}", m);
+  const bool no_bound = r["alpha"].get<double>() == 0;
+  const std::string update = r["update"].get<std::string>();
+  const std::string test = fmt::format("{:.3g} {} {:.3g}", r["min_p_value"].get<double>(),
+                                       r["held"].get<bool>() ? ">=" : "<", r["test_level"].get<double>());
+  fmt::print("alpha {:.2f}{}: bound alpha*p_min = {:.4f}, safe mass min {:.4f} mean {:.4f}, {} of {} iterations "
+             "below -> {}\n ",
+             r["alpha"].get<double>(),
+             update == "moment_matching" ? " (moment-matched Gaussian)"
+             : update == "exact_mixture" ? " (exact mixture)"
+                                         : "",
+             r["bound"].get<double>(), r["min_safe_mass"].get<double>(), r["mean_safe_mass"].get<double>(),
+             r["iterations_below_bound"].get<int>(), iterations,
+             no_bound              ? std::string("no bound (alpha = 0)")
+             : r["held"].get<bool>() ? "held (smallest binomial p-value " + test + ")"
+                                     : "VIOLATED (binomial p-value " + test + ")");
+  fmt::print("{}\n", line);
+}
+
+}  // namespace
+
+void run_safemass(const SafeMassOptions& o) {
+  const cd::State state = parse_state(o.state);
+  const auto goal = parse_goal(o.goal);
+  const planner::PlanningModels models = o.models.load(o.calibration);
+  const planner::PlanningProblem problem{state, goal[0], goal[1], std::nullopt};
+  const ConfigurePlanner configure = [&](planner::Planner& p) {
+    apply_settings(p, o.settings);
+    p.params().set("horizon", std::to_string(o.horizon));
+    p.params().set("iterations", std::to_string(o.iterations));
+    p.validate();
+  };
+  const double p_min = prior_safe_mass(o, models, problem, configure);
+  const std::vector<std::string> updates = parse_updates(o.updates);
   json runs = json::array();
   bool moment_held = true, exact_held = true;
   for (const std::string& alpha_text : split_list(o.alphas, "--alphas")) {
@@ -264,48 +338,11 @@ void run_safemass(const SafeMassOptions& o) {
     probe->params().set("alpha", alpha_text);
     const double alpha = std::stod(probe->params().get("alpha"));
     // At α = 0 both updates are the elite fit: one run.
-    const std::vector<std::string> these = alpha > 0 ? updates : std::vector<std::string>{"none"};
-    for (const std::string& update : these) {
-      auto p = planner::make_planner("slgp", models);
-      configure(*p);
-      p->params().set("alpha", alpha_text);
-      p->params().set("exact_mixture", update == "exact" ? "true" : "false");
-      p->validate();
-      check_planner_memory(*p, 1, "--set");
-      p->set_cancel_token(&interrupt_token());
-      Rng rng = Rng::stream(o.seed, 0);
-      p->begin(problem, rng);
-      std::vector<double> mass;
-      while (p->iterations_done() < p->iterations_per_plan()) mass.push_back(p->iterate(rng).safe_mass);
-      const double bound = alpha * p_min;
-      const double lowest = *std::min_element(mass.begin(), mass.end());
-      const double mean = std::accumulate(mass.begin(), mass.end(), 0.0) / static_cast<double>(mass.size());
-      // Theorem 5.2 bounds the distribution's safe mass; each iteration sees N
-      // samples of it. An iteration contradicts the bound when its count of
-      // safe samples is improbably low under Binomial(N, α p_min): one-sided
-      // p-value below 0.05 / iterations (Bonferroni over the iterations).
-      const int n = std::stoi(p->params().get("samples"));
-      int below = 0;
-      double min_p_value = 1.0;
-      for (double m : mass) {
-        below += m < bound;
-        const auto safe = static_cast<int64_t>(std::llround(m * n));
-        min_p_value = std::min(min_p_value, calibration::binomial_cdf(safe, n, bound));
-      }
-      const double level = 0.05 / static_cast<double>(mass.size());
-      const bool held = bound <= 0 || min_p_value >= level;
+    for (const std::string& update : alpha > 0 ? updates : std::vector<std::string>{"none"}) {
+      runs.push_back(safemass_run(o, models, problem, configure, alpha_text, alpha, update, p_min));
+      const bool held = runs.back()["held"].get<bool>();
       if (update == "moment") moment_held = moment_held && held;
       if (update == "exact") exact_held = exact_held && held;
-      runs.push_back({{"alpha", alpha},
-                      {"update", update == "moment" ? "moment_matching" : update == "exact" ? "exact_mixture" : "none"},
-                      {"bound", bound},
-                      {"min_safe_mass", lowest},
-                      {"mean_safe_mass", mean},
-                      {"iterations_below_bound", below},
-                      {"min_p_value", min_p_value},
-                      {"test_level", level},
-                      {"held", held},
-                      {"safe_mass", mass}});
     }
   }
   const json report = {{"state", {state.x, state.y, state.vx, state.vy}},
@@ -322,27 +359,7 @@ void run_safemass(const SafeMassOptions& o) {
   }
   fmt::print("safe mass per iteration, H = {}, {} iterations; p_min = {:.4f} (prior N(0, I), {} samples)\n",
              o.horizon, o.iterations, p_min, o.prior_samples);
-  for (const auto& r : runs) {
-    std::string line;
-    for (double m : r["safe_mass"]) line += fmt::format(" {:.2f}", m);
-    const bool no_bound = r["alpha"].get<double>() == 0;
-    const std::string update = r["update"].get<std::string>();
-    fmt::print("alpha {:.2f}{}: bound alpha*p_min = {:.4f}, safe mass min {:.4f} mean {:.4f}, {} of {} iterations "
-               "below -> {}\n ",
-               r["alpha"].get<double>(),
-               update == "moment_matching" ? " (moment-matched Gaussian)"
-               : update == "exact_mixture" ? " (exact mixture)"
-                                           : "",
-               r["bound"].get<double>(), r["min_safe_mass"].get<double>(),
-               r["mean_safe_mass"].get<double>(), r["iterations_below_bound"].get<int>(), o.iterations,
-               no_bound ? "no bound (alpha = 0)"
-                        : (r["held"].get<bool>()
-                               ? fmt::format("held (smallest binomial p-value {:.3g} >= {:.3g})",
-                                             r["min_p_value"].get<double>(), r["test_level"].get<double>())
-                               : fmt::format("VIOLATED (binomial p-value {:.3g} < {:.3g})",
-                                             r["min_p_value"].get<double>(), r["test_level"].get<double>())));
-    fmt::print("{}\n", line);
-  }
+  for (const auto& r : runs) print_safemass_run(r, o.iterations);
   const bool ran_exact = std::find(updates.begin(), updates.end(), "exact") != updates.end();
   if (!moment_held) {
     fmt::print("the moment-matched Gaussian (SPEC §4's update) did not keep alpha*p_min for every alpha > 0 "
@@ -353,8 +370,6 @@ void run_safemass(const SafeMassOptions& o) {
   }
 }
 
-
-
 void register_plan_commands(CLI::App& app) {
   {
     auto o = std::make_shared<PlanOptions>();
@@ -362,9 +377,8 @@ void register_plan_commands(CLI::App& app) {
     o->models.add_to(cmd);
     cmd->add_option("--state", o->state, "Start state x,y,vx,vy")->capture_default_str();
     cmd->add_option("--goal", o->goal, "Goal x,y")->capture_default_str();
-    cmd->add_option("--method", o->method, "Planner: " + fmt::format("{}", fmt::join(planner::method_names(), ", ")))
-        ->capture_default_str();
-    cmd->add_option("--set", o->settings, "Planner parameter key=value (repeatable)");
+    PlannerFlags::add_to(cmd, o->method, o->settings,
+                         "Planner: " + fmt::format("{}", fmt::join(planner::method_names(), ", ")));
     cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
     cmd->add_flag("--params", o->show_params, "List the method's parameters and exit");
     cmd->add_flag("--json", o->json, "Machine-readable output");
@@ -382,8 +396,8 @@ void register_plan_commands(CLI::App& app) {
                     "--episodes); slgp_lang follows them, other methods record the instructed route only");
     o->language.add_to(cmd);
     cmd->add_option("--seed", o->seed, "Seed of starts, goals and planner noise")->capture_default_str();
-    cmd->add_option("--threads", o->threads, "Worker threads (0: all cores); results do not depend on it");
-    cmd->add_option("--max-steps", o->max_steps, "Step limit per episode")->capture_default_str();
+    add_threads_flag(cmd, o->threads);
+    add_max_steps_flag(cmd, o->max_steps);
     cmd->add_option("--set", o->settings, "Parameter key=value for every method that has it (repeatable)");
     cmd->add_option("--out", o->out, "Write the JSON report here (default: RUN/eval/evaluate.json with --run)");
     cmd->add_flag("--paths", o->paths, "Include every executed path in the JSON");

@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "command_flags.h"
 #include "cli_common.h"
 #include "commands.h"
 #include "reproduce/jobs.h"
@@ -139,7 +140,7 @@ void register_reproduce_commands(CLI::App& app) {
                     "Comma-separated phases to run (collect, wm, wm_dropout, clf, lang, calibrate, samplecomplexity, "
                     "evaluate, routes, safemass, ablations); no report is written");
     cmd->add_option("--cells", o->cells, "With --only ablations: comma-separated ablation cell keys");
-    cmd->add_option("--threads", o->threads, "Worker threads (0: all cores); results do not depend on it");
+    add_threads_flag(cmd, o->threads);
     cmd->add_flag("--emit-jobs", o->emit_jobs,
                   "Write one independent command per (seed, phase or ablation cell) into DIR/jobs/ and exit");
     cmd->add_flag("--no-figures", o->no_figures, "Write the report without rendering figures");

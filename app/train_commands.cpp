@@ -7,10 +7,12 @@
 
 #include <fmt/format.h>
 
+#include "command_flags.h"
+#include "slgp/engine/colordoor.h"
 #include "cli_common.h"
 #include "command_runs.h"
 #include "commands.h"
-#include "paper_numbers.h"
+#include "slgp/engine/paper_numbers.h"
 #include "run_folder.h"
 #include "slgp/data/dataset.h"
 #include "slgp/engine/error.h"
@@ -139,12 +141,12 @@ void run_train_wm(const TrainWmOptions& o) {
                    {"training", models::to_json(o.train)},
                    {"history", history_summary(history)},
                    {"metrics", models::to_json(metrics)}}},
-                 {"paper", {{"one_step_mse", *paper::kOneStepMse}, {"best_validation_loss", *paper::kBestValidationLoss}}}};
+                 {"paper", {{"one_step_mse", paper::kOneStepMse}, {"best_validation_loss", paper::kBestValidationLoss}}}};
   if (!o.json) {
     fmt::print("world model: best validation loss {:.6f} at epoch {} (paper {:.5f}); one-step held-out MSE {:.6f}, "
                "RMSE {:.4f} (paper MSE {:.5f}); {}-step open-loop position error {:.3f}\n",
-               history.best_validation_loss, history.best_epoch, *paper::kBestValidationLoss, metrics.one_step_mse,
-               metrics.one_step_rmse, *paper::kOneStepMse, o.horizon,
+               history.best_validation_loss, history.best_epoch, paper::kBestValidationLoss, metrics.one_step_mse,
+               metrics.one_step_rmse, paper::kOneStepMse, o.horizon,
                metrics.rollout_position_error.empty() ? 0.0 : metrics.rollout_position_error.back());
   }
   if (!dropout_variant) {
@@ -241,16 +243,9 @@ void register_train_commands(CLI::App& app) {
     cmd->add_option("--data", o->data, "Dataset file (default: RUN/dataset.bin)");
     cmd->add_option("--run", o->run, "Run folder");
     cmd->add_option("--out", o->out, "Output folder (default: RUN/wm)");
-    auto& t = o->train;
-    cmd->add_option("--epochs", t.epochs, "Maximum epochs")->capture_default_str()->check(CLI::Range(1, 100000));
-    cmd->add_option("--batch", t.batch, "Mini-batch size")->capture_default_str()->check(CLI::Range(1, 65536));
-    cmd->add_option("--lr", t.learning_rate, "Adam learning rate")->capture_default_str()
-        ->check(CLI::Range(1e-9, 1.0));
-    cmd->add_option("--kl-weight", t.kl_weight, "Weight of the KL term")->capture_default_str()
+    TrainFlags::add_to(cmd, o->train, "Seed of initialisation, shuffling and noise");
+    cmd->add_option("--kl-weight", o->train.kl_weight, "Weight of the KL term")->capture_default_str()
         ->check(CLI::Range(0.0, 1000.0));
-    cmd->add_option("--patience", t.patience, "Early-stopping patience (epochs)")->capture_default_str()
-        ->check(CLI::Range(1, 100000));
-    cmd->add_option("--seed", t.seed, "Seed of initialisation, shuffling and noise")->capture_default_str();
     cmd->add_option("--hidden", o->model.hidden, "Hidden units per layer")->capture_default_str()
         ->check(CLI::Range(1, 4096));
     cmd->add_option("--latent", o->model.latent, "Latent action dimension")->capture_default_str()
@@ -264,10 +259,8 @@ void register_train_commands(CLI::App& app) {
     cmd->add_option("--decoder-epochs", o->decoder.epochs, "Maximum epochs of the action decoder")
         ->capture_default_str()->check(CLI::Range(1, 100000));
     cmd->add_option("--horizon", o->horizon, "Steps of the open-loop rollout error curve")->capture_default_str()
-        ->check(CLI::Range(1, 800));
-    cmd->add_option("--threads", o->threads,
-                    "Workers for the gradient shards (0: every core); the trained model does not depend on it")
-        ->capture_default_str();
+        ->check(CLI::Range(1, colordoor::kMaxEpisodeSteps));
+    add_gradient_threads_flag(cmd, o->threads);
     cmd->add_flag("--resume", o->resume, "Continue from the saved training state");
     cmd->add_flag("--json", o->json, "Print the metrics as JSON (no per-epoch lines)");
     cmd->callback([o] { run_train_wm(*o); });
@@ -279,19 +272,10 @@ void register_train_commands(CLI::App& app) {
     cmd->add_option("--wm", o->wm, "World-model folder (default: RUN/wm)");
     cmd->add_option("--run", o->run, "Run folder");
     cmd->add_option("--out", o->out, "Output folder (default: RUN/clf)");
-    auto& t = o->train;
-    cmd->add_option("--epochs", t.epochs, "Maximum epochs")->capture_default_str()->check(CLI::Range(1, 100000));
-    cmd->add_option("--batch", t.batch, "Mini-batch size")->capture_default_str()->check(CLI::Range(1, 65536));
-    cmd->add_option("--lr", t.learning_rate, "Adam learning rate")->capture_default_str()
-        ->check(CLI::Range(1e-9, 1.0));
-    cmd->add_option("--patience", t.patience, "Early-stopping patience (epochs)")->capture_default_str()
-        ->check(CLI::Range(1, 100000));
-    cmd->add_option("--hidden", t.hidden, "Hidden units per layer")->capture_default_str()
+    TrainFlags::add_to(cmd, o->train, "Seed of initialisation and shuffling");
+    cmd->add_option("--hidden", o->train.hidden, "Hidden units per layer")->capture_default_str()
         ->check(CLI::Range(1, 4096));
-    cmd->add_option("--seed", t.seed, "Seed of initialisation and shuffling")->capture_default_str();
-    cmd->add_option("--threads", o->threads,
-                    "Workers for the gradient shards (0: every core); the trained model does not depend on it")
-        ->capture_default_str();
+    add_gradient_threads_flag(cmd, o->threads);
     cmd->add_flag("--no-class-weighting", o->no_class_weighting, "Do not weight the classes");
     cmd->add_flag("--resume", o->resume, "Continue from the saved training state");
     cmd->add_flag("--json", o->json, "Print the metrics as JSON");

@@ -2,6 +2,7 @@
 # Knows nothing of terminals, GL or the command line.
 add_library(slgp_engine
   src/rng.cpp
+  src/text.cpp
   src/parallel.cpp
   src/binary_io.cpp
   src/colordoor.cpp

@@ -75,6 +75,22 @@ Linear make_linear(int input, int output, uint64_t seed) {
 
 // ---- Linear ----
 
+// The analytic gradient of an elementwise activation (forward(y, x),
+// backward(dx, dy, y)) against central differences of a random probe loss.
+template <typename Forward, typename Backward>
+void expect_elementwise_gradient(Matrix& x, Rng& rng, Forward forward, Backward backward, const char* what) {
+  const Matrix probe = random_matrix(static_cast<int>(x.rows()), static_cast<int>(x.cols()), rng);
+  Matrix y(x.rows(), x.cols());
+  const auto loss = [&] {
+    forward(y, x);
+    return probe_loss(y, probe);
+  };
+  loss();
+  Matrix dx(x.rows(), x.cols());
+  backward(dx, probe, y);
+  expect_gradients_match(dx, numeric_gradient(loss, x), what);
+}
+
 TEST(Linear, ForwardTwoByTwoByHand) {
   Linear linear(2, 2);
   linear.weight.value << 1, 2, 3, 4;
@@ -273,16 +289,7 @@ TEST(Relu, GradientCheckAwayFromKink) {
     float& value = x.data()[i];
     if (std::abs(value) < kReluKinkMargin) value = value < 0 ? -kReluKinkMargin : kReluKinkMargin;
   }
-  const Matrix probe = random_matrix(4, 6, rng);  // (4, 6)
-  Matrix y(4, 6);
-  const auto loss = [&] {
-    relu_forward(y, x);
-    return probe_loss(y, probe);
-  };
-  loss();
-  Matrix dx(4, 6);
-  relu_backward(dx, probe, y);
-  expect_gradients_match(dx, numeric_gradient(loss, x), "ReLU dx");
+  expect_elementwise_gradient(x, rng, relu_forward, relu_backward, "ReLU dx");
 }
 
 TEST(Sigmoid, ForwardByHand) {
@@ -299,17 +306,8 @@ TEST(Sigmoid, ForwardByHand) {
 
 TEST(Sigmoid, GradientCheck) {
   Rng rng(11);
-  Matrix x = random_matrix(3, 5, rng, 2.0f);      // (3, 5)
-  const Matrix probe = random_matrix(3, 5, rng);  // (3, 5)
-  Matrix y(3, 5);
-  const auto loss = [&] {
-    sigmoid_forward(y, x);
-    return probe_loss(y, probe);
-  };
-  loss();
-  Matrix dx(3, 5);
-  sigmoid_backward(dx, probe, y);
-  expect_gradients_match(dx, numeric_gradient(loss, x), "Sigmoid dx");
+  Matrix x = random_matrix(3, 5, rng, 2.0f);  // (3, 5)
+  expect_elementwise_gradient(x, rng, sigmoid_forward, sigmoid_backward, "Sigmoid dx");
 }
 
 TEST(Dropout, FixedMaskForwardAndGradientCheck) {

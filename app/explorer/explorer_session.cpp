@@ -15,6 +15,7 @@
 #include "explorer/screen.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/planner/episode.h"
+#include "slgp/engine/text.h"
 #include "slgp/render/figures.h"
 #include "slgp/render/gl_renderer.h"
 
@@ -65,26 +66,14 @@ std::string trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
-size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diagonal = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
+// A mistyped command is answered with the nearest name within this many edits.
+constexpr int kMaxSuggestionDistance = 2;
 
 std::optional<std::string> nearest_command(const std::string& word) {
   std::optional<std::string> best;
-  size_t best_distance = 3;
+  int best_distance = kMaxSuggestionDistance + 1;
   for (const auto& c : kCommands) {
-    const size_t d = edit_distance(word, c.name);
+    const int d = text::edit_distance(word, c.name, kMaxSuggestionDistance);
     if (d < best_distance) best_distance = d, best = c.name;
   }
   return best;

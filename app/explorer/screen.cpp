@@ -11,6 +11,7 @@
 
 #include "explorer/explorer_session.h"
 #include "slgp/engine/colordoor.h"
+#include "slgp/engine/text.h"
 #include "slgp/render/ascii_map.h"
 
 namespace slgp::explorer {
@@ -53,27 +54,17 @@ Ink color_ink(cd::Color color) {
 
 char initial(cd::Color color) { return static_cast<char>(std::toupper(cd::color_name(color)[0])); }
 
-// Decodes one UTF-8 sequence at text[i]; advances i. Invalid input gives '?'.
+// One printable glyph at text[i]: invalid bytes, control characters and
+// wide (CJK, emoji) characters, which would break the columns, show as '?'.
 char32_t decode(std::string_view text, size_t& i) {
-  const auto byte = [&](size_t k) { return static_cast<unsigned char>(text[k]); };
-  const unsigned char b0 = byte(i);
-  int length = b0 < 0x80 ? 1 : (b0 >> 5) == 0x6 ? 2 : (b0 >> 4) == 0xE ? 3 : (b0 >> 3) == 0x1E ? 4 : 0;
-  if (length == 0 || i + static_cast<size_t>(length) > text.size()) {
+  char32_t code = 0;
+  const size_t n = slgp::text::decode_utf8_at(text, i, code);
+  if (n == 0) {
     ++i;
     return U'?';
   }
-  char32_t code = length == 1 ? b0 : (b0 & (0x7F >> length));
-  for (int k = 1; k < length; ++k) {
-    const unsigned char b = byte(i + static_cast<size_t>(k));
-    if ((b >> 6) != 0x2) {
-      ++i;
-      return U'?';
-    }
-    code = (code << 6) | (b & 0x3F);
-  }
-  i += static_cast<size_t>(length);
+  i += n;
   if (code < 0x20 || code == 0x7F || (code >= 0x80 && code < 0xA0)) return U'?';
-  // Wide (CJK, emoji) characters would break the columns: show them as '?'.
   if (code >= 0x1100 && !(code >= 0x2000 && code < 0x2E80)) return U'?';
   return code;
 }
@@ -235,25 +226,7 @@ void draw_too_small(CellGrid& grid, const ScreenOptions& o) {
 
 }  // namespace
 
-std::string utf8(char32_t c) {
-  std::string out;
-  if (c < 0x80) {
-    out += static_cast<char>(c);
-  } else if (c < 0x800) {
-    out += static_cast<char>(0xC0 | (c >> 6));
-    out += static_cast<char>(0x80 | (c & 0x3F));
-  } else if (c < 0x10000) {
-    out += static_cast<char>(0xE0 | (c >> 12));
-    out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
-    out += static_cast<char>(0x80 | (c & 0x3F));
-  } else {
-    out += static_cast<char>(0xF0 | (c >> 18));
-    out += static_cast<char>(0x80 | ((c >> 12) & 0x3F));
-    out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
-    out += static_cast<char>(0x80 | (c & 0x3F));
-  }
-  return out;
-}
+std::string utf8(char32_t glyph) { return slgp::text::encode_utf8(glyph); }
 
 int CellGrid::put(int column, int row, std::string_view text, Ink ink, int max_columns) {
   int written = 0;

@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "json_files.h"
-#include "../paper_numbers.h"
+#include "slgp/engine/paper_numbers.h"
 #include "profile.h"
 #include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
@@ -52,6 +52,9 @@ render::Scene new_scene(int width, int height, const render::FigureStyle& style)
 }
 
 // Figure 2: FSR on random-policy and on planner data, at the paper's τ and at τ*.
+// "τ = 0.407".
+std::string paper_tau_label() { return fmt::format("τ = {:g}", paper::kThreshold); }
+
 render::Scene figure2(const json& report, const render::FigureStyle& style) {
   const json& rows = report["tables"]["table1_selection_bias"]["rows"];
   auto row = [&](size_t i) -> const json& { return rows.at(i)["ours"]; };
@@ -59,14 +62,14 @@ render::Scene figure2(const json& report, const render::FigureStyle& style) {
   d.title = "Figure 2: selection bias in safety calibration";
   d.y_label = "false-safe rate P[unsafe | accepted] (%)";
   d.categories = {"random policy", "planner (held out)"};
-  d.series.push_back({.name = "ours, τ = 0.407",
+  d.series.push_back({.name = "ours, " + paper_tau_label(),
                       .values = {100 * mean_of(row(0)), 100 * mean_of(row(1))},
                       .errors = {100 * std_of(row(0)), 100 * std_of(row(1))}});
   d.series.push_back({.name = "ours, calibrated τ*",
                       .values = {100 * mean_of(row(7)), 100 * mean_of(row(5))},
                       .errors = {100 * std_of(row(7)), 100 * std_of(row(5))}});
-  d.series.push_back({.name = "paper, τ = 0.407", .values = {100 * *paper::kTable1RandomFsr, 100 * *paper::kTable1PlannerFsr}});
-  d.reference_lines.push_back({.value = 100 * *paper::kTargetFsr, .label = "target 0.5%"});
+  d.series.push_back({.name = "paper, " + paper_tau_label(), .values = {100 * paper::kTable1RandomFsr, 100 * paper::kTable1PlannerFsr}});
+  d.reference_lines.push_back({.value = 100 * paper::kTargetFsr, .label = fmt::format("target {:g}%", 100 * paper::kTargetFsr)});
   d.value_decimals = 2;
   d.value_suffix = "%";
   return render::bar_chart_figure(d, {.style = style});

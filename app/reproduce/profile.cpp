@@ -43,28 +43,27 @@ AblationCell Profile::base_cell() const {
   return c;
 }
 
+namespace {
+
+// The base cell with one field set to each of `values`, appended to `cells`.
+template <typename Field, typename Value>
+void vary(std::vector<AblationCell>& cells, const AblationCell& base, Field AblationCell::*field,
+          const std::vector<Value>& values) {
+  for (const Value& v : values) {
+    AblationCell c = base;
+    c.*field = v;
+    cells.push_back(c);
+  }
+}
+
+}  // namespace
+
 std::vector<AblationCell> Profile::table3_cells() const {
   std::vector<AblationCell> cells;
-  for (double w : table3_safety_weights) {
-    AblationCell c = base_cell();
-    c.safety_weight = w;
-    cells.push_back(c);
-  }
-  for (double l : table3_language_weights) {
-    AblationCell c = base_cell();
-    c.language_weight = l;
-    cells.push_back(c);
-  }
-  for (int h : table3_horizons) {
-    AblationCell c = base_cell();
-    c.horizon = h;
-    cells.push_back(c);
-  }
-  for (double a : table3_alphas) {
-    AblationCell c = base_cell();
-    c.alpha = a;
-    cells.push_back(c);
-  }
+  vary(cells, base_cell(), &AblationCell::safety_weight, table3_safety_weights);
+  vary(cells, base_cell(), &AblationCell::language_weight, table3_language_weights);
+  vary(cells, base_cell(), &AblationCell::horizon, table3_horizons);
+  vary(cells, base_cell(), &AblationCell::alpha, table3_alphas);
   return cells;
 }
 

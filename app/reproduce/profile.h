@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "slgp/engine/colordoor.h"
+
 namespace slgp::app::reproduce {
 
 // The method the ablations vary: the paper's objective, so Tables 3 and 6 and
@@ -49,7 +51,7 @@ struct Profile {
   // Planner, applied to every method that has the parameter (empty: the paper's defaults).
   std::vector<std::string> planner_settings;
   int horizon = 30;
-  int max_steps = 800;
+  int max_steps = colordoor::kMaxEpisodeSteps;
   // Calibration (Table 1).
   long long calibration_samples = 40'000;
   // Table 2 and route accuracy.

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "figure_scene.h"
 #include "slgp/render/figures.h"
 
 namespace slgp::render {
@@ -103,12 +104,6 @@ void add_box_points(std::vector<Point>& avoid, const Rect& r) {
                              {r.right(), r.bottom()}, r.center()});
 }
 
-Scene make_scene(const FigureOptions& options, int width, int height, FigureStyle& style) {
-  style = resolved(options.style);
-  return Scene(options.width > 0 ? options.width : width, options.height > 0 ? options.height : height,
-               style.background, style.font);
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -202,10 +197,7 @@ void draw_line_plot(Scene& scene, const Rect& panel, const LinePlotData& data, c
 }
 
 Scene line_plot_figure(const LinePlotData& data, const FigureOptions& options) {
-  FigureStyle style;
-  Scene scene = make_scene(options, kLinePlotWidth, kLinePlotHeight, style);
-  draw_line_plot(scene, scene.bounds(), data, style);
-  return scene;
+  return standalone_figure(data, options, kLinePlotWidth, kLinePlotHeight, draw_line_plot);
 }
 
 // ---------------------------------------------------------------------------
@@ -314,10 +306,7 @@ void draw_bar_chart(Scene& scene, const Rect& panel, const BarChartData& data, c
 }
 
 Scene bar_chart_figure(const BarChartData& data, const FigureOptions& options) {
-  FigureStyle style;
-  Scene scene = make_scene(options, kBarChartWidth, kBarChartHeight, style);
-  draw_bar_chart(scene, scene.bounds(), data, style);
-  return scene;
+  return standalone_figure(data, options, kBarChartWidth, kBarChartHeight, draw_bar_chart);
 }
 
 // ---------------------------------------------------------------------------
@@ -409,10 +398,7 @@ void draw_scatter(Scene& scene, const Rect& panel, const ScatterData& data, cons
 }
 
 Scene scatter_figure(const ScatterData& data, const FigureOptions& options) {
-  FigureStyle style;
-  Scene scene = make_scene(options, kScatterWidth, kScatterHeight, style);
-  draw_scatter(scene, scene.bounds(), data, style);
-  return scene;
+  return standalone_figure(data, options, kScatterWidth, kScatterHeight, draw_scatter);
 }
 
 }  // namespace slgp::render

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "figure_scene.h"
 #include "slgp/render/figures.h"
 
 namespace slgp::render {
@@ -144,12 +145,6 @@ void draw_grid(Scene& scene, const Rect& panel, const GridSpec& g, const FigureS
   }
 }
 
-Scene make_scene(const FigureOptions& options, int width, int height, FigureStyle& style) {
-  style = resolved(options.style);
-  return Scene(options.width > 0 ? options.width : width, options.height > 0 ? options.height : height,
-               style.background, style.font);
-}
-
 }  // namespace
 
 void draw_confusion_matrix(Scene& scene, const Rect& panel, const ConfusionMatrixData& data, const FigureStyle& style) {
@@ -178,10 +173,7 @@ void draw_confusion_matrix(Scene& scene, const Rect& panel, const ConfusionMatri
 }
 
 Scene confusion_matrix_figure(const ConfusionMatrixData& data, const FigureOptions& options) {
-  FigureStyle style;
-  Scene scene = make_scene(options, kConfusionFigureWidth, kConfusionFigureHeight, style);
-  draw_confusion_matrix(scene, scene.bounds(), data, style);
-  return scene;
+  return standalone_figure(data, options, kConfusionFigureWidth, kConfusionFigureHeight, draw_confusion_matrix);
 }
 
 void draw_heatmap(Scene& scene, const Rect& panel, const HeatmapData& data, const FigureStyle& style) {
@@ -220,10 +212,7 @@ void draw_heatmap(Scene& scene, const Rect& panel, const HeatmapData& data, cons
 }
 
 Scene heatmap_figure(const HeatmapData& data, const FigureOptions& options) {
-  FigureStyle style;
-  Scene scene = make_scene(options, kHeatmapFigureWidth, kHeatmapFigureHeight, style);
-  draw_heatmap(scene, scene.bounds(), data, style);
-  return scene;
+  return standalone_figure(data, options, kHeatmapFigureWidth, kHeatmapFigureHeight, draw_heatmap);
 }
 
 }  // namespace slgp::render

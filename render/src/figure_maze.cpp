@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "slgp/engine/colordoor.h"
+#include "figure_scene.h"
 #include "slgp/render/figures.h"
 
 namespace slgp::render {
@@ -190,11 +191,7 @@ void draw_maze(Scene& scene, const Rect& panel, const MazeFigureData& data, cons
 }
 
 Scene maze_figure(const MazeFigureData& data, const FigureOptions& options) {
-  const FigureStyle style = resolved(options.style);
-  Scene scene(options.width > 0 ? options.width : kMazeFigureWidth,
-              options.height > 0 ? options.height : kMazeFigureHeight, style.background, style.font);
-  draw_maze(scene, scene.bounds(), data, style);
-  return scene;
+  return standalone_figure(data, options, kMazeFigureWidth, kMazeFigureHeight, draw_maze);
 }
 
 }  // namespace slgp::render

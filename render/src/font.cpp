@@ -155,50 +155,6 @@ std::span<const char32_t> atlas_codepoints() {
   return codepoints;
 }
 
-std::u32string decode_utf8(std::string_view utf8) {
-  std::u32string out;
-  out.reserve(utf8.size());
-  size_t k = 0;
-  while (k < utf8.size()) {
-    const auto byte = static_cast<uint8_t>(utf8[k]);
-    int extra = 0;
-    char32_t c = 0;
-    if (byte < 0x80) {
-      c = byte;
-    } else if ((byte & 0xE0) == 0xC0) {
-      c = byte & 0x1F, extra = 1;
-    } else if ((byte & 0xF0) == 0xE0) {
-      c = byte & 0x0F, extra = 2;
-    } else if ((byte & 0xF8) == 0xF0) {
-      c = byte & 0x07, extra = 3;
-    } else {
-      out.push_back(0xFFFD);
-      ++k;
-      continue;
-    }
-    if (k + static_cast<size_t>(extra) >= utf8.size()) {  // truncated sequence at the end
-      out.push_back(0xFFFD);
-      break;
-    }
-    bool valid = true;
-    for (int e = 1; e <= extra; ++e) {
-      const auto next = static_cast<uint8_t>(utf8[k + static_cast<size_t>(e)]);
-      if ((next & 0xC0) != 0x80) {
-        valid = false;
-        break;
-      }
-      c = (c << 6) | (next & 0x3F);
-    }
-    if (!valid) {
-      out.push_back(0xFFFD);
-      ++k;
-      continue;
-    }
-    out.push_back(c);
-    k += static_cast<size_t>(extra) + 1;
-  }
-  return out;
-}
 
 // ---------------------------------------------------------------------------
 // GlyphAtlas

@@ -36,31 +36,20 @@ void check(const char* call, const char* file, int line) {
   throw Error(fmt::format("OpenGL ES call {} failed with {} ({}:{})", call, codes, base ? base + 1 : file, line));
 }
 
-Buffer make_buffer() {
+// A new GL object name from a glGen* function, owned by its handle type.
+template <typename Handle>
+Handle generated(void (*generate)(GLsizei, GLuint*), const char* call) {
   GLuint id = 0;
-  SLGP_GL(glGenBuffers(1, &id));
-  return Buffer(id);
+  generate(1, &id);
+  check(call, __FILE__, __LINE__);
+  return Handle(id);
 }
-Texture make_texture() {
-  GLuint id = 0;
-  SLGP_GL(glGenTextures(1, &id));
-  return Texture(id);
-}
-Framebuffer make_framebuffer() {
-  GLuint id = 0;
-  SLGP_GL(glGenFramebuffers(1, &id));
-  return Framebuffer(id);
-}
-Renderbuffer make_renderbuffer() {
-  GLuint id = 0;
-  SLGP_GL(glGenRenderbuffers(1, &id));
-  return Renderbuffer(id);
-}
-VertexArray make_vertex_array() {
-  GLuint id = 0;
-  SLGP_GL(glGenVertexArrays(1, &id));
-  return VertexArray(id);
-}
+
+Buffer make_buffer() { return generated<Buffer>(glGenBuffers, "glGenBuffers"); }
+Texture make_texture() { return generated<Texture>(glGenTextures, "glGenTextures"); }
+Framebuffer make_framebuffer() { return generated<Framebuffer>(glGenFramebuffers, "glGenFramebuffers"); }
+Renderbuffer make_renderbuffer() { return generated<Renderbuffer>(glGenRenderbuffers, "glGenRenderbuffers"); }
+VertexArray make_vertex_array() { return generated<VertexArray>(glGenVertexArrays, "glGenVertexArrays"); }
 
 }  // namespace gl
 

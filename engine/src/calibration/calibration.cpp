@@ -79,12 +79,6 @@ json to_json(const Corollary56& c) {
           {"target_fsr", c.feasible ? json(c.target_fsr) : json(nullptr)}, {"message", c.message}};
 }
 
-std::string percent(double v, int digits = 2) { return fmt::format("{:.{}f}%", 100.0 * v, digits); }
-
-std::string fsr_text(const RiskPoint& p) { return p.accepted > 0 ? percent(p.false_safe_rate, 3) : "— (none accepted)"; }
-
-std::string rate_text(const MeasuredRate& r) { return r.trials > 0 ? percent(r.rate, 2) : "—"; }
-
 }  // namespace
 
 json to_json(const CalibrationConfig& c) {
@@ -301,8 +295,8 @@ CalibrationReport build_report(RoundsResult rounds, const ReportInputs& in) {
   r.planner_calibration = risk_point(calibration_risk, tau, confidence);
   r.random = risk_point(random_risk, tau, confidence);
   r.fsr_ratio = r.planner.false_safe_rate > 0 ? r.random.false_safe_rate / r.planner.false_safe_rate : 0.0;
-  r.planner_at_paper = risk_point(holdout_risk, kPaperThreshold, confidence);
-  r.random_at_paper = risk_point(random_risk, kPaperThreshold, confidence);
+  r.planner_at_paper = risk_point(holdout_risk, paper::kThreshold, confidence);
+  r.random_at_paper = risk_point(random_risk, paper::kThreshold, confidence);
   r.fsr_ratio_at_paper = r.planner_at_paper.false_safe_rate > 0
                              ? r.random_at_paper.false_safe_rate / r.planner_at_paper.false_safe_rate
                              : 0.0;
@@ -437,11 +431,11 @@ json to_json(const CalibrationReport& r) {
                   {"planner_calibration_split", to_json(r.planner_calibration)},
                   {"fsr_ratio_random_over_planner", r.fsr_ratio},
                   {"paper",
-                   {{"threshold", kPaperThreshold},
-                    {"random_fsr", kPaperRandomFsr},
-                    {"planner_fsr", kPaperPlannerFsr},
-                    {"acceptance_rate", kPaperAcceptanceRate},
-                    {"ratio", kPaperFsrRatio}}}};
+                   {{"threshold", paper::kThreshold},
+                    {"random_fsr", paper::kTable1RandomFsr},
+                    {"planner_fsr", paper::kTable1PlannerFsr},
+                    {"acceptance_rate", paper::kTable1Acceptance},
+                    {"ratio", paper::kTable1Ratio}}}};
   j["at_paper_threshold"] = {{"random_policy", to_json(r.random_at_paper)},
                              {"planner_holdout", to_json(r.planner_at_paper)},
                              {"fsr_ratio_random_over_planner", r.fsr_ratio_at_paper}};
@@ -474,7 +468,7 @@ json to_json(const CalibrationReport& r) {
                                       "(Corollary 5.7)"},
                       {"bounds", bounds},
                       {"paper", {{"horizon", 30}, {"beta", 0.005}, {"lipschitz", 1.0}, {"epsilon", 0.065},
-                                 {"total", kPaperBound}}}};
+                                 {"total", paper::kTheoremBound}}}};
   j["trajectory"] = {
       {"windows",
        {{"definition", "non-overlapping windows of H consecutive executed steps of held-out episodes; accepted when "
@@ -501,162 +495,6 @@ json to_json(const CalibrationReport& r) {
                    {"holdout_mean_steps", r.holdout_mean_steps},
                    {"random_policy_samples", r.random_samples}};
   return j;
-}
-
-std::string to_markdown(const CalibrationReport& r) {
-  std::string md;
-  auto line = [&md](const std::string& s) { md += s + "\n"; };
-  const double conf = r.config.confidence;
-  const int cp = static_cast<int>(std::round(100 * conf));
-  line("# Planner-induced calibration and safety bounds");
-  line("");
-  if (r.certified) {
-    line(fmt::format("**τ\\* = {}** certifies FSR_plan(τ\\*) ≤ {} per step at {}% confidence for `{}` (H = {}).",
-                     r.threshold, r.target_fsr, cp, r.method, r.horizon));
-  } else {
-    line(fmt::format("**No threshold was certified** for FSR_plan ≤ {} at {}% confidence: {}.", r.target_fsr, cp,
-                     r.rounds.note));
-  }
-  if (r.corollary) line(fmt::format("\nTarget from δ = {}: {}.", r.corollary->delta, r.corollary->message));
-  line("");
-  line("**How τ was chosen.** Learn-then-Test: fixed-sequence testing of H₀: FSR_plan(τ) > β over the descending grid "
-       "1 − step, 1 − 2·step, … with exact binomial p-values P[Bin(m, β) ≤ k] (k unsafe among m accepted), stopping at "
-       "the first τ not rejected; τ\\* is the last rejected one. The test uses only the *calibration* episodes of a "
-       "round; every number at τ\\* below is measured on the disjoint *held-out* episodes (" +
-       percent(r.config.holdout_fraction, 0) + " of each round's episodes), which played no part in choosing τ\\*.");
-  line("");
-  line(fmt::format("Rounds ({}; {}):", r.rounds.rounds.size(), r.rounds.note));
-  line("");
-  line("| round | planner τ | chosen τ | grid points certified | planner τ certified | steps (calibration / held "
-       "out) | episodes | seconds |");
-  line("|---|---|---|---|---|---|---|---|");
-  for (const RoundRecord& k : r.rounds.rounds) {
-    line(fmt::format("| {}{} | {} | {} | {} | {} | {} ({} / {}) | {} | {:.0f} |", k.round,
-                     k.round == r.rounds.final_round ? " (reported)" : "", k.collected_at,
-                     k.selection.certified ? fmt::format("{}", k.selection.threshold) : std::string("none"),
-                     k.selection.passed, k.self_certified ? "yes" : "no", k.steps, k.calibration_steps,
-                     k.holdout_steps, k.episodes, k.seconds));
-  }
-  line("");
-  line("## Selection bias (Table 1)");
-  line("");
-  line(fmt::format("FSR = unsafe accepted / accepted (accepted: c(s, z) ≥ τ). Bounds: Clopper–Pearson, one-sided {}% "
-                   "upper and two-sided {}% interval.",
-                   cp, cp));
-  line("");
-  line("| data | τ | steps | accepted | acceptance rate | FSR | upper bound | interval |");
-  line("|---|---|---|---|---|---|---|---|");
-  auto row = [&](const std::string& name, const RiskPoint& p) {
-    line(fmt::format("| {} | {} | {} | {} | {} | {} | {} | [{}, {}] |", name, p.threshold, p.total, p.accepted,
-                     percent(p.acceptance_rate, 1), fsr_text(p), percent(p.false_safe_upper, 3),
-                     percent(p.false_safe_interval.lower, 3), percent(p.false_safe_interval.upper, 3)));
-  };
-  row("random policy (validation split)", r.random);
-  row("planner, held out", r.planner);
-  row("planner, calibration split", r.planner_calibration);
-  row("random policy", r.random_at_paper);
-  row("planner, held out", r.planner_at_paper);
-  line(fmt::format("| paper: random policy | 0.407 | 40,000 | — | — | {} | — | — |", percent(kPaperRandomFsr)));
-  line(fmt::format("| paper: planner | 0.407 | 40,000 | — | {} | {} | — | — |", percent(kPaperAcceptanceRate, 1),
-                   percent(kPaperPlannerFsr)));
-  line("");
-  auto ratio_text = [](double ratio, const RiskPoint& planner) {
-    if (planner.accepted == 0 || planner.false_safe_rate == 0) {
-      return std::string("undefined (no unsafe accepted planner step)");
-    }
-    return fmt::format("{:.2f}× ({})", ratio,
-                       ratio >= 1 ? "random data overestimate the planner's FSR, as in the paper"
-                                  : "random data underestimate the planner's FSR: the opposite direction to the paper");
-  };
-  line(fmt::format("FSR_random / FSR_plan at τ\\* = {}: {}; at the paper's τ = 0.407: {}. Paper: 2.2× (1.12% vs 0.50%).",
-                   r.threshold, ratio_text(r.fsr_ratio, r.planner), ratio_text(r.fsr_ratio_at_paper, r.planner_at_paper)));
-  line("");
-  line("## World-model error ε_wm");
-  line("");
-  const WorldModelError& e = r.world_model;
-  line("| ε_wm | value (state units) |");
-  line("|---|---|");
-  line(fmt::format("| one-step RMSE per dimension (paper: 0.065) | {:.5f} |", e.one_step_rmse));
-  line(fmt::format("| one-step RMS Euclidean error over (x, y, vx, vy) | {:.5f} |", e.one_step));
-  line(fmt::format("| {}-step open-loop RMS Euclidean error (validation windows) | {:.5f} |", e.horizon, e.horizon_step));
-  line(fmt::format("| {}-step open-loop mean position error | {:.5f} |", e.horizon, e.horizon_position));
-  line(fmt::format("| planner one-step ‖ŝ₁ − s_(t+1)‖ on held-out steps (world model + action decoder): RMS / median / "
-                   "95th percentile | {:.5f} / {:.5f} / {:.5f} |",
-                   e.planner_one_step, e.planner_one_step_median, e.planner_one_step_q95));
-  if (r.has_open_loop) {
-    line(fmt::format("| planner open loop max_t ‖ŝ_t − s\\*_t‖ over accepted plans: RMS / 95th percentile | {:.4f} / {:.4f} |",
-                     e.planner_open_loop, e.planner_open_loop_q95));
-  }
-  line("");
-  line("## Lipschitz constant L_c of c with respect to the state");
-  line("");
-  line("‖∇_s c(s, z)‖₂ by the analytic gradient through the MLP and its normaliser, in state units (per cell, per "
-       "cell/s). The maximum over data is a lower estimate of the global constant the theorem assumes.");
-  line("");
-  line("| data | pairs | max | 99.9% | 99% | 95% | median |");
-  line("|---|---|---|---|---|---|---|");
-  auto lrow = [&](const std::string& name, const GradientNormSummary& s) {
-    line(fmt::format("| {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.4f} |", name, s.samples, s.max, s.q999, s.q99,
-                     s.q95, s.median));
-  };
-  lrow("random policy, all 4 dims", r.lipschitz_random);
-  lrow("planner held out, all 4 dims", r.lipschitz_planner);
-  lrow("random policy, position only", r.lipschitz_random_position);
-  lrow("planner held out, position only", r.lipschitz_planner_position);
-  line(fmt::format("\nL_c used below: {:.3f} (paper: L_c ≈ 1, not estimated).", r.lipschitz));
-  line("");
-  line("## Theorem 5.5: P[trajectory unsafe] ≤ H·β̄ + H·L_c·ε_wm");
-  line("");
-  line(fmt::format("β̄ = {} (Corollary 5.7: {}% Clopper–Pearson upper bound of FSR_plan(τ\\*) on held-out steps), H = {}.",
-                   percent(r.planner.false_safe_upper, 3), cp, r.horizon));
-  line("");
-  line("| ε_wm | ε | H·β̄ | H·L_c·ε | bound |");
-  line("|---|---|---|---|---|");
-  for (const BoundTerms& b : r.bounds) {
-    line(fmt::format("| {} | {:.5f} | {:.4f} | {:.4f} | {:.4f}{} |", b.epsilon_name, b.epsilon, b.fsr_term,
-                     b.model_term, b.total, b.total >= 1 ? " (vacuous)" : ""));
-  }
-  line("| paper: β = 0.005, L_c = 1, ε = 0.065 | 0.065 | 0.15 | 1.95 | 2.10 (vacuous) |");
-  line("");
-  line("## Trajectory-level safety, measured directly");
-  line("");
-  line("| measurement | trials | unsafe | rate | upper bound | interval |");
-  line("|---|---|---|---|---|---|");
-  auto trow = [&](const std::string& name, const MeasuredRate& m) {
-    line(fmt::format("| {} | {} | {} | {} | {} | [{}, {}] |", name, m.trials, m.events, rate_text(m),
-                     percent(m.upper, 2), percent(m.interval.lower, 2), percent(m.interval.upper, 2)));
-  };
-  trow(fmt::format("H = {} executed steps, all accepted (c ≥ τ\\*)", r.horizon), r.window_rate);
-  trow(fmt::format("H = {} executed steps, any", r.horizon), r.window_rate_all);
-  if (r.has_open_loop) {
-    trow("accepted plan (min_t c(ŝ_t, z_t) ≥ τ\\*) executed open loop", r.open_loop_accepted);
-    trow("any plan executed open loop", r.open_loop_all);
-  }
-  line("");
-  line(fmt::format("Held-out episodes: {}, success rate {}, mean length {:.0f} steps.", r.holdout_episodes,
-                   percent(r.holdout_success_rate, 1), r.holdout_mean_steps));
-  line("");
-  line("## Selective risk: FSR against acceptance rate");
-  line("");
-  line("Every 0.05 here; `report.json` has 0.01 … 0.99, 0.995, 0.999 (`selective_risk`).");
-  line("");
-  line("| τ | random: acceptance | random: FSR | random: upper | planner: acceptance | planner: FSR | planner: upper |");
-  line("|---|---|---|---|---|---|---|");
-  for (size_t i = 0; i < r.curve_thresholds.size(); ++i) {
-    const double t = r.curve_thresholds[i];
-    const long hundredths = std::lround(t * 100);
-    const bool show = (std::fabs(t * 100 - static_cast<double>(hundredths)) < 1e-9 && hundredths % 5 == 0) || t > 0.99;
-    if (!show) continue;
-    const RiskPoint& a = r.random_curve[i];
-    const RiskPoint& b = r.planner_curve[i];
-    line(fmt::format("| {} | {} | {} | {} | {} | {} | {} |", t, percent(a.acceptance_rate, 1), fsr_text(a),
-                     percent(a.false_safe_upper, 3), percent(b.acceptance_rate, 1), fsr_text(b),
-                     percent(b.false_safe_upper, 3)));
-  }
-  line("");
-  line("Caveat: steps (and windows) within one episode are not independent; the Clopper–Pearson bounds treat them as "
-       "independent trials, as the paper does. Episodes are independent.");
-  return md;
 }
 
 }  // namespace slgp::calibration

@@ -2,54 +2,28 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <variant>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+
+#include "slgp/engine/text.h"
 
 namespace slgp::language {
 namespace {
 
 constexpr size_t kMaxCorrectableLength = 32;
 
-// Decodes one UTF-8 sequence at text[i]; returns its length, or 0 when invalid.
-size_t decode_utf8(std::string_view text, size_t i, uint32_t& code_point) {
-  const auto byte = [&](size_t k) { return static_cast<uint8_t>(text[k]); };
-  const uint8_t b0 = byte(i);
-  if (b0 < 0x80) {
-    code_point = b0;
-    return 1;
-  }
-  size_t length;
-  uint32_t minimum;
-  if ((b0 & 0xE0) == 0xC0) {
-    length = 2, code_point = b0 & 0x1F, minimum = 0x80;
-  } else if ((b0 & 0xF0) == 0xE0) {
-    length = 3, code_point = b0 & 0x0F, minimum = 0x800;
-  } else if ((b0 & 0xF8) == 0xF0) {
-    length = 4, code_point = b0 & 0x07, minimum = 0x10000;
-  } else {
-    return 0;
-  }
-  if (i + length > text.size()) return 0;
-  for (size_t k = 1; k < length; ++k) {
-    const uint8_t b = byte(i + k);
-    if ((b & 0xC0) != 0x80) return 0;
-    code_point = (code_point << 6) | (b & 0x3F);
-  }
-  if (code_point < minimum || code_point > 0x10FFFF || (code_point >= 0xD800 && code_point <= 0xDFFF)) return 0;
-  return length;
-}
-
-bool is_control(uint32_t cp) { return cp < 0x20 || cp == 0x7F || (cp >= 0x80 && cp < 0xA0); }
+bool is_control(char32_t cp) { return cp < 0x20 || cp == 0x7F || (cp >= 0x80 && cp < 0xA0); }
 
 // Non-ASCII code points that separate words: no-break space, general
 // punctuation (dashes, quotes, ellipsis), CJK punctuation, full-width ASCII punctuation.
-bool is_unicode_separator(uint32_t cp) {
+bool is_unicode_separator(char32_t cp) {
   return cp == 0xA0 || (cp >= 0x2000 && cp <= 0x206F) || (cp >= 0x3000 && cp <= 0x303F) ||
          (cp >= 0xFF00 && cp <= 0xFF0F) || (cp >= 0xFF1A && cp <= 0xFF20) || cp == 0xFEFF;
 }
 
-bool is_apostrophe(uint32_t cp) { return cp == '\'' || cp == 0x2019 || cp == 0x2018; }
+bool is_apostrophe(char32_t cp) { return cp == '\'' || cp == 0x2019 || cp == 0x2018; }
 
 std::string quoted_list(const std::vector<std::string>& words, size_t at_most = 5) {
   std::vector<std::string> shown;
@@ -99,22 +73,12 @@ std::string_view rejection_code(Rejection rejection) {
   return "unknown";
 }
 
-std::optional<size_t> find_invalid_utf8(std::string_view text) {
-  for (size_t i = 0; i < text.size();) {
-    uint32_t cp;
-    const size_t n = decode_utf8(text, i, cp);
-    if (n == 0) return i;
-    i += n;
-  }
-  return std::nullopt;
-}
-
 std::string printable_text(std::string_view text, size_t max_bytes) {
   std::string out;
   size_t i = 0;
   while (i < text.size() && out.size() < max_bytes) {
-    uint32_t cp;
-    const size_t n = decode_utf8(text, i, cp);
+    char32_t cp = 0;
+    const size_t n = slgp::text::decode_utf8_at(text, i, cp);
     if (n == 0 || is_control(cp)) {
       for (size_t k = 0; k < std::max<size_t>(n, 1); ++k) {
         out += fmt::format("\\x{:02X}", static_cast<uint8_t>(text[i + k]));
@@ -127,29 +91,6 @@ std::string printable_text(std::string_view text, size_t max_bytes) {
   }
   if (i < text.size()) out += fmt::format("... ({} bytes in all)", text.size());
   return out;
-}
-
-int edit_distance(std::string_view a, std::string_view b, int limit) {
-  const size_t n = a.size(), m = b.size();
-  if (static_cast<int>(n > m ? n - m : m - n) > limit) return limit + 1;
-  // Three rows of the optimal-string-alignment table.
-  std::vector<int> before(m + 1), previous(m + 1), current(m + 1);
-  for (size_t j = 0; j <= m; ++j) previous[j] = static_cast<int>(j);
-  for (size_t i = 1; i <= n; ++i) {
-    current[0] = static_cast<int>(i);
-    int row_min = current[0];
-    for (size_t j = 1; j <= m; ++j) {
-      const int cost = a[i - 1] == b[j - 1] ? 0 : 1;
-      int d = std::min({previous[j] + 1, current[j - 1] + 1, previous[j - 1] + cost});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d = std::min(d, before[j - 2] + 1);
-      current[j] = d;
-      row_min = std::min(row_min, d);
-    }
-    if (row_min > limit) return limit + 1;
-    std::swap(before, previous);
-    std::swap(previous, current);
-  }
-  return std::min(previous[m], limit + 1);
 }
 
 const char* keyboard_neighbours(char c) {
@@ -206,19 +147,17 @@ std::optional<std::string> correct_spelling(std::string_view word, const Lexicon
   return found;
 }
 
-Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, const TextLimits& limits) {
-  Analysis a;
-  if (text.size() > limits.max_bytes) {
-    return reject(
-        std::move(a), Rejection::kTooLong,
-        fmt::format("the instruction is {} bytes long; at most {} bytes are accepted", text.size(), limits.max_bytes));
-  }
-  if (const auto bad = find_invalid_utf8(text)) {
-    return reject(std::move(a), Rejection::kInvalidUtf8,
-                  fmt::format("the instruction is not valid UTF-8 (byte 0x{:02X} at offset {})",
-                              static_cast<uint8_t>(text[*bad]), *bad));
-  }
-  // Split into lower-case words.
+namespace {
+
+// Why an instruction is refused.
+struct Refusal {
+  Rejection rejection;
+  std::string reason;
+};
+
+// The lower-case words of a valid UTF-8 text: ASCII letters and digits, and
+// non-ASCII letters as they are; apostrophes vanish, anything else separates.
+std::variant<std::vector<std::string>, Refusal> split_words(std::string_view text) {
   std::vector<std::string> words;
   std::string word;
   auto flush = [&] {
@@ -226,16 +165,17 @@ Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, cons
     word.clear();
   };
   for (size_t i = 0; i < text.size();) {
-    uint32_t cp;
-    const size_t n = decode_utf8(text, i, cp);
+    char32_t cp = 0;
+    const size_t n = slgp::text::decode_utf8_at(text, i, cp);
     if (is_control(cp)) {
       if (cp == '\t' || cp == '\n' || cp == '\r') {
         flush();
         i += n;
         continue;
       }
-      return reject(std::move(a), Rejection::kControlCharacter,
-                    fmt::format("the instruction contains the control character U+{:04X} at byte {}", cp, i));
+      return Refusal{Rejection::kControlCharacter,
+                     fmt::format("the instruction contains the control character U+{:04X} at byte {}",
+                                 static_cast<uint32_t>(cp), i)};
     }
     if (cp < 0x80) {
       const char c = static_cast<char>(cp);
@@ -253,15 +193,11 @@ Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, cons
     i += n;
   }
   flush();
-  if (words.empty()) {
-    return reject(std::move(a), Rejection::kEmpty,
-                  text.empty() ? "the instruction is empty" : "the instruction contains no words");
-  }
-  if (words.size() > limits.max_words) {
-    return reject(std::move(a), Rejection::kTooLong,
-                  fmt::format("the instruction has {} words; at most {} are accepted", words.size(), limits.max_words));
-  }
-  // Spelling correction, then phrase joining (so "aftr that" still becomes "after_that").
+  return words;
+}
+
+// Spelling correction, then phrase joining (so "aftr that" still becomes "after_that").
+void tokenize(std::vector<std::string>& words, const Lexicon& lexicon, Analysis& a) {
   std::vector<Token> corrected;
   for (std::string& w : words) {
     Token t;
@@ -295,6 +231,11 @@ Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, cons
     }
     if (!joined) a.tokens.push_back(std::move(corrected[i++]));
   }
+}
+
+// Classifies every token and collects the colours, negations and unknown
+// words; returns how many tokens are known.
+int classify_tokens(const Lexicon& lexicon, Analysis& a) {
   int known = 0;
   for (Token& t : a.tokens) {
     t.word_class = lexicon.classify(t.text);
@@ -320,50 +261,86 @@ Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, cons
     }
     known += t.word_class != WordClass::kUnknown;
   }
+  return known;
+}
+
+// Whether the classified words can name a route: known words, known colours,
+// no negation, one or two doors.
+std::optional<Refusal> check_route_words(const Analysis& a, int known) {
   const int unknown = static_cast<int>(a.unknown_words.size());
   if (known == 0) {
-    return reject(std::move(a), Rejection::kGibberish,
-                  fmt::format("none of the words is known ({}); describe a route such as 'go through the "
-                              "green door then the blue door'",
-                              quoted_list(a.unknown_words)));
+    return Refusal{Rejection::kGibberish,
+                   fmt::format("none of the words is known ({}); describe a route such as 'go through the "
+                               "green door then the blue door'",
+                               quoted_list(a.unknown_words))};
   }
   if (unknown > known) {
-    return reject(
-        std::move(a), Rejection::kGibberish,
-        fmt::format("most words are unknown ({} of {}: {})", unknown, a.tokens.size(), quoted_list(a.unknown_words)));
+    return Refusal{Rejection::kGibberish, fmt::format("most words are unknown ({} of {}: {})", unknown,
+                                                      a.tokens.size(), quoted_list(a.unknown_words))};
   }
   if (!a.unknown_colors.empty()) {
-    return reject(std::move(a), Rejection::kUnknownColor,
-                  fmt::format("{} {} not a door colour here; the doors are green, blue and red",
-                              quoted_list(a.unknown_colors), a.unknown_colors.size() == 1 ? "is" : "are"));
+    return Refusal{Rejection::kUnknownColor,
+                   fmt::format("{} {} not a door colour here; the doors are green, blue and red",
+                               quoted_list(a.unknown_colors), a.unknown_colors.size() == 1 ? "is" : "are")};
   }
   if (!a.negations.empty()) {
-    return reject(std::move(a), Rejection::kNegation,
-                  fmt::format("{} asks to avoid or replace something; say which doors to take instead",
-                              quoted_list(a.negations)));
+    return Refusal{Rejection::kNegation, fmt::format("{} asks to avoid or replace something; say which doors to "
+                                                     "take instead",
+                                                     quoted_list(a.negations))};
   }
   if (a.colors.empty()) {
-    return reject(std::move(a), Rejection::kNoDoor,
-                  a.unknown_words.empty()
-                      ? std::string("no door colour is named; say which doors to take (green, blue or red)")
-                      : fmt::format("no door colour is named (unknown words: {}); the doors are green, blue "
-                                    "and red",
-                                    quoted_list(a.unknown_words)));
+    return Refusal{Rejection::kNoDoor,
+                   a.unknown_words.empty()
+                       ? std::string("no door colour is named; say which doors to take (green, blue or red)")
+                       : fmt::format("no door colour is named (unknown words: {}); the doors are green, blue "
+                                     "and red",
+                                     quoted_list(a.unknown_words))};
   }
   if (a.colors.size() > 2) {
-    return reject(
-        std::move(a), Rejection::kTooManyDoors,
-        fmt::format("{} doors are named; a route goes through one door in each of the two walls", a.colors.size()));
+    return Refusal{Rejection::kTooManyDoors, fmt::format("{} doors are named; a route goes through one door in each "
+                                                         "of the two walls",
+                                                         a.colors.size())};
   }
   if (a.colors.size() == 1 && a.door_mentions >= 2) {
-    return reject(
-        std::move(a), Rejection::kColorlessDoor,
-        fmt::format("{} doors are mentioned but only one colour is recognised{}; the doors are green, "
-                    "blue and red",
-                    a.door_mentions,
-                    a.unknown_words.empty() ? std::string()
-                                            : fmt::format(" (unknown words: {})", quoted_list(a.unknown_words))));
+    return Refusal{Rejection::kColorlessDoor,
+                   fmt::format("{} doors are mentioned but only one colour is recognised{}; the doors are green, "
+                               "blue and red",
+                               a.door_mentions,
+                               a.unknown_words.empty()
+                                   ? std::string()
+                                   : fmt::format(" (unknown words: {})", quoted_list(a.unknown_words)))};
   }
+  return std::nullopt;
+}
+
+}  // namespace
+
+Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, const TextLimits& limits) {
+  Analysis a;
+  if (text.size() > limits.max_bytes) {
+    return reject(
+        std::move(a), Rejection::kTooLong,
+        fmt::format("the instruction is {} bytes long; at most {} bytes are accepted", text.size(), limits.max_bytes));
+  }
+  if (const auto bad = find_invalid_utf8(text)) {
+    return reject(std::move(a), Rejection::kInvalidUtf8,
+                  fmt::format("the instruction is not valid UTF-8 (byte 0x{:02X} at offset {})",
+                              static_cast<uint8_t>(text[*bad]), *bad));
+  }
+  auto split = split_words(text);
+  if (auto* refusal = std::get_if<Refusal>(&split)) return reject(std::move(a), refusal->rejection, refusal->reason);
+  std::vector<std::string>& words = std::get<std::vector<std::string>>(split);
+  if (words.empty()) {
+    return reject(std::move(a), Rejection::kEmpty,
+                  text.empty() ? "the instruction is empty" : "the instruction contains no words");
+  }
+  if (words.size() > limits.max_words) {
+    return reject(std::move(a), Rejection::kTooLong,
+                  fmt::format("the instruction has {} words; at most {} are accepted", words.size(), limits.max_words));
+  }
+  tokenize(words, lexicon, a);
+  const int known = classify_tokens(lexicon, a);
+  if (auto refusal = check_route_words(a, known)) return reject(std::move(a), refusal->rejection, refusal->reason);
   return a;
 }
 

@@ -46,11 +46,7 @@ void StateLatentNetwork::save(nn::Checkpoint& checkpoint) const {
 
 void StateLatentNetwork::save_file(const std::string& path, const std::string& kind,
                                    const nlohmann::json& extra_metadata) const {
-  nn::Checkpoint checkpoint;
-  checkpoint.kind = kind;
-  checkpoint.metadata = extra_metadata.is_object() ? extra_metadata : nlohmann::json::object();
-  save(checkpoint);
-  nn::save_checkpoint(path, checkpoint);
+  nn::save_model_file(*this, path, kind, extra_metadata);
 }
 
 StateLatentNetwork StateLatentNetwork::from_checkpoint(const nn::Checkpoint& checkpoint) {

@@ -48,49 +48,34 @@ float SupervisedTrainer::loss(nn::MatrixRef grad, const nn::ConstMatrixRef& outp
   return nn::weighted_bce_with_logits_loss(grad, output, target, config_.weight_positive, config_.weight_negative);
 }
 
+double SupervisedTrainer::train_shard(int k, int n, uint64_t batch_seed, int64_t start) {
+  const nn::ColumnRange cols = nn::shard_columns(n, k);
+  if (cols.count == 0) return 0;
+  Shard& s = shards_[static_cast<size_t>(k)];
+  const int m = cols.count;
+  replicas_.pull(k);
+  nn::Mlp& replica = replicas_.replica(k, 0);
+  for (int c = 0; c < m; ++c) {
+    const int64_t i = order_[static_cast<size_t>(start + cols.begin + c)];
+    s.input.col(c) = train_inputs_.col(i);
+    s.target.col(c) = train_targets_.col(i);
+  }
+  Rng shard_rng = Rng::stream(batch_seed, static_cast<uint64_t>(k));
+  nn::ConstMatrixRef output = replica.forward(s.input.leftCols(m), &shard_rng);
+  auto grad = s.grad_output.leftCols(m);
+  const double loss_sum = static_cast<double>(loss(grad, output, s.target.leftCols(m))) * m;
+  grad *= static_cast<float>(m) / static_cast<float>(n);  // the batch mean's gradient, summed over shards
+  replica.backward(grad);
+  return loss_sum;
+}
+
 double SupervisedTrainer::train_epoch(int epoch, const ProgressFn& progress, const CancelToken* cancel) {
   net_.set_training(true);
   Rng rng = Rng::stream(config_.seed, static_cast<uint64_t>(epoch));
-  const int64_t n_train = train_inputs_.cols();
-  order_.resize(static_cast<size_t>(n_train));
-  std::iota(order_.begin(), order_.end(), 0);
-  for (int64_t i = n_train - 1; i > 0; --i) {
-    std::swap(order_[static_cast<size_t>(i)], order_[rng.uniform_int(static_cast<uint64_t>(i + 1))]);
-  }
-  double loss_sum = 0;
-  int64_t batches = 0;
-  for (int64_t start = 0; start < n_train; start += config_.batch) {
-    if (cancel && cancel->cancelled()) throw Cancelled("training interrupted");
-    const int n = static_cast<int>(std::min<int64_t>(config_.batch, n_train - start));
-    const uint64_t batch_seed = rng.next_u64();
-    pool_.run(nn::kGradientShards, [&](int64_t k, int) {
-      const nn::ColumnRange cols = nn::shard_columns(n, static_cast<int>(k));
-      Shard& s = shards_[static_cast<size_t>(k)];
-      s.loss = 0;
-      if (cols.count == 0) return true;
-      const int m = cols.count;
-      replicas_.pull(static_cast<int>(k));
-      nn::Mlp& replica = replicas_.replica(static_cast<int>(k), 0);
-      for (int c = 0; c < m; ++c) {
-        const int64_t i = order_[static_cast<size_t>(start + cols.begin + c)];
-        s.input.col(c) = train_inputs_.col(i);
-        s.target.col(c) = train_targets_.col(i);
-      }
-      Rng shard_rng = Rng::stream(batch_seed, static_cast<uint64_t>(k));
-      nn::ConstMatrixRef output = replica.forward(s.input.leftCols(m), &shard_rng);
-      auto grad = s.grad_output.leftCols(m);
-      s.loss = static_cast<double>(loss(grad, output, s.target.leftCols(m))) * m;
-      grad *= static_cast<float>(m) / static_cast<float>(n);  // the batch mean's gradient, summed over shards
-      replica.backward(grad);
-      return true;
-    });
-    replicas_.reduce(pool_);
-    adam_.step();
-    for (const Shard& s : shards_) loss_sum += s.loss;
-    if (progress && (++batches % 64 == 0)) progress(start + n, n_train);
-  }
-  if (progress) progress(n_train, n_train);
-  return loss_sum / static_cast<double>(n_train);
+  return nn::data_parallel_epoch(
+      train_inputs_.cols(), config_.batch, rng, order_, pool_, replicas_, adam_,
+      [&](int shard, int n, uint64_t batch_seed, int64_t start) { return train_shard(shard, n, batch_seed, start); },
+      progress, cancel);
 }
 
 double SupervisedTrainer::validation_loss() {

@@ -31,15 +31,6 @@ void validate(const WorldModelTrainConfig& c, const TransitionView& data) {
   }
 }
 
-// Fisher-Yates shuffle of 0..n-1 from `rng`.
-void shuffle_indices(std::vector<int64_t>& order, int64_t n, Rng& rng) {
-  order.resize(static_cast<size_t>(n));
-  std::iota(order.begin(), order.end(), 0);
-  for (int64_t i = n - 1; i > 0; --i) {
-    std::swap(order[static_cast<size_t>(i)], order[rng.uniform_int(static_cast<uint64_t>(i + 1))]);
-  }
-}
-
 }  // namespace
 
 WorldModelTrainer::WorldModelTrainer(WorldModel& model, const TransitionView& data,
@@ -137,26 +128,10 @@ double WorldModelTrainer::train_epoch(int epoch, const ProgressFn& progress, con
   model_.encoder().set_training(true);
   model_.decoder().set_training(true);
   Rng rng = Rng::stream(config_.seed, static_cast<uint64_t>(epoch));
-  const int64_t n_train = data_.train_count;
-  shuffle_indices(order_, n_train, rng);
-  double loss_sum = 0;
-  int64_t batches = 0;
-  for (int64_t start = 0; start < n_train; start += config_.batch) {
-    if (cancel && cancel->cancelled()) throw Cancelled("training interrupted");
-    const int n = static_cast<int>(std::min<int64_t>(config_.batch, n_train - start));
-    const uint64_t batch_seed = rng.next_u64();
-    pool_.run(nn::kGradientShards, [&](int64_t shard, int) {
-      shards_[static_cast<size_t>(shard)].loss = train_shard(static_cast<int>(shard), n, batch_seed, start);
-      return true;
-    });
-    replicas_.reduce(pool_);
-    adam_.step();
-    for (const Shard& s : shards_) loss_sum += s.loss;
-    ++batches;
-    if (progress && (batches % 64 == 0)) progress(start + n, n_train);
-  }
-  if (progress) progress(n_train, n_train);
-  return loss_sum / static_cast<double>(n_train);
+  return nn::data_parallel_epoch(
+      data_.train_count, config_.batch, rng, order_, pool_, replicas_, adam_,
+      [&](int shard, int n, uint64_t batch_seed, int64_t start) { return train_shard(shard, n, batch_seed, start); },
+      progress, cancel);
 }
 
 double WorldModelTrainer::validation_loss() {

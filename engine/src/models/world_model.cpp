@@ -135,11 +135,7 @@ void WorldModel::load(const nn::Checkpoint& checkpoint) {
 }
 
 void WorldModel::save_file(const std::string& path, const nlohmann::json& extra_metadata) const {
-  nn::Checkpoint checkpoint;
-  checkpoint.kind = kWorldModelKind;
-  checkpoint.metadata = extra_metadata.is_object() ? extra_metadata : nlohmann::json::object();
-  save(checkpoint);
-  nn::save_checkpoint(path, checkpoint);
+  nn::save_model_file(*this, path, kWorldModelKind, extra_metadata);
 }
 
 WorldModel WorldModel::load_file(const std::string& path) {

@@ -1,5 +1,9 @@
 #include "slgp/engine/nn/data_parallel.h"
 
+#include <algorithm>
+#include <array>
+#include <numeric>
+
 namespace slgp::nn {
 
 ColumnRange shard_columns(int n, int shard) {
@@ -45,6 +49,34 @@ void ShardReplicas::reduce(WorkerPool& pool) {
     for (int k = 1; k < kGradientShards; ++k) sum += replica_parameters_[static_cast<size_t>(k)][p]->grad;
     return true;
   });
+}
+
+double data_parallel_epoch(int64_t n, int batch, Rng& rng, std::vector<int64_t>& order, WorkerPool& pool,
+                           ShardReplicas& replicas, Adam& optimiser, const ShardLoss& shard_loss,
+                           const ProgressFn& progress, const CancelToken* cancel) {
+  order.resize(static_cast<size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  for (int64_t i = n - 1; i > 0; --i) {
+    std::swap(order[static_cast<size_t>(i)], order[rng.uniform_int(static_cast<uint64_t>(i + 1))]);
+  }
+  std::array<double, kGradientShards> losses{};
+  double loss_sum = 0;
+  int64_t batches = 0;
+  for (int64_t start = 0; start < n; start += batch) {
+    if (cancel && cancel->cancelled()) throw Cancelled("training interrupted");
+    const int size = static_cast<int>(std::min<int64_t>(batch, n - start));
+    const uint64_t batch_seed = rng.next_u64();
+    pool.run(kGradientShards, [&](int64_t shard, int) {
+      losses[static_cast<size_t>(shard)] = shard_loss(static_cast<int>(shard), size, batch_seed, start);
+      return true;
+    });
+    replicas.reduce(pool);
+    optimiser.step();
+    for (double l : losses) loss_sum += l;
+    if (progress && (++batches % 64 == 0)) progress(start + size, n);
+  }
+  if (progress) progress(n, n);
+  return loss_sum / static_cast<double>(n);
 }
 
 }  // namespace slgp::nn

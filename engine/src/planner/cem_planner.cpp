@@ -11,6 +11,10 @@
 #include "slgp/engine/error.h"
 
 namespace slgp::planner {
+
+// Rows per predicted state in rollouts_: (x, y, vx, vy).
+constexpr int kState = colordoor::kStateDim;
+
 namespace {
 // Columns per classifier pass: large enough for efficient GEMMs, small enough
 // for the activations to stay in cache (measured: 512 beats 256, 2048 and 6000).
@@ -111,8 +115,8 @@ int64_t CemPlanner::working_set_bytes() const {
   const int64_t n = params_.samples, h = params_.horizon;
   const int64_t c = n * std::max(1, params_.dropout_masks);
   const int64_t latent = models_.world_model.latent(), hidden = models_.world_model.config().hidden;
-  int64_t floats = 4 * d + d * n * 2 + (c > n ? d * c : 0);
-  floats += 4 * (h + 1) * (c + n) + (4 + latent + 1) * h * c + 3 * c + 10 * n;
+  int64_t floats = 4 * d + d * n * 2 + (c > n ? d * c : 0);  // 4 distribution vectors, controls, the report's copy
+  floats += kState * (h + 1) * (c + n) + (kState + latent + 1) * h * c + 3 * c + 10 * n;
   floats += 8 * hidden * c * (models_.dropout_world_model ? 2 : 1);
   return floats * static_cast<int64_t>(sizeof(float));
 }
@@ -129,9 +133,9 @@ void CemPlanner::allocate() {
   fit_std_.resize(d, 1);
   controls_.resize(d, n);
   if (masks_ > 1) rollout_controls_.resize(d, c);
-  rollouts_.resize(4 * (h + 1), c);
+  rollouts_.resize(kState * (h + 1), c);
   const int latent = models_.world_model.latent();
-  classifier_input_.resize(4 + latent, static_cast<Eigen::Index>(h) * c);
+  classifier_input_.resize(kState + latent, static_cast<Eigen::Index>(h) * c);
   classifier_output_.resize(1, static_cast<Eigen::Index>(h) * c);
   min_safety_.resize(static_cast<size_t>(c));
   unsafe_sum_.resize(static_cast<size_t>(c));
@@ -145,7 +149,7 @@ void CemPlanner::allocate() {
   r.horizon = h;
   r.control_dim = control_dim();
   r.controls.resize(d, n);
-  r.rollouts.resize(4 * (h + 1), n);
+  r.rollouts.resize(kState * (h + 1), n);
   for (auto* v : {&r.cost, &r.goal_cost, &r.lateral_cost, &r.safety_cost, &r.smoothness_cost, &r.min_safety}) {
     v->resize(n);
   }
@@ -190,7 +194,7 @@ void CemPlanner::begin(const PlanningProblem& problem, Rng&) {
   best_.latent = latent_controls();
   best_.cost = std::numeric_limits<float>::infinity();
   best_.controls.resize(d, params_.horizon);
-  best_.states.resize(4, params_.horizon + 1);
+  best_.states.resize(kState, params_.horizon + 1);
 }
 
 float CemPlanner::lateral_target(float predicted_y) const {
@@ -249,14 +253,14 @@ double CemPlanner::crossing_cost(Eigen::Index col, const std::array<float, 2>& t
   // opening, away from the instructed door is what must cost.
   double cost = 0;
   for (int t = 0; t < params_.horizon; ++t) {
-    const float y0 = rollouts_(4 * t + 1, col), y1 = rollouts_(4 * (t + 1) + 1, col);
+    const float y0 = rollouts_(kState * t + 1, col), y1 = rollouts_(kState * (t + 1) + 1, col);
     for (int w = 0; w < 2; ++w) {
       const float target = targets[static_cast<size_t>(w)];
       if (std::isnan(target)) continue;
       const float row = static_cast<float>(w == 0 ? colordoor::kWallARow : colordoor::kWallBRow);
       for (const float line : {row - 1.0f, row}) {
         if (!(y0 < line && y1 >= line)) continue;
-        const float x0 = rollouts_(4 * t, col), x1 = rollouts_(4 * (t + 1), col);
+        const float x0 = rollouts_(kState * t, col), x1 = rollouts_(kState * (t + 1), col);
         const float x = x0 + (line - y0) / (y1 - y0) * (x1 - x0);
         cost += (x - target) * (x - target);
       }
@@ -274,14 +278,14 @@ void CemPlanner::rollout(Rng& rng) {
     for (int m = 0; m < masks_; ++m) rollout_controls_.middleCols(m * params_.samples, params_.samples) = controls_;
   }
   const colordoor::State& s0 = problem_.state;
-  rollouts_.topRows(4).colwise() = Eigen::Vector4f(s0.x, s0.y, s0.vx, s0.vy);
+  rollouts_.topRows(kState).colwise() = Eigen::Vector4f(s0.x, s0.y, s0.vx, s0.vy);
   models::WorldModel& wm = masks_ > 1 ? *models_.dropout_world_model : models_.world_model;
   models::StateLatentNetwork& clf = models_.classifier.network();
   for (int t = 0; t < h; ++t) {
     throw_if_cancelled();
-    const auto s = rollouts_.middleRows(4 * t, 4);
+    const auto s = rollouts_.middleRows(kState * t, kState);
     const auto z = controls.middleRows(t * latent, latent);
-    wm.predict_next(rollouts_.middleRows(4 * (t + 1), 4), s, z, masks_ > 1 ? &rng : nullptr);
+    wm.predict_next(rollouts_.middleRows(kState * (t + 1), kState), s, z, masks_ > 1 ? &rng : nullptr);
     clf.make_input(classifier_input_.middleCols(t * c, c), s, z);
   }
   clf.net().predict(classifier_output_, classifier_input_);
@@ -309,15 +313,26 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
   if (iteration_ == 0 && best_.controls.cols() != params_.horizon) {
     throw Error("iterate() called before begin()");
   }
-  const CemParams& p = params_;
-  const int n = p.samples, h = p.horizon, d = control_dim() * h;
   IterationReport& r = report_;
   r.iteration = ++iteration_;
-  r.threshold = p.threshold;
+  r.threshold = params_.threshold;
   r.mean_before = mean_;
   r.std_before = std_;
+  sample_controls(rng);
+  rollout(rng);
+  score_samples();
+  select_elites();
+  refit_distribution();
+  keep_best();
+  r.controls = controls_;
+  r.rollouts = rollouts_.leftCols(params_.samples);
+  r.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
 
-  const int dim = control_dim();
+void CemPlanner::sample_controls(Rng& rng) {
+  const CemParams& p = params_;
+  const int n = p.samples, h = p.horizon, dim = control_dim();
   const float rho = p.noise_correlation;
   const float innovation = std::sqrt(1.0f - rho * rho);
   // exact_mixture after the first iteration: the first round(α N) samples
@@ -325,10 +340,10 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
   // sampling of the mixture, so the prior's share is exact in every batch).
   const bool components = p.exact_mixture && iteration_ > 1;
   const int from_prior = components ? static_cast<int>(std::lround(p.mixture_alpha * n)) : 0;
+  const nn::Matrix& mu = components ? fit_mean_ : mean_;
+  const nn::Matrix& sigma = components ? fit_std_ : std_;
   for (Eigen::Index i = 0; i < n; ++i) {
     const bool prior_sample = i < from_prior;
-    const nn::Matrix& mu = components ? fit_mean_ : mean_;
-    const nn::Matrix& sigma = components ? fit_std_ : std_;
     for (int k = 0; k < dim; ++k) {
       float noise = rng.normal();
       for (int t = 0; t < h; ++t) {
@@ -339,34 +354,42 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
       }
     }
   }
-  rollout(rng);
+}
 
-  // Costs (mean + κ·std over masks for rce).
-  const int final_row = 4 * h;
-  // route_cost: the crossing cost pays for entering a wall's row away from the route's door centre.
-  std::optional<std::array<float, 2>> door_targets;
-  if (p.route_cost && route_ && ((*route_)[0] != kAnyDoor || (*route_)[1] != kAnyDoor)) {
-    door_targets.emplace();
-    for (int w = 0; w < 2; ++w) {
-      const int slot = (*route_)[static_cast<size_t>(w)];
-      (*door_targets)[static_cast<size_t>(w)] =
-          slot == kAnyDoor ? std::numeric_limits<float>::quiet_NaN()
-                           : colordoor::door_at_slot(static_cast<colordoor::Wall>(w), slot).x_center;
+std::optional<std::array<float, 2>> CemPlanner::route_door_targets() const {
+  if (!params_.route_cost || !route_ || ((*route_)[0] == kAnyDoor && (*route_)[1] == kAnyDoor)) return std::nullopt;
+  std::array<float, 2> targets{};
+  for (int w = 0; w < 2; ++w) {
+    const int slot = (*route_)[static_cast<size_t>(w)];
+    targets[static_cast<size_t>(w)] = slot == kAnyDoor
+                                          ? std::numeric_limits<float>::quiet_NaN()
+                                          : colordoor::door_at_slot(static_cast<colordoor::Wall>(w), slot).x_center;
+  }
+  return targets;
+}
+
+double CemPlanner::action_rate(int i) const {
+  const int h = params_.horizon, dim = control_dim();
+  double sum = 0;
+  for (int t = 0; t < h; ++t) {
+    if (t == 0 && previous_control_.size() != dim) continue;
+    for (int k = 0; k < dim; ++k) {
+      const float before = t == 0 ? previous_control_(k) : controls_((t - 1) * dim + k, i);
+      const float diff = controls_(t * dim + k, i) - before;
+      sum += diff * diff;
     }
   }
-  // Σ_t ‖z_t − z_{t−1}‖² of sample i, z_{−1} the previous plan's first control when there is one.
-  auto action_rate = [&](int i) {
-    double sum = 0;
-    for (int t = 0; t < h; ++t) {
-      if (t == 0 && previous_control_.size() != dim) continue;
-      for (int k = 0; k < dim; ++k) {
-        const float before = t == 0 ? previous_control_(k) : controls_((t - 1) * dim + k, i);
-        const float diff = controls_(t * dim + k, i) - before;
-        sum += diff * diff;
-      }
-    }
-    return sum;
-  };
+  return sum;
+}
+
+void CemPlanner::score_samples() {
+  const CemParams& p = params_;
+  IterationReport& r = report_;
+  const int n = p.samples;
+  // Costs (mean + κ·std over masks for rce).
+  const int final_row = kState * p.horizon;
+  // route_cost: the crossing cost pays for entering a wall's row away from the route's door centre.
+  const std::optional<std::array<float, 2>> door_targets = route_door_targets();
   for (int i = 0; i < n; ++i) {
     double sum = 0, sum2 = 0, goal = 0, lateral = 0, safety = 0, task = 0;
     // The smoothness terms depend on the controls alone, not on the mask.
@@ -409,12 +432,20 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
     task_cost_[k] = static_cast<float>(task / masks_ + p.uncertainty_weight * spread);
     r.min_safety[k] = lowest;
   }
+}
 
-  // Elites.
-  const int k_elites = p.elites;
+bool CemPlanner::cheaper(int a, int b) const {
+  const std::vector<float>& cost = report_.cost;
+  return cost[a] < cost[b] || (cost[a] == cost[b] && a < b);
+}
+
+void CemPlanner::select_elites() {
+  const CemParams& p = params_;
+  IterationReport& r = report_;
+  const int n = p.samples, k_elites = p.elites;
   order_.resize(static_cast<size_t>(n));
   std::iota(order_.begin(), order_.end(), 0);
-  auto by_cost = [&](int a, int b) { return r.cost[a] < r.cost[b] || (r.cost[a] == r.cost[b] && a < b); };
+  auto by_cost = [&](int a, int b) { return cheaper(a, b); };
   auto by_task = [&](int a, int b) { return task_cost_[a] < task_cost_[b] || (task_cost_[a] == task_cost_[b] && a < b); };
   safe_.clear();
   unsafe_.clear();
@@ -426,26 +457,30 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
   if (p.elite_mode == EliteMode::kSoft) {
     std::partial_sort(order_.begin(), order_.begin() + k_elites, order_.end(), by_cost);
     r.elite_indices.assign(order_.begin(), order_.begin() + k_elites);
-  } else {
-    std::sort(safe_.begin(), safe_.end(), by_cost);
-    const int from_safe = std::min<int>(k_elites, static_cast<int>(safe_.size()));
-    r.elite_indices.assign(safe_.begin(), safe_.begin() + from_safe);
-    if (from_safe < k_elites) {
-      r.fell_back = true;
-      const int fill = k_elites - from_safe;
-      if (p.elite_mode == EliteMode::kHard) {
-        std::partial_sort(unsafe_.begin(), unsafe_.begin() + fill, unsafe_.end(), by_task);
-      } else {
-        std::partial_sort(unsafe_.begin(), unsafe_.begin() + fill, unsafe_.end(), by_cost);
-      }
-      r.elite_indices.insert(r.elite_indices.end(), unsafe_.begin(), unsafe_.begin() + fill);
-    }
+    return;
   }
+  std::sort(safe_.begin(), safe_.end(), by_cost);
+  const int from_safe = std::min<int>(k_elites, static_cast<int>(safe_.size()));
+  r.elite_indices.assign(safe_.begin(), safe_.begin() + from_safe);
+  if (from_safe == k_elites) return;
+  r.fell_back = true;
+  const int fill = k_elites - from_safe;
+  if (p.elite_mode == EliteMode::kHard) {
+    std::partial_sort(unsafe_.begin(), unsafe_.begin() + fill, unsafe_.end(), by_task);
+  } else {
+    std::partial_sort(unsafe_.begin(), unsafe_.begin() + fill, unsafe_.end(), by_cost);
+  }
+  r.elite_indices.insert(r.elite_indices.end(), unsafe_.begin(), unsafe_.begin() + fill);
+}
 
+void CemPlanner::refit_distribution() {
+  const CemParams& p = params_;
+  IterationReport& r = report_;
+  const int k_elites = p.elites;
   // Fit the elites, then the moment-matched mixture with the prior.
   const float alpha = p.mixture_alpha;
   const float prior_var = p.prior_std * p.prior_std;
-  for (Eigen::Index row = 0; row < d; ++row) {
+  for (Eigen::Index row = 0; row < controls_.rows(); ++row) {
     double sum = 0, sum2 = 0;
     for (int e : r.elite_indices) {
       const double v = controls_(row, e);
@@ -462,9 +497,12 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
   }
   r.mean_after = mean_;
   r.std_after = std_;
+}
 
-  // Best across iterations.
-  const int best_i = *std::min_element(order_.begin(), order_.end(), by_cost);
+void CemPlanner::keep_best() {
+  IterationReport& r = report_;
+  const int h = params_.horizon;
+  const int best_i = *std::min_element(order_.begin(), order_.end(), [&](int a, int b) { return cheaper(a, b); });
   if (!best_.valid || r.cost[static_cast<size_t>(best_i)] < best_.cost) {
     best_.valid = true;
     best_.cost = r.cost[static_cast<size_t>(best_i)];
@@ -472,16 +510,12 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
     best_.found_at_iteration = iteration_;
     const int latent = control_dim();
     for (int t = 0; t < h; ++t) best_.controls.col(t) = controls_.block(t * latent, best_i, latent, 1);
-    for (int t = 0; t <= h; ++t) best_.states.col(t) = rollouts_.block(4 * t, best_i, 4, 1);
+    for (int t = 0; t <= h; ++t) best_.states.col(t) = rollouts_.block(kState * t, best_i, kState, 1);
   }
   double elite_sum = 0;
   for (int e : r.elite_indices) elite_sum += r.cost[static_cast<size_t>(e)];
-  r.elite_mean_cost = static_cast<float>(elite_sum / k_elites);
+  r.elite_mean_cost = static_cast<float>(elite_sum / params_.elites);
   r.best_cost = best_.cost;
-  r.controls = controls_;
-  r.rollouts = rollouts_.leftCols(n);
-  r.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  return r;
 }
 
 colordoor::Action CemPlanner::first_action(const colordoor::State& state) {

@@ -15,6 +15,8 @@
 #include <string_view>
 #include <vector>
 
+#include "slgp/engine/text.h"
+
 #include "slgp/render/geometry.h"
 
 namespace slgp::render {
@@ -81,8 +83,8 @@ std::span<const char32_t> atlas_codepoints();
 // Glyphs missing from the atlas are drawn as this one.
 inline constexpr char32_t kReplacementCodepoint = U'?';
 
-// Decodes UTF-8; invalid bytes become U+FFFD.
-std::u32string decode_utf8(std::string_view utf8);
+// Decodes UTF-8; invalid bytes become U+FFFD (slgp::text, text.h).
+using text::decode_utf8;
 
 // A single-channel coverage bitmap holding the glyphs of one font at several
 // sizes, plus a small opaque block whose texel colours solid geometry, so that

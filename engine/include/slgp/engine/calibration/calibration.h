@@ -6,7 +6,7 @@
 //   - the report: FSR on random-policy and on held-out planner data with
 //     Clopper–Pearson bounds, their ratio, ε_wm, L_c, the Theorem 5.5 bound,
 //     trajectory-level rates measured directly, and selective-risk curves;
-//   - JSON and Markdown renderings of it (the caller writes the files).
+//   - its JSON rendering (the caller writes the files; app/calibration_markdown.h the Markdown).
 #pragma once
 
 #include <functional>
@@ -20,20 +20,14 @@
 #include "slgp/engine/calibration/planner_data.h"
 #include "slgp/engine/calibration/selective_risk.h"
 #include "slgp/engine/models/train_world_model.h"
+#include "slgp/engine/paper_numbers.h"
 #include "slgp/engine/models/transitions.h"
 #include "slgp/engine/planner/threshold_file.h"
 
 namespace slgp::calibration {
 
-inline constexpr double kPaperThreshold = 0.407;
-inline constexpr double kPaperRandomFsr = 0.0112;
-inline constexpr double kPaperPlannerFsr = 0.0050;
-inline constexpr double kPaperAcceptanceRate = 0.772;
-inline constexpr double kPaperFsrRatio = 2.2;
-inline constexpr double kPaperBound = 2.10;
-
 struct CalibrationConfig {
-  double target_fsr = 0.005;      // β: the per-step FSR_plan to certify
+  double target_fsr = paper::kTargetFsr;  // β: the per-step FSR_plan to certify
   double confidence = 0.95;       // 1 − γ of the fixed-sequence test and of every Clopper–Pearson bound
   double grid_step = 0.001;       // spacing of the descending τ grid 1 − step, …, step
   double holdout_fraction = 0.5;  // share of each round's episodes kept out of the choice of τ
@@ -201,7 +195,6 @@ CalibrationReport build_report(RoundsResult rounds, const ReportInputs& inputs);
 std::vector<double> curve_thresholds();
 
 nlohmann::ordered_json to_json(const CalibrationReport& report);
-std::string to_markdown(const CalibrationReport& report);
 // The file `load_planning_models` reads (planner/threshold_file.h): {"version": 2,
 // "threshold": τ*, …, "models": the hashes of the checkpoints τ* was certified with}.
 nlohmann::ordered_json threshold_json(const CalibrationReport& report, const planner::ModelHashes& models);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "slgp/engine/language/lexicon.h"
+#include "slgp/engine/text.h"
 
 namespace slgp::language {
 
@@ -59,18 +60,15 @@ struct Analysis {
 // Never throws on any byte string; every problem is a Rejection with a reason.
 Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, const TextLimits& limits = {});
 
-// The byte offset of the first invalid UTF-8 sequence, or nullopt when valid
-// (overlong forms, surrogates and code points above U+10FFFF are invalid).
-std::optional<size_t> find_invalid_utf8(std::string_view text);
+// find_invalid_utf8 and edit_distance are slgp::text's (text.h).
+using text::edit_distance;
+using text::find_invalid_utf8;
 
 // The text made safe to print and to store in JSON: control characters and
 // bytes of invalid UTF-8 become \xNN, and anything past `max_bytes` is cut
 // with a note of the full length.
 std::string printable_text(std::string_view text, size_t max_bytes = 200);
 
-// Optimal-string-alignment distance (insertions, deletions, substitutions,
-// adjacent transpositions), stopping early once it exceeds `limit`.
-int edit_distance(std::string_view a, std::string_view b, int limit);
 
 // The dictionary word at edit distance 1 from an unknown word of at least 3
 // characters, preferring the most plausible typing slip (swapped letters, a

@@ -46,6 +46,9 @@ class SupervisedTrainer : public Trainable {
 
  private:
   float loss(nn::MatrixRef grad, const nn::ConstMatrixRef& output, const nn::ConstMatrixRef& target) const;
+  // Gradient shard k of the batch of n columns at `start` in order_: fills its replica's gradients, returns
+  // its summed loss (nn::ShardLoss).
+  double train_shard(int k, int n, uint64_t batch_seed, int64_t start);
 
   nn::Mlp& net_;
   SupervisedLoss loss_kind_;
@@ -57,7 +60,6 @@ class SupervisedTrainer : public Trainable {
   nn::ShardReplicas replicas_;
   struct Shard {
     nn::Matrix input, target, grad_output;  // (d, shard columns)
-    double loss = 0;                        // the shard's loss times its columns
   };
   std::vector<Shard> shards_;
   std::vector<int64_t> order_;

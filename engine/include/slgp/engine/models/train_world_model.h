@@ -63,7 +63,6 @@ class WorldModelTrainer : public Trainable {
     nn::Matrix latent_std;     // (latent, b)
     nn::Matrix decoder_input;  // (4 + latent, b)
     nn::Matrix grad_prediction, grad_decoder_input, grad_mean, grad_logvar, grad_encoded;
-    double loss = 0;
   };
 
   WorldModel& model_;

@@ -57,6 +57,18 @@ struct Checkpoint {
 // under `path` untouched and no new file there.
 void save_checkpoint(const std::string& path, const Checkpoint& checkpoint);
 
+// Writes a model that fills a Checkpoint (model.save(checkpoint)) to `path`
+// as a checkpoint of `kind`, its metadata starting from `extra_metadata`.
+template <typename Model>
+void save_model_file(const Model& model, const std::string& path, const std::string& kind,
+                     const nlohmann::json& extra_metadata) {
+  Checkpoint checkpoint;
+  checkpoint.kind = kind;
+  checkpoint.metadata = extra_metadata.is_object() ? extra_metadata : nlohmann::json::object();
+  model.save(checkpoint);
+  save_checkpoint(path, checkpoint);
+}
+
 // Reads and verifies a checkpoint of `expected_kind`. `retrain_command` (e.g.
 // "slgp train-wm") goes into the messages for files this build cannot use.
 Checkpoint load_checkpoint(const std::string& path, const std::string& expected_kind,

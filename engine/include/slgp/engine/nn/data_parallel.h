@@ -6,10 +6,15 @@
 // then steps. One thread or four, the same shards are summed in the same order.
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <vector>
 
+#include "slgp/engine/nn/adam.h"
 #include "slgp/engine/nn/mlp.h"
 #include "slgp/engine/parallel.h"
+#include "slgp/engine/progress.h"
+#include "slgp/engine/rng.h"
 
 namespace slgp::nn {
 
@@ -43,5 +48,20 @@ class ShardReplicas {
   std::vector<Parameter*> master_parameters_;
   std::vector<std::vector<Parameter*>> replica_parameters_;  // [shard], in master order
 };
+
+// The loss of one gradient shard of a batch: fills that shard's replica
+// gradients for columns `shard_columns(batch_size, shard)` of the batch that
+// starts at `start` in the shuffled order, and returns its summed loss.
+using ShardLoss = std::function<double(int shard, int batch_size, uint64_t batch_seed, int64_t start)>;
+
+// One epoch of data-parallel minibatch training over `n` columns: a
+// Fisher–Yates shuffle into `order` from `rng`, then per batch of at most
+// `batch` columns the shards' losses (in parallel on `pool`), the replicas'
+// gradients summed into the masters, and one optimiser step. Returns the
+// mean loss per column; the shard sum runs in shard order, so the result does
+// not depend on the thread count. Throws Cancelled when `cancel` is set.
+double data_parallel_epoch(int64_t n, int batch, Rng& rng, std::vector<int64_t>& order, WorkerPool& pool,
+                           ShardReplicas& replicas, Adam& optimiser, const ShardLoss& shard_loss,
+                           const ProgressFn& progress, const CancelToken* cancel);
 
 }  // namespace slgp::nn

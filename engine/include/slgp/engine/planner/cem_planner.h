@@ -108,6 +108,19 @@ class CemPlanner : public Planner {
   // The first control to execute: the best sample's, or the elite mean's (execute_mean).
   Eigen::VectorXf executed_control() const;
 
+  // The steps of one iteration, in order.
+  void sample_controls(Rng& rng);  // controls_ from the sampling distribution (or its two components)
+  void score_samples();            // report_'s costs and min c of every sample, from rollouts_
+  void select_elites();            // report_.elite_indices by the elite mode
+  void refit_distribution();       // mean_, std_ (and the elite component) from the elites
+  void keep_best();                // best_ when this iteration found a cheaper plan
+  // Whether sample a costs less than b (ties: the lower index).
+  bool cheaper(int a, int b) const;
+  // Σ_t ‖z_t − z_{t−1}‖² of sample i, z_{−1} the previous plan's first control when there is one.
+  double action_rate(int i) const;
+  // route_cost with a route: each wall's door centre (NaN: any door), for the crossing cost.
+  std::optional<std::array<float, 2>> route_door_targets() const;
+
   std::string name_;
   CemParams params_;
   ParamTable table_;

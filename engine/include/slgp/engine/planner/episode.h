@@ -55,7 +55,7 @@ struct ExecutedStep {
 // best plan) and the step; return false to stop.
 using StepFn = std::function<bool(const Planner&, const ExecutedStep&)>;
 
-EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, int max_steps = 800,
+EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, int max_steps = colordoor::kMaxEpisodeSteps,
                           const StepFn& on_step = {}, const CancelToken* cancel = nullptr);
 
 // `count` episodes: start uniform in the start region at rest, goal uniform
@@ -64,7 +64,7 @@ std::vector<EpisodeSpec> random_goal_episodes(int count, uint64_t seed);
 
 // Runs every spec with a clone of `prototype` per thread. `progress` counts episodes.
 std::vector<EpisodeResult> evaluate_episodes(const Planner& prototype, const std::vector<EpisodeSpec>& specs,
-                                             uint64_t seed, int threads, int max_steps = 800,
+                                             uint64_t seed, int threads, int max_steps = colordoor::kMaxEpisodeSteps,
                                              const ProgressFn& progress = {}, const CancelToken* cancel = nullptr);
 
 // One planner configuration on its episodes: a method of a table, an ablation cell.
@@ -82,7 +82,7 @@ using JobDoneFn = std::function<void(size_t job, const std::vector<EpisodeResult
 // gives what evaluate_episodes(*job.prototype, job.specs, job.seed, ...) gives
 // for it. `progress` counts the episodes of all jobs.
 std::vector<std::vector<EpisodeResult>> evaluate_episode_jobs(const std::vector<EpisodeJob>& jobs, int threads,
-                                                              int max_steps = 800, const ProgressFn& progress = {},
+                                                              int max_steps = colordoor::kMaxEpisodeSteps, const ProgressFn& progress = {},
                                                               const CancelToken* cancel = nullptr,
                                                               const JobDoneFn& on_job_done = {});
 

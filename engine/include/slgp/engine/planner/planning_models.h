@@ -12,11 +12,13 @@
 #include "slgp/engine/models/action_decoder.h"
 #include "slgp/engine/models/safety_classifier.h"
 #include "slgp/engine/models/world_model.h"
+#include "slgp/engine/paper_numbers.h"
 #include "slgp/engine/planner/threshold_file.h"
 
 namespace slgp::planner {
 
-inline constexpr float kPaperThreshold = 0.407f;
+// The paper's τ (paper_numbers.h) as the planner's float.
+inline constexpr float kPaperThreshold = static_cast<float>(paper::kThreshold);
 
 struct PlanningModels {
   models::WorldModel world_model;

@@ -1,28 +1,32 @@
 // The paper's published numbers (Tables 1–4, 6, Appendix E, Figure 3), typed
-// from the paper text once, for the "paper" columns of the commands' output
-// and of the reproduction report. Fractions, not percentages.
+// from the paper text once: the engine's defaults that come from the paper
+// (τ = 0.407, the target FSR) and the "paper" columns of the commands' output,
+// the calibration report and the reproduction report all read them here.
+// Fractions, not percentages.
 #pragma once
 
 #include <cmath>
 #include <optional>
 #include <string>
 
-namespace slgp::app::paper {
+namespace slgp::paper {
+
 
 // Table 1 (τ = 0.407, N = 40,000).
-inline const std::optional<double> kTable1RandomFsr = 0.0112;
-inline const std::optional<double> kTable1PlannerFsr = 0.0050;
-inline const std::optional<double> kTable1Acceptance = 0.772;
-inline const std::optional<double> kTable1Ratio = 2.2;
-inline const std::optional<double> kThreshold = 0.407;
-inline const std::optional<double> kTargetFsr = 0.005;
+inline constexpr int kTable1Steps = 40000;
+inline constexpr double kTable1RandomFsr = 0.0112;
+inline constexpr double kTable1PlannerFsr = 0.0050;
+inline constexpr double kTable1Acceptance = 0.772;
+inline constexpr double kTable1Ratio = 2.2;
+inline constexpr double kThreshold = 0.407;
+inline constexpr double kTargetFsr = 0.005;  // β, the per-step FSR_plan the paper certifies
 
 // Appendix E and §6.6.
-inline const std::optional<double> kBestValidationLoss = 0.00686;
-inline const std::optional<double> kOneStepMse = 0.00418;
-inline const std::optional<double> kOneStepRmse = 0.065;
-inline const std::optional<double> kLipschitz = 1.0;
-inline const std::optional<double> kTheoremBound = 2.10;
+inline constexpr double kBestValidationLoss = 0.00686;
+inline constexpr double kOneStepMse = 0.00418;
+inline constexpr double kOneStepRmse = 0.065;
+inline constexpr double kLipschitz = 1.0;
+inline constexpr double kTheoremBound = 2.10;  // H·β + H·L_c·ε_wm with H = 30, β = 0.005, L_c = 1, ε = 0.065
 
 // Figure 3: the α·p_min bound and the band safe mass stabilises in (α = 0.2).
 inline constexpr double kFigure3Bound = 0.06;
@@ -98,4 +102,4 @@ inline const Table6Row* table6_row(double safety_weight, double tau) {
   return nullptr;
 }
 
-}  // namespace slgp::app::paper
+}  // namespace slgp::paper
