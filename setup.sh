@@ -16,7 +16,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libfmt-dev libcli11-dev nlohmann-json3-dev libxxhash-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libncurses-dev tmux libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libstb-dev zlib1g-dev
+  python3 libncurses-dev tmux libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libstb-dev zlib1g-dev
 )
 
 missing=()

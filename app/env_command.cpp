@@ -2,6 +2,7 @@
 // geometry as JSON, and `env step` to apply actions to a state.
 #include <iostream>
 #include <memory>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -9,6 +10,7 @@
 #include "commands.h"
 #include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
+#include "slgp/engine/maze.h"
 #include "slgp/render/ascii_map.h"
 
 namespace slgp::app {
@@ -137,6 +139,52 @@ void run_step(const StepOptions& o) {
   }
 }
 
+// `slgp env check-map FILE`: a map file's checks (docs/MAPS.md) and what it describes.
+void run_check_map(const std::string& path, bool as_json) {
+  const maze::Maze m = maze::Maze::load(path);
+  json walls = json::array();
+  std::string wall_text;
+  for (const maze::Wall& w : m.walls()) {
+    json doors = json::array();
+    std::string names;
+    for (const maze::Door& d : w.doors) {
+      const std::string& color = m.palette()[static_cast<size_t>(d.color)];
+      doors.push_back({{"color", color}, {"first_column", d.first_column}, {"width", d.width}, {"x_center", d.x_center()}});
+      names += (names.empty() ? "" : " ") + fmt::format("{}@{}", color, d.x_center());
+    }
+    walls.push_back({{"row", w.row}, {"doors", doors}});
+    wall_text += fmt::format("  wall at row {}: {}\n", w.row, names);
+  }
+  const auto region = [](const maze::Region& r) {
+    return json{{"x_min", r.x_min}, {"x_max", r.x_max}, {"y_min", r.y_min}, {"y_max", r.y_max}};
+  };
+  const maze::Physics& ph = m.physics();
+  const json j = {{"file", path},
+                  {"name", m.name()},
+                  {"hash", fmt::format("xxh3:{:016x}", m.hash())},
+                  {"width", m.width()},
+                  {"height", m.height()},
+                  {"palette", m.palette()},
+                  {"walls", walls},
+                  {"routes", m.route_count()},
+                  {"start", region(m.start())},
+                  {"goal", region(m.goal())},
+                  {"physics", {{"dt", ph.dt}, {"damping", ph.damping}, {"action_gain", ph.action_gain},
+                               {"radius", ph.radius}, {"success_radius", ph.success_radius},
+                               {"max_steps", ph.max_steps}}}};
+  if (as_json) {
+    print_json(j);
+    return;
+  }
+  fmt::print("{}: map '{}' is valid (xxh3:{:016x})\n  {} × {} cells, {} wall{}, {} routes\n{}", path, m.name(),
+             m.hash(), m.width(), m.height(), m.walls().size(), m.walls().size() == 1 ? "" : "s", m.route_count(),
+             wall_text);
+  fmt::print("  start x [{}, {}) y [{}, {}), goal x [{}, {}) y [{}, {})\n", m.start().x_min, m.start().x_max,
+             m.start().y_min, m.start().y_max, m.goal().x_min, m.goal().x_max, m.goal().y_min, m.goal().y_max);
+  fmt::print("  physics: dt {}, damping {}, action gain {}, radius {}, success radius {}, at most {} steps\n", ph.dt,
+             ph.damping, ph.action_gain, ph.radius, ph.success_radius, ph.max_steps);
+}
+
 }  // namespace
 
 void print_map() {
@@ -165,6 +213,13 @@ void register_env_command(CLI::App& app) {
   step->add_option("--repeat", opts->repeat, "How many times to apply the action")->capture_default_str();
   step->add_flag("--json", opts->json, "Machine-readable output");
   step->callback([opts] { run_step(*opts); });
+
+  auto map_file = std::make_shared<std::string>();
+  auto map_json = std::make_shared<bool>(false);
+  auto* check = env->add_subcommand("check-map", "Check a map file (docs/MAPS.md) and print what it describes");
+  check->add_option("file", *map_file, "Map file, e.g. assets/maps/colordoor.map")->required();
+  check->add_flag("--json", *map_json, "Machine-readable output");
+  check->callback([map_file, map_json] { run_check_map(*map_file, *map_json); });
 }
 
 }  // namespace slgp::app

@@ -3,6 +3,7 @@
 add_library(slgp_engine
   src/rng.cpp
   src/text.cpp
+  src/maze.cpp
   src/parallel.cpp
   src/binary_io.cpp
   src/colordoor.cpp

@@ -50,6 +50,7 @@ endfunction()
 slgp_add_fuzzer(fuzz_dataset dataset_fuzz.cpp)
 slgp_add_fuzzer(fuzz_checkpoint checkpoint_fuzz.cpp)
 slgp_add_fuzzer(fuzz_instruction instruction_fuzz.cpp)
+slgp_add_fuzzer(fuzz_map map_fuzz.cpp)  # issue 18: map files
 
 # The threshold reader: the new parser when the engine has it (issue 15), else
 # the fields planning_models.cpp's read_threshold takes from the JSON.
@@ -73,4 +74,5 @@ target_link_libraries(fuzz_make_corpus PRIVATE slgp_engine slgp_data)
 target_compile_definitions(fuzz_make_corpus PRIVATE SLGP_SOURCE_DIR="${SLGP_ROOT}")
 set_target_properties(fuzz_make_corpus PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
 
-add_custom_target(fuzz_all DEPENDS fuzz_dataset fuzz_checkpoint fuzz_instruction fuzz_threshold fuzz_make_corpus)
+add_custom_target(fuzz_all DEPENDS fuzz_dataset fuzz_checkpoint fuzz_instruction fuzz_threshold fuzz_map
+                           fuzz_make_corpus)

@@ -19,10 +19,10 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build_dir="${FUZZ_BUILD_DIR:-$root/build-fuzz}"
 jobs="${FUZZ_JOBS:-2}"
-targets=(dataset checkpoint instruction threshold)
+targets=(dataset checkpoint instruction threshold map)
 
 usage() {
-  echo "usage: fuzz/run.sh (dataset|checkpoint|instruction|threshold|all) SECONDS | corpus | build | triage TARGET" >&2
+  echo "usage: fuzz/run.sh (dataset|checkpoint|instruction|threshold|map|all) SECONDS | corpus | build | triage TARGET" >&2
   exit 2
 }
 

@@ -29,6 +29,9 @@ slgp_add_test(rng_test rng_test.cpp)
 slgp_add_test(parallel_test parallel_test.cpp)
 slgp_add_test(binary_io_test binary_io_test.cpp)
 slgp_add_test(colordoor_test colordoor_test.cpp)
+# Issue 18: map files; the bundled ColorDoor map reproduces the compiled-in layout.
+slgp_add_test(maze_test maze_test.cpp)
+add_dependencies(maze_test slgp)
 slgp_add_test(dataset_test dataset_test.cpp)
 slgp_add_test(nn_layers_test nn_layers_test.cpp)
 slgp_add_test(nn_losses_test nn_losses_test.cpp)
@@ -60,3 +63,9 @@ slgp_add_test(bad_input_test bad_input_test.cpp)
 add_dependencies(bad_input_test slgp)
 slgp_add_test(cli_coverage_test cli_coverage_test.cpp)
 add_dependencies(cli_coverage_test slgp)
+# Issue 16: code shape. No function in app/, engine/, render/ or data/ is longer than 120 lines
+# (tools/function_lengths.py --top 20 lists the longest).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME CodeShape.NoFunctionLongerThan120Lines
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/function_lengths.py --max 120 app engine render data
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

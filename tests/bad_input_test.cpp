@@ -23,19 +23,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Case {
-  std::string args;
-  int exit_code;
-  std::string message;  // a substring the output must contain
-};
-
-void expect_case(const Case& c) {
-  const test::CommandResult r = test::run_slgp(c.args);
-  EXPECT_EQ(r.exit_code, c.exit_code) << "slgp " << c.args << "\n" << r.output;
-  EXPECT_NE(r.output.find(c.message), std::string::npos) << "slgp " << c.args << "\nexpected '" << c.message
-                                                         << "' in:\n" << r.output;
-  EXPECT_EQ(r.output.find("internal error"), std::string::npos) << "slgp " << c.args << "\n" << r.output;
-}
+using Case = test::CommandCase;
+void expect_case(const Case& c) { test::expect_command(c); }
 
 std::string bundled(const std::string& file) { return render::find_asset("models/" + file).parent_path().string(); }
 

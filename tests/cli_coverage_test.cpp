@@ -27,8 +27,12 @@ TEST(CliCoverage, TrainLangThenMatchOnItsAligner) {
   const json t = json::parse(train.output);
   ASSERT_TRUE(fs::exists(dir.file("lang/aligner.ckpt")));
   for (const auto& set : t["metrics"]) {
-    if (set["set"] == "train") EXPECT_GE(set["accuracy"].get<double>(), 0.95) << set.dump();
-    if (set["set"] == "negatives") EXPECT_EQ(set["rejected"], set["instructions"]) << "every negative is rejected";
+    if (set["set"] == "train") {
+      EXPECT_GE(set["accuracy"].get<double>(), 0.95) << set.dump();
+    }
+    if (set["set"] == "negatives") {
+      EXPECT_EQ(set["rejected"], set["instructions"]) << "every negative is rejected";
+    }
   }
   // The aligner it wrote matches an instruction to its route (6: red then green)
   // and rejects one without a door with the documented exit code 3.

@@ -149,15 +149,9 @@ TEST(CliPlanning, SafeMassReportsTheBound) {
 TEST(CliDagger, BadInputIsAClearError) {
   test::TempDir tmp;
   const std::string out = " --out '" + (tmp.path() / "dagger").string() + "'";
-  const auto rounds = run_slgp("dagger --rounds 0" + out);
-  EXPECT_EQ(rounds.exit_code, 1);
-  EXPECT_NE(rounds.output.find("--rounds must be at least 1"), std::string::npos) << rounds.output;
-  const auto method = run_slgp("dagger --method random" + out);
-  EXPECT_EQ(method.exit_code, 1);
-  EXPECT_NE(method.output.find("latent CEM planner"), std::string::npos) << method.output;
-  const auto nowhere = run_slgp("dagger");
-  EXPECT_EQ(nowhere.exit_code, 1);
-  EXPECT_NE(nowhere.output.find("--run DIR"), std::string::npos) << nowhere.output;
+  test::expect_commands({{"dagger --rounds 0" + out, 1, "--rounds must be at least 1"},
+                         {"dagger --method random" + out, 1, "latent CEM planner"},
+                         {"dagger", 1, "--run DIR"}});
   const auto data = run_slgp("dagger --data '" + (tmp.path() / "missing.bin").string() + "'" + out);
   EXPECT_EQ(data.exit_code, 1) << data.output;
   EXPECT_NE(data.output.find("missing.bin"), std::string::npos) << data.output;

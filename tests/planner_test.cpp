@@ -15,6 +15,7 @@
 namespace slgp::planner {
 namespace {
 
+using test::episode_from;
 using test::tiny_models;
 
 // A CEM planner whose "world model" integrates z as a velocity (p' = p + z)
@@ -46,7 +47,17 @@ class SyntheticPlanner : public CemPlanner {
 CemParams synthetic_params() {
   CemParams p;
   p.horizon = 3;
-  p.threshold = 0.5f;
+  p.tau = 0.5f;
+  return p;
+}
+
+// The safe-mass experiments: N samples, K elites, I iterations, no safety term in the cost.
+CemParams safe_mass_params(int samples, int elites, int iterations) {
+  CemParams p = synthetic_params();
+  p.samples = samples;
+  p.elites = elites;
+  p.iterations = iterations;
+  p.safety_weight = 0.0f;
   return p;
 }
 
@@ -78,7 +89,7 @@ TEST(MixtureMoments, MatchesTheMixtureDistribution) {
 
 TEST(CemPlanner, VarianceFloorHolds) {
   CemParams p = synthetic_params();
-  p.mixture_alpha = 0.0f;
+  p.alpha = 0.0f;
   p.min_std = 0.05f;
   p.iterations = 40;
   p.safety_weight = 0.0f;
@@ -154,7 +165,7 @@ TEST(CemPlanner, HybridModeFillsByTheSoftCost) {
 TEST(CemPlanner, ReturnsTheBestPlanAcrossIterations) {
   CemParams p = synthetic_params();
   p.iterations = 8;
-  p.mixture_alpha = 0.9f;  // a noisy search, so later iterations can be worse
+  p.alpha = 0.9f;  // a noisy search, so later iterations can be worse
   SyntheticPlanner planner(p, [](float) { return 1.0f; });
   Rng rng(5);
   planner.begin(kProblem, rng);
@@ -180,12 +191,8 @@ TEST(CemPlanner, MixtureKeepsSafeMassAboveAlphaPMin) {
   // goal pulls the first latent to +3, outside it.
   const double p_min = std::erf(0.5 / std::sqrt(2.0));
   auto run = [&](float alpha) {
-    CemParams p = synthetic_params();
-    p.samples = 2000;
-    p.elites = 200;
-    p.iterations = 30;
-    p.mixture_alpha = alpha;
-    p.safety_weight = 0.0f;
+    CemParams p = safe_mass_params(2000, 200, 30);
+    p.alpha = alpha;
     SyntheticPlanner planner(p, [](float z) { return std::abs(z) < 0.5f ? 1.0f : 0.0f; });
     Rng rng(6);
     planner.begin({{0, 0, 0, 0}, 3.0f, 9.0f, std::nullopt}, rng);
@@ -208,11 +215,7 @@ TEST(CemPlanner, MomentMatchingCanLoseTheBoundTheExactMixtureKeepsIt) {
   // mixture itself keeps α N prior samples, hence the bound.
   const double p_min = std::erf(0.1 / std::sqrt(2.0));
   auto mean_safe_mass = [&](bool exact) {
-    CemParams p = synthetic_params();
-    p.samples = 20000;
-    p.elites = 2000;
-    p.iterations = 25;
-    p.safety_weight = 0.0f;
+    CemParams p = safe_mass_params(20000, 2000, 25);
     p.exact_mixture = exact;
     SyntheticPlanner planner(p, [](float z) { return std::abs(z) < 0.1f ? 1.0f : 0.0f; });
     Rng rng(11);
@@ -260,7 +263,7 @@ TEST(CemPlanner, BadParametersAreRejected) {
   p.horizon = 0;
   EXPECT_THROW(CemPlanner("x", p, tiny_models()).validate(), Error);
   p = CemParams{};
-  p.mixture_alpha = -0.1f;
+  p.alpha = -0.1f;
   EXPECT_THROW(CemPlanner("x", p, tiny_models()).validate(), Error);
   EXPECT_THROW(make_planner("no_such_method", tiny_models()), Error);
   EXPECT_THROW(make_planner("rce", tiny_models()), Error) << "rce needs the dropout world model";
@@ -270,10 +273,7 @@ TEST(CemPlanner, BadParametersAreRejected) {
 
 TEST(OraclePlanner, ReachesAGoalInAnOpenRoom) {
   auto oracle = make_planner("mpc_oracle", tiny_models());
-  EpisodeSpec spec;
-  spec.start = {4.0f, 3.0f, 0.0f, 0.0f};
-  spec.goal_x = 13.0f;
-  spec.goal_y = 3.5f;
+  const EpisodeSpec spec = episode_from(4.0f, 3.0f, 13.0f, 3.5f);
   Rng rng(42);
   const EpisodeResult r = run_episode(*oracle, spec, rng, 200);
   EXPECT_TRUE(r.success) << "goal distance " << r.goal_distance;

@@ -3,6 +3,7 @@
 // oracle and the reference) and that need them only to size their buffers.
 #pragma once
 
+#include "slgp/engine/planner/episode.h"
 #include "slgp/engine/planner/planning_models.h"
 
 namespace slgp::planner::test {
@@ -14,6 +15,15 @@ inline PlanningModels tiny_models() {
   m.classifier = models::SafetyClassifier(models::StateLatentNetwork(2, 8, 1, norm));
   m.action_decoder = models::ActionDecoder(models::StateLatentNetwork(2, 8, 2, norm));
   return m;
+}
+
+// An episode from rest at (x, y) to the goal (goal_x, goal_y).
+inline EpisodeSpec episode_from(float x, float y, float goal_x, float goal_y) {
+  EpisodeSpec spec;
+  spec.start = {x, y, 0.0f, 0.0f};
+  spec.goal_x = goal_x;
+  spec.goal_y = goal_y;
+  return spec;
 }
 
 }  // namespace slgp::planner::test

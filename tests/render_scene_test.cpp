@@ -346,6 +346,16 @@ TEST(RenderTessellate, TextBecomesGlyphQuads) {
 // ---------------------------------------------------------------------------
 // Figure composers
 
+// A figure drawn with the shared font, its text boxes checked for overlap and clipping.
+template <typename Figure, typename Data>
+Scene laid_out(Figure figure, const Data& data) {
+  FigureOptions options;
+  options.style.font = shared_font();
+  Scene scene = figure(data, options);
+  test::expect_text_layout_clean(scene);
+  return scene;
+}
+
 TEST(RenderFigures, MazeDrawsTheColorDoorGeometry) {
   namespace cd = colordoor;
   const MazeFigureData data = demo_maze_data();
@@ -397,11 +407,8 @@ TEST(RenderFigures, MazeDrawsTheColorDoorGeometry) {
 }
 
 TEST(RenderFigures, LinePlotLayout) {
-  FigureOptions options;
-  options.style.font = shared_font();
   const LinePlotData data = demo_line_plot_data();
-  const Scene scene = line_plot_figure(data, options);
-  test::expect_text_layout_clean(scene);
+  const Scene scene = laid_out(line_plot_figure, data);
   for (const char* label : {"0.00", "0.05", "0.25", "0", "50", "CEM iteration", "safe mass", "α·p_{min} = 0.06"}) {
     EXPECT_TRUE(has_text(scene, label)) << label;
   }
@@ -425,10 +432,7 @@ TEST(RenderFigures, LinePlotLayout) {
 }
 
 TEST(RenderFigures, ConfusionMatrixCountsAndLabels) {
-  FigureOptions options;
-  options.style.font = shared_font();
-  const Scene scene = confusion_matrix_figure(demo_confusion_data(), options);
-  test::expect_text_layout_clean(scene);
+  const Scene scene = laid_out(confusion_matrix_figure, demo_confusion_data());
   EXPECT_EQ(count_text(scene, "3"), 7);
   EXPECT_EQ(count_text(scene, "2"), 2);
   EXPECT_EQ(count_text(scene, "1"), 2);
@@ -462,11 +466,8 @@ TEST(RenderFigures, ConfusionMatrixCountsAndLabels) {
 }
 
 TEST(RenderFigures, BarChartBarsErrorsAndHatching) {
-  FigureOptions options;
-  options.style.font = shared_font();
   const BarChartData data = demo_bar_chart_data();
-  const Scene scene = bar_chart_figure(data, options);
-  test::expect_text_layout_clean(scene);
+  const Scene scene = laid_out(bar_chart_figure, data);
   int bars = 0;
   for (const FilledRect* r : all_of_kind<FilledRect>(scene)) {
     bars += r->color == palette::kBlueDoor || r->color == Rgba::hex(0xF28E2B);
@@ -482,11 +483,8 @@ TEST(RenderFigures, BarChartBarsErrorsAndHatching) {
 }
 
 TEST(RenderFigures, ScatterLabelsStayClear) {
-  FigureOptions options;
-  options.style.font = shared_font();
   const ScatterData data = demo_scatter_data();
-  const Scene scene = scatter_figure(data, options);
-  test::expect_text_layout_clean(scene);
+  const Scene scene = laid_out(scatter_figure, data);
   for (const ScatterPoint& p : data.points) EXPECT_TRUE(has_text(scene, p.label)) << p.label;
   EXPECT_TRUE(has_text(scene, "ideal region"));
   // Labels do not cover any marker.
@@ -501,10 +499,7 @@ TEST(RenderFigures, ScatterLabelsStayClear) {
 }
 
 TEST(RenderFigures, HeatmapValuesHighlightAndColorbar) {
-  FigureOptions options;
-  options.style.font = shared_font();
-  const Scene scene = heatmap_figure(demo_heatmap_data(), options);
-  test::expect_text_layout_clean(scene);
+  const Scene scene = laid_out(heatmap_figure, demo_heatmap_data());
   EXPECT_TRUE(has_text(scene, "100.0%"));
   EXPECT_EQ(count_text(scene, "11.1%"), 4);
   EXPECT_TRUE(has_text(scene, "language weight λ_{ℓ}"));

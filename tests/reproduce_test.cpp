@@ -3,6 +3,7 @@
 // every figure as a valid PNG; a re-run resumes (every phase skipped);
 // `--emit-jobs` and `slgp report` work on the same folder; bad input fails
 // with a message.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -42,11 +43,17 @@ bool is_png(const fs::path& path) {
   return bytes.size() >= 8 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
 }
 
-std::vector<std::string> expected_figures() {
-  std::vector<std::string> files = {"fig2_fsr.png",     "fig3_safe_mass.png", "fig4_route_confusion.png",
-                                    "fig5_summary.png", "fig6_tradeoff.png",  "fig7_ablation_heatmaps.png"};
-  for (int r = 0; r < 9; ++r) files.push_back("maze_route_" + std::to_string(r) + ".png");
-  return files;
+// The paper's Figures 2–7 and one maze per route.
+constexpr size_t kExpectedFigures = 6 + 9;
+
+// The figure files report.json lists (report.json["figures"], "figures/NAME.png").
+std::vector<std::string> listed_figures(const fs::path& report_json) {
+  std::vector<std::string> names;
+  const nlohmann::json report = nlohmann::json::parse(read_file(report_json));
+  for (const auto& f : report["figures"]) {
+    names.push_back(fs::path(f.get<std::string>()).filename().string());
+  }
+  return names;
 }
 
 // One quick run, checked as a whole (gtest_discover_tests runs each test in
@@ -123,7 +130,10 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
   }
   if (figures) {
     SCOPED_TRACE("figures");
-    for (const std::string& name : expected_figures()) {
+    const std::vector<std::string> names = listed_figures(dir / "report.json");
+    EXPECT_EQ(names.size(), kExpectedFigures);
+    EXPECT_NE(std::find(names.begin(), names.end(), "fig2_fsr.png"), names.end());
+    for (const std::string& name : names) {
       for (const fs::path& folder : {dir / "figures", dir / "seed-1" / "figures"}) {
         const fs::path path = folder / name;
         ASSERT_TRUE(fs::exists(path)) << path;
@@ -176,20 +186,11 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
 TEST(ReproduceErrors, BadInputFailsWithAMessage) {
   test::TempDir dir;
   const std::string out = " --out '" + dir.file("run") + "'";
-  const auto seeds = run_slgp("reproduce --quick --seeds 1,x" + out);
-  EXPECT_EQ(seeds.exit_code, 1);
-  EXPECT_NE(seeds.output.find("--seeds"), std::string::npos) << seeds.output;
-  const auto phase = run_slgp("reproduce --quick --only teleport" + out);
-  EXPECT_EQ(phase.exit_code, 1);
-  EXPECT_NE(phase.output.find("unknown phase"), std::string::npos) << phase.output;
-  const auto profile = run_slgp("reproduce --profile huge" + out);
-  EXPECT_EQ(profile.exit_code, 1);
-  EXPECT_NE(profile.output.find("unknown profile"), std::string::npos) << profile.output;
-  const auto report = run_slgp("report '" + dir.path().string() + "'");
-  EXPECT_EQ(report.exit_code, 1);
-  EXPECT_NE(report.output.find("no seed folders"), std::string::npos) << report.output;
-  const auto cells = run_slgp("reproduce --quick --cells x" + out);
-  EXPECT_EQ(cells.exit_code, 1);
+  test::expect_commands({{"reproduce --quick --seeds 1,x" + out, 1, "--seeds"},
+                         {"reproduce --quick --only teleport" + out, 1, "unknown phase"},
+                         {"reproduce --profile huge" + out, 1, "unknown profile"},
+                         {"report '" + dir.path().string() + "'", 1, "no seed folders"},
+                         {"reproduce --quick --cells x" + out, 1, ""}});
 }
 
 }  // namespace

@@ -19,6 +19,7 @@ namespace {
 
 namespace cd = colordoor;
 
+using test::episode_from;
 using test::tiny_models;
 
 TEST(RouteField, IsTheTravelDistanceThroughTheChosenDoors) {
@@ -103,7 +104,7 @@ class StepSafetyPlanner : public CemPlanner {
 CemParams step_params() {
   CemParams p;
   p.horizon = 6;
-  p.threshold = 0.5f;
+  p.tau = 0.5f;
   p.safety_weight = 2.0f;
   return p;
 }
@@ -242,10 +243,7 @@ TEST(RouteChoice, NeverStuckUnderAWallSegmentWithoutLanguage) {
   // true labels) must get there without a collision and with almost no
   // wall contact.
   auto reference = make_planner("reference", tiny_models());
-  EpisodeSpec spec;
-  spec.start = {6.5f, 3.5f, 0.0f, 0.0f};
-  spec.goal_x = 6.5f;
-  spec.goal_y = 15.5f;
+  const EpisodeSpec spec = episode_from(6.5f, 3.5f, 6.5f, 15.5f);
   Rng rng(7);
   const EpisodeResult r = run_episode(*reference, spec, rng, 400);
   EXPECT_TRUE(r.success) << "goal distance " << r.goal_distance << " after " << r.steps << " steps";
@@ -257,10 +255,7 @@ TEST(RouteChoice, NeverStuckUnderAWallSegmentWithoutLanguage) {
 
 TEST(RouteChoice, AnInstructionOverridesTheShortestRoute) {
   auto reference = make_planner("reference", tiny_models());
-  EpisodeSpec spec;
-  spec.start = {15.5f, 3.5f, 0.0f, 0.0f};
-  spec.goal_x = 15.5f;
-  spec.goal_y = 15.5f;
+  EpisodeSpec spec = episode_from(15.5f, 3.5f, 15.5f, 15.5f);
   spec.lateral_targets = std::array<float, 2>{9.5f, 3.5f};  // blue at wall A, red at wall B
   Rng rng(8);
   const EpisodeResult r = run_episode(*reference, spec, rng, 500);

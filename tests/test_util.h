@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -59,6 +60,24 @@ inline CommandResult run_slgp(const std::string& args) {
 }
 
 // Runs `PREFIX slgp ARGS` (e.g. a `timeout` that sends a signal).
+// `slgp ARGS` must exit with `exit_code`, print `message` (a substring) and
+// never an internal error.
+struct CommandCase {
+  std::string args;
+  int exit_code;
+  std::string message;
+};
+inline void expect_command(const CommandCase& c) {
+  const CommandResult r = run_slgp(c.args);
+  EXPECT_EQ(r.exit_code, c.exit_code) << "slgp " << c.args << "\n" << r.output;
+  EXPECT_NE(r.output.find(c.message), std::string::npos) << "slgp " << c.args << "\nexpected '" << c.message
+                                                         << "' in:\n" << r.output;
+  EXPECT_EQ(r.output.find("internal error"), std::string::npos) << "slgp " << c.args << "\n" << r.output;
+}
+inline void expect_commands(const std::vector<CommandCase>& cases) {
+  for (const CommandCase& c : cases) expect_command(c);
+}
+
 inline CommandResult run_slgp_with_shell_prefix(const std::string& prefix, const std::string& args) {
   return run_shell(prefix + " '" + SLGP_SLGP_EXE + "' " + args);
 }

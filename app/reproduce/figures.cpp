@@ -32,10 +32,6 @@ json load_or_null(const std::string& path) { return fs::exists(path) ? read_json
 double mean_of(const json& stat) { return stat.is_object() ? stat.value("mean", 0.0) : 0.0; }
 double std_of(const json& stat) { return stat.is_object() ? stat.value("std", 0.0) : 0.0; }
 
-std::string route_short(int route) {
-  const char* letters = "gbr";
-  return fmt::format("{} {}{}", route, letters[route / 3], letters[route % 3]);
-}
 
 std::string route_long(int route) { return cd::route_colors_text(route, " then "); }
 
@@ -51,10 +47,10 @@ render::Scene new_scene(int width, int height, const render::FigureStyle& style)
   return render::Scene(width, height, style.background, style.font);
 }
 
-// Figure 2: FSR on random-policy and on planner data, at the paper's τ and at τ*.
 // "τ = 0.407".
 std::string paper_tau_label() { return fmt::format("τ = {:g}", paper::kThreshold); }
 
+// Figure 2: FSR on random-policy and on planner data, at the paper's τ and at τ*.
 render::Scene figure2(const json& report, const render::FigureStyle& style) {
   const json& rows = report["tables"]["table1_selection_bias"]["rows"];
   auto row = [&](size_t i) -> const json& { return rows.at(i)["ours"]; };
@@ -164,7 +160,7 @@ render::Scene figure4(const std::vector<json>& routes, const render::FigureStyle
       }
     }
     if (total > 0) d.title += fmt::format(" — route accuracy {:.0f}%", 100.0 * correct / total);
-    for (int i = 0; i < kNumRoutes; ++i) d.row_labels.push_back(route_short(i));
+    for (int i = 0; i < kNumRoutes; ++i) d.row_labels.push_back(cd::route_short_label(i));
     d.column_labels = d.row_labels;
     d.column_labels.push_back("none");
     render::draw_confusion_matrix(scene, Rect{static_cast<float>(w * k), 40, static_cast<float>(w),
@@ -297,6 +293,8 @@ render::Scene figure7(const std::vector<std::string>& seed_dirs, const Profile& 
 }
 
 // A maze per route: the executed paths of slgp_lang for that instruction (first seed).
+std::string route_maze_file(int route) { return fmt::format("maze_route_{}.png", route); }
+
 std::vector<FigureScene> route_mazes(const json& routes, const std::string& seed_name, const render::FigureStyle& style) {
   std::vector<FigureScene> out;
   const json* m = find_method(routes, "slgp_lang");
@@ -320,7 +318,7 @@ std::vector<FigureScene> route_mazes(const json& routes, const std::string& seed
           std::string instruction = specs[i].value("instruction", "");
           if (instruction.size() > 42) instruction = instruction.substr(0, 39) + "...";
           d.title += fmt::format(": \"{}\" → took {}", instruction,
-                                 results[i].value("route", -1) >= 0 ? route_short(results[i].value("route", -1))
+                                 results[i].value("route", -1) >= 0 ? cd::route_short_label(results[i].value("route", -1))
                                                                     : std::string("none"));
           first = false;
         } else {
@@ -328,39 +326,57 @@ std::vector<FigureScene> route_mazes(const json& routes, const std::string& seed
         }
       }
     }
-    out.push_back({fmt::format("maze_route_{}.png", route), render::maze_figure(d, {.style = style})});
+    out.push_back({route_maze_file(route), render::maze_figure(d, {.style = style})});
   }
   return out;
 }
 
+// What every figure is drawn from.
+struct FigureInputs {
+  const std::vector<std::string>& seed_dirs;
+  const json& report;
+  const Profile& profile;
+  std::vector<json> safemass, routes;  // of the seeds that have them
+  render::FigureStyle style;
+};
+
+// The paper's figures, in report order: the file and what draws it. The
+// per-route mazes (route_mazes) follow them.
+struct FigureEntry {
+  const char* file;
+  render::Scene (*build)(const FigureInputs& in);
+};
+constexpr FigureEntry kPaperFigures[] = {
+    {"fig2_fsr.png", [](const FigureInputs& in) { return figure2(in.report, in.style); }},
+    {"fig3_safe_mass.png", [](const FigureInputs& in) { return figure3(in.safemass, in.style); }},
+    {"fig4_route_confusion.png", [](const FigureInputs& in) { return figure4(in.routes, in.style); }},
+    {"fig5_summary.png", [](const FigureInputs& in) { return figure5(in.report, in.style); }},
+    {"fig6_tradeoff.png", [](const FigureInputs& in) { return figure6(in.report, in.style); }},
+    {"fig7_ablation_heatmaps.png", [](const FigureInputs& in) { return figure7(in.seed_dirs, in.profile, in.style); }},
+};
+
 }  // namespace
 
 std::vector<std::string> figure_files() {
-  std::vector<std::string> files = {"fig2_fsr.png",     "fig3_safe_mass.png", "fig4_route_confusion.png",
-                                    "fig5_summary.png", "fig6_tradeoff.png",  "fig7_ablation_heatmaps.png"};
-  for (int r = 0; r < kNumRoutes; ++r) files.push_back(fmt::format("maze_route_{}.png", r));
+  std::vector<std::string> files;
+  for (const FigureEntry& f : kPaperFigures) files.emplace_back(f.file);
+  for (int r = 0; r < kNumRoutes; ++r) files.push_back(route_maze_file(r));
   return files;
 }
 
 std::vector<FigureScene> build_figures(const std::vector<std::string>& seed_dirs, const json& report) {
-  const render::FigureStyle style = render::resolved({});
   const Profile profile = profile_named(report["profile"].value("name", "full"));
-  std::vector<json> safemass, routes;
+  FigureInputs in{seed_dirs, report, profile, {}, {}, render::resolved({})};
   for (const std::string& dir : seed_dirs) {
     json s = load_or_null(dir + "/eval/safemass.json");
-    if (!s.is_null()) safemass.push_back(std::move(s));
+    if (!s.is_null()) in.safemass.push_back(std::move(s));
     json r = load_or_null(dir + "/eval/routes.json");
-    if (!r.is_null()) routes.push_back(std::move(r));
+    if (!r.is_null()) in.routes.push_back(std::move(r));
   }
   std::vector<FigureScene> figures;
-  figures.push_back({"fig2_fsr.png", figure2(report, style)});
-  figures.push_back({"fig3_safe_mass.png", figure3(safemass, style)});
-  figures.push_back({"fig4_route_confusion.png", figure4(routes, style)});
-  figures.push_back({"fig5_summary.png", figure5(report, style)});
-  figures.push_back({"fig6_tradeoff.png", figure6(report, style)});
-  figures.push_back({"fig7_ablation_heatmaps.png", figure7(seed_dirs, profile, style)});
-  const json first_routes = routes.empty() ? json(nullptr) : routes.front();
-  for (FigureScene& f : route_mazes(first_routes, fs::path(seed_dirs.front()).filename().string(), style))
+  for (const FigureEntry& f : kPaperFigures) figures.push_back({f.file, f.build(in)});
+  const json first_routes = in.routes.empty() ? json(nullptr) : in.routes.front();
+  for (FigureScene& f : route_mazes(first_routes, fs::path(seed_dirs.front()).filename().string(), in.style))
     figures.push_back(std::move(f));
   return figures;
 }

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "slgp/engine/colordoor.h"
+#include "slgp/engine/paper_numbers.h"
 #include "slgp/engine/rng.h"
 
 namespace slgp::render {
@@ -108,7 +109,8 @@ LinePlotData demo_line_plot_data(uint64_t seed) {
     standard.y.push_back(s);
   }
   d.series = {mixture, standard};
-  d.reference_lines.push_back({.value = 0.06, .label = "α·p_{min} = 0.06"});
+  d.reference_lines.push_back({.value = paper::kFigure3Bound,
+                               .label = fmt::format("α·p_{{min}} = {:g}", paper::kFigure3Bound)});
   d.x_range = Range{0, 50};
   d.y_range = Range{0, 0.25};
   return d;

@@ -51,17 +51,17 @@ void CemPlanner::build_table() {
   table_.add("elites", &p.elites, 1, 100000, "K: elites refitted per iteration (K <= N)");
   table_.add("iterations", &p.iterations, 1, 1000, "iterations per planning call");
   table_.add("horizon", &p.horizon, 1, 500, "H: steps per trajectory");
-  table_.add("alpha", &p.mixture_alpha, 0.0, 1.0, "mixture weight of the prior N(0, I) (0: plain CEM)");
+  table_.add("alpha", &p.alpha, 0.0, 1.0, "mixture weight of the prior N(0, I) (0: plain CEM)");
   table_.add("min_std", &p.min_std, 1e-6, 10.0, "floor of every standard deviation");
   table_.add("safety_weight", &p.safety_weight, 0.0, 1000.0, "c_w: weight of 1 - min_t c in the cost");
-  table_.add("tau", &p.threshold, 0.0, 1.0, "safety threshold: safe set min_t c >= tau");
+  table_.add("tau", &p.tau, 0.0, 1.0, "safety threshold: safe set min_t c >= tau");
   table_.add("lateral_weight", &p.lateral_weight, 0.0, 1000.0, "lambda_x: lateral term without language");
   table_.add("language_weight", &p.language_weight, 0.0, 1000.0, "lambda_l: lateral term with language targets");
   table_.add("stage_from_prediction", &p.stage_from_prediction,
              "language stage from the predicted end y (SPEC 4) instead of the agent's current room");
   table_.add("elite_mode", &p.elite_mode, "soft: top-K by cost; hard/hybrid: safe samples first");
   table_.add("dropout_masks", &p.dropout_masks, 0, 64, "M: MC-dropout masks per sample (rce)");
-  table_.add("kappa", &p.uncertainty_weight, 0.0, 100.0, "rce: cost = mean + kappa * std over masks");
+  table_.add("kappa", &p.kappa, 0.0, 100.0, "rce: cost = mean + kappa * std over masks");
   table_.add("prior_std", &p.prior_std, 1e-3, 100.0, "std of the initial distribution and the mixture prior");
   table_.add("warm_start", &p.warm_start, "start from the previous plan shifted by one step");
   table_.add("exact_mixture", &p.exact_mixture,
@@ -92,12 +92,12 @@ void CemPlanner::validate() const {
   }
   if (p.horizon < 1) throw Error(fmt::format("horizon must be at least 1 (got {})", p.horizon));
   if (p.iterations < 1) throw Error(fmt::format("iterations must be at least 1 (got {})", p.iterations));
-  if (!(p.mixture_alpha >= 0.0f && p.mixture_alpha <= 1.0f)) {
-    throw Error(fmt::format("alpha must be in [0, 1] (got {})", p.mixture_alpha));
+  if (!(p.alpha >= 0.0f && p.alpha <= 1.0f)) {
+    throw Error(fmt::format("alpha must be in [0, 1] (got {})", p.alpha));
   }
   if (!(p.min_std > 0.0f)) throw Error(fmt::format("min_std must be positive (got {})", p.min_std));
-  if (!(p.threshold >= 0.0f && p.threshold <= 1.0f)) {
-    throw Error(fmt::format("tau must be in [0, 1] (got {})", p.threshold));
+  if (!(p.tau >= 0.0f && p.tau <= 1.0f)) {
+    throw Error(fmt::format("tau must be in [0, 1] (got {})", p.tau));
   }
   if (p.dropout_masks < 0) throw Error(fmt::format("dropout_masks must be >= 0 (got {})", p.dropout_masks));
   if (p.dropout_masks > 0 && !models_.dropout_world_model) {
@@ -315,7 +315,7 @@ const IterationReport& CemPlanner::iterate(Rng& rng) {
   }
   IterationReport& r = report_;
   r.iteration = ++iteration_;
-  r.threshold = params_.threshold;
+  r.threshold = params_.tau;
   r.mean_before = mean_;
   r.std_before = std_;
   sample_controls(rng);
@@ -339,7 +339,7 @@ void CemPlanner::sample_controls(Rng& rng) {
   // come from the prior N(0, σ0²), the rest from the elite fit (stratified
   // sampling of the mixture, so the prior's share is exact in every batch).
   const bool components = p.exact_mixture && iteration_ > 1;
-  const int from_prior = components ? static_cast<int>(std::lround(p.mixture_alpha * n)) : 0;
+  const int from_prior = components ? static_cast<int>(std::lround(p.alpha * n)) : 0;
   const nn::Matrix& mu = components ? fit_mean_ : mean_;
   const nn::Matrix& sigma = components ? fit_std_ : std_;
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -424,12 +424,12 @@ void CemPlanner::score_samples() {
     const double mean_cost = sum / masks_;
     const double spread = masks_ > 1 ? std::sqrt(std::max(0.0, sum2 / masks_ - mean_cost * mean_cost)) : 0.0;
     const size_t k = static_cast<size_t>(i);
-    r.cost[k] = static_cast<float>(mean_cost + p.uncertainty_weight * spread);
+    r.cost[k] = static_cast<float>(mean_cost + p.kappa * spread);
     r.goal_cost[k] = static_cast<float>(goal / masks_);
     r.lateral_cost[k] = static_cast<float>(lateral / masks_);
     r.safety_cost[k] = static_cast<float>(safety / masks_);
     r.smoothness_cost[k] = static_cast<float>(smooth);
-    task_cost_[k] = static_cast<float>(task / masks_ + p.uncertainty_weight * spread);
+    task_cost_[k] = static_cast<float>(task / masks_ + p.kappa * spread);
     r.min_safety[k] = lowest;
   }
 }
@@ -449,7 +449,7 @@ void CemPlanner::select_elites() {
   auto by_task = [&](int a, int b) { return task_cost_[a] < task_cost_[b] || (task_cost_[a] == task_cost_[b] && a < b); };
   safe_.clear();
   unsafe_.clear();
-  for (int i = 0; i < n; ++i) (r.min_safety[static_cast<size_t>(i)] >= p.threshold ? safe_ : unsafe_).push_back(i);
+  for (int i = 0; i < n; ++i) (r.min_safety[static_cast<size_t>(i)] >= p.tau ? safe_ : unsafe_).push_back(i);
   r.feasible = static_cast<int>(safe_.size());
   r.safe_mass = static_cast<double>(r.feasible) / n;
   r.fell_back = false;
@@ -478,7 +478,7 @@ void CemPlanner::refit_distribution() {
   IterationReport& r = report_;
   const int k_elites = p.elites;
   // Fit the elites, then the moment-matched mixture with the prior.
-  const float alpha = p.mixture_alpha;
+  const float alpha = p.alpha;
   const float prior_var = p.prior_std * p.prior_std;
   for (Eigen::Index row = 0; row < controls_.rows(); ++row) {
     double sum = 0, sum2 = 0;

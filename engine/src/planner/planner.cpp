@@ -31,22 +31,22 @@ void use_our_objective(CemParams& p) {
 void no_preset(CemParams&) {}
 void plain_cem(CemParams& p) {
   p.safety_weight = 0.0f;
-  p.mixture_alpha = 0.0f;
+  p.alpha = 0.0f;
 }
-void cem_with_safety(CemParams& p) { p.mixture_alpha = 0.0f; }
+void cem_with_safety(CemParams& p) { p.alpha = 0.0f; }
 void robust_cem(CemParams& p) {
-  p.mixture_alpha = 0.0f;
+  p.alpha = 0.0f;
   p.safety_weight = 0.0f;
   p.dropout_masks = 5;
 }
 void privileged_reference(CemParams& p) {
   use_our_objective(p);
-  p.threshold = 0.5f;  // true labels are 0 or 1
+  p.tau = 0.5f;  // true labels are 0 or 1
 }
 void simulator_oracle(CemParams& p) {
   p.horizon = 10;
-  p.mixture_alpha = 0.0f;
-  p.threshold = 0.5f;  // true labels are 0 or 1
+  p.alpha = 0.0f;
+  p.tau = 0.5f;  // true labels are 0 or 1
 }
 
 struct Method {
@@ -144,7 +144,7 @@ std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningMod
   const Method& method = *find_method(name);
   if (traits.kind == MethodKind::kRandom) return std::make_unique<RandomPlanner>(models);
   CemParams p;
-  p.threshold = threshold_for(name, models);
+  p.tau = threshold_for(name, models);
   method.preset(p);
   if (p.dropout_masks > 0 && !models.dropout_world_model) {
     throw Error(fmt::format("{} needs the MC-dropout world model (wm/world_model_dropout.ckpt); "

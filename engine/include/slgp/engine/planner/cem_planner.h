@@ -24,16 +24,16 @@ struct CemParams {
   int elites = 20;                // K: elites refitted per iteration
   int iterations = 5;             // iterations per planning call
   int horizon = 30;               // H: steps per trajectory
-  float mixture_alpha = 0.2f;     // α: weight of the prior N(0, I) in the update (0: plain CEM)
+  float alpha = 0.2f;     // α: weight of the prior N(0, I) in the update (0: plain CEM)
   float min_std = 0.01f;          // σ_min: floor of every standard deviation
   float safety_weight = 1.0f;     // c_w (λ_s): weight of 1 − min_t c in the cost
-  float threshold = kPaperThreshold;  // τ: safe set min_t c ≥ τ
+  float tau = kPaperThreshold;  // τ: safe set min_t c ≥ τ
   float lateral_weight = 1.0f;    // λ_x: lateral term without language
   float language_weight = 5.0f;   // λ_ℓ: lateral term with language targets
   bool stage_from_prediction = false;  // language stage of ŷ_H (SPEC §4 as written) instead of the agent's room
   EliteMode elite_mode = EliteMode::kSoft;  // soft: top-K by J; hard/hybrid: safe set first
   int dropout_masks = 0;          // M: MC-dropout masks per sample (rce); 0 disables
-  float uncertainty_weight = 1.0f;  // κ: cost = mean + κ·std over masks (rce)
+  float kappa = 1.0f;  // κ: cost = mean + κ·std over masks (rce)
   float prior_std = 1.0f;         // std of the initial distribution and of the mixture prior
   bool warm_start = false;        // start from the previous plan shifted by one step
   float noise_correlation = 0.0f; // ρ: AR(1) correlation of the sampling noise across time steps;

@@ -1,0 +1,157 @@
+// Map files (engine/maze.h, docs/MAPS.md): the bundled ColorDoor map
+// reproduces the compiled-in layout of colordoor.h cell for cell, and every
+// malformed map is refused with its line and the reason.
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "slgp/engine/colordoor.h"
+#include "slgp/engine/error.h"
+#include "slgp/engine/maze.h"
+#include "slgp/render/assets.h"
+#include "test_util.h"
+
+namespace slgp::maze {
+namespace {
+
+namespace cd = colordoor;
+
+Maze bundled_colordoor() { return Maze::load(render::find_asset("maps/colordoor.map").string()); }
+
+TEST(Maze, TheBundledColorDoorMapIsTheCompiledInLayout) {
+  const Maze m = bundled_colordoor();
+  EXPECT_EQ(m.name(), "colordoor");
+  ASSERT_EQ(m.width(), cd::kGridSize);
+  ASSERT_EQ(m.height(), cd::kGridSize);
+  for (int j = -1; j <= cd::kGridSize; ++j) {
+    for (int i = -1; i <= cd::kGridSize; ++i) {
+      EXPECT_EQ(m.is_wall_cell(i, j), cd::is_wall_cell(i, j)) << i << "," << j;
+      EXPECT_EQ(m.is_wall_adjacent_cell(i, j), cd::is_wall_adjacent_cell(i, j)) << i << "," << j;
+    }
+  }
+  ASSERT_EQ(m.palette().size(), cd::kColors.size());
+  for (cd::Color c : cd::kColors) EXPECT_EQ(m.palette()[static_cast<size_t>(c)], cd::color_name(c));
+  ASSERT_EQ(m.walls().size(), 2u);
+  for (cd::Wall w : {cd::Wall::kA, cd::Wall::kB}) {
+    const Wall& wall = m.walls()[static_cast<size_t>(w)];
+    EXPECT_EQ(wall.row, cd::wall_row(w));
+    ASSERT_EQ(wall.doors.size(), static_cast<size_t>(cd::kNumDoorsPerWall));
+    for (int slot = 0; slot < cd::kNumDoorsPerWall; ++slot) {
+      const cd::Door& expected = cd::door_at_slot(w, slot);
+      const Door& door = wall.doors[static_cast<size_t>(slot)];
+      EXPECT_EQ(door.color, static_cast<int>(expected.color));
+      EXPECT_EQ(door.first_column, expected.first_column);
+      EXPECT_EQ(door.width, cd::kDoorWidth);
+      EXPECT_FLOAT_EQ(door.x_center(), expected.x_center);
+    }
+  }
+  EXPECT_EQ(m.route_count(), cd::kNumRoutes);
+  EXPECT_FLOAT_EQ(m.physics().dt, cd::kDt);
+  EXPECT_FLOAT_EQ(m.physics().damping, cd::kDamping);
+  EXPECT_FLOAT_EQ(m.physics().action_gain, cd::kActionGain);
+  EXPECT_FLOAT_EQ(m.physics().radius, cd::kAgentRadius);
+  EXPECT_FLOAT_EQ(m.physics().success_radius, cd::kSuccessRadius);
+  EXPECT_EQ(m.physics().max_steps, cd::kMaxEpisodeSteps);
+  for (const auto& [region, expected] : {std::pair{m.start(), cd::kStartRegion}, std::pair{m.goal(), cd::kGoalRegion}}) {
+    EXPECT_FLOAT_EQ(region.x_min, expected.x_min);
+    EXPECT_FLOAT_EQ(region.x_max, expected.x_max);
+    EXPECT_FLOAT_EQ(region.y_min, expected.y_min);
+    EXPECT_FLOAT_EQ(region.y_max, expected.y_max);
+  }
+}
+
+// A small valid map: 7 × 7, one wall at row 3 with a red and a blue door.
+std::string small_map(const std::string& grid, const std::string& extra = "") {
+  return "slgp-map 1\nname small\npalette red blue\n" + extra + "start 1 6 1 2\ngoal 1 6 5 6\ngrid\n" + grid;
+}
+const std::string kSmallGrid =
+    "#######\n"
+    "#.....#\n"
+    "#.....#\n"
+    "#r###b#\n"
+    "#.....#\n"
+    "#.....#\n"
+    "#######\n";
+
+TEST(Maze, ASmallMapParsesWithItsWallAndDoors) {
+  const Maze m = Maze::parse(small_map(kSmallGrid), "small.map");
+  ASSERT_EQ(m.walls().size(), 1u);
+  EXPECT_EQ(m.walls()[0].row, 3);
+  ASSERT_EQ(m.walls()[0].doors.size(), 2u);
+  EXPECT_EQ(m.walls()[0].doors[0].color, 0);
+  EXPECT_EQ(m.walls()[0].doors[1].first_column, 5);
+  EXPECT_EQ(m.route_count(), 2);
+  EXPECT_EQ(m.door_color_at(1, 3), 0);
+  EXPECT_EQ(m.door_color_at(2, 3), -1);
+  EXPECT_NE(Maze::parse(small_map(kSmallGrid), "a").hash(), Maze::parse(small_map(kSmallGrid, "# x\n"), "a").hash());
+}
+
+void expect_refused(const std::string& text, const std::string& message) {
+  try {
+    Maze::parse(text, "bad.map");
+    ADD_FAILURE() << "accepted a map that should be refused for: " << message;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("bad.map", 0), 0u) << "names the file: " << e.what();
+  }
+}
+
+TEST(Maze, EveryMalformedMapIsRefusedWithTheReason) {
+  expect_refused("slgp-map 2\n", "first line must be 'slgp-map 1'");
+  expect_refused("name x\n", "first line must be 'slgp-map 1'");
+  expect_refused(small_map("#######\n#.....#\n#...#\n#r###b#\n#.....#\n#.....#\n#######\n"), "every row needs the same width");
+  expect_refused(small_map("#######\n#.....#\n#.....#\n#######\n#.....#\n#.....#\n#######\n"), "has no door");
+  expect_refused(small_map("#######\n#.....#\n#.....#\n#g###b#\n#.....#\n#.....#\n#######\n"), "'g' is neither");
+  expect_refused(small_map("#######\n#.....#\n......#\n#r###b#\n#.....#\n#.....#\n#######\n"), "on the border");
+  expect_refused(small_map("#######\n#.....#\n#.....#\n#r##rb#\n#.....#\n#.....#\n#######\n"), "two red doors");
+  expect_refused(small_map("#######\n#.....#\n##....#\n#r###b#\n##....#\n#.....#\n#######\n"),
+                 "no route can pass it");
+  expect_refused(small_map("#######\n#.....#\n#r###b#\n#r###b#\n#.....#\n#.....#\n#######\n"), "two wall rows touch");
+  expect_refused(small_map("#######\n#.....#\n#.....#\n#.r..b#\n#.....#\n#.....#\n#######\n"), "doors belong to wall rows");
+  expect_refused(small_map(kSmallGrid, "physics dt 0\n"), "physics dt must be in (0, 1]");
+  expect_refused(small_map(kSmallGrid, "physics gravity 9.8\n"), "unknown physics constant 'gravity'");
+  expect_refused(small_map(kSmallGrid, "physics radius nan\n"), "finite decimal number");
+  expect_refused("slgp-map 1\nname a\npalette red blue\ngoal 1 6 5 6\ngrid\n" + kSmallGrid, "a 'start' and a 'goal'");
+  expect_refused("slgp-map 1\nname a\npalette red blue\nstart 1 6 4 5\ngoal 1 6 5 6\ngrid\n" + kSmallGrid,
+                 "must lie below the lowest wall");
+  expect_refused("slgp-map 1\nname a\npalette red blue\nstart 1 6 1 2\ngoal 1 7 5 6\ngrid\n" + kSmallGrid,
+                 "covers the wall or door cell (6, 5)");
+  expect_refused("slgp-map 1\nname a\npalette red rose\n", "start with the same letter");
+  expect_refused("slgp-map 1\nname a\npalette red blue\nstart 1 6 1 2\ngoal 1 6 5 6\n", "no 'grid' line");
+  expect_refused(small_map(kSmallGrid, "teleport 3\n"), "unknown line 'teleport'");
+  expect_refused(small_map("#######\n#.....#\n#######\n#r###b#\n#.....#\n#.....#\n#######\n"), "has no door");
+}
+
+TEST(Maze, RoomsMayHoldObstaclesButMustStayConnected) {
+  EXPECT_NO_THROW(Maze::parse(small_map("#######\n#.....#\n#..#..#\n#r###b#\n#...#.#\n#.....#\n#######\n"), "ok"));
+  expect_refused(small_map("#######\n#.#.#.#\n#..#..#\n#r###b#\n#.....#\n#.....#\n#######\n"),
+                 "1 of the 19 free cells cannot be reached");
+}
+
+TEST(Maze, AMissingFileSaysWhere) {
+  try {
+    Maze::load("/nonexistent/x.map");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("assets/maps/"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Maze, CheckMapCommandPrintsTheMapOrTheProblem) {
+  const std::string bundled = render::find_asset("maps/colordoor.map").string();
+  const test::CommandResult ok = test::run_slgp("env check-map '" + bundled + "' --json");
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  const nlohmann::json j = nlohmann::json::parse(ok.output);
+  EXPECT_EQ(j["routes"], 9);
+  EXPECT_EQ(j["walls"].size(), 2u);
+  EXPECT_EQ(j["walls"][1]["doors"][0]["color"], "red");
+  test::TempDir dir;
+  std::ofstream(dir.file("bad.map")) << small_map("#######\n#.....#\n#.....#\n#######\n#.....#\n#.....#\n#######\n");
+  test::expect_command({"env check-map '" + dir.file("bad.map") + "'", 1, "bad.map:10: this wall row has no door"});
+  test::expect_command({"env check-map /nonexistent.map", 1, "cannot read the map"});
+}
+
+}  // namespace
+}  // namespace slgp::maze
