@@ -231,6 +231,30 @@ TEST(LineEditorTest, EditingAndHistory) {
   EXPECT_EQ(e.cursor(), 0u);
 }
 
+TEST_F(ExplorerSessionTest, EveryCommandOfTheTableIsDispatchedHelpedAndCompleted) {
+  // The one table gives each command its help and its completions; `help NAME`
+  // prints the usage, and a command with arguments it does not take is a log line.
+  const auto names = command_names();
+  EXPECT_EQ(names.size(), command_table().size());
+  for (const ExplorerCommand& c : command_table()) {
+    EXPECT_TRUE(mentions(session->execute(std::string("help ") + c.name), c.usage)) << c.name;
+    ASSERT_NE(c.run, nullptr) << c.name;
+    LineEditor e;
+    e.insert(c.name);
+    e.complete(*session);
+    EXPECT_EQ(e.text(), std::string(c.name) + " ") << "the name completes: " << c.name;
+  }
+  for (const char* no_args : {"plan", "map", "status", "clear", "quit"}) {
+    const CommandResult r = session->execute(std::string(no_args) + " extra");
+    EXPECT_FALSE(r.ok) << no_args;
+    EXPECT_TRUE(mentions(r, "takes no arguments")) << no_args;
+  }
+  EXPECT_TRUE(mentions(session->execute("help play"), std::to_string(colordoor::kMaxEpisodeSteps)));
+  LineEditor e;
+  e.insert("show st");
+  EXPECT_EQ(e.complete(*session), (std::vector<std::string>{"state", "steps"}));
+}
+
 TEST_F(ExplorerSessionTest, TabCompletesCommandsAndParameters) {
   LineEditor e;
   e.insert("ste");

@@ -26,25 +26,6 @@ namespace cd = colordoor;
 constexpr size_t kMaxLogLines = 1000;
 constexpr int kMaxStepsPerCommand = 1000;
 
-const std::vector<CommandHelp> kCommands = {
-    {"help", "help [command]", "list the commands, or explain one"},
-    {"step", "step [n]", "run n CEM iterations (default 1) and show each; a new planning call starts when one is done"},
-    {"plan", "plan", "run a full planning call (every iteration) from the current state"},
-    {"exec", "exec [n]", "execute n MPC steps (default 1): plan from the true state, apply the first action"},
-    {"play", "play [max_steps]", "run the episode until the goal or the step limit (800); any key stops it"},
-    {"reset", "reset [seed]", "put the agent back at the start, clear the path and reseed the planner"},
-    {"start", "start x,y", "move the start (and the agent) to a free position, then reset"},
-    {"goal", "goal x,y", "move the goal to a free position"},
-    {"method", "method [name]", "switch the planner (no name: list the methods)"},
-    {"set", "set key value", "set a planner parameter (range-checked; `show params` lists them)"},
-    {"show", "show params|methods|state|steps [N]",
-     "print the planner's parameters, the methods, the state or the episode's executed steps (the last N)"},
-    {"export", "export maze|rollouts|confusion|safemass FILE.png", "write a figure through the renderer"},
-    {"map", "map", "print the maze with the samples, the plan and the path as text"},
-    {"status", "status", "print the CEM state"},
-    {"clear", "clear", "drop the instruction (plan to the goal only)"},
-    {"quit", "quit", "leave the explorer"},
-};
 
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -72,7 +53,7 @@ constexpr int kMaxSuggestionDistance = 2;
 std::optional<std::string> nearest_command(const std::string& word) {
   std::optional<std::string> best;
   int best_distance = kMaxSuggestionDistance + 1;
-  for (const auto& c : kCommands) {
+  for (const auto& c : command_table()) {
     const int d = text::edit_distance(word, c.name, kMaxSuggestionDistance);
     if (d < best_distance) best_distance = d, best = c.name;
   }
@@ -138,11 +119,11 @@ bool ends_with_png(const std::string& path) {
 
 }  // namespace
 
-const std::vector<CommandHelp>& command_table() { return kCommands; }
+const std::vector<ExplorerCommand>& command_table() { return ExplorerSession::commands(); }
 
 std::vector<std::string> command_names() {
   std::vector<std::string> names;
-  for (const auto& c : kCommands) names.emplace_back(c.name);
+  for (const auto& c : command_table()) names.emplace_back(c.name);
   return names;
 }
 
@@ -381,45 +362,83 @@ CommandResult ExplorerSession::execute(const std::string& raw_line, bool interac
 
 void ExplorerSession::run_command(const std::string& name, const std::vector<std::string>& args, bool interactive,
                                   CommandResult& result) {
-  auto no_args = [&] {
-    if (!args.empty()) throw Error(fmt::format("`{}` takes no arguments (got '{}')", name, fmt::join(args, " ")));
-  };
-  if (name == "help") return cmd_help(args, result);
-  if (name == "step") return cmd_step(args, result);
-  if (name == "plan") return no_args(), cmd_plan(result);
-  if (name == "exec") return cmd_exec(args, interactive, result);
-  if (name == "play") {
-    if (args.size() > 1) throw Error("usage: play [max_steps]");
-    const int max_steps =
-        args.empty() ? cd::kMaxEpisodeSteps : parse_int(args[0], 1, cd::kMaxEpisodeSteps, "play's step limit");
-    return cmd_play(interactive, max_steps, result);
-  }
-  if (name == "reset") return cmd_reset(args, result);
-  if (name == "start" || name == "goal") return cmd_position(name, args, result);
-  if (name == "method") return cmd_method(args, result);
-  if (name == "set") return cmd_set(args, result);
-  if (name == "show") return cmd_show(args, result);
-  if (name == "export") return cmd_export(args, result);
-  if (name == "map") {
-    no_args();
-    for (const std::string& l : map_lines()) add(result, LogKind::kResult, l);
-    return;
-  }
-  if (name == "status") return no_args(), cmd_status(result);
-  if (name == "clear") {
-    no_args();
-    instruction_.clear();
-    match_.reset();
-    invalidate_plan();
-    result.changed |= kChangedInstruction;
-    return add(result, LogKind::kResult, "instruction cleared: the planner steers to the goal only");
-  }
-  if (name == "quit") {
-    no_args();
-    result.quit = true;
-    return;
+  for (const ExplorerCommand& c : commands()) {
+    if (name == c.name) return c.run(*this, args, interactive, result);
   }
   throw Error(fmt::format("unknown command '{}'", name));
+}
+
+void ExplorerSession::cmd_clear(CommandResult& result) {
+  instruction_.clear();
+  match_.reset();
+  invalidate_plan();
+  result.changed |= kChangedInstruction;
+  add(result, LogKind::kResult, "instruction cleared: the planner steers to the goal only");
+}
+
+namespace {
+
+void require_no_args(const char* name, const CommandArgs& args) {
+  if (!args.empty()) throw Error(fmt::format("`{}` takes no arguments (got '{}')", name, fmt::join(args, " ")));
+}
+
+std::vector<std::string> no_completion(const ExplorerSession&) { return {}; }
+
+}  // namespace
+
+const std::vector<ExplorerCommand>& ExplorerSession::commands() {
+  using S = ExplorerSession;
+  using R = CommandResult;
+  static const std::vector<ExplorerCommand> kTable = {
+      {"help", "help [command]", "list the commands, or explain one",
+       [](const S&) { return command_names(); },
+       [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_help(a, r); }},
+      {"step", "step [n]", "run n CEM iterations (default 1) and show each; a new planning call starts when one is done",
+       no_completion, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_step(a, r); }},
+      {"plan", "plan", "run a full planning call (every iteration) from the current state", no_completion,
+       [](S& s, const CommandArgs& a, bool, R& r) { require_no_args("plan", a), s.cmd_plan(r); }},
+      {"exec", "exec [n]", "execute n MPC steps (default 1): plan from the true state, apply the first action",
+       no_completion, [](S& s, const CommandArgs& a, bool interactive, R& r) { s.cmd_exec(a, interactive, r); }},
+      {"play", "play [max_steps]",
+       fmt::format("run the episode until the goal or the step limit ({}); any key stops it", cd::kMaxEpisodeSteps),
+       no_completion,
+       [](S& s, const CommandArgs& a, bool interactive, R& r) {
+         if (a.size() > 1) throw Error("usage: play [max_steps]");
+         const int max_steps =
+             a.empty() ? cd::kMaxEpisodeSteps : parse_int(a[0], 1, cd::kMaxEpisodeSteps, "play's step limit");
+         s.cmd_play(interactive, max_steps, r);
+       }},
+      {"reset", "reset [seed]", "put the agent back at the start, clear the path and reseed the planner",
+       no_completion, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_reset(a, r); }},
+      {"start", "start x,y", "move the start (and the agent) to a free position, then reset", no_completion,
+       [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_position("start", a, r); }},
+      {"goal", "goal x,y", "move the goal to a free position", no_completion,
+       [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_position("goal", a, r); }},
+      {"method", "method [name]", "switch the planner (no name: list the methods)",
+       [](const S&) { return planner::method_names(); },
+       [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_method(a, r); }},
+      {"set", "set key value", "set a planner parameter (range-checked; `show params` lists them)",
+       [](const S& s) { return s.params().names(); },
+       [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_set(a, r); }},
+      {"show", "show params|methods|state|steps [N]",
+       "print the planner's parameters, the methods, the state or the episode's executed steps (the last N)",
+       [](const S&) { return std::vector<std::string>{"params", "methods", "state", "steps"}; },
+       [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_show(a, r); }},
+      {"export", "export maze|rollouts|confusion|safemass FILE.png", "write a figure through the renderer",
+       [](const S&) { return export_kinds(); }, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_export(a, r); }},
+      {"map", "map", "print the maze with the samples, the plan and the path as text", no_completion,
+       [](S& s, const CommandArgs& a, bool, R& r) {
+         require_no_args("map", a);
+         for (const std::string& l : s.map_lines()) s.add(r, LogKind::kResult, l);
+       }},
+      {"status", "status", "print the CEM state", no_completion,
+       [](S& s, const CommandArgs& a, bool, R& r) { require_no_args("status", a), s.cmd_status(r); }},
+      {"clear", "clear", "drop the instruction (plan to the goal only)", no_completion,
+       [](S& s, const CommandArgs& a, bool, R& r) { require_no_args("clear", a), s.cmd_clear(r); }},
+      {"quit", "quit", "leave the explorer", no_completion,
+       [](S&, const CommandArgs& a, bool, R& r) { require_no_args("quit", a), r.quit = true; }},
+  };
+  return kTable;
 }
 
 void ExplorerSession::set_instruction(const std::string& text, CommandResult& result) {
@@ -806,7 +825,7 @@ void ExplorerSession::cmd_help(const std::vector<std::string>& args, CommandResu
   if (args.size() > 1) throw Error("usage: help [command]");
   if (!args.empty()) {
     const std::string name = lower(args[0]);
-    for (const auto& c : kCommands) {
+    for (const auto& c : commands()) {
       if (name == c.name) {
         add(result, LogKind::kResult, fmt::format("{}: {}", c.usage, c.summary));
         if (name == "set") add(result, LogKind::kResult, "keys: " + fmt::format("{}", fmt::join(planner_->params().names(), ", ")));
@@ -818,7 +837,7 @@ void ExplorerSession::cmd_help(const std::vector<std::string>& args, CommandResu
     throw Error(fmt::format("no command '{}'{}", name, near ? fmt::format(" (did you mean `{}`?)", *near) : ""));
   }
   add(result, LogKind::kResult, "any other text is an instruction, e.g. \"go through the red door then the green door\"");
-  for (const auto& c : kCommands) add(result, LogKind::kResult, fmt::format("  {:<48} {}", c.usage, c.summary));
+  for (const auto& c : commands()) add(result, LogKind::kResult, fmt::format("  {:<48} {}", c.usage, c.summary));
   add(result, LogKind::kResult, "keys: F2 step, F3 exec, F4 play, F5 export maze, Tab completes, Up/Down history, "
                                 "F10 or Ctrl-C quits");
 }

@@ -80,13 +80,23 @@ struct StepRecord {
   bool collision = false;
 };
 
-struct CommandHelp {
+class ExplorerSession;
+using CommandArgs = std::vector<std::string>;
+
+// One command of the explorer, everything about it in one entry of one table
+// (ExplorerSession::commands): name, usage, help, the completions of its
+// first argument, and the handler.
+struct ExplorerCommand {
   const char* name;
   const char* usage;
-  const char* summary;
+  std::string summary;
+  // Candidates for the first argument (the line editor's Tab); null: none.
+  std::vector<std::string> (*first_argument)(const ExplorerSession& session);
+  // Runs the command; throws slgp::Error for bad arguments (a log line).
+  void (*run)(ExplorerSession& session, const CommandArgs& args, bool interactive, CommandResult& result);
 };
 // Every command, in the order `help` lists them.
-const std::vector<CommandHelp>& command_table();
+const std::vector<ExplorerCommand>& command_table();
 std::vector<std::string> command_names();
 // Figure kinds of `export`.
 std::vector<std::string> export_kinds();
@@ -144,9 +154,13 @@ class ExplorerSession {
   // The maze panel as text (one line per row, no colours), as `map` prints it.
   std::vector<std::string> map_lines() const;
 
+  // The command table (command_table() returns it); its handlers call the members below.
+  static const std::vector<ExplorerCommand>& commands();
+
  private:
   void run_command(const std::string& name, const std::vector<std::string>& args, bool interactive,
                    CommandResult& result);
+  void cmd_clear(CommandResult& result);
   void set_instruction(const std::string& text, CommandResult& result);
   void cmd_step(const std::vector<std::string>& args, CommandResult& result);
   void cmd_plan(CommandResult& result);

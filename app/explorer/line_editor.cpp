@@ -33,12 +33,9 @@ std::vector<std::string> completion_candidates(const ExplorerSession& session, s
   if (words.empty()) {
     pool = command_names();
   } else if (words.size() == 1) {
-    const std::string& command = words[0];
-    if (command == "set") pool = session.params().names();
-    else if (command == "method") pool = planner::method_names();
-    else if (command == "export") pool = export_kinds();
-    else if (command == "help") pool = command_names();
-    else if (command == "show") pool = {"params", "methods", "state", "steps"};
+    for (const ExplorerCommand& c : command_table()) {
+      if (words[0] == c.name && c.first_argument) pool = c.first_argument(session);
+    }
   } else if (words.size() == 2 && words[0] == "set") {
     const auto& table = session.params();
     if (const auto* entry = table.find(words[1])) {
