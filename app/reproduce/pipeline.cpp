@@ -450,9 +450,10 @@ namespace {
 
 // A phase of the pipeline: its name, its relative cost (used only for the
 // ETA; the measured speed of finished phases rescales it) and what it runs.
-// Full weights: seconds of a seed-42 run on the 2-core machine (docs/BENCHMARKS.md);
-// quick: seconds of a quick run. `run` returns false when the phase is not
-// complete afterwards (ablations run with --cells).
+// Full weights: seconds of the seed-42 run of 2026-12-17 on the 2-core machine
+// with both threads busy (docs/BENCHMARKS.md, "The whole machine"); quick:
+// seconds of a quick run. `run` returns false when the phase is not complete
+// afterwards (ablations run with --cells).
 struct Phase {
   const char* name;
   double quick_weight, full_weight;
@@ -468,17 +469,17 @@ bool always_complete(const SeedContext& c) {
 const std::vector<Phase>& phases() {
   static const std::vector<Phase> kPhases = {
       {"collect", 0.3, 1, always_complete<phase_collect>},
-      {"wm", 1, 380, [](const SeedContext& c) { return phase_world_model(c, false), true; }},
-      {"wm_dropout", 1, 750, [](const SeedContext& c) { return phase_world_model(c, true), true; }},
-      {"clf", 1, 200, always_complete<phase_classifier>},
-      {"lang", 3, 40, always_complete<phase_language>},
-      {"calibrate", 4, 1530, always_complete<phase_calibrate>},
-      {"calibrate_paper", 4, 1530, always_complete<phase_calibrate_paper>},
+      {"wm", 1, 230, [](const SeedContext& c) { return phase_world_model(c, false), true; }},
+      {"wm_dropout", 1, 560, [](const SeedContext& c) { return phase_world_model(c, true), true; }},
+      {"clf", 1, 125, always_complete<phase_classifier>},
+      {"lang", 3, 18, always_complete<phase_language>},
+      {"calibrate", 4, 1215, always_complete<phase_calibrate>},
+      {"calibrate_paper", 4, 1330, always_complete<phase_calibrate_paper>},
       {"samplecomplexity", 0.2, 1, always_complete<phase_samplecomplexity>},
-      {"evaluate", 6, 1790, always_complete<phase_evaluate>},
-      {"routes", 10, 690, always_complete<phase_routes>},
+      {"evaluate", 6, 1050, always_complete<phase_evaluate>},
+      {"routes", 10, 1335, always_complete<phase_routes>},
       {"safemass", 1, 1, always_complete<phase_safemass>},
-      {"ablations", 12, 990, phase_ablations},
+      {"ablations", 12, 1320, phase_ablations},
       {"dagger", 5, 3500, always_complete<phase_dagger>},  // only with --dagger or --only dagger
   };
   return kPhases;
