@@ -140,10 +140,11 @@ main() {
       ;;
     corpus)
       build
-      rm -rf "$root/fuzz/corpus"
+      # The map seeds (fuzz/corpus/map/) are written by hand and kept.
+      for written in dataset checkpoint instruction threshold; do rm -rf "$root/fuzz/corpus/$written"; done
       "$build_dir/fuzz_make_corpus" "$root/fuzz/corpus"
       ;;
-    all | dataset | checkpoint | instruction | threshold)
+    all | dataset | checkpoint | instruction | threshold | map)
       [[ $# -eq 2 && "$2" =~ ^[0-9]+$ && "$2" -gt 0 ]] || usage
       build
       selected=("$1")

@@ -41,14 +41,11 @@ TEST(CliTraining, TrainWorldModelThenClassifierIntoARunFolder) {
 
 TEST(CliTraining, ClearErrors) {
   test::TempDir dir;
-  const auto no_data = run_slgp("train-wm --data '" + dir.file("missing.bin") + "' --out '" + dir.file("wm") + "'");
-  EXPECT_EQ(no_data.exit_code, 1);
-  EXPECT_NE(no_data.output.find("does not exist"), std::string::npos) << no_data.output;
-  const auto no_state = run_slgp("train-wm --data x --out '" + dir.file("wm") + "' --resume");
-  EXPECT_EQ(no_state.exit_code, 1);
-  EXPECT_NE(no_state.output.find("no training state"), std::string::npos) << no_state.output;
-  const auto no_wm = run_slgp("train-clf --data x --wm '" + dir.file("nowm") + "' --out '" + dir.file("clf") + "'");
-  EXPECT_EQ(no_wm.exit_code, 1);
+  test::expect_commands({
+      {"train-wm --data '" + dir.file("missing.bin") + "' --out '" + dir.file("wm") + "'", 1, "does not exist"},
+      {"train-wm --data x --out '" + dir.file("wm") + "' --resume", 1, "no training state"},
+      {"train-clf --data x --wm '" + dir.file("nowm") + "' --out '" + dir.file("clf") + "'", 1, ""},
+  });
 }
 
 TEST(CliPlanning, PlanOnTheBundledModels) {
@@ -75,17 +72,12 @@ TEST(CliPlanning, PlanOnTheBundledModels) {
 }
 
 TEST(CliPlanning, BadMethodsAndParametersAreClearErrors) {
-  const auto method = run_slgp("plan --method teleport");
-  EXPECT_EQ(method.exit_code, 1);
-  EXPECT_NE(method.output.find("known methods"), std::string::npos) << method.output;
-  const auto alpha = run_slgp("plan --set alpha=2");
-  EXPECT_EQ(alpha.exit_code, 1);
-  EXPECT_NE(alpha.output.find("out of range"), std::string::npos) << alpha.output;
-  const auto k = run_slgp("plan --set elites=500");
-  EXPECT_EQ(k.exit_code, 1);
-  EXPECT_NE(k.output.find("elites"), std::string::npos) << k.output;
-  const auto state = run_slgp("plan --state 0,0,0,0");
-  EXPECT_EQ(state.exit_code, 1);
+  test::expect_commands({
+      {"plan --method teleport", 1, "known methods"},
+      {"plan --set alpha=2", 1, "out of range"},
+      {"plan --set elites=500", 1, "elites"},
+      {"plan --state 0,0,0,0", 1, ""},
+  });
 }
 
 TEST(CliPlanning, EvaluateReportsTheTableMetrics) {

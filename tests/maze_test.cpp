@@ -98,6 +98,13 @@ void expect_refused(const std::string& text, const std::string& message) {
   }
 }
 
+TEST(Maze, AnyWhitespaceLineInTheHeaderIsBlank) {
+  // Found by the map fuzzer: a header line of only a vertical tab has no words
+  // (and was read as a line with one).
+  EXPECT_NO_THROW(Maze::parse("slgp-map 1\n\v\n \f \n" + small_map(kSmallGrid).substr(11), "ws.map"));
+  EXPECT_NO_THROW(Maze::parse(small_map(kSmallGrid).replace(small_map(kSmallGrid).find("grid"), 4, "grid \t"), "ws.map"));
+}
+
 TEST(Maze, EveryMalformedMapIsRefusedWithTheReason) {
   expect_refused("slgp-map 2\n", "first line must be 'slgp-map 1'");
   expect_refused("name x\n", "first line must be 'slgp-map 1'");

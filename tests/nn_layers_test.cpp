@@ -400,6 +400,13 @@ Mlp make_mlp(const MlpConfig& config, uint64_t seed, int max_batch) {
   return mlp;
 }
 
+// small_config() with dropout after the hidden layers.
+Mlp dropout_mlp(float dropout, uint64_t seed, int max_batch) {
+  MlpConfig config = small_config();
+  config.dropout = dropout;
+  return make_mlp(config, seed, max_batch);
+}
+
 // Checks the input gradient and every parameter gradient of `mlp` on a batch
 // of 4. With dropout, every forward redraws the same masks from `dropout_seed`.
 void check_mlp_gradients(Mlp& mlp, const std::string& what, uint64_t dropout_seed = 0) {
@@ -449,9 +456,7 @@ TEST(Mlp, GradientCheckSingleLinear) {
 }
 
 TEST(Mlp, ForwardMatchesCompositionOfLayers) {
-  MlpConfig config = small_config();
-  config.dropout = 0.2f;
-  Mlp mlp = make_mlp(config, 22, 5);
+  Mlp mlp = dropout_mlp(0.2f, 22, 5);
   Rng rng(23);
   const Matrix x = random_matrix(3, 5, rng);  // (3, 5)
   Rng dropout_rng(24);
@@ -573,9 +578,7 @@ TEST(Mlp, PredictDoesNotDisturbPendingBackward) {
 }
 
 TEST(Mlp, McDropoutPredictIsSeeded) {
-  MlpConfig config = small_config();
-  config.dropout = 0.5f;
-  Mlp mlp = make_mlp(config, 35, 8);
+  Mlp mlp = dropout_mlp(0.5f, 35, 8);
   Rng rng(36);
   const Matrix x = random_matrix(3, 8, rng);  // (3, 8)
   Matrix y_a(2, 8), y_b(2, 8), y_c(2, 8), y_plain(2, 8), y_plain_again(2, 8);
@@ -594,9 +597,7 @@ TEST(Mlp, McDropoutPredictIsSeeded) {
 }
 
 TEST(Mlp, ActiveDropoutNeedsAnRng) {
-  MlpConfig config = small_config();
-  config.dropout = 0.1f;
-  Mlp mlp = make_mlp(config, 39, 2);
+  Mlp mlp = dropout_mlp(0.1f, 39, 2);
   const Matrix x = Matrix::Zero(3, 2);
   EXPECT_THROW(mlp.forward(x), std::invalid_argument);
   mlp.set_training(false);

@@ -2,7 +2,10 @@
 // floor, elite modes, best-across-iterations, safe-mass preservation), the
 // ground-truth oracle reaching a goal, determinism at any thread count, and
 // the rejection of bad parameters.
+#include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -62,6 +65,19 @@ CemParams safe_mass_params(int samples, int elites, int iterations) {
 }
 
 const PlanningProblem kProblem{{0.0f, 0.0f, 0.0f, 0.0f}, 0.0f, 3.0f, std::nullopt};
+
+// The safe mass of every iteration of one planning call of a synthetic
+// planner whose safe set is |first latent| < radius, from rest at the origin
+// to the goal (goal_x, goal_y).
+std::vector<double> safe_mass_per_iteration(const CemParams& p, float radius, float goal_x, float goal_y,
+                                            uint64_t seed) {
+  SyntheticPlanner planner(p, [radius](float z) { return std::abs(z) < radius ? 1.0f : 0.0f; });
+  Rng rng(seed);
+  planner.begin({{0, 0, 0, 0}, goal_x, goal_y, std::nullopt}, rng);
+  std::vector<double> mass;
+  while (planner.iterations_done() < p.iterations) mass.push_back(planner.iterate(rng).safe_mass);
+  return mass;
+}
 
 TEST(MixtureMoments, MatchesTheMixtureDistribution) {
   // Closed form against a large sample of the mixture itself.
@@ -193,12 +209,8 @@ TEST(CemPlanner, MixtureKeepsSafeMassAboveAlphaPMin) {
   auto run = [&](float alpha) {
     CemParams p = safe_mass_params(2000, 200, 30);
     p.alpha = alpha;
-    SyntheticPlanner planner(p, [](float z) { return std::abs(z) < 0.5f ? 1.0f : 0.0f; });
-    Rng rng(6);
-    planner.begin({{0, 0, 0, 0}, 3.0f, 9.0f, std::nullopt}, rng);
-    double lowest = 1.0;
-    while (planner.iterations_done() < p.iterations) lowest = std::min(lowest, planner.iterate(rng).safe_mass);
-    return lowest;
+    const std::vector<double> mass = safe_mass_per_iteration(p, 0.5f, 3.0f, 9.0f, 6);
+    return *std::min_element(mass.begin(), mass.end());
   };
   // Binomial slack for 2000 samples at mass ~0.08: 3 standard deviations.
   const double bound = 0.2 * p_min;
@@ -217,16 +229,8 @@ TEST(CemPlanner, MomentMatchingCanLoseTheBoundTheExactMixtureKeepsIt) {
   auto mean_safe_mass = [&](bool exact) {
     CemParams p = safe_mass_params(20000, 2000, 25);
     p.exact_mixture = exact;
-    SyntheticPlanner planner(p, [](float z) { return std::abs(z) < 0.1f ? 1.0f : 0.0f; });
-    Rng rng(11);
-    planner.begin({{0, 0, 0, 0}, 18.0f, 18.0f, std::nullopt}, rng);
-    double sum = 0;
-    int counted = 0;
-    while (planner.iterations_done() < p.iterations) {
-      const double mass = planner.iterate(rng).safe_mass;
-      if (planner.iterations_done() > 10) sum += mass, ++counted;
-    }
-    return sum / counted;
+    const std::vector<double> mass = safe_mass_per_iteration(p, 0.1f, 18.0f, 18.0f, 11);
+    return std::accumulate(mass.begin() + 10, mass.end(), 0.0) / static_cast<double>(mass.size() - 10);
   };
   const double bound = 0.2 * p_min;
   EXPECT_GT(mean_safe_mass(true), 0.9 * bound);

@@ -356,6 +356,43 @@ Scene laid_out(Figure figure, const Data& data) {
   return scene;
 }
 
+TEST(RenderFigures, LongTitlesShrinkOrAreCutButStayInsideTheFigure) {
+  // Issue 19: the per-route maze's title was cut off on the left.
+  MazeFigureData maze;
+  maze.title = "route 6 (red then green), seed-42: \"go through the red door and then take the green one\" → took 6 rg";
+  const auto starting = [](const Scene& scene, const std::string& prefix) -> const Text* {
+    for (const auto& [text, box] : scene.texts()) {
+      if (text->text.rfind(prefix, 0) == 0) return text;
+    }
+    return nullptr;
+  };
+  const Scene moved = laid_out(maze_figure, maze);  // centred over the maze, it used to leave the figure on the left
+  const Text* title = starting(moved, "route 6");
+  ASSERT_NE(title, nullptr);
+  // A title too wide at the title size but not at the label size is drawn smaller, not cut.
+  const FigureStyle style = resolved({});
+  const float room = static_cast<float>(kMazeFigureWidth) - 2 * style.padding;
+  maze.title = "route";
+  while (moved.text_width(maze.title, style.title_size) <= room) maze.title += " and on";
+  ASSERT_LT(moved.text_width(maze.title, style.label_size), room);
+  const Scene shrunk = laid_out(maze_figure, maze);
+  title = starting(shrunk, "route and on");
+  ASSERT_NE(title, nullptr);
+  EXPECT_LT(title->size, style.title_size);
+  EXPECT_EQ(title->text, maze.title) << "smaller, not cut";
+  maze.title = std::string(300, 'x') + "é";
+  const Scene cut = laid_out(maze_figure, maze);
+  title = starting(cut, "xxx");
+  ASSERT_NE(title, nullptr);
+  EXPECT_LT(title->text.size(), 300u);
+  EXPECT_EQ(title->text.substr(title->text.size() - std::string("…").size()), "…");
+  LinePlotData plot = demo_line_plot_data();
+  plot.title = std::string(200, 'y');
+  laid_out(line_plot_figure, plot);
+  plot.title = "short";
+  EXPECT_TRUE(has_text(laid_out(line_plot_figure, plot), "short")) << "a title that fits is unchanged";
+}
+
 TEST(RenderFigures, MazeDrawsTheColorDoorGeometry) {
   namespace cd = colordoor;
   const MazeFigureData data = demo_maze_data();

@@ -460,6 +460,9 @@ struct Phase {
   std::function<bool(const SeedContext&)> run;
 };
 
+// How much of a seed the reference weights count for in the ETA, against the measured phases.
+constexpr double kEtaPriorShare = 0.1;
+
 template <void (*F)(const SeedContext&)>
 bool always_complete(const SeedContext& c) {
   F(c);
@@ -583,7 +586,10 @@ SeedRunSummary run_seed(const PipelineOptions& options, uint64_t seed, int seed_
                                                 {"cpu_share", cpu_share},
                                                 {"threads", c.threads}});
     }
-    const double scale = weight_done > 0 ? measured / weight_done : 1.0;
+    // The weights are seconds of a reference run; the finished phases' speed rescales them, trusted in
+    // proportion to the share of the seed they cover (a first phase of 0.3 s says little about the rest).
+    const double prior = kEtaPriorShare * weight_total;
+    const double scale = (measured + prior) / (weight_done + prior);
     const double eta = std::max(0.0, (weight_total - weight_done) * scale);
     fmt::print("{} {} in {}, CPU {} ({:.0f}% of {} cores; seed elapsed {}, seed ETA {})\n", tag,
                complete ? "done" : "cells done", format_duration(seconds), format_duration(cpu_seconds),

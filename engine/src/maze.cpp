@@ -308,8 +308,9 @@ Maze Maze::parse(std::string_view text, const std::string& source) {
       if (!raw.empty() && raw.back() == '\r') raw.pop_back();
       const auto first = raw.find_first_not_of(" \t");
       if (grid_line == 0) {
-        if (first == std::string::npos || raw[first] == '#') continue;  // blank or comment
-        if (raw.substr(first) == "grid") {
+        const std::vector<std::string> words = words_of(raw);  // any whitespace separates, \v and \f too
+        if (words.empty() || words[0][0] == '#') continue;      // blank or comment
+        if (words == std::vector<std::string>{"grid"}) {
           grid_line = number + 1;
           continue;
         }

@@ -183,10 +183,7 @@ void draw_maze(Scene& scene, const Rect& panel, const MazeFigureData& data, cons
     scene.add_text(wall == cd::Wall::kA ? "wall A" : "wall B", {maze.right() + 8, t.y_pixel(cd::wall_row(wall) + 0.5)},
                    style.tick_size, palette::kInk, HAlign::kLeft, VAlign::kMiddle);
   }
-  if (!data.title.empty()) {
-    scene.add_text(data.title, {maze.center().x, panel.top() + style.padding}, style.title_size, palette::kInk,
-                   HAlign::kCenter, VAlign::kTop);
-  }
+  if (!data.title.empty()) add_title(scene, data.title, panel, maze.center().x, style);
   if (data.show_legend) draw_legend_at(scene, {maze.right() + wall_name_width + style.padding, maze.top()}, legend, style);
 }
 

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "slgp/engine/text.h"
+
 namespace slgp::render {
 namespace {
 
@@ -240,11 +242,30 @@ PlotTransform draw_axes(Scene& scene, const Rect& panel, const AxesSpec& spec, c
     scene.add_text(spec.y.label, {panel.left() + style.padding, plot.center().y}, style.label_size, palette::kInk,
                    HAlign::kCenter, VAlign::kTop, 90);
   }
-  if (!spec.title.empty()) {
-    scene.add_text(spec.title, {plot.center().x, panel.top() + style.padding}, style.title_size, palette::kInk,
-                   HAlign::kCenter, VAlign::kTop);
-  }
+  if (!spec.title.empty()) add_title(scene, spec.title, panel, plot.center().x, style);
   return transform;
+}
+
+Rect add_title(Scene& scene, const std::string& title, const Rect& panel, float center_x, const FigureStyle& style) {
+  const float room = std::max(1.0f, panel.width - 2 * style.padding);
+  float size = style.title_size;
+  // Smaller, half a pixel at a time, until it fits or reaches the label size.
+  while (size > style.label_size && scene.text_width(title, size) > room) size = std::max(style.label_size, size - 0.5f);
+  std::string text = title;
+  if (scene.text_width(text, size) > room) {
+    // Cut whole code points (never inside a UTF-8 sequence) and mark the cut.
+    std::u32string points = slgp::text::decode_utf8(title);
+    while (!points.empty() && scene.text_width(text, size) > room) {
+      points.pop_back();
+      text.clear();
+      for (char32_t c : points) text += slgp::text::encode_utf8(c);
+      text += "…";
+    }
+  }
+  const float width = scene.text_width(text, size);
+  const float lo = panel.left() + style.padding + width / 2, hi = panel.right() - style.padding - width / 2;
+  const float x = lo <= hi ? std::clamp(center_x, lo, hi) : panel.center().x;
+  return scene.add_text(text, {x, panel.top() + style.padding}, size, palette::kInk, HAlign::kCenter, VAlign::kTop);
 }
 
 Point legend_size(const Scene& scene, std::span<const LegendEntry> entries, const FigureStyle& style) {

@@ -91,6 +91,12 @@ struct AxesSpec {
   bool box = false;  // a full frame instead of left and bottom spines
 };
 
+// A figure title at the top of `panel`, centred on `center_x` where it fits:
+// a title wider than the panel is drawn smaller (down to the label size), then
+// cut with "…", and shifted so that its box stays inside the panel. Returns
+// the box.
+Rect add_title(Scene& scene, const std::string& title, const Rect& panel, float center_x, const FigureStyle& style);
+
 // Lays out the axes inside `panel` (margins from the measured tick labels and
 // titles), draws grid, spines, ticks, labels and title, and returns the
 // transform of the plot area. Data drawn afterwards lies over the grid.
