@@ -26,6 +26,14 @@ struct TrainFlags {
   }
 };
 
+// --run DIR and --out FOLDER of a command that writes RUN/<subfolder>/ (or --out instead).
+struct RunFlags {
+  static void add_to(CLI::App* command, std::string& run, std::string& out, const std::string& subfolder) {
+    command->add_option("--run", run, "Run folder: writes RUN/" + subfolder + "/");
+    command->add_option("--out", out, "Output folder (default: RUN/" + subfolder + "; overrides --run)");
+  }
+};
+
 // --threads: 0 means every core; `independent` says what does not depend on it.
 inline void add_threads_flag(CLI::App* command, int& threads, const std::string& independent = "results") {
   command->add_option("--threads", threads, "Worker threads (0: all cores); " + independent + " do not depend on it");

@@ -186,8 +186,7 @@ void register_lang_commands(CLI::App& app) {
   {
     auto o = std::make_shared<TrainLangOptions>();
     auto* cmd = app.add_subcommand("train-lang", "Train the language aligner (prototypes, corpus, InfoNCE)");
-    cmd->add_option("--run", o->run, "Run folder: writes RUN/lang/");
-    cmd->add_option("--out", o->out, "Output folder (overrides --run)");
+    RunFlags::add_to(cmd, o->run, o->out, "lang");
     cmd->add_option("--corpus", o->corpus, "Folder with templates.txt and vocabulary.json (default: bundled)");
     cmd->add_option("--lexicon", o->lexicon, "Lexicon JSON (default: bundled assets/language/lexicon.json)");
     TrainFlags::add_to(cmd, o->train, "Seed of corpus draws, demonstrations and training");

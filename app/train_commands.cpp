@@ -241,8 +241,7 @@ void register_train_commands(CLI::App& app) {
     auto o = std::make_shared<TrainWmOptions>();
     auto* cmd = app.add_subcommand("train-wm", "Train the latent action world model (VAE), then the action decoder");
     cmd->add_option("--data", o->data, "Dataset file (default: RUN/dataset.bin)");
-    cmd->add_option("--run", o->run, "Run folder");
-    cmd->add_option("--out", o->out, "Output folder (default: RUN/wm)");
+    RunFlags::add_to(cmd, o->run, o->out, "wm");
     TrainFlags::add_to(cmd, o->train, "Seed of initialisation, shuffling and noise");
     cmd->add_option("--kl-weight", o->train.kl_weight, "Weight of the KL term")->capture_default_str()
         ->check(CLI::Range(0.0, 1000.0));
@@ -270,8 +269,7 @@ void register_train_commands(CLI::App& app) {
     auto* cmd = app.add_subcommand("train-clf", "Train the latent safety classifier c(s, z)");
     cmd->add_option("--data", o->data, "Dataset file (default: RUN/dataset.bin)");
     cmd->add_option("--wm", o->wm, "World-model folder (default: RUN/wm)");
-    cmd->add_option("--run", o->run, "Run folder");
-    cmd->add_option("--out", o->out, "Output folder (default: RUN/clf)");
+    RunFlags::add_to(cmd, o->run, o->out, "clf");
     TrainFlags::add_to(cmd, o->train, "Seed of initialisation and shuffling");
     cmd->add_option("--hidden", o->train.hidden, "Hidden units per layer")->capture_default_str()
         ->check(CLI::Range(1, 4096));
