@@ -17,9 +17,6 @@ using calibration::MeasuredRate;
 using calibration::RiskPoint;
 using calibration::RoundRecord;
 
-// The paper's planning horizon, with which it states the bound of Theorem 5.5.
-constexpr int kPaperHorizon = 30;
-
 std::string percent(double v, int digits = 2) { return fmt::format("{:.{}f}%", 100.0 * v, digits); }
 std::string fsr_text(const RiskPoint& p) { return p.accepted > 0 ? percent(p.false_safe_rate, 3) : "— (none accepted)"; }
 std::string rate_text(const MeasuredRate& r) { return r.trials > 0 ? percent(r.rate, 2) : "—"; }
@@ -157,8 +154,8 @@ void theorem_bound(Lines& line, const CalibrationReport& r) {
     line(fmt::format("| {} | {:.5f} | {:.4f} | {:.4f} | {:.4f}{} |", b.epsilon_name, b.epsilon, b.fsr_term,
                      b.model_term, b.total, b.total >= 1 ? " (vacuous)" : ""));
   }
-  const double fsr_term = kPaperHorizon * paper::kTargetFsr;
-  const double model_term = kPaperHorizon * paper::kLipschitz * paper::kOneStepRmse;
+  const double fsr_term = paper::kHorizon * paper::kTargetFsr;
+  const double model_term = paper::kHorizon * paper::kLipschitz * paper::kOneStepRmse;
   line(fmt::format("| paper: β = {:g}, L_c = {:g}, ε = {:g} | {:g} | {:.2f} | {:.2f} | {:.2f}{} |", paper::kTargetFsr,
                    paper::kLipschitz, paper::kOneStepRmse, paper::kOneStepRmse, fsr_term, model_term,
                    paper::kTheoremBound, paper::kTheoremBound >= 1 ? " (vacuous)" : ""));

@@ -382,8 +382,6 @@ void require_no_args(const char* name, const CommandArgs& args) {
   if (!args.empty()) throw Error(fmt::format("`{}` takes no arguments (got '{}')", name, fmt::join(args, " ")));
 }
 
-std::vector<std::string> no_completion(const ExplorerSession&) { return {}; }
-
 }  // namespace
 
 const std::vector<ExplorerCommand>& ExplorerSession::commands() {
@@ -394,14 +392,14 @@ const std::vector<ExplorerCommand>& ExplorerSession::commands() {
        [](const S&) { return command_names(); },
        [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_help(a, r); }},
       {"step", "step [n]", "run n CEM iterations (default 1) and show each; a new planning call starts when one is done",
-       no_completion, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_step(a, r); }},
-      {"plan", "plan", "run a full planning call (every iteration) from the current state", no_completion,
+       nullptr, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_step(a, r); }},
+      {"plan", "plan", "run a full planning call (every iteration) from the current state", nullptr,
        [](S& s, const CommandArgs& a, bool, R& r) { require_no_args("plan", a), s.cmd_plan(r); }},
       {"exec", "exec [n]", "execute n MPC steps (default 1): plan from the true state, apply the first action",
-       no_completion, [](S& s, const CommandArgs& a, bool interactive, R& r) { s.cmd_exec(a, interactive, r); }},
+       nullptr, [](S& s, const CommandArgs& a, bool interactive, R& r) { s.cmd_exec(a, interactive, r); }},
       {"play", "play [max_steps]",
        fmt::format("run the episode until the goal or the step limit ({}); any key stops it", cd::kMaxEpisodeSteps),
-       no_completion,
+       nullptr,
        [](S& s, const CommandArgs& a, bool interactive, R& r) {
          if (a.size() > 1) throw Error("usage: play [max_steps]");
          const int max_steps =
@@ -409,10 +407,10 @@ const std::vector<ExplorerCommand>& ExplorerSession::commands() {
          s.cmd_play(interactive, max_steps, r);
        }},
       {"reset", "reset [seed]", "put the agent back at the start, clear the path and reseed the planner",
-       no_completion, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_reset(a, r); }},
-      {"start", "start x,y", "move the start (and the agent) to a free position, then reset", no_completion,
+       nullptr, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_reset(a, r); }},
+      {"start", "start x,y", "move the start (and the agent) to a free position, then reset", nullptr,
        [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_position("start", a, r); }},
-      {"goal", "goal x,y", "move the goal to a free position", no_completion,
+      {"goal", "goal x,y", "move the goal to a free position", nullptr,
        [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_position("goal", a, r); }},
       {"method", "method [name]", "switch the planner (no name: list the methods)",
        [](const S&) { return planner::method_names(); },
@@ -426,16 +424,16 @@ const std::vector<ExplorerCommand>& ExplorerSession::commands() {
        [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_show(a, r); }},
       {"export", "export maze|rollouts|confusion|safemass FILE.png", "write a figure through the renderer",
        [](const S&) { return export_kinds(); }, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_export(a, r); }},
-      {"map", "map", "print the maze with the samples, the plan and the path as text", no_completion,
+      {"map", "map", "print the maze with the samples, the plan and the path as text", nullptr,
        [](S& s, const CommandArgs& a, bool, R& r) {
          require_no_args("map", a);
          for (const std::string& l : s.map_lines()) s.add(r, LogKind::kResult, l);
        }},
-      {"status", "status", "print the CEM state", no_completion,
+      {"status", "status", "print the CEM state", nullptr,
        [](S& s, const CommandArgs& a, bool, R& r) { require_no_args("status", a), s.cmd_status(r); }},
-      {"clear", "clear", "drop the instruction (plan to the goal only)", no_completion,
+      {"clear", "clear", "drop the instruction (plan to the goal only)", nullptr,
        [](S& s, const CommandArgs& a, bool, R& r) { require_no_args("clear", a), s.cmd_clear(r); }},
-      {"quit", "quit", "leave the explorer", no_completion,
+      {"quit", "quit", "leave the explorer", nullptr,
        [](S&, const CommandArgs& a, bool, R& r) { require_no_args("quit", a), r.quit = true; }},
   };
   return kTable;

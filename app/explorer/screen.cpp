@@ -226,7 +226,6 @@ void draw_too_small(CellGrid& grid, const ScreenOptions& o) {
 
 }  // namespace
 
-std::string utf8(char32_t glyph) { return slgp::text::encode_utf8(glyph); }
 
 int CellGrid::put(int column, int row, std::string_view text, Ink ink, int max_columns) {
   int written = 0;
@@ -245,7 +244,7 @@ void CellGrid::put_glyph(int column, int row, char32_t glyph, Ink ink) {
 
 std::string CellGrid::row_text(int row) const {
   std::string out;
-  for (int c = 0; c < width_; ++c) out += utf8(at(c, row).glyph);
+  for (int c = 0; c < width_; ++c) out += slgp::text::encode_utf8(at(c, row).glyph);
   return out;
 }
 
@@ -267,7 +266,7 @@ std::string sparkline(const std::vector<double>& values, int width, bool unicode
   for (size_t k = values.size() - count; k < values.size(); ++k) {
     const double v = std::clamp(values[k], 0.0, 1.0);
     const int level = std::min(7, static_cast<int>(v * 8));
-    out += unicode ? utf8(kUnicodeLevels[level]) : std::string(1, kAsciiLevels[level]);
+    out += unicode ? slgp::text::encode_utf8(kUnicodeLevels[level]) : std::string(1, kAsciiLevels[level]);
   }
   return out;
 }

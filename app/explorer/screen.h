@@ -70,7 +70,6 @@ class CellGrid {
   std::vector<Cell> cells_;
 };
 
-std::string utf8(char32_t glyph);
 
 // The command line as the front end holds it.
 struct InputView {

@@ -3,6 +3,7 @@
 #ifndef NCURSES_WIDECHAR
 #define NCURSES_WIDECHAR 1
 #endif
+#include "slgp/engine/text.h"
 #include "explorer/tui.h"
 
 #include <langinfo.h>
@@ -224,7 +225,7 @@ int run_tui(ExplorerSession& session, const TuiOptions& options) {
         break;
       case 27: break;  // a lone Escape
       default:
-        if (key >= 32) editor.insert(utf8(static_cast<char32_t>(key)));
+        if (key >= 32) editor.insert(slgp::text::encode_utf8(static_cast<char32_t>(key)));
         break;
     }
   }

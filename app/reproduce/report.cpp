@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <functional>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>

@@ -19,6 +19,7 @@ inline constexpr double kTable1PlannerFsr = 0.0050;
 inline constexpr double kTable1Acceptance = 0.772;
 inline constexpr double kTable1Ratio = 2.2;
 inline constexpr double kThreshold = 0.407;
+inline constexpr int kHorizon = 30;  // H of the paper's planner and of its Theorem 5.5 bound
 inline constexpr double kTargetFsr = 0.005;  // β, the per-step FSR_plan the paper certifies
 
 // Appendix E and §6.6.
