@@ -16,6 +16,7 @@
 #include <benchmark/benchmark.h>
 
 #include "slgp/engine/nn/adam.h"
+#include "slgp/engine/nn/layers.h"
 #include "slgp/engine/nn/losses.h"
 #include "slgp/engine/nn/mlp.h"
 #include "slgp/engine/rng.h"
@@ -97,6 +98,41 @@ void BM_MlpPredict(benchmark::State& state) {
   set_counters(state, samples, mlp.flops_per_sample() * samples);
 }
 BENCHMARK(BM_MlpPredict)->Arg(kBatch)->Arg(4096);
+
+// The LayerNorm + ReLU inference pass in place on a (128, n) block, beside a plain copy
+// of the same block (one read and one write of it: the memory floor of any
+// pass over it). The argument is n: 200 is the planner's world-model step,
+// 1024 a classifier chunk. Counter: bytes = bytes read per second.
+void BM_LayerNormRelu(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  Rng rng(5);
+  LayerNorm norm(128);
+  norm.gain.value = random_matrix(128, 1, rng);
+  norm.bias.value = random_matrix(128, 1, rng);
+  const Matrix x = random_matrix(128, n, rng);
+  Matrix y = x;
+  for (auto _ : state) {
+    // In place, as Mlp::predict runs it (the output of ReLU is a fixed point
+    // of LayerNorm + ReLU only up to rounding, so the data stays in range).
+    norm.forward_relu(y, y);
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.counters["bytes"] = benchmark::Counter(128.0 * n * sizeof(float), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_LayerNormRelu)->Arg(8)->Arg(200)->Arg(1024);
+
+void BM_CopyBlock(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  Rng rng(5);
+  const Matrix x = random_matrix(128, n, rng);
+  Matrix y(128, n);
+  for (auto _ : state) {
+    y = x;
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.counters["bytes"] = benchmark::Counter(128.0 * n * sizeof(float), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_CopyBlock)->Arg(200)->Arg(1024);
 
 // The same products as BM_MlpForwardBackward and nothing else.
 void BM_GemmChainForwardBackward(benchmark::State& state) {

@@ -233,14 +233,20 @@ TEST(LayerNorm, InPlaceMatchesSeparateBuffers) {
   EXPECT_TRUE(grad.isApprox(dx));
 }
 
+// A LayerNorm with random gain and bias.
+LayerNorm random_layer_norm(int features, Rng& rng) {
+  LayerNorm norm(features);
+  norm.gain.value = random_matrix(features, 1, rng);
+  norm.bias.value = random_matrix(features, 1, rng);
+  return norm;
+}
+
 // The fused inference pass gives bit for bit what forward() then ReLU give,
-// in place too, at the planner's width (so planning results do not move).
+// in place too, at the planner's width (training and planning agree).
 TEST(LayerNorm, FusedInferenceEqualsForwardThenRelu) {
   Rng rng(9);
   for (const int features : {6, 128, 131}) {
-    LayerNorm norm(features);
-    norm.gain.value = random_matrix(features, 1, rng);
-    norm.bias.value = random_matrix(features, 1, rng);
+    const LayerNorm norm = random_layer_norm(features, rng);
     const Matrix x = random_matrix(features, 37, rng, 3.0f);
     Matrix y(features, 37), normalized(features, 37), inverse_std(1, 37);
     norm.forward(y, normalized, inverse_std, x);
@@ -252,6 +258,35 @@ TEST(LayerNorm, FusedInferenceEqualsForwardThenRelu) {
     norm.forward_relu(in_place, in_place);
     EXPECT_EQ(in_place, y) << features << " features, in place";
     EXPECT_GT((y.array() == 0.0f).count(), 0);  // the ReLU did cut something
+  }
+}
+
+// Columns are normalised a packet of columns at a time, a column left over on
+// its own: the same numbers either way, so a column's output never depends on
+// its neighbours or on the batch size; and within float rounding of a
+// double-precision two-pass reference, also for columns far from zero.
+TEST(LayerNorm, ColumnsDoNotDependOnTheBatchAndMatchADoubleReference) {
+  Rng rng(11);
+  for (const int features : {5, 128, 131}) {
+    const LayerNorm norm = random_layer_norm(features, rng);
+    Matrix x = random_matrix(features, 37, rng, 3.0f);
+    x.col(3).array() += 1000.0f;  // a large mean: E[x²] − mean² would lose the variance
+    Matrix batch(features, 37);
+    norm.forward_relu(batch, x);
+    for (Eigen::Index j = 0; j < x.cols(); ++j) {
+      Matrix alone(features, 1);
+      norm.forward_relu(alone, x.col(j));
+      ASSERT_EQ(alone.col(0), batch.col(j)) << features << " features, column " << j;
+      const Eigen::ArrayXd column = x.col(j).cast<double>().array();
+      const double mean = column.mean();
+      const double inverse_std = 1.0 / std::sqrt((column - mean).square().mean() + LayerNorm::kEpsilon);
+      const Eigen::ArrayXd expected =
+          (norm.gain.value.col(0).cast<double>().array() * ((column - mean) * inverse_std) +
+           norm.bias.value.col(0).cast<double>().array())
+              .max(0.0);
+      EXPECT_LT((expected - batch.col(j).cast<double>().array()).abs().maxCoeff(), 2e-4)
+          << features << " features, column " << j;
+    }
   }
 }
 

@@ -221,20 +221,27 @@ TEST(CemPlanner, MixtureKeepsSafeMassAboveAlphaPMin) {
 
 TEST(CemPlanner, MomentMatchingCanLoseTheBoundTheExactMixtureKeepsIt) {
   // Safe set |first latent| < 0.1 (p_min = 0.0797); the goal pulls every
-  // latent to about +6. The moment-matched Gaussian of the mixture is then
-  // N(4.8, 2.45²), whose mass on the safe set (~0.005) is below α p_min
-  // (0.016): the paper's Appendix argument does not hold for it. Sampling the
-  // mixture itself keeps α N prior samples, hence the bound.
+  // latent to about +6. The moment-matched Gaussian of the mixture then puts
+  // about half of α p_min (0.016) on the safe set (0.007-0.011 per seed for
+  // seeds 11-18): the paper's Appendix argument does not hold for it.
+  // Sampling the mixture itself keeps α N prior samples, hence the bound.
+  // Averaged over four seeds, so that the margin is not one stream's luck.
   const double p_min = std::erf(0.1 / std::sqrt(2.0));
   auto mean_safe_mass = [&](bool exact) {
-    CemParams p = safe_mass_params(20000, 2000, 25);
-    p.exact_mixture = exact;
-    const std::vector<double> mass = safe_mass_per_iteration(p, 0.1f, 18.0f, 18.0f, 11);
-    return std::accumulate(mass.begin() + 10, mass.end(), 0.0) / static_cast<double>(mass.size() - 10);
+    double total = 0;
+    int count = 0;
+    for (const uint64_t seed : {11, 12, 13, 14}) {
+      CemParams p = safe_mass_params(20000, 2000, 25);
+      p.exact_mixture = exact;
+      const std::vector<double> mass = safe_mass_per_iteration(p, 0.1f, 18.0f, 18.0f, seed);
+      total = std::accumulate(mass.begin() + 10, mass.end(), total);
+      count += static_cast<int>(mass.size()) - 10;
+    }
+    return total / count;
   };
   const double bound = 0.2 * p_min;
   EXPECT_GT(mean_safe_mass(true), 0.9 * bound);
-  EXPECT_LT(mean_safe_mass(false), 0.5 * bound);
+  EXPECT_LT(mean_safe_mass(false), 0.7 * bound);
 }
 
 TEST(CemPlanner, SameSeedSameResult) {

@@ -58,6 +58,46 @@ TEST(Rng, NormalMoments) {
   EXPECT_NEAR(sum4 / kN, 3.0, 0.1);
 }
 
+// The bulk draws: moments, the share within 1σ and 2σ, the bound |z| < 5.9,
+// lengths that are not a whole number of chunks, and the seed alone deciding
+// the numbers.
+TEST(Rng, FillNormalMomentsTailsAndLengths) {
+  Rng rng(3);
+  std::vector<float> z(200001);  // odd: the last pair gives one value
+  rng.fill_normal(z);
+  double sum = 0, sum2 = 0, sum4 = 0;
+  int within_1 = 0, within_2 = 0;
+  for (const float v : z) {
+    ASSERT_TRUE(std::isfinite(v));
+    ASSERT_LT(std::abs(v), 5.9f);
+    sum += v;
+    sum2 += double{v} * v;
+    sum4 += double{v} * v * v * v;
+    within_1 += std::abs(v) < 1.0f;
+    within_2 += std::abs(v) < 2.0f;
+  }
+  const double n = static_cast<double>(z.size());
+  EXPECT_NEAR(sum / n, 0.0, 0.01);
+  EXPECT_NEAR(sum2 / n, 1.0, 0.02);
+  EXPECT_NEAR(sum4 / n, 3.0, 0.1);
+  EXPECT_NEAR(within_1 / n, 0.6827, 0.005);
+  EXPECT_NEAR(within_2 / n, 0.9545, 0.003);
+
+  for (const size_t length : {size_t{0}, size_t{1}, size_t{3}, size_t{255}, size_t{256}, size_t{257}, size_t{1000}}) {
+    std::vector<float> a(length, NAN), b(length, NAN);
+    Rng first(9), second(9);
+    first.fill_normal(a);
+    second.fill_normal(b);
+    EXPECT_EQ(a, b) << length;
+    for (const float v : a) EXPECT_TRUE(std::isfinite(v)) << length;
+  }
+  std::vector<float> other(1000);
+  Rng(10).fill_normal(other);
+  std::vector<float> base(1000);
+  Rng(9).fill_normal(base);
+  EXPECT_NE(base, other);
+}
+
 TEST(Rng, UniformIntIsUnbiasedAndInRange) {
   Rng rng(3);
   std::vector<int> counts(7, 0);

@@ -1,7 +1,11 @@
 // xoshiro256** (Blackman & Vigna, public domain reference) seeded by SplitMix64.
 #include "slgp/engine/rng.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
+
+#include <Eigen/Core>
 
 namespace slgp {
 namespace {
@@ -69,6 +73,37 @@ float Rng::normal() {
   cached_normal_ = static_cast<float>(radius * std::sin(angle));
   has_cached_normal_ = true;
   return static_cast<float>(radius * std::cos(angle));
+}
+
+void Rng::fill_normal(std::span<float> out) {
+  // Pairs in chunks: u1, u2 from one draw; the first half of a chunk gets
+  // r cos θ, the second half r sin θ. A chunk is always computed whole in
+  // aligned fixed-size arrays: Eigen takes the elements before an aligned
+  // packet, and those after the last, through libm's scalar functions, so a
+  // partial or unaligned chunk would give numbers that depend on where `out`
+  // lies in memory. Pairs beyond the request are computed and dropped.
+  constexpr int kPairs = 128;
+  Eigen::Array<float, kPairs, 1> u1, u2, radius;
+  size_t done = 0;
+  while (done < out.size()) {
+    const size_t left = out.size() - done;
+    const size_t pairs = std::min<size_t>(kPairs, (left + 1) / 2);
+    for (size_t p = 0; p < kPairs; ++p) {
+      const uint64_t bits = p < pairs ? next_u64() : 0;
+      u1[p] = (static_cast<float>(bits >> 40) + 0.5f) * 0x1.0p-24f;     // (0, 1)
+      u2[p] = static_cast<float>((bits >> 16) & 0xFFFFFF) * 0x1.0p-24f;  // [0, 1)
+    }
+    radius = -2.0f * u1.log();
+    // std::sqrt, exact: Eigen's packet sqrt is an approximation (EIGEN_FAST_MATH)
+    // whose bits differ between CPU makers.
+    for (float& r : radius) r = std::sqrt(r);
+    const Eigen::Array<float, kPairs, 1> angle = (2.0f * std::numbers::pi_v<float>) * u2;
+    const Eigen::Array<float, kPairs, 1> first = radius * angle.cos(), second = radius * angle.sin();
+    const size_t from_second = std::min(pairs, left - pairs);
+    std::copy_n(first.data(), pairs, out.data() + done);
+    std::copy_n(second.data(), from_second, out.data() + done + pairs);
+    done += pairs + from_second;
+  }
 }
 
 }  // namespace slgp

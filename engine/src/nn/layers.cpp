@@ -1,5 +1,7 @@
 // Batch kernels for the layers in layers.h. Products go to Eigen's GEMM
-// through .noalias(); per-column work runs over contiguous columns.
+// through .noalias(); per-column work runs over contiguous columns, and
+// LayerNorm's statistics a packet of columns at a time with Eigen's packet
+// primitives (AVX2, AVX-512 or SSE, whichever the build targets).
 
 // GCC 12 flags Eigen's AVX-512 packet code with false -Wmaybe-uninitialized
 // warnings (GCC bug 105593, fixed in GCC 13).
@@ -21,12 +23,176 @@ Parameter make_parameter(const std::string& name, Eigen::Index rows, Eigen::Inde
   return Parameter{name, Matrix::Zero(rows, cols), Matrix::Zero(rows, cols)};
 }
 
-// A LayerNorm column's mean and 1 / sqrt(var + eps) (two passes, as PyTorch).
-template <typename Column>
-std::pair<float, float> column_moments(const Column& x) {
-  const float mean = x.mean();
-  const float variance = (x.array() - mean).square().mean();
-  return {mean, 1.0f / std::sqrt(variance + LayerNorm::kEpsilon)};
+// Eigen's packet of floats (AVX2: 8 lanes, AVX-512: 16); GCC warns that the
+// vector type's attributes are dropped in template arguments, which is harmless.
+#pragma GCC diagnostic ignored "-Wignored-attributes"
+using Packet = Eigen::internal::packet_traits<float>::type;
+constexpr Eigen::Index kPacket = Eigen::internal::packet_traits<float>::size;
+
+// LayerNorm's column statistics, mean and 1 / sqrt(var + eps), in two passes
+// (the mean, then the mean squared deviation, as PyTorch; not E[x²] − mean²,
+// which loses the variance of a column far from zero). Each column sums its
+// floats packet by packet into one accumulator, then the accumulator's lanes
+// pairwise, (l0 + l1) + (l2 + l3) ..., then the n mod packet last floats in
+// order. kPacket columns at a time run side by side, their lane sums taken by
+// transposing the accumulators, so the additions of one column do not wait on
+// one another's latency; a column left over runs alone in the same order, so
+// a column's statistics never depend on its neighbours or the batch size.
+struct Moments {
+  float mean = 0, inverse_std = 0;
+};
+
+float pairwise_lane_sum(const Packet& packet) {
+  float lanes[kPacket];
+  Eigen::internal::pstoreu(lanes, packet);
+  for (Eigen::Index width = kPacket; width > 1; width /= 2) {
+    for (Eigen::Index i = 0; i < width / 2; ++i) lanes[i] = lanes[2 * i] + lanes[2 * i + 1];
+  }
+  return lanes[0];
+}
+
+// Lane c of the result is pairwise_lane_sum(block.packet[c]). (Templates, so
+// that a build without vector packets never instantiates them.)
+template <int kColumns>
+Packet pairwise_lane_sums(Eigen::internal::PacketBlock<Packet, kColumns>& block) {
+  Eigen::internal::ptranspose(block);
+  for (Eigen::Index width = kPacket; width > 1; width /= 2) {
+    for (Eigen::Index i = 0; i < width / 2; ++i) {
+      block.packet[i] = Eigen::internal::padd(block.packet[2 * i], block.packet[2 * i + 1]);
+    }
+  }
+  return block.packet[0];
+}
+
+float inverse_std_of(float variance) { return 1.0f / std::sqrt(variance + LayerNorm::kEpsilon); }
+
+// inverse_std_of lane by lane, with the exact square-root instruction (IEEE
+// division and square root are correctly rounded, so each lane gets the
+// scalar's bits; Eigen's psqrt is an approximation under EIGEN_FAST_MATH).
+Packet inverse_stds_of(const Packet& variances) {
+  using namespace Eigen::internal;
+  const Packet shifted = padd(variances, pset1<Packet>(LayerNorm::kEpsilon));
+#if defined(EIGEN_VECTORIZE_AVX512)
+  const Packet root = _mm512_sqrt_ps(shifted);
+#elif defined(EIGEN_VECTORIZE_AVX)
+  const Packet root = _mm256_sqrt_ps(shifted);
+#elif defined(EIGEN_VECTORIZE_SSE)
+  const Packet root = _mm_sqrt_ps(shifted);
+#else
+  float lanes[kPacket];
+  pstoreu(lanes, shifted);
+  for (float& lane : lanes) lane = std::sqrt(lane);
+  const Packet root = ploadu<Packet>(lanes);
+#endif
+  return pdiv(pset1<Packet>(1.0f), root);
+}
+
+Moments column_moments(const float* x, Eigen::Index n) {
+  using namespace Eigen::internal;
+  const Eigen::Index packed = n / kPacket * kPacket;
+  Packet sum = pset1<Packet>(0.0f);
+  for (Eigen::Index i = 0; i < packed; i += kPacket) sum = padd(sum, ploadu<Packet>(x + i));
+  float total = pairwise_lane_sum(sum);
+  for (Eigen::Index i = packed; i < n; ++i) total += x[i];
+  const float mean = total / static_cast<float>(n);
+
+  const Packet packet_mean = pset1<Packet>(mean);
+  Packet squares = pset1<Packet>(0.0f);
+  for (Eigen::Index i = 0; i < packed; i += kPacket) {
+    const Packet deviation = psub(ploadu<Packet>(x + i), packet_mean);
+    squares = pmadd(deviation, deviation, squares);
+  }
+  float total_squares = pairwise_lane_sum(squares);
+  for (Eigen::Index i = packed; i < n; ++i) total_squares = std::fma(x[i] - mean, x[i] - mean, total_squares);
+  return {mean, inverse_std_of(total_squares / static_cast<float>(n))};
+}
+
+// The statistics of kPacket columns: columns[c] points at column c's n floats.
+template <int kColumns>
+void block_moments(Moments* moments, const float* const* columns, Eigen::Index n) {
+  using namespace Eigen::internal;
+  static_assert(kColumns == kPacket);
+  const Eigen::Index packed = n / kPacket * kPacket;
+  PacketBlock<Packet, kColumns> block;
+  for (Packet& packet : block.packet) packet = pset1<Packet>(0.0f);
+  for (Eigen::Index i = 0; i < packed; i += kPacket) {
+    for (Eigen::Index c = 0; c < kPacket; ++c) block.packet[c] = padd(block.packet[c], ploadu<Packet>(columns[c] + i));
+  }
+  float sums[kPacket];
+  pstoreu(sums, pairwise_lane_sums(block));
+  for (Eigen::Index c = 0; c < kPacket; ++c) {
+    for (Eigen::Index i = packed; i < n; ++i) sums[c] += columns[c][i];
+    moments[c].mean = sums[c] / static_cast<float>(n);
+  }
+
+  for (Packet& packet : block.packet) packet = pset1<Packet>(0.0f);
+  for (Eigen::Index i = 0; i < packed; i += kPacket) {
+    for (Eigen::Index c = 0; c < kPacket; ++c) {
+      const Packet deviation = psub(ploadu<Packet>(columns[c] + i), pset1<Packet>(moments[c].mean));
+      block.packet[c] = pmadd(deviation, deviation, block.packet[c]);
+    }
+  }
+  pstoreu(sums, pairwise_lane_sums(block));
+  for (Eigen::Index c = 0; c < kPacket; ++c) {
+    const float mean = moments[c].mean;
+    for (Eigen::Index i = packed; i < n; ++i) sums[c] = std::fma(columns[c][i] - mean, columns[c][i] - mean, sums[c]);
+  }
+  pstoreu(sums, inverse_stds_of(pdiv(ploadu<Packet>(sums), pset1<Packet>(static_cast<float>(n)))));
+  for (Eigen::Index c = 0; c < kPacket; ++c) moments[c].inverse_std = sums[c];
+}
+
+// Calls visit(j, moments) for every column j of x.
+template <typename Visit>
+void for_each_column_moments(const ConstMatrixRef& x, Visit&& visit) {
+  const Eigen::Index n = x.rows(), columns = x.cols();
+  Eigen::Index j = 0;
+  if constexpr (kPacket > 1) {
+    Moments moments[kPacket];
+    const float* pointers[kPacket];
+    for (; j + kPacket <= columns; j += kPacket) {
+      for (Eigen::Index c = 0; c < kPacket; ++c) pointers[c] = x.col(j + c).data();
+      block_moments<kPacket>(moments, pointers, n);
+      for (Eigen::Index c = 0; c < kPacket; ++c) visit(j + c, moments[c]);
+    }
+  }
+  for (; j < columns; ++j) visit(j, column_moments(x.col(j).data(), n));
+}
+
+// One column's output, y = gain * x̂ + bias with x̂ = (x − mean) · inverse_std,
+// rectified when kRelu, keeping x̂ in `normalized` unless it is null. Element
+// by element, so x, normalized and y may be one buffer. forward() and
+// forward_relu() both run this, so they agree bit for bit.
+template <bool kRelu>
+void normalize_column(float* y, float* normalized, const float* x, const float* gain, const float* bias,
+                      Eigen::Index n, float mean, float inverse_std) {
+  using namespace Eigen::internal;
+  const Packet packet_mean = pset1<Packet>(mean), packet_inverse_std = pset1<Packet>(inverse_std);
+  const Packet zero = pset1<Packet>(0.0f);
+  Eigen::Index i = 0;
+  for (; i + kPacket <= n; i += kPacket) {
+    const Packet x_hat = pmul(psub(ploadu<Packet>(x + i), packet_mean), packet_inverse_std);
+    if (normalized != nullptr) pstoreu(normalized + i, x_hat);
+    Packet out = pmadd(ploadu<Packet>(gain + i), x_hat, ploadu<Packet>(bias + i));
+    if constexpr (kRelu) out = pmax(out, zero);
+    pstoreu(y + i, out);
+  }
+  for (; i < n; ++i) {
+    const float x_hat = (x[i] - mean) * inverse_std;
+    if (normalized != nullptr) normalized[i] = x_hat;
+    const float out = std::fma(gain[i], x_hat, bias[i]);
+    y[i] = kRelu ? std::max(out, 0.0f) : out;
+  }
+}
+
+// Every column of y = the column `values` (y.rows() floats).
+void fill_columns(MatrixRef y, const float* values) {
+  using namespace Eigen::internal;
+  const Eigen::Index n = y.rows(), packed = n / kPacket * kPacket;
+  for (Eigen::Index j = 0; j < y.cols(); ++j) {
+    float* column = y.col(j).data();
+    for (Eigen::Index i = 0; i < packed; i += kPacket) pstoreu(column + i, ploadu<Packet>(values + i));
+    for (Eigen::Index i = packed; i < n; ++i) column[i] = values[i];
+  }
 }
 
 }  // namespace
@@ -44,8 +210,9 @@ void Linear::init(Rng& rng) {
 void Linear::forward(MatrixRef y, const ConstMatrixRef& x) const {
   assert(x.rows() == input() && y.rows() == output() && y.cols() == x.cols());
   // Eigen's `y = W x` zero-fills y before accumulating; filling it with b instead
-  // saves a pass.
-  y.colwise() = bias.value.col(0);
+  // saves a pass (packet stores: Eigen's colwise broadcast and a memmove per
+  // column were both slower).
+  fill_columns(y, bias.value.data());
   y.noalias() += weight.value * x;
 }
 
@@ -69,24 +236,21 @@ void LayerNorm::forward(MatrixRef y, MatrixRef normalized, MatrixRef inverse_std
                         const ConstMatrixRef& x) const {
   assert(x.rows() == features() && y.rows() == features() && normalized.rows() == features());
   assert(y.cols() == x.cols() && normalized.cols() == x.cols() && inverse_std.cols() == x.cols());
-  const auto gain_column = gain.value.col(0).array();
-  const auto bias_column = bias.value.col(0).array();
-  for (Eigen::Index j = 0; j < x.cols(); ++j) {
-    const auto [mean, column_inverse_std] = column_moments(x.col(j));
-    inverse_std(0, j) = column_inverse_std;
-    normalized.col(j).array() = (x.col(j).array() - mean) * column_inverse_std;
-    y.col(j).array() = gain_column * normalized.col(j).array() + bias_column;
-  }
+  // All statistics of a block of columns are taken before any of them is
+  // written: x may be the same buffer as normalized.
+  for_each_column_moments(x, [&](Eigen::Index j, const Moments& moments) {
+    inverse_std(0, j) = moments.inverse_std;
+    normalize_column<false>(y.col(j).data(), normalized.col(j).data(), x.col(j).data(), gain.value.data(),
+                            bias.value.data(), x.rows(), moments.mean, moments.inverse_std);
+  });
 }
 
 void LayerNorm::forward_relu(MatrixRef y, const ConstMatrixRef& x) const {
   assert(x.rows() == features() && y.rows() == features() && y.cols() == x.cols());
-  const auto gain_column = gain.value.col(0).array();
-  const auto bias_column = bias.value.col(0).array();
-  for (Eigen::Index j = 0; j < x.cols(); ++j) {
-    const auto [mean, column_inverse_std] = column_moments(x.col(j));
-    y.col(j).array() = (gain_column * ((x.col(j).array() - mean) * column_inverse_std) + bias_column).cwiseMax(0.0f);
-  }
+  for_each_column_moments(x, [&](Eigen::Index j, const Moments& moments) {
+    normalize_column<true>(y.col(j).data(), nullptr, x.col(j).data(), gain.value.data(), bias.value.data(),
+                           x.rows(), moments.mean, moments.inverse_std);
+  });
 }
 
 void LayerNorm::backward(MatrixRef dx, const ConstMatrixRef& dy, const ConstMatrixRef& normalized,

@@ -216,19 +216,18 @@ void Mlp::predict(MatrixRef y, const ConstMatrixRef& x, Rng* mc_dropout_rng) {
 void Mlp::predict_chunk(MatrixRef y, const ConstMatrixRef& x, Rng* mc_dropout_rng) {
   const Eigen::Index n = x.cols();
   const bool use_dropout = mc_dropout_rng != nullptr && config_.dropout > 0.0f;
-  // The layer input lives in predict_hidden_[current] (after the first layer).
-  // The Linear output goes to the other buffer; with LayerNorm, the normalised
-  // and rectified output then overwrites the (consumed) input buffer.
+  // The layer input lives in predict_hidden_[current] (after the first layer);
+  // the Linear output goes to the other buffer, and LayerNorm and ReLU then
+  // work on it in place, while it is still in cache.
   int current = 0;
   for (int layer = 0; layer < config_.hidden_layers; ++layer) {
     const ConstMatrixRef layer_input = layer == 0 ? x : ConstMatrixRef(predict_hidden_[current].leftCols(n));
-    MatrixRef linear_output = predict_hidden_[1 - current].leftCols(n);
-    linears_[layer].forward(linear_output, layer_input);
-    MatrixRef activation = predict_hidden_[config_.layer_norm ? current : 1 - current].leftCols(n);
+    current = 1 - current;
+    MatrixRef activation = predict_hidden_[current].leftCols(n);
+    linears_[layer].forward(activation, layer_input);
     if (config_.layer_norm) {
-      norms_[layer].forward_relu(activation, linear_output);  // LayerNorm and ReLU in one pass
+      norms_[layer].forward_relu(activation, activation);  // LayerNorm and ReLU in one pass
     } else {
-      current = 1 - current;
       relu_forward(activation, activation);
     }
     if (use_dropout) dropout_in_place(activation, config_.dropout, *mc_dropout_rng);

@@ -342,13 +342,18 @@ void CemPlanner::sample_controls(Rng& rng) {
   const int from_prior = components ? static_cast<int>(std::lround(p.alpha * n)) : 0;
   const nn::Matrix& mu = components ? fit_mean_ : mean_;
   const nn::Matrix& sigma = components ? fit_std_ : std_;
+  // One standard normal per control, drawn in bulk, used in the order
+  // sample, dimension, time step.
+  normal_draws_.resize(static_cast<size_t>(n) * dim * h);
+  rng.fill_normal(normal_draws_);
+  const float* draw = normal_draws_.data();
   for (Eigen::Index i = 0; i < n; ++i) {
     const bool prior_sample = i < from_prior;
     for (int k = 0; k < dim; ++k) {
-      float noise = rng.normal();
+      float noise = *draw++;
       for (int t = 0; t < h; ++t) {
-        if (t > 0 && rho > 0.0f) noise = rho * noise + innovation * rng.normal();
-        else if (t > 0) noise = rng.normal();
+        if (t > 0 && rho > 0.0f) noise = rho * noise + innovation * *draw++;
+        else if (t > 0) noise = *draw++;
         const Eigen::Index row = t * dim + k;
         controls_(row, i) = prior_sample ? p.prior_std * noise : mu(row, 0) + sigma(row, 0) * noise;
       }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
 namespace slgp {
 
@@ -25,6 +26,13 @@ class Rng {
   uint64_t uniform_int(uint64_t n);
   // Standard normal (Box-Muller; the second value is cached).
   float normal();
+  // Fills `out` with standard normals a packet at a time: Box–Muller in float
+  // with Eigen's vectorised log, sine and cosine, one 64-bit draw per pair
+  // (two 24-bit uniforms, the radius's kept off 0, so |z| < 5.9). The same
+  // distribution as normal() to float precision, but not the same stream;
+  // for bulk draws (the planner's sampling noise). Ignores and keeps the
+  // cached value of normal().
+  void fill_normal(std::span<float> out);
   bool bernoulli(double p) { return uniform() < p; }
 
  private:

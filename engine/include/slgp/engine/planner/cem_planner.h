@@ -134,6 +134,7 @@ class CemPlanner : public Planner {
   nn::Matrix mean_, std_;          // (D, 1) the sampling distribution (the mixture's moments)
   nn::Matrix fit_mean_, fit_std_;  // (D, 1) the elite component alone (exact_mixture)
   nn::Matrix controls_;            // (D, N)
+  std::vector<float> normal_draws_;  // D N standard normals for sample_controls
   nn::Matrix rollout_controls_;    // (D, C): controls_ repeated per mask
   nn::Matrix rollouts_;            // (4 (H + 1), C)
   nn::Matrix classifier_input_;    // (4 + latent, H C)
