@@ -1,5 +1,6 @@
-// `slgp env`: the ColorDoor simulator from the command line — the map, its
-// geometry as JSON, and `env step` to apply actions to a state.
+// `slgp env`: the maze simulator from the command line — the map (ColorDoor,
+// or any map file with --map), its geometry as JSON, `env step` to apply
+// actions to a state, and `env check-map` to check a map file.
 #include <iostream>
 #include <memory>
 #include <string>
@@ -8,7 +9,6 @@
 
 #include "cli_common.h"
 #include "commands.h"
-#include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/maze.h"
 #include "slgp/render/ascii_map.h"
@@ -16,73 +16,98 @@
 namespace slgp::app {
 namespace {
 
-namespace cd = colordoor;
 using json = nlohmann::ordered_json;
 
-json box_json(const cd::Box& box) {
-  return {{"x_min", box.x_min}, {"x_max", box.x_max}, {"y_min", box.y_min}, {"y_max", box.y_max}};
+json region_json(const maze::Region& r) {
+  return {{"x_min", r.x_min}, {"x_max", r.x_max}, {"y_min", r.y_min}, {"y_max", r.y_max}};
 }
 
-json geometry_json() {
+// The map given by --map, or the bundled ColorDoor.
+maze::Maze map_from(const std::string& path) {
+  return path.empty() ? maze::bundled_colordoor() : maze::Maze::load(path);
+}
+
+// Rows of room k (0 at the bottom): between wall k − 1 and wall k.
+std::pair<int, int> room_rows(const maze::Maze& m, size_t k) {
+  const int first = k == 0 ? 1 : m.walls()[k - 1].row + 1;
+  const int last = k == m.walls().size() ? m.height() - 2 : m.walls()[k].row - 1;
+  return {first, last};
+}
+
+json geometry_json(const maze::Maze& m) {
   json j;
-  j["grid_size"] = cd::kGridSize;
+  j["map"] = m.name();
+  j["hash"] = fmt::format("xxh3:{:016x}", m.hash());
+  if (m.width() == m.height()) j["grid_size"] = m.width();
+  j["width"] = m.width();
+  j["height"] = m.height();
   j["cell"] = "cell (i, j) covers x in [i, i+1), y in [j, j+1)";
   json cells = json::array();
-  for (int j_row = 0; j_row < cd::kGridSize; ++j_row) {
-    for (int i = 0; i < cd::kGridSize; ++i) {
+  for (int j_row = 0; j_row < m.height(); ++j_row) {
+    for (int i = 0; i < m.width(); ++i) {
       cells.push_back({{"i", i},
                        {"j", j_row},
-                       {"wall", cd::is_wall_cell(i, j_row)},
-                       {"wall_adjacent", cd::is_wall_adjacent_cell(i, j_row)},
-                       {"region", cd::region_name(cd::region_of_cell(i, j_row))}});
+                       {"wall", m.is_wall_cell(i, j_row)},
+                       {"wall_adjacent", m.is_wall_adjacent_cell(i, j_row)},
+                       {"region", m.region_at(i, j_row)}});
     }
   }
   j["cells"] = cells;
-  j["walls"] = {
-      {{"name", "border"}, {"cells", "i = 0, i = 18, j = 0, j = 18"}},
-      {{"name", "A"}, {"row", cd::kWallARow}, {"crossing_line_y", cd::kWallARow + 0.5}},
-      {{"name", "B"}, {"row", cd::kWallBRow}, {"crossing_line_y", cd::kWallBRow + 0.5}},
-  };
-  for (cd::Wall wall : {cd::Wall::kA, cd::Wall::kB}) {
-    for (int slot = 0; slot < 3; ++slot) {
-      const cd::Door& door = cd::door_at_slot(wall, slot);
-      j["doors"].push_back({{"wall", wall == cd::Wall::kA ? "A" : "B"},
-                            {"slot", slot},
-                            {"color", cd::color_name(door.color)},
-                            {"columns", {door.first_column, door.first_column + cd::kDoorWidth - 1}},
-                            {"x_min", door.x_min},
-                            {"x_max", door.x_max},
-                            {"x_center", door.x_center}});
+  j["walls"] = json::array({{{"name", "border"},
+                             {"cells", fmt::format("i = 0, i = {}, j = 0, j = {}", m.width() - 1, m.height() - 1)}}});
+  for (size_t w = 0; w < m.walls().size(); ++w) {
+    const int row = m.walls()[w].row;
+    j["walls"].push_back(
+        {{"name", maze::Maze::wall_name(static_cast<int>(w))}, {"row", row}, {"crossing_line_y", row + 0.5}});
+  }
+  for (size_t w = 0; w < m.walls().size(); ++w) {
+    for (const maze::Door& door : m.walls()[w].doors) {
+      j["doors"].push_back({{"wall", maze::Maze::wall_name(static_cast<int>(w))},
+                            {"slot", door.slot},
+                            {"color", m.palette()[static_cast<size_t>(door.color)]},
+                            {"columns", {door.first_column, door.first_column + door.width - 1}},
+                            {"x_min", static_cast<float>(door.first_column)},
+                            {"x_max", static_cast<float>(door.first_column + door.width)},
+                            {"x_center", door.x_center()}});
     }
   }
-  j["rooms"] = {
-      {{"name", "bottom"}, {"rows", {1, 5}}, {"role", "start"}},
-      {{"name", "middle"}, {"rows", {7, 11}}},
-      {{"name", "top"}, {"rows", {13, 17}}, {"role", "goal"}},
-  };
-  j["start_region"] = box_json(cd::kStartRegion);
-  j["goal_region"] = box_json(cd::kGoalRegion);
-  j["dynamics"] = {{"dt", cd::kDt},
-                   {"damping", cd::kDamping},
-                   {"action_gain", cd::kActionGain},
-                   {"top_speed", cd::kTopSpeed},
-                   {"agent_radius", cd::kAgentRadius},
+  for (size_t k = 0; k <= m.walls().size(); ++k) {
+    const auto [first, last] = room_rows(m, k);
+    std::string name = m.region_at(1, first);  // "bottom room": "bottom", as the rooms are listed
+    if (name.ends_with(" room")) name.resize(name.size() - 5);
+    json room = {{"name", name}, {"rows", {first, last}}};
+    if (k == 0) room["role"] = "start";
+    if (k == m.walls().size()) room["role"] = "goal";
+    j["rooms"].push_back(room);
+  }
+  j["start_region"] = region_json(m.start());
+  j["goal_region"] = region_json(m.goal());
+  const maze::Physics& k = m.physics();
+  j["dynamics"] = {{"dt", k.dt},
+                   {"damping", k.damping},
+                   {"action_gain", k.action_gain},
+                   {"top_speed", m.top_speed()},
+                   {"agent_radius", k.radius},
                    {"action_bounds", {-1.0, 1.0}},
-                   {"update", "v' = 0.95 v + 0.1 clip(a); p' = p + v' dt; collisions resolved x then y"},
-                   {"success_radius", cd::kSuccessRadius},
-                   {"max_episode_steps", cd::kMaxEpisodeSteps}};
-  for (int route = 0; route < cd::kNumRoutes; ++route) {
-    const cd::Color a = cd::route_color_a(route), b = cd::route_color_b(route);
-    j["routes"].push_back({{"id", route},
-                           {"door_a", cd::color_name(a)},
-                           {"door_b", cd::color_name(b)},
-                           {"door_a_x", cd::door_with_color(cd::Wall::kA, a).x_center},
-                           {"door_b_x", cd::door_with_color(cd::Wall::kB, b).x_center}});
+                   {"update", fmt::format("v' = {:g} v + {:g} clip(a); p' = p + v' dt; collisions resolved x then y",
+                                          k.damping, k.action_gain)},
+                   {"success_radius", k.success_radius},
+                   {"max_episode_steps", k.max_steps}};
+  for (int route = 0; route < m.route_count(); ++route) {
+    const std::vector<int> slots = m.route_slots(route);
+    json r = {{"id", route}};
+    for (size_t w = 0; w < slots.size(); ++w) {
+      const maze::Door& door = m.walls()[w].doors[static_cast<size_t>(slots[w])];
+      const std::string key = "door_" + std::string(1, static_cast<char>('a' + w));
+      r[key] = m.palette()[static_cast<size_t>(door.color)];
+      r[key + "_x"] = door.x_center();
+    }
+    j["routes"].push_back(r);
   }
   return j;
 }
 
-json state_json(int step, const cd::State& s, bool collision, bool safe) {
+json state_json(const maze::Maze& m, int step, const maze::State& s, bool collision, bool safe) {
   return {{"step", step},
           {"x", s.x},
           {"y", s.y},
@@ -90,13 +115,13 @@ json state_json(int step, const cd::State& s, bool collision, bool safe) {
           {"vy", s.vy},
           {"collision", collision},
           {"safe", safe},
-          {"cell", {cd::cell_of(s.x), cd::cell_of(s.y)}},
-          {"region", cd::region_name(cd::region_of_cell(cd::cell_of(s.x), cd::cell_of(s.y)))},
-          {"wall_adjacent", cd::position_is_wall_adjacent(s.x, s.y)}};
+          {"cell", {m.cell_x(s.x), m.cell_y(s.y)}},
+          {"region", m.region_at(m.cell_x(s.x), m.cell_y(s.y))},
+          {"wall_adjacent", m.position_is_wall_adjacent(s.x, s.y)}};
 }
 
 struct StepOptions {
-  std::string state, action;
+  std::string state, action, map;
   int repeat = 1;
   bool json = false;
 };
@@ -107,18 +132,19 @@ void run_step(const StepOptions& o) {
   if (o.repeat < 1 || o.repeat > 1'000'000) {
     throw Error(fmt::format("--repeat must be between 1 and 1000000 (got {})", o.repeat));
   }
-  cd::State state{s[0], s[1], s[2], s[3]};
-  if (const auto problem = cd::state_problem(state)) throw Error(fmt::format("--state {} {}", o.state, *problem));
+  const maze::Maze m = map_from(o.map);
+  maze::State state{s[0], s[1], s[2], s[3]};
+  if (const auto problem = m.state_problem(state)) throw Error(fmt::format("--state {} {}", o.state, *problem));
   const bool clipped = a[0] < -1 || a[0] > 1 || a[1] < -1 || a[1] > 1;
-  const cd::Action action{a[0], a[1]};
+  const maze::Action action{a[0], a[1]};
   json states = json::array();
-  states.push_back(state_json(0, state, false, true));
+  states.push_back(state_json(m, 0, state, false, true));
   states.back().erase("collision");
   states.back().erase("safe");
   for (int k = 1; k <= o.repeat; ++k) {
-    const cd::StepResult r = cd::step(state, action);
+    const maze::StepResult r = m.step(state, action);
     state = r.next;
-    states.push_back(state_json(k, state, r.collision, r.safe));
+    states.push_back(state_json(m, k, state, r.collision, r.safe));
   }
   if (o.json) {
     print_json({{"action", {std::clamp(a[0], -1.0f, 1.0f), std::clamp(a[1], -1.0f, 1.0f)}},
@@ -187,22 +213,27 @@ void run_check_map(const std::string& path, bool as_json) {
 
 }  // namespace
 
-void print_map() {
+void print_map(const maze::Maze& m) {
   const bool color = use_color();
-  std::cout << render::to_ansi(render::maze_grid(), color) << render::map_legend(color);
+  std::cout << render::to_ansi(render::maze_grid(m), color) << render::map_legend(m, color);
 }
 
+void print_map() { print_map(maze::bundled_colordoor()); }
+
 void register_env_command(CLI::App& app) {
-  auto* env = app.add_subcommand("env", "The ColorDoor simulator: print the map, its geometry, or step it");
+  auto* env = app.add_subcommand("env", "The maze simulator (ColorDoor or --map): print the map, its geometry, or step it");
   auto json_flag = std::make_shared<bool>(false);
+  auto env_map = std::make_shared<std::string>();
   env->add_flag("--json", *json_flag, "Print the geometry as JSON instead of the map");
+  env->add_option("--map", *env_map, "Map file (docs/MAPS.md; default: the bundled ColorDoor)");
   env->require_subcommand(0, 1);
-  env->callback([env, json_flag] {
+  env->callback([env, json_flag, env_map] {
     if (!env->get_subcommands().empty()) return;
+    const maze::Maze m = map_from(*env_map);
     if (*json_flag) {
-      print_json(geometry_json());
+      print_json(geometry_json(m));
     } else {
-      print_map();
+      print_map(m);
     }
   });
 
@@ -211,6 +242,7 @@ void register_env_command(CLI::App& app) {
   step->add_option("--state", opts->state, "Start state x,y,vx,vy")->required();
   step->add_option("--action", opts->action, "Action ax,ay (clipped to [-1, 1])")->required();
   step->add_option("--repeat", opts->repeat, "How many times to apply the action")->capture_default_str();
+  step->add_option("--map", opts->map, "Map file (default: the bundled ColorDoor)");
   step->add_flag("--json", opts->json, "Machine-readable output");
   step->callback([opts] { run_step(*opts); });
 

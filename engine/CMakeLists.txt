@@ -1,9 +1,11 @@
-# engine: the ColorDoor simulator, the neural-net core, RNG and binary I/O.
+# engine: the maze simulator (map files, ColorDoor bundled), the neural-net core, RNG and binary I/O.
 # Knows nothing of terminals, GL or the command line.
 add_library(slgp_engine
   src/rng.cpp
   src/text.cpp
   src/maze.cpp
+  src/maze_simulator.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/bundled_maps.cpp
   src/parallel.cpp
   src/binary_io.cpp
   src/colordoor.cpp
@@ -30,6 +32,11 @@ add_library(slgp_engine
   src/planner/planner.cpp
   src/planner/episode.cpp
 )
+# The bundled map, compiled in from its file; editing the file re-runs CMake.
+set(SLGP_COLORDOOR_MAP_FILE "${PROJECT_SOURCE_DIR}/assets/maps/colordoor.map")
+file(READ "${SLGP_COLORDOOR_MAP_FILE}" SLGP_COLORDOOR_MAP)
+configure_file(src/bundled_maps.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/bundled_maps.cpp" @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${SLGP_COLORDOOR_MAP_FILE}")
 target_include_directories(slgp_engine PUBLIC include PRIVATE ${XXHASH_INCLUDE_DIR})
 target_link_libraries(slgp_engine PUBLIC slgp_options Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
   PRIVATE ${XXHASH_LIBRARY})

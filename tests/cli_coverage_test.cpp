@@ -80,7 +80,9 @@ TEST(CliCoverage, InterruptedTrainingResumesWhereItStopped) {
   EXPECT_EQ(stopped.exit_code, 1) << "no world model: an error, not an interrupt\n" << stopped.output;
   ASSERT_EQ(run_slgp("train-wm --run " + run + " --epochs 1 --decoder-epochs 1").exit_code, 0);
   const auto interrupted =
-      test::run_slgp_with_shell_prefix("timeout --preserve-status -s INT 4", "train-clf --run " + run + " --epochs 100000");
+      test::run_slgp_with_shell_prefix("timeout --preserve-status -s INT 4", "train-clf --run " + run +
+                                                                                " --epochs 100000 --patience 100000");
+  // (--patience: early stopping must not end it before the interrupt.)
   ASSERT_EQ(interrupted.exit_code, 130) << interrupted.output;
   // The message says what was kept and how to continue.
   const bool resumable = fs::exists(dir.path() / "clf/safety_classifier_training.ckpt");
@@ -105,6 +107,7 @@ TEST(CliCoverage, InterruptedPipelineKeepsFinishedPhasesAndResumes) {
       "{ '" + std::string(SLGP_SLGP_EXE) + "' reproduce --quick --seeds 1 --out " + out +
       " 2>&1 & pid=$!; for i in $(seq 1200); do [ -e '" + marker + "' ] && break; sleep 0.1; done; kill -INT $pid; "
       "wait $pid; }");
+  // (--patience: early stopping must not end it before the interrupt.)
   ASSERT_EQ(interrupted.exit_code, 130) << interrupted.output;
   EXPECT_NE(interrupted.output.find("interrupted"), std::string::npos) << interrupted.output;
   const auto resumed = run_slgp("reproduce --quick --seeds 1 --out " + out);

@@ -1,7 +1,10 @@
 // Map files (engine/maze.h, docs/MAPS.md): the bundled ColorDoor map
 // reproduces the compiled-in layout of colordoor.h cell for cell, and every
 // malformed map is refused with its line and the reason.
+#include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -18,10 +21,10 @@ namespace {
 
 namespace cd = colordoor;
 
-Maze bundled_colordoor() { return Maze::load(render::find_asset("maps/colordoor.map").string()); }
+Maze colordoor_from_file() { return Maze::load(render::find_asset("maps/colordoor.map").string()); }
 
 TEST(Maze, TheBundledColorDoorMapIsTheCompiledInLayout) {
-  const Maze m = bundled_colordoor();
+  const Maze m = colordoor_from_file();
   EXPECT_EQ(m.name(), "colordoor");
   ASSERT_EQ(m.width(), cd::kGridSize);
   ASSERT_EQ(m.height(), cd::kGridSize);
@@ -158,6 +161,136 @@ TEST(Maze, CheckMapCommandPrintsTheMapOrTheProblem) {
   std::ofstream(dir.file("bad.map")) << small_map("#######\n#.....#\n#.....#\n#######\n#.....#\n#.....#\n#######\n");
   test::expect_command({"env check-map '" + dir.file("bad.map") + "'", 1, "bad.map:10: this wall row has no door"});
   test::expect_command({"env check-map /nonexistent.map", 1, "cannot read the map"});
+}
+
+// The simulator's map is compiled in from the file, byte for byte.
+TEST(Maze, TheCompiledInMapIsTheFile) {
+  const Maze file = colordoor_from_file();
+  EXPECT_EQ(bundled_colordoor().hash(), file.hash());
+  std::ifstream in(render::find_asset("maps/colordoor.map"), std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(bundled_colordoor_text(), bytes);
+}
+
+Maze bundled_map(const std::string& name) { return Maze::load(render::find_asset("maps/" + name + ".map").string()); }
+
+// Route ids: ColorDoor's 3 · colour(A) + colour(B) from the map, and on every
+// bundled map one id per door combination, there and back.
+TEST(Maze, RouteIdsAreMixedRadixOverTheWallsDoorColours) {
+  const Maze& colordoor = bundled_colordoor();
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) {
+      const std::vector<int> slots = {a, b};
+      EXPECT_EQ(colordoor.route_id(slots),
+                cd::route_id(cd::door_at_slot(cd::Wall::kA, a).color, cd::door_at_slot(cd::Wall::kB, b).color));
+    }
+  }
+  for (const auto& [name, routes] : {std::pair{"colordoor", 9}, {"three-walls", 27}, {"four-doors", 16}}) {
+    const Maze m = bundled_map(name);
+    ASSERT_EQ(m.route_count(), routes) << name;
+    std::vector<bool> seen(static_cast<size_t>(routes), false);
+    for (int route = 0; route < routes; ++route) {
+      const std::vector<int> slots = m.route_slots(route);
+      ASSERT_EQ(slots.size(), m.walls().size());
+      EXPECT_EQ(m.route_id(slots), route) << name;
+      for (int slot : slots) EXPECT_GE(slot, 0) << name;
+      seen[static_cast<size_t>(route)] = true;
+    }
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), true), routes);
+  }
+}
+
+// A velocity-tracking controller through waypoints: below each door, through
+// it, then to the goal's centre. Returns the route the tracker saw, or -1.
+struct Walk {
+  int route = -1;
+  int collisions = 0;
+  bool reached = false;
+};
+Walk walk_route(const Maze& m, int route) {
+  const std::vector<int> slots = m.route_slots(route);
+  std::vector<std::pair<float, float>> waypoints;
+  for (size_t w = 0; w < slots.size(); ++w) {
+    const float x = m.walls()[w].doors[static_cast<size_t>(slots[w])].x_center();
+    const float row = static_cast<float>(m.walls()[w].row);
+    waypoints.push_back({x, row - 1.5f});
+    waypoints.push_back({x, row + 2.0f});
+  }
+  const float goal_x = 0.5f * (m.goal().x_min + m.goal().x_max), goal_y = 0.5f * (m.goal().y_min + m.goal().y_max);
+  waypoints.push_back({goal_x, goal_y});
+  State s{0.5f * (m.start().x_min + m.start().x_max), 0.5f * (m.start().y_min + m.start().y_max), 0, 0};
+  RouteTracker tracker(m);
+  Walk walk;
+  size_t next = 0;
+  for (int step = 0; step < m.physics().max_steps && !walk.reached; ++step) {
+    const auto [tx, ty] = waypoints[next];
+    const float vx = std::clamp(2.0f * (tx - s.x), -1.5f, 1.5f), vy = std::clamp(2.0f * (ty - s.y), -1.5f, 1.5f);
+    const Action a{(vx - m.physics().damping * s.vx) / m.physics().action_gain,
+                   (vy - m.physics().damping * s.vy) / m.physics().action_gain};
+    const StepResult r = m.step(s, a);
+    tracker.observe(s, r.next);
+    walk.collisions += r.collision;
+    s = r.next;
+    if (next + 1 < waypoints.size() && std::hypot(s.x - tx, s.y - ty) < 0.3f) ++next;
+    walk.reached = next + 1 == waypoints.size() && m.reached_goal(s, goal_x, goal_y);
+  }
+  walk.route = tracker.route();
+  return walk;
+}
+
+// A three-wall route end to end through the simulator and the route tracker:
+// every one of the 27 routes (and the 16 of four-doors) walks to the goal
+// without touching a wall and is recognised as the route it took.
+TEST(Maze, EveryRouteOfTheBundledMapsWalksToTheGoalAndIsTracked) {
+  for (const std::string name : {"three-walls", "four-doors"}) {
+    const Maze m = bundled_map(name);
+    for (int route = 0; route < m.route_count(); ++route) {
+      const Walk walk = walk_route(m, route);
+      EXPECT_TRUE(walk.reached) << name << " route " << route;
+      EXPECT_EQ(walk.route, route) << name;
+      EXPECT_EQ(walk.collisions, 0) << name << " route " << route;
+    }
+  }
+  // The tracker waits for every wall: two of three crossings are no route.
+  const Maze m = bundled_map("three-walls");
+  RouteTracker tracker(m);
+  tracker.observe({9.5f, 4.0f, 0, 0}, {9.5f, 6.0f, 0, 0});   // wall A, middle door
+  tracker.observe({9.5f, 9.0f, 0, 0}, {9.5f, 11.0f, 0, 0});  // wall B, middle door
+  EXPECT_EQ(tracker.last_slot(0), 1);
+  EXPECT_EQ(tracker.last_slot(2), -1);
+  EXPECT_EQ(tracker.route(), -1);
+}
+
+// The simulator's names and messages follow the map.
+TEST(Maze, RegionsAndProblemsFollowTheMap) {
+  const Maze m = bundled_map("three-walls");
+  EXPECT_EQ(m.region_at(5, 2), "bottom room");
+  EXPECT_EQ(m.region_at(5, 7), "room between walls A and B");
+  EXPECT_EQ(m.region_at(9, 10), "wall B doors");
+  EXPECT_EQ(m.region_at(5, 18), "top room");
+  EXPECT_EQ(m.region_at(0, 3), "wall");
+  EXPECT_EQ(bundled_colordoor().region_at(5, 9), "middle room");
+  EXPECT_NE(m.position_problem(30.0f, 3.0f).value_or("").find("[0, 19] x [0, 21]"), std::string::npos);
+  EXPECT_FALSE(m.position_problem(9.5f, 3.0f));
+}
+
+TEST(Maze, EnvPrintsAndStepsAnyMap) {
+  const std::string three = render::find_asset("maps/three-walls.map").string();
+  const std::string four = render::find_asset("maps/four-doors.map").string();
+  test::expect_commands({{"env --map '" + three + "'", 0, "GGGGGG######BBBBBB######RRRRRR"},
+                         {"env --map '" + three + "'", 0, "wall C (row 15)"},
+                         {"env --map '" + four + "'", 0, "YYYYYY####RRRRRR####GGGGGG####BBBBBB"},
+                         {"env --map '" + four + "' --json", 0, "\"door_b\": \"yellow\""},
+                         {"env step --map '" + three + "' --state 9.5,3,0,0 --action 0,1 --repeat 30", 0,
+                          "room between walls A and B"},
+                         {"env --map /nonexistent.map", 1, "cannot read the map"}});
+  const test::CommandResult r = test::run_slgp("env --map '" + three + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["routes"].size(), 27u);
+  EXPECT_EQ(j["height"], 21);
+  EXPECT_EQ(j["rooms"].size(), 4u);
+  EXPECT_EQ(j["routes"][26]["door_c"], "red");
 }
 
 }  // namespace

@@ -34,6 +34,8 @@ Ink ink_of(render::MapInk ink) {
     case render::MapInk::kGreenDoor: return Ink::kGreen;
     case render::MapInk::kBlueDoor: return Ink::kBlue;
     case render::MapInk::kRedDoor: return Ink::kRed;
+    case render::MapInk::kYellowDoor: return Ink::kGoal;  // the explorer draws ColorDoor only (issue 18)
+    case render::MapInk::kOtherDoor: return Ink::kPath;
     case render::MapInk::kStartRegion: return Ink::kStartRegion;
     case render::MapInk::kGoalRegion: return Ink::kGoalRegion;
     case render::MapInk::kAgent: return Ink::kAgent;

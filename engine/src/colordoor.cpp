@@ -3,69 +3,77 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <vector>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "slgp/engine/error.h"
 
 namespace slgp::colordoor {
 namespace {
 
-// Door colours by slot (left to right) for each wall (SPEC §2).
-constexpr std::array<std::array<Color, 3>, 2> kSlotColors = {{
-    {Color::kGreen, Color::kBlue, Color::kRed},  // wall A
-    {Color::kRed, Color::kGreen, Color::kBlue},  // wall B
-}};
+const maze::Maze& map() { return maze::bundled_colordoor(); }
+
+// What this header's constants say, against the bundled map: a map edited
+// away from them would leave the modules that still read the constants on a
+// different maze from the simulator, so the first use refuses it.
+void check_constants(const maze::Maze& m) {
+  std::vector<std::string> differences;
+  auto expect = [&](bool same, const std::string& what) {
+    if (!same) differences.push_back(what);
+  };
+  expect(m.width() == kGridSize && m.height() == kGridSize, "the grid is not 19 x 19");
+  expect(m.walls().size() == 2, "the map does not have two walls");
+  if (m.walls().size() == 2) {
+    expect(m.walls()[0].row == kWallARow && m.walls()[1].row == kWallBRow, "the walls are not in rows 6 and 12");
+    for (const maze::Wall& wall : m.walls()) {
+      expect(wall.doors.size() == kNumDoorsPerWall, "a wall does not have three doors");
+      for (const maze::Door& door : wall.doors) {
+        expect(door.width == kDoorWidth && door.slot < kNumDoorsPerWall &&
+                   door.first_column == kDoorFirstColumn[static_cast<size_t>(std::min(door.slot, 2))],
+               "a door is not three cells wide at columns 2, 8 or 14");
+      }
+    }
+  }
+  expect(m.palette().size() == kColors.size(), "the palette is not green, blue, red");
+  for (size_t c = 0; c < std::min(m.palette().size(), kColors.size()); ++c) {
+    expect(m.palette()[c] == color_name(kColors[c]), "the palette is not green, blue, red");
+  }
+  const maze::Physics& k = m.physics();
+  expect(k.dt == kDt && k.damping == kDamping && k.action_gain == kActionGain && k.radius == kAgentRadius &&
+             k.success_radius == kSuccessRadius && k.max_steps == kMaxEpisodeSteps,
+         "the physics constants differ");
+  auto same_box = [](const maze::Region& r, const Box& b) {
+    return r.x_min == b.x_min && r.x_max == b.x_max && r.y_min == b.y_min && r.y_max == b.y_max;
+  };
+  expect(same_box(m.start(), kStartRegion) && same_box(m.goal(), kGoalRegion), "the start or goal region differs");
+  if (!differences.empty()) {
+    throw Error(fmt::format("the bundled map assets/maps/colordoor.map no longer matches ColorDoor's constants in "
+                            "colordoor.h ({}); restore the map, or give a different layout its own map file",
+                            fmt::join(differences, "; ")));
+  }
+}
 
 struct Tables {
-  std::array<std::array<bool, kGridSize>, kGridSize> wall{};           // [i][j]
-  std::array<std::array<bool, kGridSize>, kGridSize> wall_adjacent{};  // [i][j]
   std::array<std::array<Door, 3>, 2> doors{};
 
-  Tables() {
+  explicit Tables(const maze::Maze& m) {
+    check_constants(m);
     for (int w = 0; w < 2; ++w) {
-      for (int slot = 0; slot < 3; ++slot) {
-        const int first = kDoorFirstColumn[slot];
-        doors[w][slot] = Door{static_cast<Wall>(w), kSlotColors[w][slot], first,
-                              static_cast<float>(first), static_cast<float>(first + kDoorWidth),
-                              first + 0.5f * kDoorWidth};
-      }
-    }
-    for (int i = 0; i < kGridSize; ++i) {
-      for (int j = 0; j < kGridSize; ++j) {
-        const bool border = i == 0 || j == 0 || i == kGridSize - 1 || j == kGridSize - 1;
-        bool interior = false;
-        if (j == kWallARow || j == kWallBRow) {
-          interior = true;
-          for (int first : kDoorFirstColumn) {
-            if (i >= first && i < first + kDoorWidth) interior = false;
-          }
-        }
-        wall[i][j] = border || interior;
-      }
-    }
-    for (int i = 0; i < kGridSize; ++i) {
-      for (int j = 0; j < kGridSize; ++j) {
-        if (wall[i][j]) continue;
-        bool adjacent = false;
-        for (int di = -1; di <= 1; ++di) {
-          for (int dj = -1; dj <= 1; ++dj) {
-            const int ni = i + di, nj = j + dj;
-            if (ni < 0 || nj < 0 || ni >= kGridSize || nj >= kGridSize) continue;
-            adjacent = adjacent || wall[ni][nj];
-          }
-        }
-        wall_adjacent[i][j] = adjacent;
+      for (const maze::Door& d : m.walls()[static_cast<size_t>(w)].doors) {
+        doors[w][d.slot] = Door{static_cast<Wall>(w), static_cast<Color>(d.color), d.first_column,
+                                static_cast<float>(d.first_column), static_cast<float>(d.first_column + d.width),
+                                d.x_center()};
       }
     }
   }
 };
 
 const Tables& tables() {
-  static const Tables instance;
+  static const Tables instance(map());
   return instance;
 }
-
-float clip_action(float a) { return std::clamp(a, -1.0f, 1.0f); }
-
-// One axis of motion against the wall cells: returns whether the move was blocked.
-inline bool blocked(float x, float y) { return disc_overlaps_wall(x, y); }
 
 }  // namespace
 
@@ -101,11 +109,8 @@ const Door& door_with_color(Wall wall, Color color) {
 }
 
 int door_slot_at_x(float x) {
-  for (int slot = 0; slot < 3; ++slot) {
-    const float lo = static_cast<float>(kDoorFirstColumn[slot]);
-    if (x >= lo && x < lo + kDoorWidth) return slot;
-  }
-  return -1;
+  tables();  // the constants' check
+  return map().door_slot_at_x(0, x);  // both walls have their doors in the same columns
 }
 
 int route_id(Color door_a, Color door_b) { return 3 * static_cast<int>(door_a) + static_cast<int>(door_b); }
@@ -136,15 +141,9 @@ std::string_view region_name(Region region) {
   return "?";
 }
 
-bool is_wall_cell(int i, int j) {
-  if (i < 0 || j < 0 || i >= kGridSize || j >= kGridSize) return true;
-  return tables().wall[i][j];
-}
+bool is_wall_cell(int i, int j) { return map().is_wall_cell(i, j); }
 
-bool is_wall_adjacent_cell(int i, int j) {
-  if (i < 0 || j < 0 || i >= kGridSize || j >= kGridSize) return false;
-  return tables().wall_adjacent[i][j];
-}
+bool is_wall_adjacent_cell(int i, int j) { return map().is_wall_adjacent_cell(i, j); }
 
 Region region_of_cell(int i, int j) {
   if (is_wall_cell(i, j)) return Region::kWall;
@@ -155,94 +154,26 @@ Region region_of_cell(int i, int j) {
   return Region::kTopRoom;
 }
 
-int cell_of(float coordinate) {
-  // Clamped as a float first: converting an out-of-range float to int is undefined.
-  if (!(coordinate >= 0.0f)) return 0;
-  if (coordinate >= static_cast<float>(kGridSize - 1)) return kGridSize - 1;
-  return static_cast<int>(std::floor(coordinate));
-}
+int cell_of(float coordinate) { return map().cell_x(coordinate); }
 
-std::optional<std::string> position_problem(float x, float y) {
-  if (!std::isfinite(x) || !std::isfinite(y)) return "is not a finite position";
-  const float size = static_cast<float>(kGridSize);
-  if (x < 0 || x > size || y < 0 || y > size) return "is outside the maze [0, 19] x [0, 19]";
-  if (disc_overlaps_wall(x, y)) return "is not free: the agent disc (radius 0.2) overlaps a wall cell";
-  return std::nullopt;
-}
+std::optional<std::string> position_problem(float x, float y) { return map().position_problem(x, y); }
 
-std::optional<std::string> state_problem(const State& s) {
-  if (auto problem = position_problem(s.x, s.y)) return problem;
-  constexpr float kTolerance = 1e-3f;
-  if (!(std::abs(s.vx) <= kTopSpeed + kTolerance) || !(std::abs(s.vy) <= kTopSpeed + kTolerance)) {
-    return "moves faster than the top speed of 2 cells/s on an axis (|vx|, |vy| <= 2)";
-  }
-  return std::nullopt;
-}
+std::optional<std::string> state_problem(const State& s) { return map().state_problem(s); }
 
-bool position_is_wall_adjacent(float x, float y) { return is_wall_adjacent_cell(cell_of(x), cell_of(y)); }
+bool position_is_wall_adjacent(float x, float y) { return map().position_is_wall_adjacent(x, y); }
 
-bool disc_overlaps_wall(float x, float y) {
-  const Tables& t = tables();
-  const int i0 = cell_of(x - kAgentRadius), i1 = cell_of(x + kAgentRadius);
-  const int j0 = cell_of(y - kAgentRadius), j1 = cell_of(y + kAgentRadius);
-  constexpr float r2 = kAgentRadius * kAgentRadius;
-  for (int i = i0; i <= i1; ++i) {
-    for (int j = j0; j <= j1; ++j) {
-      if (!t.wall[i][j]) continue;
-      // Distance from the centre to the closest point of the cell's square.
-      const float dx = x - std::clamp(x, static_cast<float>(i), static_cast<float>(i + 1));
-      const float dy = y - std::clamp(y, static_cast<float>(j), static_cast<float>(j + 1));
-      if (dx * dx + dy * dy < r2) return true;
-    }
-  }
-  return false;
-}
+bool disc_overlaps_wall(float x, float y) { return map().disc_overlaps_wall(x, y); }
 
-StepResult step(const State& state, const Action& action) {
-  StepResult result;
-  State& next = result.next;
-  next.vx = kDamping * state.vx + kActionGain * clip_action(action.ax);
-  next.vy = kDamping * state.vy + kActionGain * clip_action(action.ay);
-  next.x = state.x + next.vx * kDt;
-  next.y = state.y;
-  if (blocked(next.x, next.y)) {
-    next.x = state.x;
-    next.vx = 0.0f;
-    result.collision = true;
-  }
-  next.y = state.y + next.vy * kDt;
-  if (blocked(next.x, next.y)) {
-    next.y = state.y;
-    next.vy = 0.0f;
-    result.collision = true;
-  }
-  result.safe = !result.collision && !position_is_wall_adjacent(next.x, next.y);
-  return result;
-}
+StepResult step(const State& state, const Action& action) { return map().step(state, action); }
 
 void step_batch(BatchState states, std::span<const float> ax, std::span<const float> ay,
                 std::span<uint8_t> collision, std::span<uint8_t> safe) {
-  const size_t n = states.x.size();
-  assert(states.y.size() == n && states.vx.size() == n && states.vy.size() == n);
-  assert(ax.size() == n && ay.size() == n && collision.size() == n && safe.size() == n);
-  for (size_t k = 0; k < n; ++k) {
-    const StepResult r = step({states.x[k], states.y[k], states.vx[k], states.vy[k]}, {ax[k], ay[k]});
-    states.x[k] = r.next.x;
-    states.y[k] = r.next.y;
-    states.vx[k] = r.next.vx;
-    states.vy[k] = r.next.vy;
-    collision[k] = r.collision;
-    safe[k] = r.safe;
-  }
+  map().step_batch(states, ax, ay, collision, safe);
 }
 
-bool reached_goal(const State& state, float goal_x, float goal_y) {
-  return goal_distance(state, goal_x, goal_y) < kSuccessRadius;
-}
+bool reached_goal(const State& state, float goal_x, float goal_y) { return map().reached_goal(state, goal_x, goal_y); }
 
-float goal_distance(const State& state, float goal_x, float goal_y) {
-  return std::hypot(state.x - goal_x, state.y - goal_y);
-}
+float goal_distance(const State& state, float goal_x, float goal_y) { return maze::Maze::goal_distance(state, goal_x, goal_y); }
 
 void RouteTracker::reset() { last_slot_ = {-1, -1}; }
 

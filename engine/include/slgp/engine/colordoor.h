@@ -3,6 +3,12 @@
 // with damped velocity dynamics and axis-by-axis collision resolution. This is
 // the ground truth for data, safety labels and evaluation. It knows nothing of
 // learned models or rendering.
+//
+// The layout and physics come from the bundled map (maze::bundled_colordoor(),
+// assets/maps/colordoor.map): every function here asks that Maze. This header
+// is the fixed-layout view of it (two walls, three doors each, the Color and
+// Wall enums, the constants below) for the modules not yet moved onto Maze
+// (issue 18); the first use checks that the map still agrees with the constants.
 #pragma once
 
 #include <array>
@@ -11,6 +17,8 @@
 #include <span>
 #include <string>
 #include <string_view>
+
+#include "slgp/engine/maze.h"
 
 namespace slgp::colordoor {
 
@@ -76,9 +84,7 @@ bool position_is_wall_adjacent(float x, float y);
 // True when a disc of kAgentRadius at (x, y) overlaps a wall cell.
 bool disc_overlaps_wall(float x, float y);
 
-struct State {
-  float x = 0, y = 0, vx = 0, vy = 0;
-};
+using State = maze::State;
 
 // Why (x, y) is not a place for the agent — not finite, outside the maze, or
 // the disc overlaps a wall — or nothing when it is free.
@@ -86,15 +92,8 @@ std::optional<std::string> position_problem(float x, float y);
 // As position_problem, and a speed above kTopSpeed on either axis (no state the
 // dynamics reach moves faster).
 std::optional<std::string> state_problem(const State& state);
-struct Action {
-  float ax = 0, ay = 0;
-};
-
-struct StepResult {
-  State next;
-  bool collision = false;  // a collision had to be resolved this step
-  bool safe = true;        // safety label y: no collision and next cell not wall-adjacent
-};
+using Action = maze::Action;
+using StepResult = maze::StepResult;
 
 // One step of the dynamics: a clipped to [-1,1]^2; v' = 0.95 v + 0.1 a;
 // p' = p + v' dt, resolved axis by axis (x first, then y): a blocked component
@@ -103,9 +102,7 @@ StepResult step(const State& state, const Action& action);
 
 // The same step for many agents at once, structure of arrays. Every span has
 // the same length n; `collision` and `safe` receive 0/1.
-struct BatchState {
-  std::span<float> x, y, vx, vy;
-};
+using BatchState = maze::BatchState;
 void step_batch(BatchState states, std::span<const float> ax, std::span<const float> ay,
                 std::span<uint8_t> collision, std::span<uint8_t> safe);
 
