@@ -7,6 +7,7 @@ add_executable(slgp
   env_command.cpp
   collect_command.cpp
   data_command.cpp
+  map_option.cpp
   train_commands.cpp
   plan_commands.cpp
   model_options.cpp

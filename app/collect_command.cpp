@@ -7,6 +7,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "resource_budget.h"
+#include "map_option.h"
 #include "run_folder.h"
 #include "slgp/data/collect.h"
 #include "slgp/data/dataset_info.h"
@@ -16,7 +17,7 @@ namespace {
 
 struct CollectOptions {
   data::CollectConfig config;
-  std::string out, run;
+  std::string out, run, map;
   bool json = false;
 };
 
@@ -26,24 +27,28 @@ void run_collect(const CollectOptions& o) {
   check_memory(fmt::format("--transitions {}", o.config.transitions), 50.0 * static_cast<double>(o.config.transitions));
   const auto start = std::chrono::steady_clock::now();
   ProgressBar bar("collect", "transitions");
-  const data::Dataset dataset = data::collect(o.config, bar.callback(), &interrupt_token());
+  const maze::Maze maze = load_map(o.map);
+  const data::Dataset dataset = data::collect(maze, o.config, bar.callback(), &interrupt_token());
   bar.finish();
   const auto collected = std::chrono::steady_clock::now();
   data::save_dataset(out, dataset);
   const auto written = std::chrono::steady_clock::now();
   const double collect_s = std::chrono::duration<double>(collected - start).count();
   const double write_s = std::chrono::duration<double>(written - collected).count();
-  const data::DatasetInfo info = data::summarize(dataset);
+  const data::DatasetInfo info = data::summarize(dataset, maze);
   if (o.json) {
     nlohmann::ordered_json j = to_json(info, dataset.config);
     j["file"] = out;
+    j["map"] = {{"name", dataset.map.name}, {"hash", fmt::format("xxh3:{:016x}", dataset.map.hash)}};
     j["collect_seconds"] = collect_s;
     j["write_seconds"] = write_s;
     print_json(j);
     return;
   }
-  fmt::print("collected {} transitions ({} episodes; {} train, {} validation) in {:.2f} s, wrote {} in {:.2f} s\n",
-             info.count, info.episode_count, info.train_count, info.validation_count, collect_s, out, write_s);
+  fmt::print("collected {} transitions ({} episodes; {} train, {} validation) on the map {} in {:.2f} s, wrote {} in "
+             "{:.2f} s\n",
+             info.count, info.episode_count, info.train_count, info.validation_count, data::describe(dataset.map),
+             collect_s, out, write_s);
   fmt::print("unsafe {:.2f}%, collision steps {:.2f}%\n", 100 * info.unsafe_fraction, 100 * info.collision_fraction);
 }
 
@@ -66,6 +71,7 @@ void register_collect_command(CLI::App& app) {
   cmd->add_option("--validation-fraction", c.validation_fraction, "Share of episodes held out for validation")
       ->capture_default_str();
   cmd->add_option("--threads", c.threads, "Worker threads (the data do not depend on it)")->capture_default_str();
+  add_map_option(cmd, o->map);
   cmd->add_flag("--json", o->json, "Machine-readable summary");
   add_max_memory_option(cmd);
   cmd->callback([o] { run_collect(*o); });

@@ -16,6 +16,7 @@
 #include "run_folder.h"
 #include "slgp/data/dataset.h"
 #include "slgp/engine/error.h"
+#include "slgp/engine/models/model_map.h"
 #include "slgp/engine/models/action_decoder.h"
 #include "slgp/engine/models/safety_classifier.h"
 #include "slgp/engine/models/train_world_model.h"
@@ -195,7 +196,15 @@ void run_train_clf(const TrainClfOptions& o) {
   config.class_weighting = !o.no_class_weighting;
   const data::Dataset dataset = data::load_dataset(data_path);
   const models::TransitionView view = data::view(dataset);
-  models::WorldModel world_model = models::WorldModel::load_file(wm_dir + "/world_model.ckpt");
+  const std::string wm_path = wm_dir + "/world_model.ckpt";
+  models::WorldModel world_model = models::WorldModel::load_file(wm_path);
+  // The world model encodes these data: both must come from one map.
+  if (const auto problem = models::model_map_problem(nn::load_checkpoint(wm_path, models::kWorldModelKind), wm_path,
+                                                     dataset.map.name, dataset.map.hash)) {
+    throw Error(fmt::format("{}, and the dataset {} was collected on '{}': train the world model on this dataset "
+                            "first (`slgp train-wm --data {}`)",
+                            *problem, data_path, dataset.map.name, data_path));
+  }
   if (!o.json) {
     fmt::print("training the safety classifier on {} re-encoded through {} into {}\n", data_path, wm_dir, out);
   }

@@ -16,6 +16,7 @@ add_library(slgp_engine
   src/nn/data_parallel.cpp
   src/nn/checkpoint.cpp
   src/models/normalizer.cpp
+  src/models/model_map.cpp
   src/models/world_model.cpp
   src/models/training_loop.cpp
   src/models/train_world_model.cpp

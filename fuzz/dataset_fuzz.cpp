@@ -18,7 +18,7 @@ namespace {
 
 using namespace slgp;
 
-constexpr size_t kHeaderBytes = 64;
+constexpr size_t kHeaderBytes = 104;  // version 2: 64 bytes of version 1, the map hash and a 32-byte name
 constexpr size_t kBytesPerTransition = 4 * (4 + 2 + 4) + 1 + 1 + 4;
 constexpr size_t kCountOffset = 20;
 

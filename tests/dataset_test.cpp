@@ -10,7 +10,9 @@
 #include "slgp/data/dataset.h"
 #include "slgp/data/dataset_info.h"
 #include "slgp/engine/colordoor.h"
+#include "slgp/engine/binary_io.h"
 #include "slgp/engine/error.h"
+#include "slgp/render/assets.h"
 #include "test_util.h"
 
 namespace slgp::data {
@@ -180,6 +182,33 @@ TEST_F(DamagedFile, TrailingBytes) {
 TEST_F(DamagedFile, Empty) {
   write_bytes(path_, "");
   EXPECT_NE(error_of(path_).find("not an SLGP dataset"), std::string::npos) << error_of(path_);
+}
+
+// Version 2 records the map; a version-1 file (no map fields: 40 bytes fewer
+// after the collection parameters) is read as collected on the bundled
+// ColorDoor, the only maze when it was written.
+TEST_F(DamagedFile, TheMapIsRecordedAndVersionOneFilesAreColorDoor) {
+  const Dataset v2 = load_dataset(path_);
+  EXPECT_EQ(v2.map, bundled_map_id());
+  const maze::Maze three = maze::Maze::load(render::find_asset("maps/three-walls.map").string());
+  CollectConfig c = small_config();
+  c.transitions = 300;
+  const Dataset on_three = collect(three, c);
+  EXPECT_EQ(on_three.map.name, "three-walls");
+  save_dataset(dir_.file("three.bin"), on_three);
+  EXPECT_EQ(load_dataset(dir_.file("three.bin")).map, on_three.map);
+  EXPECT_EQ(provenance(on_three)["map"]["name"], "three-walls");
+
+  constexpr size_t kMapFieldsAt = 8 + 4 * 3 + 8 * 4 + 4 * 3, kMapFieldsBytes = 8 + 32;
+  std::string v1 = bytes_.substr(0, kMapFieldsAt) + bytes_.substr(kMapFieldsAt + kMapFieldsBytes);
+  v1[8] = 1;
+  v1.resize(v1.size() - sizeof(uint64_t));
+  const uint64_t checksum = checksum64(v1.data(), v1.size());
+  v1.append(reinterpret_cast<const char*>(&checksum), sizeof(checksum));
+  write_bytes(path_, v1);
+  const Dataset old = load_dataset(path_);
+  EXPECT_EQ(old.map, bundled_map_id());
+  expect_same(old, v2);
 }
 
 TEST(Aggregate, PlannerStepsJoinTrainAndValidationInLayout) {

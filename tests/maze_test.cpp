@@ -293,5 +293,30 @@ TEST(Maze, EnvPrintsAndStepsAnyMap) {
   EXPECT_EQ(j["routes"][26]["door_c"], "red");
 }
 
+// A dataset and the models trained on it belong to their map: data info asks
+// for it, and a ColorDoor planner or a ColorDoor world model refuses them.
+TEST(Maze, DataAndModelsKeepTheirMap) {
+  test::TempDir dir;
+  const std::string three = render::find_asset("maps/three-walls.map").string();
+  const std::string run = "'" + dir.file("three") + "'";
+  const test::CommandResult collected =
+      test::run_slgp("collect --transitions 4000 --seed 2 --map '" + three + "' --run " + run + " --json");
+  ASSERT_EQ(collected.exit_code, 0) << collected.output;
+  EXPECT_EQ(nlohmann::json::parse(collected.output)["map"]["name"], "three-walls");
+  test::expect_commands({
+      {"data info --run " + run, 1, "belongs to the map 'three-walls'"},
+      {"data info --run " + run + " --map '" + three + "'", 0, "room between walls A and B"},
+      {"data info --run " + run + " --map '" + render::find_asset("maps/four-doors.map").string() + "'", 1,
+       "not 'four-doors'"},
+      {"train-wm --run " + run + " --epochs 1 --decoder-epochs 1", 0, ""},
+      // The bundled ColorDoor world model cannot encode three-walls data.
+      {"train-clf --run " + run + " --wm '" + render::find_asset("models/wm/world_model.ckpt").parent_path().string() + "' --epochs 1", 1,
+       "was trained on the map 'colordoor'"},
+      {"train-clf --run " + run + " --epochs 1", 0, ""},
+      // Planning runs on the bundled ColorDoor: three-walls models are refused.
+      {"plan --run " + run + " --uncalibrated", 1, "was trained on the map 'three-walls'"},
+  });
+}
+
 }  // namespace
 }  // namespace slgp::maze

@@ -22,6 +22,7 @@ Dataset aggregate_planner_steps(const Dataset& base, const calibration::PlannerS
 
   Dataset out;
   out.config = base.config;
+  out.map = base.map;  // the planner ran on the base data's map
   out.resize(base.size() + static_cast<int64_t>(n));
   int64_t row = 0;
   auto copy_base = [&](int64_t i) {

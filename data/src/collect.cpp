@@ -7,15 +7,12 @@
 
 #include <fmt/format.h>
 
-#include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/parallel.h"
 #include "slgp/engine/rng.h"
 
 namespace slgp::data {
 namespace {
-
-namespace cd = colordoor;
 
 void validate(const CollectConfig& c) {
   if (c.transitions <= 0) throw Error(fmt::format("--transitions must be positive (got {})", c.transitions));
@@ -32,14 +29,14 @@ void validate(const CollectConfig& c) {
   if (c.threads <= 0) throw Error(fmt::format("--threads must be positive (got {})", c.threads));
 }
 
-cd::State random_free_state(Rng& rng) {
-  cd::State s;
+maze::State random_free_state(const maze::Maze& m, Rng& rng) {
+  maze::State s;
   do {
-    s.x = rng.uniform(0.0f, static_cast<float>(cd::kGridSize));
-    s.y = rng.uniform(0.0f, static_cast<float>(cd::kGridSize));
-  } while (cd::disc_overlaps_wall(s.x, s.y));
+    s.x = rng.uniform(0.0f, static_cast<float>(m.width()));
+    s.y = rng.uniform(0.0f, static_cast<float>(m.height()));
+  } while (m.disc_overlaps_wall(s.x, s.y));
   // Uniform in the disc of radius top speed.
-  const float speed = cd::kTopSpeed * std::sqrt(rng.uniform_float());
+  const float speed = m.top_speed() * std::sqrt(rng.uniform_float());
   const float angle = rng.uniform(0.0f, 2.0f * static_cast<float>(M_PI));
   s.vx = speed * std::cos(angle);
   s.vy = speed * std::sin(angle);
@@ -47,11 +44,12 @@ cd::State random_free_state(Rng& rng) {
 }
 
 // Fills transitions [begin, begin + length) with episode `e`.
-void collect_episode(const CollectConfig& config, int64_t e, int64_t begin, int64_t length, Dataset& d) {
+void collect_episode(const maze::Maze& m, const CollectConfig& config, int64_t e, int64_t begin, int64_t length,
+                     Dataset& d) {
   Rng rng = Rng::stream(config.seed, static_cast<uint64_t>(e));
   const float rho = config.action_correlation;
   const float innovation = config.action_scale * std::sqrt(1.0f - rho * rho);
-  cd::State s = random_free_state(rng);
+  maze::State s = random_free_state(m, rng);
   float ax = config.action_scale * rng.normal();
   float ay = config.action_scale * rng.normal();
   for (int64_t t = 0; t < length; ++t) {
@@ -59,8 +57,8 @@ void collect_episode(const CollectConfig& config, int64_t e, int64_t begin, int6
       ax = rho * ax + innovation * rng.normal();
       ay = rho * ay + innovation * rng.normal();
     }
-    const cd::Action a{std::clamp(ax, -1.0f, 1.0f), std::clamp(ay, -1.0f, 1.0f)};
-    const cd::StepResult r = cd::step(s, a);
+    const maze::Action a{std::clamp(ax, -1.0f, 1.0f), std::clamp(ay, -1.0f, 1.0f)};
+    const maze::StepResult r = m.step(s, a);
     const size_t k = static_cast<size_t>(begin + t);
     float* st = &d.state[k * 4];
     st[0] = s.x, st[1] = s.y, st[2] = s.vx, st[3] = s.vy;
@@ -78,9 +76,15 @@ void collect_episode(const CollectConfig& config, int64_t e, int64_t begin, int6
 }  // namespace
 
 Dataset collect(const CollectConfig& config, const ProgressFn& progress, const CancelToken* cancel) {
+  return collect(maze::bundled_colordoor(), config, progress, cancel);
+}
+
+Dataset collect(const maze::Maze& maze, const CollectConfig& config, const ProgressFn& progress,
+                const CancelToken* cancel) {
   validate(config);
   Dataset d;
   d.config = config;
+  d.map = {maze.name(), maze.hash()};
   d.resize(config.transitions);
   const int64_t length = config.episode_length;
   d.episode_count = (config.transitions + length - 1) / length;
@@ -99,7 +103,7 @@ Dataset collect(const CollectConfig& config, const ProgressFn& progress, const C
     for (int64_t e = first; e < last; ++e) {
       const int64_t begin = e * length;
       const int64_t n = std::min(length, config.transitions - begin);
-      collect_episode(config, e, begin, n, d);
+      collect_episode(maze, config, e, begin, n, d);
       done_transitions.fetch_add(n, std::memory_order_relaxed);
     }
     if (worker == 0 && progress) progress(done_transitions.load(), config.transitions);

@@ -9,13 +9,16 @@
 #include "slgp/engine/binary_io.h"
 #include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
+#include "slgp/engine/maze.h"
 
 namespace slgp::data {
 namespace {
 
 constexpr uint32_t kStateDim = colordoor::kStateDim;
 constexpr uint32_t kActionDim = colordoor::kActionDim;
-constexpr size_t kHeaderBytes = 8 + 4 * 3 + 8 * 4 + 4 * 3;
+constexpr size_t kMapNameBytes = 32;
+constexpr size_t kHeaderBytesV1 = 8 + 4 * 3 + 8 * 4 + 4 * 3;
+constexpr size_t kHeaderBytes = kHeaderBytesV1 + 8 + kMapNameBytes;
 constexpr size_t kBytesPerTransition =
     sizeof(float) * (2 * kStateDim + kActionDim) + 2 * sizeof(uint8_t) + sizeof(uint32_t);
 
@@ -55,6 +58,10 @@ void save_dataset(const std::string& path, const Dataset& d) {
   put(static_cast<uint32_t>(d.config.episode_length));
   put(d.config.action_correlation);
   put(d.config.action_scale);
+  put(d.map.hash);
+  char name[kMapNameBytes] = {};
+  std::memcpy(name, d.map.name.data(), std::min(d.map.name.size(), kMapNameBytes - 1));
+  header.insert(header.end(), name, name + kMapNameBytes);
 
   // Checksum the bytes in file order without building the file in memory.
   StreamingChecksum hash;
@@ -87,7 +94,7 @@ Dataset load_dataset(const std::string& path) {
   char magic[8];
   in.read_bytes(magic, 8);
   const auto version = in.read<uint32_t>();
-  if (version != kDatasetVersion) {
+  if (version != kDatasetVersion && version != 1) {
     in.fail(fmt::format("format version {} but this build reads version {}: {}", version, kDatasetVersion,
                         version < kDatasetVersion ? "re-collect it with `slgp collect`"
                                                   : "it was written by a newer build of slgp"));
@@ -107,12 +114,21 @@ Dataset load_dataset(const std::string& path) {
   d.config.action_correlation = in.read<float>();
   d.config.action_scale = in.read<float>();
   d.config.transitions = static_cast<int64_t>(count);
+  const size_t header_bytes = version == 1 ? kHeaderBytesV1 : kHeaderBytes;
+  if (version == 1) {
+    d.map = bundled_map_id();
+  } else {
+    d.map.hash = in.read<uint64_t>();
+    char name[kMapNameBytes];
+    in.read_bytes(name, kMapNameBytes);
+    d.map.name.assign(name, strnlen(name, kMapNameBytes));
+  }
 
   if (count > (in.size() / kBytesPerTransition) + 1) {
     in.fail(fmt::format("truncated: the header promises {} transitions ({} bytes) but the file has {} bytes",
-                        count, kHeaderBytes + count * kBytesPerTransition + 8, in.size()));
+                        count, header_bytes + count * kBytesPerTransition + 8, in.size()));
   }
-  const size_t expected = kHeaderBytes + count * kBytesPerTransition + sizeof(uint64_t);
+  const size_t expected = header_bytes + count * kBytesPerTransition + sizeof(uint64_t);
   if (in.size() < expected) {
     in.fail(fmt::format("truncated: expected {} bytes for {} transitions but the file has {}; "
                         "re-collect it with `slgp collect`",
@@ -157,6 +173,10 @@ models::TransitionView view(const Dataset& d) {
           .train_count = d.train_count};
 }
 
+MapId bundled_map_id() { return {maze::bundled_colordoor().name(), maze::bundled_colordoor().hash()}; }
+
+std::string describe(const MapId& map) { return fmt::format("'{}' (xxh3:{:016x})", map.name, map.hash); }
+
 nlohmann::json provenance(const Dataset& d) {
   StreamingChecksum hash;
   hash.update(d.state.data(), d.state.size() * sizeof(float));
@@ -167,6 +187,7 @@ nlohmann::json provenance(const Dataset& d) {
           {"episode_length", d.config.episode_length},
           {"action_correlation", d.config.action_correlation},
           {"action_scale", d.config.action_scale},
+          {"map", {{"name", d.map.name}, {"hash", fmt::format("xxh3:{:016x}", d.map.hash)}}},
           {"checksum", fmt::format("{:016x}", hash.digest())}};
 }
 

@@ -3,48 +3,47 @@
 #include <algorithm>
 #include <cmath>
 
-#include "slgp/engine/colordoor.h"
+#include "slgp/engine/maze.h"
 
 namespace slgp::data {
-namespace {
 
-namespace cd = colordoor;
+DatasetInfo summarize(const Dataset& d) { return summarize(d, maze::bundled_colordoor()); }
 
-constexpr std::array<cd::Region, 5> kReportedRegions = {cd::Region::kBottomRoom, cd::Region::kMiddleRoom,
-                                                        cd::Region::kTopRoom, cd::Region::kDoorA,
-                                                        cd::Region::kDoorB};
-
-}  // namespace
-
-DatasetInfo summarize(const Dataset& d) {
+DatasetInfo summarize(const Dataset& d, const maze::Maze& m) {
   DatasetInfo info;
   info.count = d.size();
   info.train_count = d.train_count;
   info.validation_count = d.validation_count();
   info.episode_count = d.episode_count;
 
-  std::array<std::array<int64_t, cd::kGridSize>, cd::kGridSize> visits{};
-  std::array<std::array<int64_t, 3>, 2> up{}, down{};
+  const size_t walls = m.walls().size();
+  std::vector<int64_t> visits(static_cast<size_t>(m.width() * m.height()), 0);  // [j * width + i]
+  auto visits_at = [&](int i, int j) -> int64_t& { return visits[static_cast<size_t>(j * m.width() + i)]; };
+  std::vector<std::vector<int64_t>> up(walls), down(walls);
+  for (size_t w = 0; w < walls; ++w) {
+    up[w].assign(m.walls()[w].doors.size(), 0);
+    down[w].assign(m.walls()[w].doors.size(), 0);
+  }
   int64_t unsafe = 0, collisions = 0, wall_adjacent = 0;
   double speed_sum = 0, speed_max = 0;
   for (int64_t k = 0; k < info.count; ++k) {
     const float* s = &d.state[k * 4];
     const float* n = &d.next_state[k * 4];
-    ++visits[cd::cell_of(s[0])][cd::cell_of(s[1])];
+    ++visits_at(m.cell_x(s[0]), m.cell_y(s[1]));
     unsafe += d.safe[k] == 0;
     collisions += d.collision[k] != 0;
-    wall_adjacent += cd::position_is_wall_adjacent(n[0], n[1]);
+    wall_adjacent += m.position_is_wall_adjacent(n[0], n[1]);
     const double speed = std::hypot(s[2], s[3]);
     speed_sum += speed;
     speed_max = std::max(speed_max, speed);
-    for (int w = 0; w < 2; ++w) {
-      const float line = cd::wall_row(static_cast<cd::Wall>(w)) + 0.5f;
+    for (size_t w = 0; w < walls; ++w) {
+      const float line = static_cast<float>(m.walls()[w].row) + 0.5f;
       const bool crosses_up = s[1] < line && n[1] >= line;
       const bool crosses_down = s[1] >= line && n[1] < line;
       if (!crosses_up && !crosses_down) continue;
-      const int slot = cd::door_slot_at_x(0.5f * (s[0] + n[0]));
+      const int slot = m.door_slot_at_x(static_cast<int>(w), 0.5f * (s[0] + n[0]));
       if (slot < 0) continue;
-      (crosses_up ? up : down)[w][slot] += 1;
+      (crosses_up ? up : down)[w][static_cast<size_t>(slot)] += 1;
     }
   }
   if (info.count > 0) {
@@ -55,32 +54,36 @@ DatasetInfo summarize(const Dataset& d) {
   }
   info.max_speed = speed_max;
 
-  for (cd::Region region : kReportedRegions) {
+  // The rooms from the bottom up, then each wall's door cells.
+  std::vector<std::string> names;
+  for (int j = 1; j < m.height() - 1; ++j) {
+    const std::string name = m.region_at(1, j);  // column 1: never a door
+    if (name != "wall" && std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  }
+  for (size_t w = 0; w < walls; ++w) names.push_back("wall " + maze::Maze::wall_name(static_cast<int>(w)) + " doors");
+  for (const std::string& name : names) {
     RegionCoverage cover;
-    cover.name = std::string(cd::region_name(region));
-    for (int i = 0; i < cd::kGridSize; ++i) {
-      for (int j = 0; j < cd::kGridSize; ++j) {
-        if (cd::region_of_cell(i, j) != region) continue;
+    cover.name = name;
+    for (int i = 0; i < m.width(); ++i) {
+      for (int j = 0; j < m.height(); ++j) {
+        if (m.region_at(i, j) != name) continue;
         ++cover.cells_total;
-        cover.transitions += visits[i][j];
-        cover.cells_visited += visits[i][j] > 0;
+        cover.transitions += visits_at(i, j);
+        cover.cells_visited += visits_at(i, j) > 0;
       }
     }
     info.regions.push_back(cover);
   }
-  for (int w = 0; w < 2; ++w) {
-    const auto wall = static_cast<cd::Wall>(w);
-    for (int slot = 0; slot < 3; ++slot) {
-      const cd::Door& door = cd::door_at_slot(wall, slot);
+  for (size_t w = 0; w < walls; ++w) {
+    const maze::Wall& wall = m.walls()[w];
+    for (const maze::Door& door : wall.doors) {
       DoorCoverage cover;
-      cover.wall = w == 0 ? "A" : "B";
-      cover.color = std::string(cd::color_name(door.color));
-      cover.x_center = door.x_center;
-      for (int i = door.first_column; i < door.first_column + cd::kDoorWidth; ++i) {
-        cover.transitions += visits[i][cd::wall_row(wall)];
-      }
-      cover.crossings_up = up[w][slot];
-      cover.crossings_down = down[w][slot];
+      cover.wall = maze::Maze::wall_name(static_cast<int>(w));
+      cover.color = m.palette()[static_cast<size_t>(door.color)];
+      cover.x_center = door.x_center();
+      for (int i = door.first_column; i < door.first_column + door.width; ++i) cover.transitions += visits_at(i, wall.row);
+      cover.crossings_up = up[w][static_cast<size_t>(door.slot)];
+      cover.crossings_down = down[w][static_cast<size_t>(door.slot)];
       info.doors.push_back(cover);
     }
   }

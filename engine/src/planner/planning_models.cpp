@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 #include "slgp/engine/error.h"
+#include "slgp/engine/models/model_map.h"
 
 namespace slgp::planner {
 namespace {
@@ -40,6 +41,13 @@ std::optional<float> certified_threshold(const std::string& path, const std::str
   return file.threshold;
 }
 
+// Refuses a model trained on another map than the one planned on.
+void require_map(const std::string& path, const std::string& kind, const maze::Maze& maze) {
+  if (const auto problem = models::model_map_problem(nn::load_checkpoint(path, kind), path, maze)) {
+    throw Error(fmt::format("{}; plan on the map it was trained on, or train models on this one", *problem));
+  }
+}
+
 }  // namespace
 
 std::string uncalibrated_source() {
@@ -47,7 +55,7 @@ std::string uncalibrated_source() {
 }
 
 PlanningModels load_planning_models(const std::string& wm_dir, const std::string& clf_dir,
-                                    const std::string& calib_dir, CalibrationUse use) {
+                                    const std::string& calib_dir, CalibrationUse use, const maze::Maze& maze) {
   PlanningModels m;
   const std::string wm = wm_dir + "/world_model.ckpt";
   const std::string decoder = wm_dir + "/action_decoder.ckpt";
@@ -56,6 +64,10 @@ PlanningModels load_planning_models(const std::string& wm_dir, const std::string
   require(wm, "slgp train-wm");
   require(decoder, "slgp train-wm");
   require(clf, "slgp train-clf");
+  require_map(wm, models::kWorldModelKind, maze);
+  require_map(decoder, models::kActionDecoderKind, maze);
+  require_map(clf, models::kSafetyClassifierKind, maze);
+  if (std::filesystem::exists(dropout)) require_map(dropout, models::kWorldModelKind, maze);
   m.world_model = models::WorldModel::load_file(wm);
   m.action_decoder = models::ActionDecoder::load_file(decoder);
   m.classifier = models::SafetyClassifier::load_file(clf);

@@ -3,13 +3,16 @@
 // validation split. Actions are kept for the action decoder and for tests; the
 // world model never reads them.
 //
-// File layout, version 1 (little-endian):
+// File layout, version 2 (little-endian):
 //   "SLGPDATA" magic (8 bytes), u32 version, u32 state_dim, u32 action_dim,
 //   u64 count, u64 train_count, u64 episode_count, u64 seed,
 //   u32 episode_length, f32 action_correlation, f32 action_scale,
+//   u64 map hash (XXH3-64 of the map file), char[32] map name (zero-padded),
 //   then arrays: state f32[count][state_dim], action f32[count][action_dim],
 //   next_state f32[count][state_dim], safe u8[count], collision u8[count],
 //   episode u32[count], and finally u64 XXH3 checksum of every byte before it.
+// Version 1 files (no map fields) are read as collected on the bundled
+// ColorDoor, which was the only maze then.
 #pragma once
 
 #include <cstdint>
@@ -23,7 +26,7 @@
 namespace slgp::data {
 
 inline constexpr char kDatasetMagic[8] = {'S', 'L', 'G', 'P', 'D', 'A', 'T', 'A'};
-inline constexpr uint32_t kDatasetVersion = 1;
+inline constexpr uint32_t kDatasetVersion = 2;
 
 // How the random-policy data was collected (stored in the header).
 struct CollectConfig {
@@ -36,8 +39,18 @@ struct CollectConfig {
   int threads = 1;                   // worker threads; the data do not depend on it
 };
 
+// The maze a dataset (and every model trained on it) belongs to.
+struct MapId {
+  std::string name;
+  uint64_t hash = 0;  // maze::Maze::hash(): XXH3-64 of the map file's bytes
+  bool operator==(const MapId&) const = default;
+};
+std::string describe(const MapId& map);  // "'colordoor' (xxh3:…)"
+MapId bundled_map_id();                  // the bundled ColorDoor's
+
 struct Dataset {
   CollectConfig config;
+  MapId map = bundled_map_id();  // collect() and load_dataset() set it
   int64_t train_count = 0;          // transitions [0, train_count) are training data
   int64_t episode_count = 0;
   std::vector<float> state;         // (count, 4) row by row: x, y, vx, vy
@@ -62,7 +75,8 @@ Dataset load_dataset(const std::string& path);
 // The models' view of a dataset (no copy; valid while `dataset` lives).
 models::TransitionView view(const Dataset& dataset);
 // What identifies a dataset in model checkpoints: counts, seed, collection
-// parameters and a checksum of the data, so a resume on other data is refused.
+// parameters, its map and a checksum of the data, so a resume on other data
+// is refused and a model knows its map.
 nlohmann::json provenance(const Dataset& dataset);
 
 }  // namespace slgp::data

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "slgp/data/dataset.h"
+#include "slgp/engine/maze.h"
 
 namespace slgp::data {
 
@@ -21,7 +22,7 @@ struct RegionCoverage {
 };
 
 struct DoorCoverage {
-  std::string wall;          // "A" or "B"
+  std::string wall;          // "A", "B", ... from the bottom
   std::string color;
   float x_center = 0;
   int64_t transitions = 0;   // transitions whose state lies in the door's cells
@@ -37,7 +38,8 @@ struct DatasetInfo {
   std::vector<DoorCoverage> doors;
 };
 
-DatasetInfo summarize(const Dataset& dataset);
+DatasetInfo summarize(const Dataset& dataset, const maze::Maze& maze);
+DatasetInfo summarize(const Dataset& dataset);  // on the bundled ColorDoor
 nlohmann::ordered_json to_json(const DatasetInfo& info, const CollectConfig& config);
 
 }  // namespace slgp::data

@@ -6,6 +6,8 @@
 // for it and every output says so.
 #pragma once
 
+#include "slgp/engine/maze.h"
+
 #include <optional>
 #include <string>
 
@@ -59,9 +61,11 @@ std::string uncalibrated_source();
 // wm_dir/world_model_dropout.ckpt (if present), clf_dir/safety_classifier.ckpt
 // and τ from calib_dir/threshold.json as `use` says (the paper objective's from
 // calib_dir/paper/threshold.json when it exists). A calibration for other
-// checkpoints is refused unless `use` is kStartingPoint. Errors name the file
-// and the command that fixes it.
+// checkpoints is refused unless `use` is kStartingPoint. Models trained on
+// another map than `maze` are refused (models/model_map.h). Errors name the
+// file and the command that fixes it.
 PlanningModels load_planning_models(const std::string& wm_dir, const std::string& clf_dir,
-                                    const std::string& calib_dir, CalibrationUse use = CalibrationUse::kRequired);
+                                    const std::string& calib_dir, CalibrationUse use = CalibrationUse::kRequired,
+                                    const maze::Maze& maze = maze::bundled_colordoor());
 
 }  // namespace slgp::planner

@@ -1,0 +1,31 @@
+// The map a model belongs to: the map of the data it was trained on, which
+// every checkpoint records in its metadata (data.map = {name, hash}, from
+// data::provenance). Checkpoints from before maps carry none and were
+// trained on the bundled ColorDoor, the only maze then.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "slgp/engine/maze.h"
+#include "slgp/engine/nn/checkpoint.h"
+
+namespace slgp::models {
+
+struct ModelMap {
+  std::string name;
+  uint64_t hash = 0;
+};
+
+// What `checkpoint` says (or ColorDoor for one from before maps); throws
+// slgp::Error for a map entry that is not {name, "xxh3:<16 hex digits>"}.
+ModelMap model_map(const nn::Checkpoint& checkpoint);
+// Why the model at `path` (its checkpoint given) cannot be used on the map
+// (name, hash), or nothing when it belongs to it.
+std::optional<std::string> model_map_problem(const nn::Checkpoint& checkpoint, const std::string& path,
+                                             const std::string& map_name, uint64_t map_hash);
+std::optional<std::string> model_map_problem(const nn::Checkpoint& checkpoint, const std::string& path,
+                                             const maze::Maze& maze);
+
+}  // namespace slgp::models
