@@ -7,12 +7,14 @@
 #include <iterator>
 #include <string>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/maze.h"
+#include "slgp/engine/models/model_map.h"
 #include "slgp/render/assets.h"
 #include "test_util.h"
 
@@ -316,6 +318,22 @@ TEST(Maze, DataAndModelsKeepTheirMap) {
       // Planning runs on the bundled ColorDoor: three-walls models are refused.
       {"plan --run " + run + " --uncalibrated", 1, "was trained on the map 'three-walls'"},
   });
+}
+
+// A training state from before maps resumes on ColorDoor data, and only there.
+TEST(Maze, TrainingStatesFromBeforeMapsAreColorDoors) {
+  const std::string colordoor_hash = fmt::format("xxh3:{:016x}", bundled_colordoor().hash());
+  const nlohmann::json saved = {{"transitions", 10}, {"checksum", "ab"}};
+  nlohmann::json current = saved;
+  current["map"] = {{"name", "colordoor"}, {"hash", colordoor_hash}};
+  EXPECT_TRUE(models::same_data(saved, current));
+  EXPECT_TRUE(models::same_data(current, current));
+  nlohmann::json other_map = saved;
+  other_map["map"] = {{"name", "three-walls"}, {"hash", "xxh3:0000000000000001"}};
+  EXPECT_FALSE(models::same_data(saved, other_map));
+  nlohmann::json other_data = current;
+  other_data["checksum"] = "cd";
+  EXPECT_FALSE(models::same_data(saved, other_data));
 }
 
 }  // namespace

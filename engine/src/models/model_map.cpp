@@ -43,4 +43,14 @@ std::optional<std::string> model_map_problem(const nn::Checkpoint& checkpoint, c
   return model_map_problem(checkpoint, path, maze.name(), maze.hash());
 }
 
+bool same_data(const nlohmann::json& saved, const nlohmann::json& current) {
+  if (!saved.is_object() || saved.contains("map") || !current.is_object() || !current.contains("map")) {
+    return saved == current;
+  }
+  const maze::Maze& colordoor = maze::bundled_colordoor();
+  nlohmann::json with_map = saved;
+  with_map["map"] = {{"name", colordoor.name()}, {"hash", fmt::format("xxh3:{:016x}", colordoor.hash())}};
+  return with_map == current;
+}
+
 }  // namespace slgp::models

@@ -1,5 +1,7 @@
 #include "slgp/engine/models/safety_classifier.h"
 
+#include "slgp/engine/models/model_map.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -204,7 +206,7 @@ ClassifierTrainingResult train_safety_classifier(WorldModel& world_model, const 
       training.erase("patience");
       return training;
     };
-    if (state.metadata.value("data", nlohmann::json()) != provenance ||
+    if (!same_data(state.metadata.value("data", nlohmann::json()), provenance) ||
         fixed_part(state.metadata.value("training", nlohmann::json())) != fixed_part(metadata["training"])) {
       state.fail("it belongs to another dataset or configuration; drop --resume to start afresh");
     }

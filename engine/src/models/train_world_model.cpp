@@ -1,5 +1,7 @@
 #include "slgp/engine/models/train_world_model.h"
 
+#include "slgp/engine/models/model_map.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -184,7 +186,7 @@ TrainingHistory WorldModelTrainer::resume(const std::string& state_path) {
     checkpoint.fail("its world model has another configuration (hidden/latent/dropout) than requested; "
                     "drop --resume to start afresh");
   }
-  if (checkpoint.metadata.value("data", nlohmann::json()) != provenance_) {
+  if (!same_data(checkpoint.metadata.value("data", nlohmann::json()), provenance_)) {
     checkpoint.fail("it was trained on another dataset; drop --resume to start afresh");
   }
   model_.load(checkpoint);

@@ -28,4 +28,9 @@ std::optional<std::string> model_map_problem(const nn::Checkpoint& checkpoint, c
 std::optional<std::string> model_map_problem(const nn::Checkpoint& checkpoint, const std::string& path,
                                              const maze::Maze& maze);
 
+// Whether a training state's recorded data (`saved`, its metadata.data) are
+// `current` (a provenance): equal, where a saved entry without a map (from
+// before maps) counts as ColorDoor's.
+bool same_data(const nlohmann::json& saved, const nlohmann::json& current);
+
 }  // namespace slgp::models
