@@ -57,8 +57,11 @@ DatasetInfo summarize(const Dataset& d, const maze::Maze& m) {
   // The rooms from the bottom up, then each wall's door cells.
   std::vector<std::string> names;
   for (int j = 1; j < m.height() - 1; ++j) {
-    const std::string name = m.region_at(1, j);  // column 1: never a door
-    if (name != "wall" && std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+    for (int i = 1; i < m.width() - 1; ++i) {
+      if (m.is_wall_cell(i, j) || m.door_color_at(i, j) >= 0) continue;
+      const std::string name = m.region_at(i, j);
+      if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+    }
   }
   for (size_t w = 0; w < walls; ++w) names.push_back("wall " + maze::Maze::wall_name(static_cast<int>(w)) + " doors");
   for (const std::string& name : names) {
