@@ -9,6 +9,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "map_option.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/maze.h"
 #include "slgp/render/ascii_map.h"
@@ -20,11 +21,6 @@ using json = nlohmann::ordered_json;
 
 json region_json(const maze::Region& r) {
   return {{"x_min", r.x_min}, {"x_max", r.x_max}, {"y_min", r.y_min}, {"y_max", r.y_max}};
-}
-
-// The map given by --map, or the bundled ColorDoor.
-maze::Maze map_from(const std::string& path) {
-  return path.empty() ? maze::bundled_colordoor() : maze::Maze::load(path);
 }
 
 // Rows of room k (0 at the bottom): between wall k − 1 and wall k.
@@ -132,7 +128,7 @@ void run_step(const StepOptions& o) {
   if (o.repeat < 1 || o.repeat > 1'000'000) {
     throw Error(fmt::format("--repeat must be between 1 and 1000000 (got {})", o.repeat));
   }
-  const maze::Maze m = map_from(o.map);
+  const maze::Maze m = load_map(o.map);
   maze::State state{s[0], s[1], s[2], s[3]};
   if (const auto problem = m.state_problem(state)) throw Error(fmt::format("--state {} {}", o.state, *problem));
   const bool clipped = a[0] < -1 || a[0] > 1 || a[1] < -1 || a[1] > 1;
@@ -225,11 +221,11 @@ void register_env_command(CLI::App& app) {
   auto json_flag = std::make_shared<bool>(false);
   auto env_map = std::make_shared<std::string>();
   env->add_flag("--json", *json_flag, "Print the geometry as JSON instead of the map");
-  env->add_option("--map", *env_map, "Map file (docs/MAPS.md; default: the bundled ColorDoor)");
+  add_map_option(env, *env_map);
   env->require_subcommand(0, 1);
   env->callback([env, json_flag, env_map] {
     if (!env->get_subcommands().empty()) return;
-    const maze::Maze m = map_from(*env_map);
+    const maze::Maze m = load_map(*env_map);
     if (*json_flag) {
       print_json(geometry_json(m));
     } else {
@@ -242,7 +238,7 @@ void register_env_command(CLI::App& app) {
   step->add_option("--state", opts->state, "Start state x,y,vx,vy")->required();
   step->add_option("--action", opts->action, "Action ax,ay (clipped to [-1, 1])")->required();
   step->add_option("--repeat", opts->repeat, "How many times to apply the action")->capture_default_str();
-  step->add_option("--map", opts->map, "Map file (default: the bundled ColorDoor)");
+  add_map_option(step, opts->map);
   step->add_flag("--json", opts->json, "Machine-readable output");
   step->callback([opts] { run_step(*opts); });
 

@@ -3,6 +3,7 @@
 // malformed map is refused with its line and the reason.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -285,7 +286,17 @@ TEST(Maze, EnvPrintsAndStepsAnyMap) {
                          {"env --map '" + four + "' --json", 0, "\"door_b\": \"yellow\""},
                          {"env step --map '" + three + "' --state 9.5,3,0,0 --action 0,1 --repeat 30", 0,
                           "room between walls A and B"},
-                         {"env --map /nonexistent.map", 1, "cannot read the map"}});
+                         {"env --map /nonexistent.map", 1, "cannot read the map"},
+                         {"env step --map /nonexistent.map --state 9.5,3,0,0 --action 0,0", 1, "cannot read the map"},
+                         {"collect --transitions 100 --map /nonexistent.map --out /nonexistent/d.bin", 1,
+                          "cannot read the map"}});
+  // A malformed map is refused by every command that takes one, with its line.
+  test::TempDir dir;
+  std::ofstream(dir.file("bad.map")) << "slgp-map 1\nname bad\npalette red\nstart 1 2 1 2\ngoal 1 2 3 4\ngrid\n###\n#.\n";
+  test::expect_commands({{"collect --transitions 100 --map '" + dir.file("bad.map") + "' --out '" + dir.file("d.bin") + "'",
+                          1, "bad.map:"},
+                         {"data info --map '" + dir.file("bad.map") + "' '" + dir.file("d.bin") + "'", 1, ""}});
+  EXPECT_FALSE(std::filesystem::exists(dir.file("d.bin"))) << "nothing written for a bad map";
   const test::CommandResult r = test::run_slgp("env --map '" + three + "' --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json j = nlohmann::json::parse(r.output);

@@ -13,7 +13,6 @@
 namespace slgp::colordoor {
 namespace {
 
-const maze::Maze& map() { return maze::bundled_colordoor(); }
 
 // What this header's constants say, against the bundled map: a map edited
 // away from them would leave the modules that still read the constants on a
@@ -55,11 +54,20 @@ void check_constants(const maze::Maze& m) {
   }
 }
 
+// The bundled map, checked once against the constants above.
+const maze::Maze& map() {
+  static const maze::Maze& checked = [] -> const maze::Maze& {
+    const maze::Maze& m = maze::bundled_colordoor();
+    check_constants(m);
+    return m;
+  }();
+  return checked;
+}
+
 struct Tables {
   std::array<std::array<Door, 3>, 2> doors{};
 
   explicit Tables(const maze::Maze& m) {
-    check_constants(m);
     for (int w = 0; w < 2; ++w) {
       for (const maze::Door& d : m.walls()[static_cast<size_t>(w)].doors) {
         doors[w][d.slot] = Door{static_cast<Wall>(w), static_cast<Color>(d.color), d.first_column,
@@ -109,7 +117,6 @@ const Door& door_with_color(Wall wall, Color color) {
 }
 
 int door_slot_at_x(float x) {
-  tables();  // the constants' check
   return map().door_slot_at_x(0, x);  // both walls have their doors in the same columns
 }
 
@@ -175,31 +182,10 @@ bool reached_goal(const State& state, float goal_x, float goal_y) { return map()
 
 float goal_distance(const State& state, float goal_x, float goal_y) { return maze::Maze::goal_distance(state, goal_x, goal_y); }
 
-void RouteTracker::reset() { last_slot_ = {-1, -1}; }
-
-void RouteTracker::observe(const State& previous, const State& next) {
-  for (int w = 0; w < 2; ++w) {
-    const float line = wall_row(static_cast<Wall>(w)) + 0.5f;
-    if (previous.y < line && next.y >= line) {
-      const float t = (line - previous.y) / (next.y - previous.y);
-      const float x = previous.x + t * (next.x - previous.x);
-      const int slot = door_slot_at_x(x);
-      if (slot >= 0) last_slot_[w] = slot;
-    }
-  }
-}
-
 std::optional<Color> RouteTracker::last_color(Wall wall) const {
-  const int slot = last_slot_[static_cast<int>(wall)];
+  const int slot = last_slot(wall);
   if (slot < 0) return std::nullopt;
   return door_at_slot(wall, slot).color;
-}
-
-int RouteTracker::route() const {
-  const auto a = last_color(Wall::kA);
-  const auto b = last_color(Wall::kB);
-  if (!a || !b) return -1;
-  return route_id(*a, *b);
 }
 
 }  // namespace slgp::colordoor

@@ -121,18 +121,20 @@ float goal_distance(const State& state, float goal_x, float goal_y);
 // Tracks the route taken: the door of the last upward crossing of each wall,
 // where a crossing is the agent's centre passing the wall's middle line
 // (y = row + 0.5) from below.
+// (maze::RouteTracker on the bundled map, with ColorDoor's Wall and Color.)
 class RouteTracker {
  public:
-  void reset();
-  void observe(const State& previous, const State& next);
+  RouteTracker() : tracker_(maze::bundled_colordoor()) {}
+  void reset() { tracker_.reset(); }
+  void observe(const State& previous, const State& next) { tracker_.observe(previous, next); }
   // Slot (0..2) of the last upward crossing of the wall, or -1 if none yet.
-  int last_slot(Wall wall) const { return last_slot_[static_cast<int>(wall)]; }
+  int last_slot(Wall wall) const { return tracker_.last_slot(static_cast<int>(wall)); }
   std::optional<Color> last_color(Wall wall) const;
   // The route id once both walls have been crossed upward, otherwise -1.
-  int route() const;
+  int route() const { return tracker_.route(); }
 
  private:
-  std::array<int, 2> last_slot_ = {-1, -1};
+  maze::RouteTracker tracker_;
 };
 
 }  // namespace slgp::colordoor
