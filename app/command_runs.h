@@ -44,7 +44,7 @@ struct TrainClfOptions {
 void run_train_clf(const TrainClfOptions& options);
 
 struct TrainLangOptions {
-  std::string run, out, corpus, lexicon;
+  std::string run, out, corpus, lexicon, map;
   language::EncoderConfig encoder;
   language::AlignerConfig aligner;
   language::AlignerTrainConfig train;
@@ -72,7 +72,8 @@ void run_calibrate(CalibrateOptions options);
 
 struct SafeMassOptions {
   ModelOptions models;
-  std::string state = "12.5,4,0,1", goal = "9.5,15.5", alphas = "0,0.2";
+  // Empty: two cells below a wall-A segment moving up (ColorDoor: 12.5,4,0,1), the goal region's centre.
+  std::string state, goal, alphas = "0,0.2";
   // Mixture updates run for each α > 0: "moment" (the moment-matched
   // Gaussian of SPEC §4) and "exact" (exact_mixture: sample the mixture).
   std::string updates = "moment,exact";

@@ -14,9 +14,11 @@
 #include "command_runs.h"
 #include "commands.h"
 #include "lang_options.h"
+#include "map_option.h"
 #include "run_folder.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/language/aligner.h"
+#include "slgp/engine/models/model_map.h"
 #include "slgp/render/assets.h"
 
 namespace slgp::app {
@@ -47,14 +49,16 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
   if (o.train.demonstrations.per_route < 1) throw Error("--demos-per-route must be positive");
   const language::Corpus corpus = language::load_corpus(corpus_dir);
   const language::Lexicon lexicon = language::Lexicon::load_file(lexicon_path);
+  const maze::Maze maze = load_map(o.map);
   fs::create_directories(out);
   const std::string best_path = out + "/aligner.ckpt";
   if (!o.json) {
     fmt::print(
-        "training the language aligner: {} templates ({} train, {} held out) from {}, lexicon {}, "
-        "{} hashed features, into {}\n",
-        corpus.templates.size(), corpus.count(language::Split::kTrain), corpus.count(language::Split::kHeldOut),
-        corpus_dir, lexicon_path, o.encoder.dimension, out);
+        "training the language aligner for the map '{}' ({} walls, {} routes): {} templates ({} train, {} held "
+        "out) from {}, lexicon {}, {} hashed features, into {}\n",
+        maze.name(), maze.wall_count(), maze.route_count(), corpus.templates.size(),
+        corpus.count(language::Split::kTrain), corpus.count(language::Split::kHeldOut), corpus_dir, lexicon_path,
+        o.encoder.dimension, out);
     std::fflush(stdout);
   }
   const json provenance = {{"command", command_line}, {"corpus_folder", corpus_dir}, {"lexicon_file", lexicon_path}};
@@ -67,7 +71,7 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
                    e.improved ? " *" : "  ", format_duration(e.seconds));
         std::fflush(stdout);
       },
-      &interrupt_token());
+      &interrupt_token(), maze);
   if (r.history.interrupted) {
     throw Cancelled(r.history.best_epoch > 0
                         ? fmt::format("aligner training stopped; the best aligner so far (epoch {}) is in {}",
@@ -91,11 +95,12 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
                          {"heldout_templates", corpus.count(language::Split::kHeldOut)},
                          {"train_instructions", r.train_instructions},
                          {"validation_instructions", r.validation_instructions}}},
+                       {"map", json(models::map_entry(maze))},
                        {"encoder", json(language::to_json(o.encoder))},
-                       {"aligner", json(language::to_json(o.aligner))},
+                       {"aligner", json(language::to_json(r.config))},
                        {"training", json(language::to_json(o.train))},
                        {"history", history},
-                       {"prototypes", json(language::to_json(r.prototypes))},
+                       {"prototypes", json(language::to_json(r.prototypes, maze))},
                        {"metrics", sets}};
   write_json_file(out + "/metrics.json", report);
   json summary = json::object();
@@ -110,8 +115,9 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
                            {"train_templates", corpus.count(language::Split::kTrain)},
                            {"heldout_templates", corpus.count(language::Split::kHeldOut)},
                            {"train_instructions", r.train_instructions}}},
+                         {"map", json(models::map_entry(maze))},
                          {"encoder", json(language::to_json(o.encoder))},
-                         {"aligner", json(language::to_json(o.aligner))},
+                         {"aligner", json(language::to_json(r.config))},
                          {"best_epoch", r.history.best_epoch},
                          {"metrics", summary}};
   write_json_file(out + "/manifest.json", manifest);
@@ -121,8 +127,12 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
   }
   fmt::print("prototypes from {} demonstrations per route ({} discarded):", o.train.demonstrations.per_route,
              r.prototypes.discarded);
-  for (int route = 0; route < colordoor::kNumRoutes; ++route) {
-    fmt::print(" {}=({:.2f}, {:.2f})", route, r.prototypes.centroids(0, route), r.prototypes.centroids(1, route));
+  for (int route = 0; route < maze.route_count(); ++route) {
+    std::string centroid;
+    for (Eigen::Index w = 0; w < r.prototypes.centroids.rows(); ++w) {
+      centroid += fmt::format("{}{:.2f}", w ? ", " : "", r.prototypes.centroids(w, route));
+    }
+    fmt::print(" {}=({})", route, centroid);
   }
   fmt::print("\nbest epoch {} of {} (validation loss {:.5f})\n", r.history.best_epoch, r.history.completed_epochs(),
              r.history.best_validation_loss);
@@ -141,7 +151,7 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
 namespace {
 
 struct MatchOptions {
-  std::string run, instruction;
+  std::string run, instruction, map;
   LanguageOptions language;
   bool json = false, explain = false;
 };
@@ -166,10 +176,10 @@ void run_match(const MatchOptions& o, bool given) {
   if (!o.run.empty() && o.language.lang.empty() && path != RunFolder{o.run}.language() + "/aligner.ckpt") {
     fmt::print(stderr, "note: {} has no aligner; using {}\n", RunFolder{o.run}.language(), path);
   }
-  language::Aligner aligner = language::Aligner::load_file(path);
+  language::Aligner aligner = language::Aligner::load_file(path, load_map(o.map));
   const language::Match m = aligner.match(read_instruction(o.instruction));
   if (o.json) {
-    json j = json(language::to_json(m));
+    json j = json(language::to_json(m, aligner.maze()));
     j["aligner"] = path;
     if (o.explain && !m.analysis.tokens.empty()) j["features"] = aligner.encoder().feature_strings(m.analysis);
     print_json(j);
@@ -210,8 +220,10 @@ void register_lang_commands(CLI::App& app) {
         ->check(CLI::Range(1, 4096));
     cmd->add_option("--temperature", o->aligner.temperature, "InfoNCE temperature tau_c (cells^2)")
         ->capture_default_str();
-    cmd->add_option("--match-radius", o->aligner.match_radius, "Largest accepted distance to a prototype (cells)")
-        ->capture_default_str();
+    cmd->add_option("--match-radius", o->aligner.match_radius,
+                    "Largest accepted distance to a prototype (cells; default: 5/12 of the door spacing, 2.5 on "
+                    "ColorDoor)");
+    add_map_option(cmd, o->map);
     cmd->add_flag("--json", o->json, "Machine-readable output");
     cmd->callback([o, cmd] {
       std::string line = "slgp train-lang";
@@ -227,10 +239,11 @@ void register_lang_commands(CLI::App& app) {
   }
   {
     auto o = std::make_shared<MatchOptions>();
-    auto* cmd = app.add_subcommand("match", "Match an instruction to the 9 route prototypes (or reject it)");
+    auto* cmd = app.add_subcommand("match", "Match an instruction to the route prototypes (or reject it)");
     auto* instruction = cmd->add_option("instruction", o->instruction, "The instruction; '-' reads standard input");
     cmd->add_option("--run", o->run, "Run folder whose lang/ holds the aligner (default: the bundled one)");
     o->language.add_to(cmd);
+    add_map_option(cmd, o->map);
     cmd->add_flag("--json", o->json, "Machine-readable output");
     cmd->add_flag("--explain", o->explain, "Also list the encoder's feature strings");
     cmd->footer("Exit status: 0 matched, 3 rejected (the reason is printed), 1 on errors.");

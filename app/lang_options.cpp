@@ -6,18 +6,15 @@
 #include <fmt/format.h>
 
 #include "run_folder.h"
-#include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
 #include "slgp/render/assets.h"
 
 namespace slgp::app {
 namespace {
 
-namespace cd = colordoor;
 namespace fs = std::filesystem;
 constexpr const char* kAlignerFile = "aligner.ckpt";
 
-std::string doors(int route) { return cd::route_colors_text(route); }
 
 }  // namespace
 
@@ -56,23 +53,36 @@ std::string format_match(const language::Match& m, bool explain, const language:
     for (const std::string& f : aligner.encoder().feature_strings(m.analysis)) out += " [" + f + "]";
     out += "\n";
   }
+  const maze::Maze& maze = aligner.maze();
+  const auto doors = [&](int route) { return maze.route_colors_text(route); };
   if (m.has_signature) {
-    out += fmt::format("signature:   mu = ({:.2f}, {:.2f}){}\n", m.signature[0], m.signature[1],
-                       m.one_door ? "  (one door: only the wall-A coordinate counts)" : "");
-    out += fmt::format("{:>7}  {:<14} {:>9} {:>12}\n", "route", "doors (A, B)", "distance", "probability");
+    std::string mu;
+    for (const float x : m.signature) mu += fmt::format("{}{:.2f}", mu.empty() ? "" : ", ", x);
+    std::string walls;
+    for (int w = 0; w < maze.wall_count(); ++w) walls += (w ? ", " : "") + maze::Maze::wall_name(w);
+    out += fmt::format("signature:   mu = ({}){}\n", mu,
+                       m.one_door ? fmt::format("  (one door: only the wall-{} coordinate counts)",
+                                                maze::Maze::wall_name(m.wall))
+                                  : "");
+    const int width = std::max(14, 7 * maze.wall_count());
+    out += fmt::format("{:>7}  {:<{}} {:>9} {:>12}\n", "route", "doors (" + walls + ")", width, "distance",
+                       "probability");
     for (const auto& s : m.scores) {
       const bool matched = std::find(m.routes.begin(), m.routes.end(), s.route) != m.routes.end();
-      out += fmt::format("{} {:>5}  {:<14} {:>9.2f} {:>12.3f}\n", matched ? ">" : " ", s.route, doors(s.route),
+      out += fmt::format("{} {:>5}  {:<{}} {:>9.2f} {:>12.3f}\n", matched ? ">" : " ", s.route, doors(s.route), width,
                          s.distance, s.probability);
     }
   }
   if (m.accepted) {
-    out += fmt::format("matched {}\n", language::describe_matched_routes(m));
+    out += fmt::format("matched {}\n", language::describe_matched_routes(m, maze));
     const auto& t = *m.lateral_targets;
-    out += std::isnan(t[1])
-               ? fmt::format("lateral targets: x {:.2f} below wall A, then the goal's x\n", t[0])
-               : fmt::format("lateral targets: x {:.2f} below wall A, {:.2f} between the walls, then the goal's x\n",
-                             t[0], t[1]);
+    std::string targets;
+    for (size_t w = 0; w < t.size(); ++w) {
+      if (std::isnan(t[w])) continue;
+      targets += fmt::format("{}x {:.2f} below wall {}", targets.empty() ? "" : ", ", t[w],
+                             maze::Maze::wall_name(static_cast<int>(w)));
+    }
+    out += fmt::format("lateral targets: {}; the goal's x elsewhere\n", targets);
   } else {
     out += fmt::format("rejected ({}): {}\n", language::rejection_code(m.rejection), m.reason);
     if (m.has_signature) {

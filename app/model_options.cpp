@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "map_option.h"
 #include "run_folder.h"
 #include "slgp/render/assets.h"
 
@@ -22,6 +23,7 @@ void ModelOptions::add_to(CLI::App* command) {
   command->add_option("--wm", wm, "World-model folder (overrides --run)");
   command->add_option("--clf", clf, "Classifier folder (overrides --run)");
   command->add_option("--calib", calib, "Calibration folder with threshold.json (overrides --run)");
+  add_map_option(command, map);
   command->add_flag("--uncalibrated", uncalibrated,
                     "Plan at the paper's tau = 0.407 without a calibration of these models (every output says so)");
 }
@@ -48,9 +50,11 @@ std::string ModelOptions::calib_dir() const {
   }
 }
 
+maze::Maze ModelOptions::maze() const { return load_map(map); }
+
 planner::PlanningModels ModelOptions::load(planner::CalibrationUse use) const {
   if (uncalibrated) use = planner::CalibrationUse::kUncalibrated;
-  return planner::load_planning_models(wm_dir(), clf_dir(), calib_dir(), use);
+  return planner::load_planning_models(wm_dir(), clf_dir(), calib_dir(), use, maze());
 }
 
 std::string threshold_line(const planner::PlanningModels& models) {

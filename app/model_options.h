@@ -14,6 +14,7 @@ namespace slgp::app {
 
 struct ModelOptions {
   std::string run, wm, clf, calib;
+  std::string map;            // --map FILE: the maze the models belong to (default: the bundled ColorDoor)
   bool uncalibrated = false;  // --uncalibrated: plan at the paper's τ and say so
 
   void add_to(CLI::App* command);
@@ -21,7 +22,10 @@ struct ModelOptions {
   std::string wm_dir() const;
   std::string clf_dir() const;
   std::string calib_dir() const;
+  // The --map maze (the bundled ColorDoor without --map).
+  maze::Maze maze() const;
   // `use` is the command's need; --uncalibrated turns it into kUncalibrated.
+  // Models trained on another map than maze() are refused.
   planner::PlanningModels load(planner::CalibrationUse use = planner::CalibrationUse::kRequired) const;
 };
 

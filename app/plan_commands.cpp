@@ -19,6 +19,7 @@
 #include "resource_budget.h"
 #include "run_folder.h"
 #include "slgp/engine/calibration/statistics.h"
+#include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/language/route_episodes.h"
 #include "slgp/engine/planner/cem_planner.h"
@@ -29,38 +30,52 @@ namespace slgp::app {
 namespace {
 
 using json = nlohmann::ordered_json;
-namespace cd = colordoor;
 
 void apply_settings(planner::Planner& p, const std::vector<std::string>& settings) {
   for (const std::string& s : settings) p.params().set_assignment(s);
   p.validate();
 }
 
-cd::State parse_state(const std::string& text) {
+// --state x,y,vx,vy on the maze; empty: the middle of its start region, at rest.
+maze::State parse_state(const std::string& text, const maze::Maze& maze) {
+  if (text.empty()) return {maze.start().x_center(), maze.start().y_center(), 0.0f, 0.0f};
   const auto v = parse_numbers(text, 4, "--state", "x,y,vx,vy");
-  const cd::State state{v[0], v[1], v[2], v[3]};
-  if (const auto problem = cd::state_problem(state)) throw Error(fmt::format("--state {} {}", text, *problem));
+  const maze::State state{v[0], v[1], v[2], v[3]};
+  if (const auto problem = maze.state_problem(state)) throw Error(fmt::format("--state {} {}", text, *problem));
   return state;
 }
 
-std::array<float, 2> parse_goal(const std::string& text) {
+// --goal x,y on the maze; empty: the middle of its goal region.
+std::array<float, 2> parse_goal(const std::string& text, const maze::Maze& maze) {
+  if (text.empty()) return {maze.goal().x_center(), maze.goal().y_center()};
   const auto v = parse_numbers(text, 2, "--goal", "x,y");
-  if (const auto problem = cd::position_problem(v[0], v[1])) throw Error(fmt::format("--goal {} {}", text, *problem));
+  if (const auto problem = maze.position_problem(v[0], v[1])) {
+    throw Error(fmt::format("--goal {} {}", text, *problem));
+  }
   return {v[0], v[1]};
+}
+
+// safemass's default start: two cells below wall A, under the wall segment
+// between its last two doors, moving up, so part of the prior is unsafe.
+std::string below_wall_segment(const maze::Maze& maze) {
+  const maze::Wall& a = maze.walls().front();
+  const float x = a.doors.size() > 1 ? 0.5f * (a.doors[a.doors.size() - 2].x_center() + a.doors.back().x_center())
+                                     : 0.5f * static_cast<float>(a.doors.front().first_column);
+  return fmt::format("{},{},0,1", x, a.row - 2);
 }
 
 struct PlanOptions {
   ModelOptions models;
-  std::string state = "9.5,3,0,0", goal = "9.5,15.5", method = "slgp";
+  std::string state, goal, method = "slgp";  // empty: the map's start and goal region centres
   std::vector<std::string> settings;
   uint64_t seed = 0;
   bool json = false, show_params = false;
 };
 
 void run_plan(const PlanOptions& o) {
-  const cd::State state = parse_state(o.state);
-  const auto goal = parse_goal(o.goal);
   const planner::PlanningModels models = o.models.load();
+  const maze::State state = parse_state(o.state, models.maze);
+  const auto goal = parse_goal(o.goal, models.maze);
   auto planner = planner::make_planner(o.method, models);
   apply_settings(*planner, o.settings);
   check_planner_memory(*planner, 1, "--set");
@@ -84,7 +99,7 @@ void run_plan(const PlanOptions& o) {
                           {"milliseconds", r.milliseconds}});
   }
   const planner::Plan& best = planner->best();
-  const cd::Action action = planner->first_action(state);
+  const maze::Action action = planner->first_action(state);
   json states = json::array();
   for (Eigen::Index t = 0; t < best.states.cols(); ++t) {
     states.push_back({best.states(0, t), best.states(1, t), best.states(2, t), best.states(3, t)});
@@ -124,7 +139,7 @@ struct EvaluateOptions {
   ModelOptions models;
   std::string methods = "random,cem,rce,cem_safety,slgp,mpc_oracle";
   std::vector<std::string> settings;
-  int episodes = 10, threads = 0, max_steps = cd::kMaxEpisodeSteps;
+  int episodes = 10, threads = 0, max_steps = colordoor::kMaxEpisodeSteps;
   uint64_t seed = 42;
   std::string out;
   bool json = false, paths = false;
@@ -141,7 +156,7 @@ void run_evaluate(const EvaluateOptions& o) {
   const int threads = resolve_threads(o.threads);
   {
     // Per episode and method: its spec, its result and their JSON (~4 KiB), and with --paths the path twice.
-    const double episodes = o.per_route > 0 ? 9.0 * o.per_route : static_cast<double>(o.episodes);
+    const double episodes = o.per_route > 0 ? 27.0 * o.per_route : static_cast<double>(o.episodes);
     const double per_episode = 4096.0 + (o.paths ? 160.0 * o.max_steps : 0.0);
     check_memory(fmt::format("{} episodes of {} methods{}", episodes, methods.size(), o.paths ? " with --paths" : ""),
                  episodes * static_cast<double>(methods.size()) * per_episode);
@@ -163,7 +178,7 @@ void run_evaluate(const EvaluateOptions& o) {
   std::string aligner_path;
   if (o.per_route > 0) {
     aligner_path = o.language.aligner_path(o.models.run);
-    language::Aligner aligner = language::Aligner::load_file(aligner_path);
+    language::Aligner aligner = language::Aligner::load_file(aligner_path, models.maze);
     route_episodes = language::route_episodes(aligner, o.per_route, o.seed);
     if (!o.json) {
       fmt::print("{} route-specific episodes ({} per route), instructions from the held-out templates, aligner {}\n",
@@ -178,7 +193,7 @@ void run_evaluate(const EvaluateOptions& o) {
   }
   const std::vector<planner::EpisodeSpec> specs = o.per_route > 0
                                                       ? language::specs_for_method(route_episodes, false)
-                                                      : planner::random_goal_episodes(o.episodes, o.seed);
+                                                      : planner::random_goal_episodes(o.episodes, o.seed, models.maze);
   json report = {{"seed", o.seed},
                  {"episodes", static_cast<int>(specs.size())},
                  {"threads", threads}};
@@ -204,7 +219,8 @@ void run_evaluate(const EvaluateOptions& o) {
     method["params"] = json(p->params().to_json());
     method["results"] = json::array();
     for (const auto& r : results) method["results"].push_back(json(planner::to_json(r, o.paths)));
-    if (o.per_route > 0) method["confusion"] = json(language::to_json(language::route_confusion(results)));
+    const int routes = models.maze.route_count();
+    if (o.per_route > 0) method["confusion"] = json(language::to_json(language::route_confusion(results, routes)));
     report["methods"].push_back(method);
     if (!o.json) {
       const auto& s = summaries.back();
@@ -213,9 +229,9 @@ void run_evaluate(const EvaluateOptions& o) {
                  s.method, 100 * s.success_rate, s.goal_distance.mean, s.goal_distance.std, 100 * s.wall_contact.mean,
                  s.collisions.mean, s.steps.mean, s.planning_ms_per_step.mean);
       if (o.per_route > 0) {
-        fmt::print("{:<11} route accuracy {:.0f}% ({} instructed episodes; chance 11%); route confusion:\n{}",
-                   "", 100 * s.route_accuracy, s.episodes,
-                   language::format_confusion(language::route_confusion(results)));
+        fmt::print("{:<11} route accuracy {:.0f}% ({} instructed episodes; chance {:.0f}%); route confusion:\n{}",
+                   "", 100 * s.route_accuracy, s.episodes, 100.0 / routes,
+                   language::format_confusion(language::route_confusion(results, routes), models.maze));
       }
       std::fflush(stdout);
     }
@@ -319,9 +335,9 @@ void print_safemass_run(const json& r, int iterations) {
 }  // namespace
 
 void run_safemass(const SafeMassOptions& o) {
-  const cd::State state = parse_state(o.state);
-  const auto goal = parse_goal(o.goal);
   const planner::PlanningModels models = o.models.load(o.calibration);
+  const maze::State state = parse_state(o.state.empty() ? below_wall_segment(models.maze) : o.state, models.maze);
+  const auto goal = parse_goal(o.goal, models.maze);
   const planner::PlanningProblem problem{state, goal[0], goal[1], std::nullopt};
   const ConfigurePlanner configure = [&](planner::Planner& p) {
     apply_settings(p, o.settings);
@@ -375,8 +391,8 @@ void register_plan_commands(CLI::App& app) {
     auto o = std::make_shared<PlanOptions>();
     auto* cmd = app.add_subcommand("plan", "One planning call from a state, iteration by iteration");
     o->models.add_to(cmd);
-    cmd->add_option("--state", o->state, "Start state x,y,vx,vy")->capture_default_str();
-    cmd->add_option("--goal", o->goal, "Goal x,y")->capture_default_str();
+    cmd->add_option("--state", o->state, "Start state x,y,vx,vy (default: the start region's centre, at rest)");
+    cmd->add_option("--goal", o->goal, "Goal x,y (default: the goal region's centre)");
     PlannerFlags::add_to(cmd, o->method, o->settings,
                          "Planner: " + fmt::format("{}", fmt::join(planner::method_names(), ", ")));
     cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
@@ -410,9 +426,8 @@ void register_plan_commands(CLI::App& app) {
     auto* cmd = app.add_subcommand("safemass", "Safe mass per CEM iteration for alpha = 0 and 0.2 (Figure 3)");
     o->models.add_to(cmd);
     cmd->add_option("--state", o->state,
-                    "Start state x,y,vx,vy (default: below a wall-A segment, moving up: part of the prior is unsafe)")
-        ->capture_default_str();
-    cmd->add_option("--goal", o->goal, "Goal x,y")->capture_default_str();
+                    "Start state x,y,vx,vy (default: below a wall-A segment, moving up: part of the prior is unsafe)");
+    cmd->add_option("--goal", o->goal, "Goal x,y (default: the goal region's centre)");
     cmd->add_option("--alphas", o->alphas, "Comma-separated mixture weights")->capture_default_str();
     cmd->add_option("--updates", o->updates,
                     "Mixture updates for alpha > 0: moment (moment-matched Gaussian), exact (sample the mixture)")

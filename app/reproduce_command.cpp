@@ -13,6 +13,7 @@
 
 #include "command_flags.h"
 #include "cli_common.h"
+#include "map_option.h"
 #include "commands.h"
 #include "reproduce/jobs.h"
 #include "reproduce/pipeline.h"
@@ -53,7 +54,7 @@ std::string this_program() {
 }
 
 struct ReproduceOptions {
-  std::string out, seeds = "42,43,44", profile = "full", only, cells;
+  std::string out, seeds = "42,43,44", profile = "full", only, cells, map;
   bool quick = false, emit_jobs = false, no_figures = false, dagger = false;
   int threads = 0;
 };
@@ -66,6 +67,8 @@ void run_reproduce(const ReproduceOptions& o, bool profile_given) {
   p.profile = rp::profile_named(o.quick ? "quick" : o.profile);
   p.threads = o.threads;
   p.dagger = o.dagger;
+  p.map = o.map;
+  if (!p.map.empty()) maze::Maze::load(p.map);  // a bad map fails here, before any work
   if (o.threads < 0) throw Error(fmt::format("--threads must be positive or 0 (got {})", o.threads));
   if (!o.only.empty()) p.phases = split_list(o.only, "--only");
   for (const std::string& phase : p.phases) rp::check_phase_name(phase);
@@ -141,6 +144,7 @@ void register_reproduce_commands(CLI::App& app) {
                     "evaluate, routes, safemass, ablations); no report is written");
     cmd->add_option("--cells", o->cells, "With --only ablations: comma-separated ablation cell keys");
     add_threads_flag(cmd, o->threads);
+    add_map_option(cmd, o->map);
     cmd->add_flag("--emit-jobs", o->emit_jobs,
                   "Write one independent command per (seed, phase or ablation cell) into DIR/jobs/ and exit");
     cmd->add_flag("--no-figures", o->no_figures, "Write the report without rendering figures");

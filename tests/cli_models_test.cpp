@@ -61,7 +61,7 @@ TEST(CliPlanning, PlanOnTheBundledModels) {
   // The plan starts at the given state, is the best of every iteration, and
   // its first action is a simulator action.
   EXPECT_FLOAT_EQ(j["best"]["states"][0][0].get<float>(), 9.5f);
-  EXPECT_FLOAT_EQ(j["best"]["states"][0][1].get<float>(), 3.0f);
+  EXPECT_FLOAT_EQ(j["best"]["states"][0][1].get<float>(), 3.5f);  // the start region's centre
   for (const auto& it : j["iterations"]) EXPECT_LE(j["best"]["cost"].get<double>(), it["best_cost"].get<double>() + 1e-6);
   for (const auto& a : j["first_action"]) {
     EXPECT_GE(a.get<double>(), -1.0);

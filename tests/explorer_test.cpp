@@ -5,10 +5,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <memory>
+#include <sstream>
 #include <thread>
 
 #include <fmt/format.h>
@@ -17,7 +19,10 @@
 #include "explorer/explorer_session.h"
 #include "explorer/line_editor.h"
 #include "explorer/screen.h"
+#include "render_test_util.h"
+#include "slgp/engine/maze.h"
 #include "slgp/render/assets.h"
+#include "slgp/render/ascii_map.h"
 #include "slgp/render/gl_renderer.h"
 #include "test_util.h"
 
@@ -249,7 +254,7 @@ TEST_F(ExplorerSessionTest, EveryCommandOfTheTableIsDispatchedHelpedAndCompleted
     EXPECT_FALSE(r.ok) << no_args;
     EXPECT_TRUE(mentions(r, "takes no arguments")) << no_args;
   }
-  EXPECT_TRUE(mentions(session->execute("help play"), std::to_string(colordoor::kMaxEpisodeSteps)));
+  EXPECT_TRUE(mentions(session->execute("help play"), "the map's step limit"));
   LineEditor e;
   e.insert("show st");
   EXPECT_EQ(e.complete(*session), (std::vector<std::string>{"state", "steps"}));
@@ -383,6 +388,143 @@ TEST_F(ExplorerSessionTest, ScreenFitsEverySizeAndAscii) {
     }
     EXPECT_EQ(grid.cursor_row, -1);
   }
+}
+
+// ---- Any maze on the screen (issue 18) -----------------------------------------
+
+bool is_door_ink(Ink ink) {
+  return ink == Ink::kGreen || ink == Ink::kBlue || ink == Ink::kRed || ink == Ink::kYellow || ink == Ink::kOtherDoor;
+}
+
+// Checks that `screen` shows `maze` whole in its maze panel at `cell_width`
+// columns per cell: every wall and door cell's glyph, one door ink per door
+// cell and column, and the panel's right and bottom borders after the last
+// cell. The cells of the session's start, goal and agent marks are not checked
+// (the session runs on ColorDoor: on another maze they may fall on a wall).
+void expect_maze_panel(const CellGrid& screen, const ExplorerSession& session, int cell_width) {
+  const maze::Maze& maze = session.maze();
+  const auto marked = [&](int i, int j) {
+    for (const auto& [x, y] : {std::pair{session.start().x, session.start().y}, {session.goal_x(), session.goal_y()},
+                               {session.state().x, session.state().y}}) {
+      if (maze.cell_x(x) == i && maze.cell_y(y) == j) return true;
+    }
+    return false;
+  };
+  int door_inks = 0, door_cells = 0;
+  const int right = 1 + maze.width() * cell_width;
+  for (int j = 0; j < maze.height(); ++j) {
+    const int row = maze.height() - j;  // under the box's top border
+    for (int i = 0; i < maze.width(); ++i) {
+      if (marked(i, j)) continue;
+      const int color = maze.door_color_at(i, j);
+      door_cells += color >= 0;
+      const char expected = maze.is_wall_cell(i, j) ? '#'
+                            : color >= 0        ? render::door_glyph(maze.palette()[static_cast<size_t>(color)])
+                                                : '\0';
+      for (int k = 0; k < cell_width; ++k) {
+        const Cell& cell = screen.at(1 + i * cell_width + k, row);
+        if (expected) {
+          EXPECT_EQ(cell.glyph, static_cast<char32_t>(expected)) << "cell " << i << "," << j;
+        }
+        door_inks += is_door_ink(cell.ink);
+      }
+    }
+    EXPECT_EQ(screen.at(right, row).glyph, U'│') << "row " << row;
+  }
+  EXPECT_EQ(door_inks, door_cells * cell_width);
+  EXPECT_EQ(screen.at(0, maze.height() + 1).glyph, U'└');
+  EXPECT_EQ(screen.at(right, maze.height() + 1).glyph, U'┘');
+}
+
+// The instruction panel's route rows (id, door initials) and the count it says are not shown.
+struct ListedRoutes {
+  std::vector<std::pair<int, std::string>> rows;
+  int hidden = 0;
+};
+ListedRoutes listed_routes(const CellGrid& screen, int panel_x) {
+  ListedRoutes listed;
+  for (int row = 3; row < screen.height(); ++row) {
+    std::string inside;  // after the panel's border and margin, ASCII only
+    for (int c = panel_x + 2; c < screen.width(); ++c) {
+      const char32_t glyph = screen.at(c, row).glyph;
+      inside += glyph < 0x80 ? static_cast<char>(glyph) : '~';
+    }
+    int id = -1;
+    std::string initials;
+    std::istringstream route(inside.substr(1));  // after the match marker
+    const bool parsed = static_cast<bool>(route >> id >> initials);
+    if (parsed && std::all_of(initials.begin(), initials.end(), [](char c) { return std::isupper(c) != 0; })) {
+      listed.rows.emplace_back(id, initials);
+      continue;
+    }
+    std::string more;
+    std::istringstream(inside) >> listed.hidden >> more;
+    if (more != "more") listed.hidden = 0;
+    break;
+  }
+  return listed;
+}
+
+// Every bundled map (and one with a colour without an ink) on the screen at
+// the smallest and larger sizes: the maze whole, every route listed or
+// counted as not shown, the newest log line still visible.
+TEST_F(ExplorerSessionTest, ScreenDrawsEveryMapWhole) {
+  std::vector<maze::Maze> mazes;
+  for (const std::string& name : test::kBundledMaps) mazes.push_back(test::bundled_map(name));
+  mazes.push_back(test::map_with_a_purple_door());
+  ASSERT_FALSE(session->execute("set samples 0").ok);  // the newest log line, an error
+  for (const maze::Maze& m : mazes) {
+    session->set_maze(m);
+    for (auto [width, height] : {std::pair{80, 26}, {100, 30}, {124, 40}, {200, 60}}) {
+      SCOPED_TRACE(fmt::format("{} {} at {}x{}", m.name(), m.palette().back(), width, height));
+      const CellGrid screen = compose_screen(*session, {"", 0, ""}, {width, height, true});
+      // Two columns per cell, except four-doors' 22 cells at 80 columns: two would squeeze the CEM panel.
+      const int cell_width = width == 80 && m.width() > 19 ? 1 : 2;
+      expect_maze_panel(screen, *session, cell_width);
+      const ListedRoutes listed = listed_routes(screen, 2 + m.width() * cell_width);
+      EXPECT_EQ(static_cast<int>(listed.rows.size()) + listed.hidden, m.route_count());
+      EXPECT_GE(listed.rows.size(), 8u);
+      for (size_t k = 0; k < listed.rows.size(); ++k) {
+        const auto& [route, initials] = listed.rows[k];
+        if (listed.hidden == 0) {
+          EXPECT_EQ(route, static_cast<int>(k)) << "all shown: in id order";
+        }
+        ASSERT_GE(route, 0);
+        ASSERT_LT(route, m.route_count());
+        const std::vector<int> slots = m.route_slots(route);
+        std::string expected;
+        for (size_t w = 0; w < slots.size(); ++w) {
+          const maze::Door& door = m.walls()[w].doors[static_cast<size_t>(slots[w])];
+          expected += render::door_glyph(m.palette()[static_cast<size_t>(door.color)]);
+        }
+        EXPECT_EQ(initials, expected) << "route " << route;
+      }
+      int error_glyphs = 0;  // the newest log line ends just above the command line (and the log box's border)
+      for (int row = height - 4; row <= height - 3; ++row) {
+        for (int c = 0; c < width; ++c) {
+          error_glyphs += screen.at(c, row).ink == Ink::kError && screen.at(c, row).glyph != U' ';
+        }
+      }
+      EXPECT_GT(error_glyphs, 10) << "the log's newest line:\n" << screen.text();
+      EXPECT_NE(screen.text().find("steering to the goal"), std::string::npos) << "the CEM panel's last line";
+    }
+    EXPECT_EQ(session->map_lines().size(), static_cast<size_t>(m.height()));
+  }
+  session->set_maze(maze::bundled_colordoor());
+}
+
+// With more routes than rows, the matched ones come first.
+TEST_F(ExplorerSessionTest, RoutesThatDoNotFitListTheMatchedFirst) {
+  const maze::Maze three_walls = test::bundled_map("three-walls");
+  session->set_maze(three_walls);
+  ASSERT_TRUE(session->execute("go through the red door then the green door").ok);
+  const CellGrid screen = compose_screen(*session, {"", 0, ""}, {80, 26, true});
+  const ListedRoutes listed = listed_routes(screen, 40);
+  ASSERT_FALSE(listed.rows.empty());
+  EXPECT_GT(listed.hidden, 0);
+  EXPECT_EQ(listed.rows.front().first, session->match()->routes.front());
+  EXPECT_EQ(screen.at(42, 3).glyph, U'>');
+  session->set_maze(maze::bundled_colordoor());
 }
 
 // ---- Script mode through the real program ------------------------------------

@@ -17,6 +17,7 @@
 #include "slgp/engine/language/aligner.h"
 #include "slgp/engine/language/route_episodes.h"
 #include "slgp/engine/planner/cem_planner.h"
+#include "slgp/engine/colordoor.h"
 #include "slgp/render/assets.h"
 #include "test_util.h"
 
@@ -24,6 +25,7 @@ namespace slgp::language {
 namespace {
 
 namespace cd = colordoor;
+const maze::Maze& kColorDoor = maze::bundled_colordoor();
 using test::run_slgp;
 using test::TempDir;
 
@@ -226,10 +228,10 @@ TEST(Losses, InfoNceAndAnchorGradients) {
 // ---------------------------------------------------------------- demonstrations
 
 TEST(Demonstrations, EveryRouteIsDemonstratedAndCentredOnItsDoors) {
-  const auto demos = make_demonstrations({.per_route = 6}, 11);
+  const auto demos = make_demonstrations({.per_route = 6}, 11, kColorDoor);
   ASSERT_EQ(demos.size(), 54u);
   for (const Demonstration& d : demos) EXPECT_EQ(d.route_taken, d.route);
-  const Prototypes p = route_prototypes(demos);
+  const Prototypes p = route_prototypes(demos, kColorDoor);
   EXPECT_EQ(p.discarded, 0);
   for (int r = 0; r < cd::kNumRoutes; ++r) {
     EXPECT_NEAR(p.centroids(0, r), cd::door_with_color(cd::Wall::kA, cd::route_color_a(r)).x_center,
@@ -243,10 +245,10 @@ TEST(Demonstrations, SignatureIsTheLastUpwardCrossing) {
   // Up through x = 4 at wall A, back down, up again at x = 3; up at x = 15 at wall B.
   const std::vector<cd::State> path = {{4, 6, 0, 0},    {4, 7, 0, 0},   {3, 6.4f, 0, 0},
                                        {3, 6.6f, 0, 0}, {15, 12, 0, 0}, {15, 13, 0, 0}};
-  const auto s = position_signature(path);
+  const auto s = position_signature(path, kColorDoor);
   EXPECT_FLOAT_EQ(s[0], 3.0f);
   EXPECT_FLOAT_EQ(s[1], 15.0f);
-  EXPECT_TRUE(std::isnan(position_signature({{4, 3, 0, 0}, {4, 4, 0, 0}})[0]));
+  EXPECT_TRUE(std::isnan(position_signature({{4, 3, 0, 0}, {4, 4, 0, 0}}, kColorDoor)[0]));
 }
 
 // ---------------------------------------------------------------- corpus
@@ -263,7 +265,7 @@ TEST(Corpus, EnoughTemplatesInBothSplits) {
 
 TEST(Corpus, EveryGeneratedWordIsKnown) {
   for (Split split : {Split::kTrain, Split::kHeldOut}) {
-    for (const Instruction& in : generate_instructions(corpus(), split, 2, {.typo_probability = 0}, lexicon(), 5)) {
+    for (const Instruction& in : generate_instructions(corpus(), split, 2, {.typo_probability = 0}, lexicon(), 5, kColorDoor)) {
       const Analysis a = analyze_instruction(in.text, lexicon());
       EXPECT_EQ(a.rejection, Rejection::kNone) << in.text << ": " << a.reason;
       EXPECT_TRUE(a.unknown_words.empty()) << in.text;
@@ -274,13 +276,17 @@ TEST(Corpus, EveryGeneratedWordIsKnown) {
 
 TEST(Corpus, SplitIsByTemplate) {
   std::set<int> train_ids, heldout_ids;
-  for (const auto& in : generate_instructions(corpus(), Split::kTrain, 1, {}, lexicon(), 1))
+  for (const auto& in : generate_instructions(corpus(), Split::kTrain, 1, {}, lexicon(), 1, kColorDoor))
     train_ids.insert(in.template_id);
-  for (const auto& in : generate_instructions(corpus(), Split::kHeldOut, 1, {}, lexicon(), 1)) {
+  for (const auto& in : generate_instructions(corpus(), Split::kHeldOut, 1, {}, lexicon(), 1, kColorDoor)) {
     heldout_ids.insert(in.template_id);
   }
   for (int id : heldout_ids) EXPECT_FALSE(train_ids.contains(id));
-  EXPECT_EQ(static_cast<int>(heldout_ids.size()), corpus().count(Split::kHeldOut));
+  int usable = 0;  // held-out templates ColorDoor uses: two walls or one
+  for (const Template& t : corpus().templates) {
+    usable += t.split == Split::kHeldOut && (t.whole_route(2) || t.one_door(2));
+  }
+  EXPECT_EQ(static_cast<int>(heldout_ids.size()), usable);
 }
 
 TEST(Corpus, TyposAreUndoneByTheCorrector) {
@@ -361,15 +367,16 @@ TEST(Aligner, RejectionsAreNeverSilentlyMapped) {
     EXPECT_FALSE(m.reason.empty()) << text;
   }
   // Every generated negative is rejected for the reason it was made for.
-  const MatchMetrics negatives = evaluate_rejections(a, negative_instructions(corpus(), lexicon(), 20, 77));
+  const MatchMetrics negatives = evaluate_rejections(a, negative_instructions(corpus(), lexicon(), 20, 77, kColorDoor));
   EXPECT_EQ(negatives.wrong, 0);
   EXPECT_EQ(negatives.correct, negatives.instructions) << to_json(negatives).dump(1);
 }
 
 TEST(Aligner, HeldOutAccuracyAboveBound) {
   Aligner& a = bundled();
-  const auto heldout = generate_instructions(corpus(), Split::kHeldOut, 4, {}, lexicon(), 2024);
-  const auto typos = generate_instructions(corpus(), Split::kHeldOut, 4, {.typo_probability = 1.0}, lexicon(), 2025);
+  const auto heldout = generate_instructions(corpus(), Split::kHeldOut, 4, {}, lexicon(), 2024, kColorDoor);
+  const auto typos = generate_instructions(corpus(), Split::kHeldOut, 4, {.typo_probability = 1.0}, lexicon(), 2025,
+                                     kColorDoor);
   for (const auto& [name, set] : {std::pair{"heldout", &heldout}, std::pair{"heldout_typos", &typos}}) {
     const MatchMetrics m = evaluate_matches(a, *set, name);
     EXPECT_GE(m.accuracy, kHeldOutAccuracyBound) << to_json(m).dump(1);
@@ -445,7 +452,7 @@ TEST(Fuzz, RandomBytesNeverCrashTheMatcher) {
     }
     Match m;
     ASSERT_NO_THROW(m = a.match(text)) << printable_text(text);
-    EXPECT_NO_THROW(to_json(m).dump()) << "JSON needs valid UTF-8: " << printable_text(text);
+    EXPECT_NO_THROW(to_json(m, kColorDoor).dump()) << "JSON needs valid UTF-8: " << printable_text(text);
     if (m.accepted) {
       ASSERT_TRUE(m.lateral_targets);
       EXPECT_FALSE(m.routes.empty());
@@ -493,7 +500,7 @@ TEST(RouteEpisodes, ConfusionMatrix) {
   results[1].instructed_route = 1, results[1].route = 4;
   results[2].instructed_route = 8, results[2].route = -1;
   results[3].instructed_route = -1, results[3].route = 2;  // not an instructed episode
-  const RouteConfusion c = route_confusion(results);
+  const RouteConfusion c = route_confusion(results, kColorDoor.route_count());
   EXPECT_EQ(c[1][1], 1);
   EXPECT_EQ(c[1][4], 1);
   EXPECT_EQ(c[8][9], 1);
@@ -501,7 +508,7 @@ TEST(RouteEpisodes, ConfusionMatrix) {
   for (const auto& row : c)
     for (int n : row) total += n;
   EXPECT_EQ(total, 3);
-  EXPECT_NE(format_confusion(c).find("none"), std::string::npos);
+  EXPECT_NE(format_confusion(c, kColorDoor).find("none"), std::string::npos);
 }
 
 // ---------------------------------------------------------------- planner
@@ -522,7 +529,7 @@ class LateralTargetProbe : public planner::CemPlanner {
   using CemPlanner::lateral_target;
 };
 
-planner::PlanningProblem problem_at(float y, std::array<float, 2> targets) {
+planner::PlanningProblem problem_at(float y, planner::LateralTargets targets) {
   return {{9.5f, y, 0, 0}, 12.0f, 15.5f, targets};
 }
 
@@ -595,7 +602,7 @@ TEST(Planner, EnteringAnotherDoorsRowCosts) {
   // Below wall A at x = 9.5, instructed to use the door at x = 3.5: without
   // the entry term the best plan goes straight up (the end-state lateral
   // target alone is met by drifting left after the wall).
-  const planner::Plan& plan = p.plan({{9.5f, 5.0f, 0, 0}, 9.5f, 15.5f, std::array<float, 2>{3.5f, 9.5f}}, rng);
+  const planner::Plan& plan = p.plan({{9.5f, 5.0f, 0, 0}, 9.5f, 15.5f, planner::LateralTargets{3.5f, 9.5f}}, rng);
   for (Eigen::Index t = 1; t < plan.states.cols(); ++t) {
     const float y0 = plan.states(1, t - 1), y1 = plan.states(1, t);
     if (y0 < cd::kWallARow && y1 >= cd::kWallARow) {

@@ -13,6 +13,7 @@
 
 #include "render_test_util.h"
 #include "slgp/engine/error.h"
+#include "slgp/engine/maze.h"
 #include "slgp/render/demo_figures.h"
 #include "slgp/render/figures.h"
 #include "slgp/render/gl_renderer.h"
@@ -233,6 +234,51 @@ TEST_F(GlTest, GoldenLinePlot) {
 }
 
 // ---- Platforms and errors -------------------------------------------------------
+
+// Issue 18: every map's figure has pixels in each of its door colours (and
+// none in a door colour it lacks), and its walls' pixels span a box of the
+// maze's aspect.
+TEST_F(GlTest, MazeFigureOfEveryMapShowsItsDoorColoursUnstretched) {
+  std::vector<maze::Maze> mazes;
+  for (const std::string& name : test::kBundledMaps) mazes.push_back(test::bundled_map(name));
+  mazes.push_back(test::map_with_a_purple_door());
+  const std::vector<Rgba> door_colors = {palette::kGreenDoor, palette::kBlueDoor, palette::kRedDoor,
+                                         palette::kYellowDoor, palette::kOtherDoors[0]};
+  for (const maze::Maze& m : mazes) {
+    SCOPED_TRACE(m.name() + " " + m.palette().back());
+    MazeFigureData data;
+    data.maze = &m;
+    data.show_legend = false;
+    FigureOptions options;
+    options.style.font = test::shared_font();
+    options.width = 520, options.height = 440;
+    const Image image = renderer().render(maze_figure(data, options));
+    std::vector<int> counts(door_colors.size(), 0);
+    int x0 = image.width, y0 = image.height, x1 = -1, y1 = -1;
+    for (int y = 0; y < image.height; ++y) {
+      for (int x = 0; x < image.width; ++x) {
+        const Rgba pixel = image.at(x, y);
+        for (size_t c = 0; c < door_colors.size(); ++c) counts[c] += pixel == door_colors[c];
+        if (pixel != palette::kWall) continue;
+        x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+      }
+    }
+    for (size_t c = 0; c < door_colors.size(); ++c) {
+      bool in_palette = false;
+      for (int k = 0; k < static_cast<int>(m.palette().size()); ++k) {
+        in_palette |= maze_door_color(m, k) == door_colors[c];
+      }
+      if (in_palette) {
+        EXPECT_GT(counts[c], 20) << "door colour " << c;
+      } else {
+        EXPECT_EQ(counts[c], 0) << "door colour " << c;
+      }
+    }
+    ASSERT_GT(x1, x0);
+    const float wall_width = static_cast<float>(x1 - x0 + 1), wall_height = static_cast<float>(y1 - y0 + 1);
+    EXPECT_NEAR(wall_width / wall_height, static_cast<float>(m.width()) / m.height(), 2.0f / wall_height);
+  }
+}
 
 TEST_F(GlTest, EachForcedPlatformWorksOrSaysWhy) {
   for (const char* platform : {"device", "surfaceless", "default"}) {

@@ -15,6 +15,7 @@
 #include "slgp/engine/binary_io.h"
 #include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
+#include "slgp/engine/maze.h"
 #include "slgp/render/assets.h"
 #include "slgp/render/demo_figures.h"
 #include "slgp/render/figures.h"
@@ -441,6 +442,122 @@ TEST(RenderFigures, MazeDrawsTheColorDoorGeometry) {
     EXPECT_TRUE(has_text(scene, label)) << label;
   }
   test::expect_text_layout_clean(scene);
+}
+
+// Issue 18: the maze figure draws any map from its Maze. Each map's walls,
+// wall-adjacent cells and regions cover exactly their cells, each door is
+// tinted and framed in its palette colour (one colour per palette entry,
+// yellow and a fallback included), a wall name per wall, and the maze keeps
+// its aspect.
+TEST(RenderFigures, MazeFigureDrawsEveryMapFromItsMaze) {
+  std::vector<maze::Maze> mazes;
+  for (const std::string& name : test::kBundledMaps) mazes.push_back(test::bundled_map(name));
+  mazes.push_back(test::map_with_a_purple_door());
+  for (const maze::Maze& m : mazes) {
+    SCOPED_TRACE(m.name() + " " + std::to_string(m.palette().size()));
+    MazeFigureData data;
+    data.maze = &m;
+    data.show_regions = true;
+    data.start = Point{m.start().x_min + 0.5f, m.start().y_min + 0.5f};
+    data.goal = Point{m.goal().x_max - 0.5f, m.goal().y_max - 0.5f};
+    const Scene scene = laid_out(maze_figure, data);
+    const auto rects = all_of_kind<FilledRect>(scene);
+    // The maze's box: the first floor rectangle, as wide against high as the maze.
+    const FilledRect* box = nullptr;
+    for (const FilledRect* r : rects) {
+      if (!box && r->color == palette::kFloor) box = r;
+    }
+    ASSERT_NE(box, nullptr);
+    const float cell = box->rect.width / static_cast<float>(m.width());
+    EXPECT_GT(cell, 10.0f);
+    EXPECT_NEAR(box->rect.height, cell * static_cast<float>(m.height()), 1.0f) << "square cells";
+    // Area in cells of the rectangles of one colour.
+    auto cells_in = [&](Rgba color) {
+      double area = 0;
+      for (const FilledRect* r : rects) area += r->color == color ? r->rect.width * r->rect.height : 0;
+      return area / (cell * cell);
+    };
+    int walls = 0, adjacent = 0, start = 0, goal = 0;
+    std::vector<int> door_cells(m.palette().size(), 0), doors(m.palette().size(), 0);
+    for (int j = 0; j < m.height(); ++j) {
+      for (int i = 0; i < m.width(); ++i) {
+        const int door = m.door_color_at(i, j);
+        const bool free = !m.is_wall_cell(i, j) && door < 0 && !m.is_wall_adjacent_cell(i, j);
+        walls += m.is_wall_cell(i, j);
+        adjacent += door < 0 && m.is_wall_adjacent_cell(i, j);
+        start += free && m.start().contains(i + 0.5f, j + 0.5f);
+        goal += free && m.goal().contains(i + 0.5f, j + 0.5f);
+        if (door >= 0) ++door_cells[static_cast<size_t>(door)];
+      }
+    }
+    for (const maze::Wall& wall : m.walls()) {
+      for (const maze::Door& door : wall.doors) ++doors[static_cast<size_t>(door.color)];
+    }
+    // Cells are square up to the box's rounding to whole pixels.
+    constexpr double kCellAreaTolerance = 0.01;  // relative
+    EXPECT_NEAR(cells_in(palette::kWall), walls, kCellAreaTolerance * walls);
+    EXPECT_NEAR(cells_in(palette::kWallAdjacent), adjacent, kCellAreaTolerance * adjacent);
+    EXPECT_NEAR(cells_in(palette::kStartRegion), start, kCellAreaTolerance * start);
+    EXPECT_NEAR(cells_in(palette::kGoalRegion), goal, kCellAreaTolerance * goal);
+    EXPECT_GT(start, 0);
+    EXPECT_GT(goal, 0);
+    std::vector<Rgba> colors;
+    for (size_t c = 0; c < m.palette().size(); ++c) {
+      const Rgba color = maze_door_color(m, static_cast<int>(c));
+      for (const Rgba& other : colors) EXPECT_NE(color, other) << m.palette()[c] << ": two colours alike";
+      colors.push_back(color);
+      const int frames = static_cast<int>(std::count_if(rects.begin(), rects.end(), [&](const FilledRect* r) {
+        return r->color == color && r->rect.height < cell / 2 && box->rect.contains(r->rect, 0.5f);
+      }));
+      EXPECT_EQ(frames, 2 * doors[c]) << m.palette()[c] << ": a band above and below each door";
+      EXPECT_NEAR(cells_in(mix(color, palette::kWhite, 0.45f)), door_cells[c], kCellAreaTolerance * door_cells[c])
+          << m.palette()[c];
+      EXPECT_EQ(has_text(scene, m.palette()[c] + " door"), m.palette()[c] == "purple")
+          << "the legend names a fallback colour only";
+    }
+    if (m.name() == "four-doors" && m.palette().back() == "yellow") {
+      EXPECT_EQ(colors.back(), palette::kYellowDoor);
+    }
+    for (size_t w = 0; w <= m.walls().size(); ++w) {
+      EXPECT_EQ(has_text(scene, "wall " + maze::Maze::wall_name(static_cast<int>(w))), w < m.walls().size());
+    }
+  }
+}
+
+// The default maze is the bundled ColorDoor: naming it gives the same scene.
+TEST(RenderFigures, MazeFigureDefaultsToTheBundledColorDoor) {
+  FigureOptions options;
+  options.style.font = shared_font();
+  MazeFigureData data = demo_maze_data();
+  const Scene by_default = maze_figure(data, options);
+  data.maze = &maze::bundled_colordoor();
+  const Scene named = maze_figure(data, options);
+  ASSERT_EQ(by_default.primitives().size(), named.primitives().size());
+  for (size_t i = 0; i < named.primitives().size(); ++i) {
+    ASSERT_EQ(describe(by_default.primitives()[i]), describe(named.primitives()[i])) << "primitive " << i;
+  }
+}
+
+// A wide maze in a tall panel and a tall one in a wide panel: not stretched, inside the panel.
+TEST(RenderFigures, MazeFigureKeepsTheMazesAspectInAnyPanel) {
+  for (const std::string& name : {std::string("three-walls"), std::string("four-doors")}) {
+    const maze::Maze m = test::bundled_map(name);
+    for (const auto& [width, height] : {std::pair{480, 900}, {1400, 420}, {kMazeFigureWidth, kMazeFigureHeight}}) {
+      SCOPED_TRACE(fmt::format("{} {}x{}", name, width, height));
+      MazeFigureData data;
+      data.maze = &m;
+      FigureOptions options;
+      options.style.font = shared_font();
+      options.width = width, options.height = height;
+      const Scene scene = maze_figure(data, options);
+      test::expect_text_layout_clean(scene);
+      const FilledRect* box = all_of_kind<FilledRect>(scene).front();
+      ASSERT_EQ(box->color, palette::kFloor);
+      EXPECT_NEAR(box->rect.width / box->rect.height, static_cast<float>(m.width()) / m.height(),
+                  1.0f / box->rect.height);
+      EXPECT_TRUE(scene.bounds().contains(box->rect, 0));
+    }
+  }
 }
 
 TEST(RenderFigures, LinePlotLayout) {

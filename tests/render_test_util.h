@@ -1,14 +1,20 @@
 // Helpers shared by the renderer tests: the bundled font loaded once, a check
-// that a scene's text is laid out cleanly, named tolerances, and a GL fixture
-// that skips (with the reason) only when no EGL display can be opened.
+// that a scene's text is laid out cleanly, named tolerances, a GL fixture
+// that skips (with the reason) only when no EGL display can be opened, and
+// the maps the maze drawings (figure and explorer) are tested on.
 #pragma once
 
 #include <cstdlib>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "slgp/engine/maze.h"
+#include "slgp/render/assets.h"
 #include "slgp/render/gl_renderer.h"
 #include "slgp/render/scene.h"
 
@@ -49,6 +55,26 @@ inline void expect_text_layout_clean(const render::Scene& scene) {
       EXPECT_FALSE(ra.overlaps(rb)) << "'" << texts[a].first->text << "' overlaps '" << texts[b].first->text << "'";
     }
   }
+}
+
+// The bundled maps (docs/MAPS.md), and one more: four-doors with its yellow
+// doors purple, a palette colour without a door colour or ink of its own.
+inline const std::vector<std::string> kBundledMaps = {"colordoor", "three-walls", "four-doors"};
+inline std::string bundled_map_text(const std::string& name) {
+  std::ifstream file(render::find_asset("maps/" + name + ".map"));
+  std::stringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+inline maze::Maze bundled_map(const std::string& name) {
+  return maze::Maze::parse(bundled_map_text(name), name + ".map");
+}
+inline maze::Maze map_with_a_purple_door() {
+  std::string text = bundled_map_text("four-doors");
+  const size_t palette = text.find("palette green blue red yellow");
+  text.replace(palette, std::string("palette green blue red yellow").size(), "palette green blue red purple");
+  for (size_t k = text.find("\ngrid\n"); k < text.size(); ++k) text[k] = text[k] == 'y' ? 'p' : text[k];
+  return maze::Maze::parse(text, "four-doors-purple.map");
 }
 
 // One renderer for a whole test suite; tests skip when no EGL display opens.

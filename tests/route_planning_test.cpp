@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/planner/baselines.h"
 #include "slgp/engine/planner/cem_planner.h"
@@ -18,12 +19,13 @@ namespace slgp::planner {
 namespace {
 
 namespace cd = colordoor;
+const maze::Maze& kMaze = maze::bundled_colordoor();
 
 using test::episode_from;
 using test::tiny_models;
 
 TEST(RouteField, IsTheTravelDistanceThroughTheChosenDoors) {
-  const RouteField field(15.5f, 15.5f, {2, 2});  // red door at wall A, blue door at wall B: straight up x = 15.5
+  const RouteField field(kMaze, 15.5f, 15.5f, {2, 2});  // red door at wall A, blue door at wall B: straight up x = 15.5
   EXPECT_LT(field(15.5f, 15.5f), 0.2f);
   // Straight up the door centres, away from every wall: about the distance itself.
   EXPECT_NEAR(field(15.5f, 3.0f), 12.5f, 0.8f);
@@ -45,7 +47,7 @@ TEST(RouteField, IsNotFooledByWalls) {
   // Under a wall segment the field counts the way round through a door, not
   // the straight line through the wall (the paper's (y - y*)^2 rewards
   // pressing against the wall).
-  const RouteField field(6.5f, 15.5f, {kAnyDoor, kAnyDoor});
+  const RouteField field(kMaze, 6.5f, 15.5f, {kAnyDoor, kAnyDoor});
   const float under_wall = field(6.5f, 5.5f);
   EXPECT_GT(under_wall, (15.5f - 5.5f) + 2.0f);
   // Across the room at the blue door's entrance it is lower than under the wall.
@@ -56,20 +58,20 @@ TEST(RouteField, IsNotFooledByWalls) {
 }
 
 TEST(RouteField, ChoosesTheDoorsOfTheShortestRoute) {
-  EXPECT_EQ(choose_route(15.5f, 3.0f, 15.5f, 15.5f), (DoorChoice{2, 2}));
-  EXPECT_EQ(choose_route(3.5f, 3.0f, 3.5f, 15.5f), (DoorChoice{0, 0}));
-  EXPECT_EQ(choose_route(9.5f, 3.0f, 9.5f, 15.5f), (DoorChoice{1, 1}));
+  EXPECT_EQ(choose_route(kMaze, 15.5f, 3.0f, 15.5f, 15.5f), (DoorChoice{2, 2}));
+  EXPECT_EQ(choose_route(kMaze, 3.5f, 3.0f, 3.5f, 15.5f), (DoorChoice{0, 0}));
+  EXPECT_EQ(choose_route(kMaze, 9.5f, 3.0f, 9.5f, 15.5f), (DoorChoice{1, 1}));
   // Start under the wall-A segment between the green and the blue door, goal
   // above the wall-B segment between the red and the green door.
-  const DoorChoice d = choose_route(6.0f, 3.0f, 6.5f, 15.5f);
+  const DoorChoice d = choose_route(kMaze, 6.0f, 3.0f, 6.5f, 15.5f);
   EXPECT_TRUE(d[0] == 0 || d[0] == 1);
   EXPECT_TRUE(d[1] == 0 || d[1] == 1);
 }
 
 TEST(RouteField, DoorsFromLateralTargets) {
-  EXPECT_EQ(doors_from_targets({3.4f, std::nanf("")}), (DoorChoice{0, kAnyDoor}));
-  EXPECT_EQ(doors_from_targets({15.0f, 9.7f}), (DoorChoice{2, 1}));
-  EXPECT_EQ(doors_from_targets({std::nanf(""), std::nanf("")}), (DoorChoice{kAnyDoor, kAnyDoor}));
+  EXPECT_EQ(doors_from_targets(kMaze, {3.4f, std::nanf("")}), (DoorChoice{0, kAnyDoor}));
+  EXPECT_EQ(doors_from_targets(kMaze, {15.0f, 9.7f}), (DoorChoice{2, 1}));
+  EXPECT_EQ(doors_from_targets(kMaze, {std::nanf(""), std::nanf("")}), (DoorChoice{kAnyDoor, kAnyDoor}));
 }
 
 // A synthetic planner: z integrates as a velocity, and step t is unsafe when
@@ -256,7 +258,7 @@ TEST(RouteChoice, NeverStuckUnderAWallSegmentWithoutLanguage) {
 TEST(RouteChoice, AnInstructionOverridesTheShortestRoute) {
   auto reference = make_planner("reference", tiny_models());
   EpisodeSpec spec = episode_from(15.5f, 3.5f, 15.5f, 15.5f);
-  spec.lateral_targets = std::array<float, 2>{9.5f, 3.5f};  // blue at wall A, red at wall B
+  spec.lateral_targets = LateralTargets{9.5f, 3.5f};  // blue at wall A, red at wall B
   Rng rng(8);
   const EpisodeResult r = run_episode(*reference, spec, rng, 500);
   EXPECT_TRUE(r.success);

@@ -22,7 +22,6 @@
 namespace slgp::explorer {
 namespace {
 
-namespace cd = colordoor;
 constexpr size_t kMaxLogLines = 1000;
 constexpr int kMaxStepsPerCommand = 1000;
 
@@ -75,7 +74,8 @@ int parse_int(const std::string& text, int lo, int hi, const std::string& what) 
 }
 
 // "x,y" or "x y" (or "x, y") as two finite floats.
-std::array<float, 2> parse_point(const std::vector<std::string>& args, const std::string& command) {
+std::array<float, 2> parse_point(const std::vector<std::string>& args, const std::string& command,
+                                 const maze::Maze& maze) {
   // Two decimal numbers separated by one comma and/or blanks: "9.5,3", "9.5 3", "9.5, 3".
   std::string joined;
   for (const auto& a : args) joined += (joined.empty() ? "" : " ") + a;
@@ -101,13 +101,11 @@ std::array<float, 2> parse_point(const std::vector<std::string>& args, const std
   }
   skip_blanks();
   if (i != joined.size()) throw Error(fmt::format("{}; got '{}'", usage, joined));
-  if (const auto problem = cd::position_problem(values[0], values[1])) {
+  if (const auto problem = maze.position_problem(values[0], values[1])) {
     throw Error(fmt::format("{} ({}, {}) {}", command, values[0], values[1], *problem));
   }
   return {values[0], values[1]};
 }
-
-std::string route_doors(int route) { return cd::route_colors_text(route); }
 
 std::string param_or_dash(const planner::ParamTable& table, const char* name) {
   return table.find(name) ? table.get(name) : std::string("-");
@@ -152,13 +150,19 @@ ExplorerSession::ExplorerSession(const ExplorerConfig& config) : config_(config)
                      "cannot be matched: train one with `slgp train-lang --run DIR`";
   } else {
     try {
-      aligner_ = language::Aligner::load_file(config.aligner_path);
+      aligner_ = language::Aligner::load_file(config.aligner_path, models_.maze);
     } catch (const Error& e) {
       aligner_error_ = fmt::format(
           "no language aligner ({}); instructions cannot be matched: train one with `slgp train-lang --run DIR`",
           e.what());
     }
   }
+  start_ = {models_.maze.start().x_center(), models_.maze.start().y_center(), 0.0f, 0.0f};
+  state_ = start_;
+  goal_x_ = models_.maze.goal().x_center();
+  goal_y_ = models_.maze.goal().y_center();
+  tracker_ = maze::RouteTracker(models_.maze);
+  maze_ = &models_.maze;
   method_ = config.method;
   planner_ = planner::make_planner(method_, models_);
   planner_->validate();
@@ -174,7 +178,7 @@ ExplorerSession::ExplorerSession(const ExplorerConfig& config) : config_(config)
 
 ExplorerSession::~ExplorerSession() = default;
 
-bool ExplorerSession::reached_goal() const { return cd::reached_goal(state_, goal_x_, goal_y_); }
+bool ExplorerSession::reached_goal() const { return models_.maze.reached_goal(state_, goal_x_, goal_y_); }
 
 bool ExplorerSession::following_instruction() const {
   return match_ && match_->accepted && match_->lateral_targets && planner::method_uses_language(method_);
@@ -184,11 +188,11 @@ std::string ExplorerSession::followed_doors() const {
   const auto route = planner_->route();
   if (!route) return "";
   std::string doors;
-  for (int w = 0; w < 2; ++w) {
-    const int slot = (*route)[static_cast<size_t>(w)];
+  const maze::Maze& maze = models_.maze;
+  for (size_t w = 0; w < route->size(); ++w) {
+    const int slot = (*route)[w];
     if (slot == planner::kAnyDoor) continue;
-    doors += (doors.empty() ? "" : ", ") +
-             std::string(cd::color_name(cd::door_at_slot(static_cast<cd::Wall>(w), slot).color));
+    doors += (doors.empty() ? "" : ", ") + maze.palette()[static_cast<size_t>(maze.door(static_cast<int>(w), slot).color)];
   }
   return doors;
 }
@@ -261,8 +265,8 @@ void ExplorerSession::execute_one_step() {
     if (!planning_open_) begin_planning();
     while (!plan_complete_) iterate_once();
   }
-  const cd::Action action = planner_->first_action(state_);
-  const cd::StepResult r = cd::step(state_, action);
+  const maze::Action action = planner_->first_action(state_);
+  const maze::StepResult r = models_.maze.step(state_, action);
   StepRecord record;
   record.step = steps_executed() + 1;
   record.state = r.next;
@@ -292,20 +296,20 @@ void ExplorerSession::record_episode() {
 
 void ExplorerSession::finish_episode_if_over(CommandResult* result) {
   const bool goal = reached_goal();
-  const bool limit = steps_executed() >= cd::kMaxEpisodeSteps;
+  const bool limit = steps_executed() >= models_.maze.physics().max_steps;
   if (!goal && !limit) return;
   const bool already = episode_recorded_;
   record_episode();
   if (already || !result) return;
   const int route = tracker_.route();
-  std::string route_text = route >= 0 ? fmt::format("route {} ({})", route, route_doors(route)) : "no full route";
+  std::string route_text = route >= 0 ? fmt::format("route {} ({})", route, models_.maze.route_colors_text(route)) : "no full route";
   if (episodes_.back().instructed_route >= 0) {
     route_text += episodes_.back().instructed_route == route ? ", as instructed" : ", NOT the instructed route";
   }
   add(*result, LogKind::kResult,
       goal ? fmt::format("goal reached in {} steps, {}", steps_executed(), route_text)
-           : fmt::format("step limit ({}) reached, {:.2f} from the goal, {}", cd::kMaxEpisodeSteps,
-                         cd::goal_distance(state_, goal_x_, goal_y_), route_text));
+           : fmt::format("step limit ({}) reached, {:.2f} from the goal, {}", models_.maze.physics().max_steps,
+                         maze::Maze::goal_distance(state_, goal_x_, goal_y_), route_text));
 }
 
 std::string ExplorerSession::iteration_line(const planner::IterationReport& r) const {
@@ -398,12 +402,11 @@ const std::vector<ExplorerCommand>& ExplorerSession::commands() {
       {"exec", "exec [n]", "execute n MPC steps (default 1): plan from the true state, apply the first action",
        nullptr, [](S& s, const CommandArgs& a, bool interactive, R& r) { s.cmd_exec(a, interactive, r); }},
       {"play", "play [max_steps]",
-       fmt::format("run the episode until the goal or the step limit ({}); any key stops it", cd::kMaxEpisodeSteps),
-       nullptr,
+       "run the episode until the goal or the map's step limit; any key stops it", nullptr,
        [](S& s, const CommandArgs& a, bool interactive, R& r) {
          if (a.size() > 1) throw Error("usage: play [max_steps]");
-         const int max_steps =
-             a.empty() ? cd::kMaxEpisodeSteps : parse_int(a[0], 1, cd::kMaxEpisodeSteps, "play's step limit");
+         const int limit = s.models_.maze.physics().max_steps;
+         const int max_steps = a.empty() ? limit : parse_int(a[0], 1, limit, "play's step limit");
          s.cmd_play(interactive, max_steps, r);
        }},
       {"reset", "reset [seed]", "put the agent back at the start, clear the path and reseed the planner",
@@ -450,7 +453,7 @@ void ExplorerSession::set_instruction(const std::string& text, CommandResult& re
     add(result, LogKind::kInfo, fmt::format("corrected '{}' -> '{}'", typed, fixed));
   }
   if (m.accepted) {
-    add(result, LogKind::kResult, fmt::format("matched {}", language::describe_matched_routes(m)));
+    add(result, LogKind::kResult, fmt::format("matched {}", language::describe_matched_routes(m, models_.maze)));
     if (!planner::method_uses_language(method_)) {
       add(result, LogKind::kInfo,
           fmt::format("note: {} does not follow instructions; `method slgp_lang` does", method_));
@@ -462,7 +465,7 @@ void ExplorerSession::set_instruction(const std::string& text, CommandResult& re
   if (m.has_signature) {
     std::string nearest;
     for (const auto& s : m.nearest(3)) {
-      nearest += fmt::format("{}route {} ({}) at {:.2f}", nearest.empty() ? "" : "; ", s.route, route_doors(s.route),
+      nearest += fmt::format("{}route {} ({}) at {:.2f}", nearest.empty() ? "" : "; ", s.route, models_.maze.route_colors_text(s.route),
                              s.distance);
     }
     add(result, LogKind::kInfo, "nearest candidates: " + nearest);
@@ -496,7 +499,7 @@ void ExplorerSession::cmd_plan(CommandResult& result) {
   while (!plan_complete_) add(result, LogKind::kResult, iteration_line(iterate_once()));
   const planner::Plan& best = planner_->best();
   const auto last = best.states.cols() - 1;
-  const cd::Action action = planner_->first_action(state_);
+  const maze::Action action = planner_->first_action(state_);
   add(result, LogKind::kResult,
       fmt::format("best plan: cost {:.4f}, min safety {:.3f}, ends at ({:.2f}, {:.2f}); first action ({:.3f}, {:.3f})",
                   best.cost, best.min_safety, best.states(0, last), best.states(1, last), action.ax, action.ay));
@@ -505,31 +508,31 @@ void ExplorerSession::cmd_plan(CommandResult& result) {
 
 void ExplorerSession::cmd_exec(const std::vector<std::string>& args, bool interactive, CommandResult& result) {
   if (args.size() > 1) throw Error("usage: exec [n]");
-  const int n = args.empty() ? 1 : parse_int(args[0], 1, cd::kMaxEpisodeSteps, "exec's count");
-  if (reached_goal() || steps_executed() >= cd::kMaxEpisodeSteps) {
+  const int n = args.empty() ? 1 : parse_int(args[0], 1, models_.maze.physics().max_steps, "exec's count");
+  if (reached_goal() || steps_executed() >= models_.maze.physics().max_steps) {
     throw Error("the episode is over (goal or step limit): `reset` starts it again");
   }
   // On a terminal, several steps run like `play`: the map follows each step
   // and a key stops them.
   if (interactive && n > 1) return cmd_play(true, n, result);
   int done = 0;
-  for (; done < n && !reached_goal() && steps_executed() < cd::kMaxEpisodeSteps; ++done) execute_one_step();
+  for (; done < n && !reached_goal() && steps_executed() < models_.maze.physics().max_steps; ++done) execute_one_step();
   const planner::IterationReport* r = last_report();
   add(result, LogKind::kResult,
       fmt::format("executed {} step{}: step {}, at ({:.2f}, {:.2f}) v ({:.2f}, {:.2f}), {:.2f} from the goal{}", done,
                   done == 1 ? "" : "s", steps_executed(), state_.x, state_.y, state_.vx, state_.vy,
-                  cd::goal_distance(state_, goal_x_, goal_y_),
+                  maze::Maze::goal_distance(state_, goal_x_, goal_y_),
                   r ? fmt::format(", last safe mass {:.3f}", r->safe_mass) : ""));
   finish_episode_if_over(&result);
   result.changed |= kChangedCem | kChangedMap;
 }
 
 void ExplorerSession::cmd_play(bool interactive, int max_steps, CommandResult& result) {
-  if (reached_goal() || steps_executed() >= cd::kMaxEpisodeSteps) {
+  if (reached_goal() || steps_executed() >= models_.maze.physics().max_steps) {
     throw Error("the episode is over (goal or step limit): `reset` starts it again");
   }
   play_started_at_ = steps_executed();
-  playing_limit_ = std::min(cd::kMaxEpisodeSteps, steps_executed() + max_steps);
+  playing_limit_ = std::min(models_.maze.physics().max_steps, steps_executed() + max_steps);
   add(result, LogKind::kInfo,
       fmt::format("playing {} from step {}{}", method_, steps_executed(),
                   interactive ? " (any key stops)" : ""));
@@ -541,7 +544,7 @@ void ExplorerSession::cmd_play(bool interactive, int max_steps, CommandResult& r
   while (!reached_goal() && steps_executed() < playing_limit_) execute_one_step();
   add(result, LogKind::kResult,
       fmt::format("played {} steps: at ({:.2f}, {:.2f}), {:.2f} from the goal", steps_executed() - play_started_at_,
-                  state_.x, state_.y, cd::goal_distance(state_, goal_x_, goal_y_)));
+                  state_.x, state_.y, maze::Maze::goal_distance(state_, goal_x_, goal_y_)));
   finish_episode_if_over(&result);
   result.changed |= kChangedCem | kChangedMap;
 }
@@ -560,7 +563,7 @@ bool ExplorerSession::play_step() {
     CommandResult r;
     add(r, LogKind::kResult,
         fmt::format("played {} steps: at ({:.2f}, {:.2f}), {:.2f} from the goal", steps_executed() - play_started_at_,
-                    state_.x, state_.y, cd::goal_distance(state_, goal_x_, goal_y_)));
+                    state_.x, state_.y, maze::Maze::goal_distance(state_, goal_x_, goal_y_)));
     finish_episode_if_over(&r);
     return false;
   }
@@ -608,7 +611,7 @@ void ExplorerSession::cmd_reset(const std::vector<std::string>& args, CommandRes
 
 void ExplorerSession::cmd_position(const std::string& which, const std::vector<std::string>& args,
                                    CommandResult& result) {
-  const auto p = parse_point(args, which);
+  const auto p = parse_point(args, which, models_.maze);
   if (which == "start") {
     start_ = {p[0], p[1], 0.0f, 0.0f};
     cmd_reset({}, result);
@@ -708,7 +711,7 @@ void ExplorerSession::cmd_show(const std::vector<std::string>& args, CommandResu
         fmt::format("state ({:.3f}, {:.3f}) v ({:.3f}, {:.3f}), step {}, start ({:.2f}, {:.2f}), goal ({:.2f}, "
                     "{:.2f}), {:.2f} from the goal, seed {}",
                     state_.x, state_.y, state_.vx, state_.vy, steps_executed(), start_.x, start_.y, goal_x_, goal_y_,
-                    cd::goal_distance(state_, goal_x_, goal_y_), seed_));
+                    maze::Maze::goal_distance(state_, goal_x_, goal_y_), seed_));
   }
 }
 
@@ -729,7 +732,7 @@ void ExplorerSession::cmd_export(const std::vector<std::string>& args, CommandRe
     throw Error(fmt::format("cannot write {}: the folder {} does not exist", path, parent.string()));
   }
   render::Scene scene = [&] {
-    auto to_points = [](const std::vector<cd::State>& states) {
+    auto to_points = [](const std::vector<maze::State>& states) {
       std::vector<render::Point> points;
       for (const auto& s : states) points.push_back({s.x, s.y});
       return points;
@@ -742,6 +745,7 @@ void ExplorerSession::cmd_export(const std::vector<std::string>& args, CommandRe
       data.goal = render::Point{goal_x_, goal_y_};
       data.agent = render::Point{state_.x, state_.y};
       data.show_regions = true;
+      data.maze = maze_;
       if (const planner::Plan* best = best_plan()) {
         for (Eigen::Index t = 0; t < best->states.cols(); ++t) {
           data.best_plan.push_back({best->states(0, t), best->states(1, t)});
@@ -766,18 +770,19 @@ void ExplorerSession::cmd_export(const std::vector<std::string>& args, CommandRe
     if (kind == "confusion") {
       render::ConfusionMatrixData data;
       data.title = "route taken per instructed route (this session's episodes)";
-      data.counts.assign(cd::kNumRoutes, std::vector<int>(cd::kNumRoutes + 1, 0));
+      const int routes = models_.maze.route_count();
+      data.counts.assign(static_cast<size_t>(routes), std::vector<int>(static_cast<size_t>(routes) + 1, 0));
       int counted = 0;
       for (const auto& e : episodes_) {
         if (e.instructed_route < 0) continue;
         ++counted;
-        ++data.counts[static_cast<size_t>(e.instructed_route)][static_cast<size_t>(e.route >= 0 ? e.route : 9)];
+        ++data.counts[static_cast<size_t>(e.instructed_route)][static_cast<size_t>(e.route >= 0 ? e.route : routes)];
       }
       if (counted == 0) {
-        throw Error("no finished episode with a two-door instruction yet: type one, `play`, then export again");
+        throw Error("no finished episode with a whole-route instruction yet: type one, `play`, then export again");
       }
-      for (int r = 0; r < cd::kNumRoutes; ++r) {
-        const std::string label = cd::route_short_label(r);
+      for (int r = 0; r < routes; ++r) {
+        const std::string label = models_.maze.route_short_label(r);
         data.row_labels.push_back(label);
         data.column_labels.push_back(label);
       }

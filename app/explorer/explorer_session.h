@@ -16,6 +16,7 @@
 
 #include "slgp/engine/colordoor.h"
 #include "slgp/engine/language/aligner.h"
+#include "slgp/engine/maze.h"
 #include "slgp/engine/planner/planner.h"
 #include "slgp/engine/rng.h"
 
@@ -151,6 +152,12 @@ class ExplorerSession {
   const ExplorerConfig& config() const { return config_; }
   float threshold() const { return models_.threshold; }
 
+  // The maze the session plans on, and the screen and the exported figures
+  // draw: its models' map. set_maze() draws another (tests of the screen); it
+  // must outlive the session.
+  const maze::Maze& maze() const { return *maze_; }
+  void set_maze(const maze::Maze& maze) { maze_ = &maze; }
+
   // The maze panel as text (one line per row, no colours), as `map` prints it.
   std::vector<std::string> map_lines() const;
 
@@ -199,11 +206,12 @@ class ExplorerSession {
   Rng rng_;
   uint64_t seed_ = 0;
 
+  const maze::Maze* maze_ = &maze::bundled_colordoor();
   colordoor::State start_{9.5f, 3.0f, 0.0f, 0.0f};
   colordoor::State state_ = start_;
   float goal_x_ = 9.5f, goal_y_ = 15.5f;
   std::vector<colordoor::State> path_;
-  colordoor::RouteTracker tracker_;
+  maze::RouteTracker tracker_{maze::bundled_colordoor()};  // on models_.maze once loaded
   bool episode_recorded_ = false;
   std::vector<EpisodeRecord> episodes_;
   std::vector<StepRecord> steps_;  // executed steps of the current episode

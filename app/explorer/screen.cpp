@@ -10,21 +10,22 @@
 #include <fmt/format.h>
 
 #include "explorer/explorer_session.h"
-#include "slgp/engine/colordoor.h"
+#include "slgp/engine/maze.h"
 #include "slgp/engine/text.h"
 #include "slgp/render/ascii_map.h"
 
 namespace slgp::explorer {
 namespace {
 
-namespace cd = colordoor;
-
-constexpr int kMazeColumns = cd::kGridSize * 2, kMazeRows = cd::kGridSize;
-constexpr int kMazePanelWidth = kMazeColumns + 2, kMazePanelHeight = kMazeRows + 2;
-constexpr int kInstructionPanelHeight = 13;  // instruction, match, 9 routes
-constexpr int kCemPanelHeight = kMazePanelHeight - kInstructionPanelHeight;
-constexpr int kWideLayoutWidth = 124;        // from here on the log gets its own column
+constexpr int kCemPanelHeight = 8;             // the six CEM lines and the border
+constexpr int kMinInstructionPanelHeight = 5;  // instruction, match, one route and the border
+constexpr int kMinRightColumnWidth = 40;       // narrower, the CEM lines lose their ends: maze cells shrink first
+constexpr int kWideLayoutWidth = 124;          // from here on the log gets its own column
 constexpr int kWideRightColumnWidth = 44;
+constexpr int kMinLogColumnWidth = 30;         // the wide layout's log column
+constexpr int kMinLogRows = 1;                 // the narrow layout's log under the maze
+constexpr std::string_view kMazeLegend = " @ G S *plan o elite :sample +path ";
+constexpr std::string_view kCompactMazeLegend = " @ G S * o : + ";
 
 Ink ink_of(render::MapInk ink) {
   switch (ink) {
@@ -34,8 +35,8 @@ Ink ink_of(render::MapInk ink) {
     case render::MapInk::kGreenDoor: return Ink::kGreen;
     case render::MapInk::kBlueDoor: return Ink::kBlue;
     case render::MapInk::kRedDoor: return Ink::kRed;
-    case render::MapInk::kYellowDoor: return Ink::kGoal;  // the explorer draws ColorDoor only (issue 18)
-    case render::MapInk::kOtherDoor: return Ink::kPath;
+    case render::MapInk::kYellowDoor: return Ink::kYellow;
+    case render::MapInk::kOtherDoor: return Ink::kOtherDoor;
     case render::MapInk::kStartRegion: return Ink::kStartRegion;
     case render::MapInk::kGoalRegion: return Ink::kGoalRegion;
     case render::MapInk::kAgent: return Ink::kAgent;
@@ -45,16 +46,15 @@ Ink ink_of(render::MapInk ink) {
   return Ink::kDefault;
 }
 
-Ink color_ink(cd::Color color) {
-  switch (color) {
-    case cd::Color::kGreen: return Ink::kGreen;
-    case cd::Color::kBlue: return Ink::kBlue;
-    case cd::Color::kRed: return Ink::kRed;
-  }
-  return Ink::kDefault;
+bool is_door_ink(Ink ink) {
+  return ink == Ink::kGreen || ink == Ink::kBlue || ink == Ink::kRed || ink == Ink::kYellow || ink == Ink::kOtherDoor;
 }
 
-char initial(cd::Color color) { return static_cast<char>(std::toupper(cd::color_name(color)[0])); }
+// The palette colour's name of the door a route (its door `slots`) takes in `wall`.
+const std::string& door_color_name(const maze::Maze& maze, const std::vector<int>& slots, size_t wall) {
+  const maze::Door& door = maze.walls()[wall].doors[static_cast<size_t>(slots[wall])];
+  return maze.palette()[static_cast<size_t>(door.color)];
+}
 
 // One printable glyph at text[i]: invalid bytes, control characters and
 // wide (CJK, emoji) characters, which would break the columns, show as '?'.
@@ -95,60 +95,117 @@ void draw_box(CellGrid& grid, const Box& box, std::string_view title, bool unico
   if (!title.empty()) grid.put(box.x + 2, box.y, fmt::format(" {} ", title), Ink::kTitle, box.width - 4);
 }
 
-void draw_instruction_panel(CellGrid& grid, const Box& box, const ExplorerSession& s, bool unicode) {
-  draw_box(grid, box, "instruction", unicode);
-  const int x = box.x + 2, width = box.width - 4;
-  int row = box.y + 1;
+// The match line: the route matched (or, for one door, the wall-A door), or why the text was rejected.
+void draw_match_line(CellGrid& grid, int x, int row, int width, const ExplorerSession& s) {
   const auto& match = s.match();
-  if (s.instruction().empty()) {
-    grid.put(x, row, "(none) type one, e.g. red door then green door", Ink::kDim, width);
-  } else {
-    grid.put(x, row, fmt::format("\"{}\"", s.instruction()), Ink::kDefault, width);
-  }
-  ++row;
+  const maze::Maze& maze = s.maze();
   if (match && match->accepted) {
     const int route = match->routes.front();
-    std::string text = match->one_door
-                           ? fmt::format("matched: {} door at A, any door at B", cd::color_name(cd::route_color_a(route)))
-                           : fmt::format("matched: route {} ({} then {})", route,
-                                         cd::color_name(cd::route_color_a(route)),
-                                         cd::color_name(cd::route_color_b(route)));
+    std::string text;
+    if (route < 0 || route >= maze.route_count()) {
+      text = fmt::format("matched: route {}", route);
+    } else if (match->one_door) {
+      std::string later_walls;
+      for (size_t w = 1; w < maze.walls().size(); ++w) {
+        later_walls += (w > 1 ? " and " : "") + maze::Maze::wall_name(static_cast<int>(w));
+      }
+      text = fmt::format("matched: {} door at A, any door at {}",
+                         door_color_name(maze, maze.route_slots(route), 0), later_walls);
+    } else {
+      text = fmt::format("matched: route {} ({})", route, maze.route_colors_text(route, " then "));
+    }
     if (!s.following_instruction()) text += fmt::format(" - {} ignores it", s.method());
     grid.put(x, row, text, Ink::kGood, width);
   } else if (match) {
     grid.put(x, row, fmt::format("rejected ({}): {}", language::rejection_code(match->rejection), match->reason),
              Ink::kError, width);
   }
-  ++row;
-  // The 9-way match: one bar of probability per route.
+}
+
+// How a route is listed: matched, a nearest candidate of a rejection, its probability (-1: none).
+struct RouteRow {
+  int route = 0;
+  bool matched = false, candidate = false;
+  float probability = -1;
+};
+
+// Every route in id order when `rows` hold them all; otherwise the best
+// rows − 1 (matched, then candidates, then by probability, then by id) and
+// the number not shown.
+std::vector<RouteRow> listed_routes(const ExplorerSession& s, int rows, int& hidden) {
+  const auto& match = s.match();
   std::vector<int> nearest;
   if (match && !match->accepted && match->has_signature) {
     for (const auto& n : match->nearest(3)) nearest.push_back(n.route);
   }
-  const int bar_width = std::max(4, width - 14);
-  for (int route = 0; route < cd::kNumRoutes && row < box.y + box.height - 1; ++route, ++row) {
-    const bool matched = match && match->accepted &&
-                         std::find(match->routes.begin(), match->routes.end(), route) != match->routes.end();
-    const bool candidate = std::find(nearest.begin(), nearest.end(), route) != nearest.end();
-    int c = x;
-    c += grid.put(c, row, matched ? ">" : candidate ? "?" : " ", matched ? Ink::kGood : Ink::kError);
-    c += grid.put(c, row, fmt::format("{} ", route), Ink::kDefault);
-    grid.put_glyph(c++, row, static_cast<char32_t>(initial(cd::route_color_a(route))),
-                   color_ink(cd::route_color_a(route)));
-    grid.put_glyph(c++, row, static_cast<char32_t>(initial(cd::route_color_b(route))),
-                   color_ink(cd::route_color_b(route)));
-    ++c;
-    float probability = -1;
+  std::vector<RouteRow> all;
+  for (int route = 0; route < s.maze().route_count(); ++route) {
+    RouteRow r{.route = route};
+    r.matched = match && match->accepted &&
+                std::find(match->routes.begin(), match->routes.end(), route) != match->routes.end();
+    r.candidate = std::find(nearest.begin(), nearest.end(), route) != nearest.end();
     if (match && match->has_signature && static_cast<size_t>(route) < match->scores.size()) {
-      probability = match->scores[static_cast<size_t>(route)].probability;
+      r.probability = match->scores[static_cast<size_t>(route)].probability;
     }
-    const int filled = probability < 0 ? 0 : static_cast<int>(std::lround(probability * bar_width));
-    for (int k = 0; k < bar_width; ++k) {
-      if (k < filled) grid.put_glyph(c + k, row, unicode ? U'█' : U'#', matched ? Ink::kGood : Ink::kBar);
-      else grid.put_glyph(c + k, row, unicode ? U'░' : U'.', Ink::kDim);
-    }
-    c += bar_width + 1;
-    grid.put(c, row, probability < 0 ? "   -" : fmt::format("{:4.2f}", probability), Ink::kDefault);
+    all.push_back(r);
+  }
+  hidden = 0;
+  if (static_cast<int>(all.size()) <= rows) return all;
+  std::stable_sort(all.begin(), all.end(), [](const RouteRow& a, const RouteRow& b) {
+    if (a.matched != b.matched) return a.matched;
+    if (a.candidate != b.candidate) return a.candidate;
+    return a.probability > b.probability;
+  });
+  const int shown = std::max(0, rows - 1);
+  hidden = static_cast<int>(all.size()) - shown;
+  all.resize(static_cast<size_t>(shown));
+  return all;
+}
+
+// One route: its marker, id, door initials (bottom wall first, in their
+// colours), a bar of its probability and the number.
+void draw_route_row(CellGrid& grid, int x, int row, int width, const maze::Maze& maze, const RouteRow& r,
+                    bool unicode) {
+  const int id_width = static_cast<int>(std::to_string(std::max(0, maze.route_count() - 1)).size());
+  const int walls = static_cast<int>(maze.walls().size());
+  const int bar_width = std::max(4, width - 14 - (walls - 2) - (id_width - 1));
+  int c = x;
+  c += grid.put(c, row, r.matched ? ">" : r.candidate ? "?" : " ", r.matched ? Ink::kGood : Ink::kError);
+  c += grid.put(c, row, fmt::format("{:>{}} ", r.route, id_width), Ink::kDefault);
+  const std::vector<int> slots = maze.route_slots(r.route);
+  for (size_t w = 0; w < slots.size(); ++w) {
+    const std::string& color = door_color_name(maze, slots, w);
+    grid.put_glyph(c++, row, static_cast<char32_t>(render::door_glyph(color)), ink_of(render::door_ink(color)));
+  }
+  ++c;
+  const int filled = r.probability < 0 ? 0 : static_cast<int>(std::lround(r.probability * bar_width));
+  for (int k = 0; k < bar_width; ++k) {
+    if (k < filled) grid.put_glyph(c + k, row, unicode ? U'█' : U'#', r.matched ? Ink::kGood : Ink::kBar);
+    else grid.put_glyph(c + k, row, unicode ? U'░' : U'.', Ink::kDim);
+  }
+  c += bar_width + 1;
+  grid.put(c, row, r.probability < 0 ? "   -" : fmt::format("{:4.2f}", r.probability), Ink::kDefault);
+}
+
+void draw_instruction_panel(CellGrid& grid, const Box& box, const ExplorerSession& s, bool unicode) {
+  draw_box(grid, box, "instruction", unicode);
+  const int x = box.x + 2, width = box.width - 4;
+  int row = box.y + 1;
+  if (s.instruction().empty()) {
+    grid.put(x, row, "(none) type one, e.g. red door then green door", Ink::kDim, width);
+  } else {
+    grid.put(x, row, fmt::format("\"{}\"", s.instruction()), Ink::kDefault, width);
+  }
+  draw_match_line(grid, x, ++row, width, s);
+  ++row;
+  // The match over the routes: one bar of probability per route.
+  const int bottom = box.y + box.height - 1;
+  int hidden = 0;
+  for (const RouteRow& r : listed_routes(s, bottom - row, hidden)) {
+    draw_route_row(grid, x, row++, width, s.maze(), r, unicode);
+  }
+  if (hidden > 0) {
+    grid.put(x, row, fmt::format("  {} more route{} not shown", hidden, hidden == 1 ? "" : "s"), Ink::kDim, width);
   }
 }
 
@@ -192,7 +249,7 @@ void draw_log(CellGrid& grid, const Box& box, const ExplorerSession& s, bool box
   if (boxed) {
     draw_box(grid, box, "log", unicode);
     top += 1, left += 1, width -= 2, bottom -= 1;
-  } else {
+  } else if (box.height > 1) {  // one row shows the newest line, the panels above closing it off
     for (int c = box.x; c < box.x + box.width; ++c) grid.put_glyph(c, box.y, unicode ? U'─' : U'-', Ink::kBorder);
     grid.put(box.x + 2, box.y, " log ", Ink::kTitle);
     top += 1;
@@ -273,9 +330,10 @@ std::string sparkline(const std::vector<double>& values, int width, bool unicode
   return out;
 }
 
-CellGrid maze_cells(const ExplorerSession& s, bool unicode) {
+CellGrid maze_cells(const ExplorerSession& s, bool unicode, int cell_width) {
   (void)unicode;
-  const render::MapGrid map = render::maze_grid(2, true);
+  const maze::Maze& maze = s.maze();
+  const render::MapGrid map = render::maze_grid(maze, cell_width, true);
   CellGrid grid(map.width(), map.height());
   for (int row = 0; row < map.height(); ++row) {
     for (int col = 0; col < map.width(); ++col) {
@@ -286,9 +344,11 @@ CellGrid maze_cells(const ExplorerSession& s, bool unicode) {
     }
   }
   auto cell_of = [&](float x, float y, int& col, int& row) {
-    if (!(x >= 0 && y >= 0 && x < cd::kGridSize && y < cd::kGridSize)) return false;
-    col = std::min(grid.width() - 1, static_cast<int>(x * 2));
-    row = cd::kGridSize - 1 - static_cast<int>(y);
+    if (!(x >= 0 && y >= 0 && x < static_cast<float>(maze.width()) && y < static_cast<float>(maze.height()))) {
+      return false;
+    }
+    col = std::min(grid.width() - 1, static_cast<int>(x * static_cast<float>(cell_width)));
+    row = maze.height() - 1 - static_cast<int>(y);
     return true;
   };
   // Samples and elites do not cover walls and doors, so the maze stays readable.
@@ -296,7 +356,7 @@ CellGrid maze_cells(const ExplorerSession& s, bool unicode) {
     int col = 0, row = 0;
     if (!cell_of(x, y, col, row)) return;
     const Ink under = grid.at(col, row).ink;
-    if (under == Ink::kWall || under == Ink::kGreen || under == Ink::kBlue || under == Ink::kRed) return;
+    if (under == Ink::kWall || is_door_ink(under)) return;
     grid.at(col, row) = {glyph, ink};
   };
   auto mark = [&](float x, float y, char32_t glyph, Ink ink) {
@@ -345,12 +405,12 @@ std::vector<std::string> cem_lines(const ExplorerSession& s, int width, bool uni
     lines.push_back(fmt::format("best {:.2f}  elite {:.2f}  fallback {}", r->best_cost, r->elite_mean_cost,
                                 r->fell_back ? "YES" : "no"));
     lines.push_back(fmt::format("{:.2f} ms/iter  step {}  {:.2f} to goal", r->milliseconds, s.steps_executed(),
-                                cd::goal_distance(s.state(), s.goal_x(), s.goal_y())));
+                                maze::Maze::goal_distance(s.state(), s.goal_x(), s.goal_y())));
   } else {
     lines.push_back("safe mass -  feasible -");
     lines.push_back("no iteration yet: `step` (F2) runs one");
     lines.push_back(fmt::format("step {}  {:.2f} to goal", s.steps_executed(),
-                                cd::goal_distance(s.state(), s.goal_x(), s.goal_y())));
+                                maze::Maze::goal_distance(s.state(), s.goal_x(), s.goal_y())));
   }
   // Without an instruction, slgp follows the doors of the shortest route (known after its first iteration).
   const std::string doors = r ? s.followed_doors() : "";
@@ -432,38 +492,76 @@ void draw_steps(CellGrid& grid, const Box& box, const ExplorerSession& s, bool u
   }
 }
 
+namespace {
+
+// Where the panels go: the maze panel top left (two characters per cell,
+// one when two would squeeze the right column; clipped when even one does
+// not fit), the instruction and CEM panels beside it, and below them the
+// log (or, wide, the executed steps, the log taking a column of its own).
+struct ScreenLayout {
+  bool wide = false;
+  int cell_width = 2;  // characters per maze cell
+  Box maze, instruction, cem, below, log;
+};
+
+ScreenLayout screen_layout(const maze::Maze& maze, const ScreenOptions& o) {
+  ScreenLayout l;
+  l.wide = o.width >= kWideLayoutWidth;
+  const int right_min = l.wide ? kWideRightColumnWidth + kMinLogColumnWidth : kMinRightColumnWidth;
+  l.cell_width = maze.width() * 2 + 2 + right_min <= o.width ? 2 : 1;
+  const int input_row = o.height - 2;
+  l.maze = {0, 0, std::min(maze.width() * l.cell_width + 2, o.width - right_min),
+            std::min(maze.height() + 2, input_row - (l.wide ? 0 : kMinLogRows))};
+  const int top_height = std::max(l.maze.height, kMinInstructionPanelHeight + kCemPanelHeight);
+  const int right_x = l.maze.width;
+  const int right_width = l.wide ? kWideRightColumnWidth : o.width - right_x;
+  l.instruction = {right_x, 0, right_width, top_height - kCemPanelHeight};
+  l.cem = {right_x, l.instruction.height, right_width, kCemPanelHeight};
+  l.below = {0, top_height, l.wide ? right_x + right_width : o.width, input_row - top_height};
+  l.log = {right_x + right_width, 0, o.width - right_x - right_width, input_row};
+  return l;
+}
+
+// The maze panel: the maze's cells clipped to the box, and the legend of
+// the marks on its bottom border (without the words when they do not fit).
+void draw_maze_panel(CellGrid& grid, const ScreenLayout& layout, const ExplorerSession& s, bool unicode) {
+  const Box& box = layout.maze;
+  draw_box(grid, box, "maze", unicode);
+  const CellGrid maze = maze_cells(s, unicode, layout.cell_width);
+  for (int row = 0; row < std::min(maze.height(), box.height - 2); ++row) {
+    for (int col = 0; col < std::min(maze.width(), box.width - 2); ++col) grid.at(1 + col, 1 + row) = maze.at(col, row);
+  }
+  const int room = box.width - 4;
+  const std::string_view legend = static_cast<int>(kMazeLegend.size()) <= room ? kMazeLegend : kCompactMazeLegend;
+  grid.put(2, box.height - 1, legend, Ink::kTitle, room);
+}
+
+}  // namespace
+
 CellGrid compose_screen(const ExplorerSession& s, const InputView& input, const ScreenOptions& o) {
   CellGrid grid(std::max(0, o.width), std::max(0, o.height));
   if (o.width < kMinScreenWidth || o.height < kMinScreenHeight) {
     draw_too_small(grid, o);
     return grid;
   }
-  const bool wide = o.width >= kWideLayoutWidth;
-  // Maze.
-  draw_box(grid, {0, 0, kMazePanelWidth, kMazePanelHeight}, "maze", o.unicode);
-  const CellGrid maze = maze_cells(s, o.unicode);
-  for (int row = 0; row < maze.height(); ++row) {
-    for (int col = 0; col < maze.width(); ++col) grid.at(1 + col, 1 + row) = maze.at(col, row);
-  }
-  grid.put(2, kMazePanelHeight - 1, " @ G S *plan o elite :sample +path ", Ink::kTitle, kMazePanelWidth - 4);
+  const ScreenLayout layout = screen_layout(s.maze(), o);
+  draw_maze_panel(grid, layout, s, o.unicode);
   // Instruction and CEM state.
-  const int right_x = kMazePanelWidth;
-  const int right_width = wide ? kWideRightColumnWidth : o.width - kMazePanelWidth;
-  draw_instruction_panel(grid, {right_x, 0, right_width, kInstructionPanelHeight}, s, o.unicode);
-  const Box cem{right_x, kInstructionPanelHeight, right_width, kCemPanelHeight};
+  draw_instruction_panel(grid, layout.instruction, s, o.unicode);
+  const Box& cem = layout.cem;
   draw_box(grid, cem, "CEM", o.unicode);
   const auto lines = cem_lines(s, cem.width - 4, o.unicode);
   for (size_t k = 0; k < lines.size() && static_cast<int>(k) < cem.height - 2; ++k) {
     const bool status = k + 1 == lines.size();
     grid.put(cem.x + 2, cem.y + 1 + static_cast<int>(k), lines[k], status ? Ink::kTitle : Ink::kDefault, cem.width - 4);
   }
-  // Log.
+  // Log, and in the wide layout the executed steps.
   const int input_row = o.height - 2, hint_row = o.height - 1;
-  if (wide) {
-    draw_log(grid, {right_x + right_width, 0, o.width - right_x - right_width, input_row}, s, true, o.unicode);
-    draw_steps(grid, {0, kMazePanelHeight, right_x + right_width, input_row - kMazePanelHeight}, s, o.unicode);
+  if (layout.wide) {
+    draw_log(grid, layout.log, s, true, o.unicode);
+    draw_steps(grid, layout.below, s, o.unicode);
   } else {
-    draw_log(grid, {0, kMazePanelHeight, o.width, input_row - kMazePanelHeight}, s, false, o.unicode);
+    draw_log(grid, layout.below, s, false, o.unicode);
   }
   // Command line, scrolled so that the cursor stays visible.
   const std::string prompt = s.playing() ? "(playing) " : "> ";

@@ -24,6 +24,8 @@ enum class Ink : uint8_t {
   kGreen,
   kBlue,
   kRed,
+  kYellow,     // yellow doors
+  kOtherDoor,  // doors of a palette colour without an ink of its own (the glyph names it)
   kStartRegion,
   kGoalRegion,
   kAgent,
@@ -86,10 +88,12 @@ struct ScreenOptions {
 // The smallest terminal the layout fits.
 inline constexpr int kMinScreenWidth = 80, kMinScreenHeight = 26;
 
-// The maze (38 x 19 cells: two columns per maze cell, row 0 at the top) with
-// the doors, regions, this iteration's samples and elites, the best plan, the
-// executed path, the start, the goal and the agent.
-CellGrid maze_cells(const ExplorerSession& session, bool unicode);
+// The session's maze (`cell_width` columns per maze cell, row 0 at the top:
+// 38 x 19 for ColorDoor) with the doors, regions, this iteration's samples
+// and elites, the best plan, the executed path, the start, the goal and the
+// agent. The screen takes one column per cell when two would not leave the
+// instruction and CEM panels their width.
+CellGrid maze_cells(const ExplorerSession& session, bool unicode, int cell_width = 2);
 // The CEM state panel's lines (method, iteration, mode, α, τ, N, K, safe
 // mass sparkline, costs, feasible count, fallback, ms per iteration).
 std::vector<std::string> cem_lines(const ExplorerSession& session, int width, bool unicode = false);

@@ -48,6 +48,8 @@ InkStyle style_of(Ink ink) {
     case Ink::kGreen: return {COLOR_GREEN, A_BOLD};
     case Ink::kBlue: return {COLOR_BLUE, A_BOLD};
     case Ink::kRed: return {COLOR_RED, A_BOLD};
+    case Ink::kYellow: return {COLOR_YELLOW, A_BOLD};
+    case Ink::kOtherDoor: return {-1, A_BOLD};
     case Ink::kStartRegion: return {COLOR_CYAN, A_NORMAL};
     case Ink::kGoalRegion: return {COLOR_MAGENTA, A_NORMAL};
     case Ink::kAgent: return {COLOR_YELLOW, A_BOLD | A_REVERSE};

@@ -25,7 +25,8 @@ std::string quoted(const std::string& text) {
 EmittedJobs emit_jobs(const PipelineOptions& o, const std::string& program) {
   const std::string out = fs::absolute(o.out).string();
   const std::string base = fmt::format("{} reproduce --out {} --profile {}{}", quoted(program), quoted(out),
-                                       o.profile.name, o.threads > 0 ? fmt::format(" --threads {}", o.threads) : "");
+                                       o.profile.name, o.threads > 0 ? fmt::format(" --threads {}", o.threads) : "")
+                           + (o.map.empty() ? std::string() : " --map " + quoted(fs::absolute(o.map).string()));
   const std::string jobs_dir = out + "/jobs";
   std::string models, evaluation;
   int count = 0;

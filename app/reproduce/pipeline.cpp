@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <functional>
 #include <numeric>
 
@@ -15,6 +17,7 @@
 #include <fmt/format.h>
 
 #include "../cli_common.h"
+#include "../map_option.h"
 #include "../command_runs.h"
 #include "../run_folder.h"
 #include "json_files.h"
@@ -23,6 +26,7 @@
 #include "slgp/engine/calibration/statistics.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/language/route_episodes.h"
+#include "slgp/engine/models/model_map.h"
 #include "slgp/engine/planner/episode.h"
 #include "slgp/engine/planner/planner.h"
 #include "slgp/engine/parallel.h"
@@ -34,7 +38,6 @@ namespace {
 
 using json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
-namespace cd = colordoor;
 
 using Clock = std::chrono::steady_clock;
 
@@ -76,7 +79,12 @@ planner::PlanningModels load_models(const std::string& seed_dir) {
   const RunFolder run{seed_dir};
   // A profile that certifies no τ leaves the paper's (marked uncalibrated); the report says so.
   return planner::load_planning_models(run.world_model(), run.classifier(), run.calibration(),
-                                       planner::CalibrationUse::kIfPresent);
+                                       planner::CalibrationUse::kIfPresent, seed_map(seed_dir));
+}
+
+// The --map option every command of a phase gets: the seed folder's copy of the map.
+std::string map_flag(const std::string& seed_dir) {
+  return fs::exists(seed_map_path(seed_dir)) ? seed_map_path(seed_dir) : std::string();
 }
 
 // Route episodes from the seed's aligner. A weak aligner (the quick profile)
@@ -84,7 +92,8 @@ planner::PlanningModels load_models(const std::string& seed_dir) {
 // (at most 20), and the seed used is recorded.
 std::pair<std::vector<language::RouteEpisode>, uint64_t> draw_route_episodes(const std::string& seed_dir,
                                                                              int per_route, uint64_t seed) {
-  language::Aligner aligner = language::Aligner::load_file(RunFolder{seed_dir}.language() + "/aligner.ckpt");
+  language::Aligner aligner =
+      language::Aligner::load_file(RunFolder{seed_dir}.language() + "/aligner.ckpt", seed_map(seed_dir));
   std::string last_error;
   for (uint64_t attempt = 0; attempt < 20; ++attempt) {
     try {
@@ -125,7 +134,10 @@ json method_report(const MethodRun& run, const std::vector<planner::EpisodeResul
   m["episode_seconds"] = episode_seconds;
   m["results"] = json::array();
   for (const auto& r : results) m["results"].push_back(json(planner::to_json(r, with_paths)));
-  if (routes) m["confusion"] = json(language::to_json(language::route_confusion(results)));
+  if (routes) {
+    const int count = run.planner->maze().route_count();
+    m["confusion"] = json(language::to_json(language::route_confusion(results, count)));
+  }
   return m;
 }
 
@@ -203,7 +215,7 @@ void phase_collect(const SeedContext& c) {
   config.seed = c.seed;
   config.threads = c.threads;
   ProgressBar bar("collect", "transitions");
-  const data::Dataset dataset = data::collect(config, bar.callback(), &interrupt_token());
+  const data::Dataset dataset = data::collect(seed_map(c.dir), config, bar.callback(), &interrupt_token());
   bar.finish();
   if (interrupt_token().cancelled()) throw Cancelled("interrupted while collecting");
   data::save_dataset(c.run.dataset(), dataset);
@@ -243,6 +255,7 @@ void phase_classifier(const SeedContext& c) {
 void phase_dagger(const SeedContext& c) {
   DaggerOptions o;
   o.models.run = c.dir;
+  o.models.map = map_flag(c.dir);
   o.settings = c.profile.planner_settings;
   o.rounds = c.profile.dagger_rounds;
   o.steps = c.profile.dagger_steps;
@@ -255,6 +268,7 @@ void phase_dagger(const SeedContext& c) {
   run_dagger(o);
   CalibrateOptions k;
   k.models.run = c.dir;
+  k.models.map = map_flag(c.dir);
   k.models.clf = read_json_file(c.dir + "/dagger/report.json")["classifier"].get<std::string>();
   k.out = c.dir + "/dagger/calib";
   k.settings = c.profile.planner_settings;
@@ -270,6 +284,7 @@ void phase_dagger(const SeedContext& c) {
 void phase_language(const SeedContext& c) {
   TrainLangOptions o;
   o.run = c.dir;
+  o.map = map_flag(c.dir);
   o.train.seed = c.seed;
   o.train.epochs = c.profile.lang_epochs;
   o.train.patience = c.profile.lang_patience;
@@ -283,6 +298,7 @@ void phase_language(const SeedContext& c) {
 void calibrate_into(const SeedContext& c, const std::string& method, const std::string& out) {
   CalibrateOptions o;
   o.models.run = c.dir;
+  o.models.map = map_flag(c.dir);
   o.method = method;
   o.out = out;
   o.settings = c.profile.planner_settings;
@@ -321,6 +337,7 @@ json evaluation_header(const planner::PlanningModels& models, const SeedContext&
                  {"threshold", models.threshold},
                  {"threshold_source", models.threshold_source},
                  {"max_steps", c.profile.max_steps},
+                 {"map", json(models::map_entry(models.maze))},
                  {"planner_settings", c.profile.planner_settings}};
   if (models.paper_threshold) {  // the τ of the paper's presets (calib/paper/)
     header["paper_threshold"] = *models.paper_threshold;
@@ -331,7 +348,7 @@ json evaluation_header(const planner::PlanningModels& models, const SeedContext&
 
 void phase_evaluate(const SeedContext& c) {
   const planner::PlanningModels models = load_models(c.dir);
-  const auto specs = planner::random_goal_episodes(c.profile.episodes, c.seed);
+  const auto specs = planner::random_goal_episodes(c.profile.episodes, c.seed, models.maze);
   json report = evaluation_header(models, c);
   report["episodes"] = c.profile.episodes;
   report["methods"] = evaluate_methods(models, c.profile.table2_methods, c.profile.planner_settings, specs, nullptr,
@@ -365,6 +382,7 @@ void phase_safemass(const SeedContext& c) {
   // part of the prior is unsafe), at the profile's sizes.
   SafeMassOptions o;
   o.models.run = c.dir;
+  o.models.map = map_flag(c.dir);
   o.calibration = planner::CalibrationUse::kIfPresent;  // a profile that certifies no τ: the paper's, said so
   o.iterations = c.profile.safemass_iterations;
   o.horizon = c.profile.safemass_horizon;
@@ -393,7 +411,8 @@ bool phase_ablations(const SeedContext& c) {
   const planner::PlanningModels models = load_models(c.dir);
   int most = 0;
   for (const AblationCell& cell : cells) most = std::max(most, cell.episodes);
-  const int per_route = std::max(1, (most + colordoor::kNumRoutes - 1) / colordoor::kNumRoutes);
+  const int routes_count = models.maze.route_count();
+  const int per_route = std::max(1, (most + routes_count - 1) / routes_count);
   const auto [routes, instruction_seed] = draw_route_episodes(c.dir, per_route, c.seed + 7);
   // The cells not yet saved, all in one pool; each is saved as soon as its
   // last episode finishes, so an interrupt loses only the cells in progress.
@@ -423,6 +442,33 @@ bool phase_ablations(const SeedContext& c) {
     if (!fs::exists(ablation_cell_path(c.dir, cell.key()))) return false;
   }
   return true;
+}
+
+// The seed folder's map: written on the first run (the map file's bytes, so
+// its hash is the map's), and every later run must name the same map.
+void check_map(const SeedContext& c) {
+  const maze::Maze wanted = app::load_map(c.options.map);
+  const std::string path = seed_map_path(c.dir);
+  if (fs::exists(path)) {
+    const maze::Maze recorded = maze::Maze::load(path);
+    if (recorded.hash() != wanted.hash()) {
+      throw Error(fmt::format("{} was made on the map '{}' (xxh3:{:016x}), not '{}' (xxh3:{:016x}): pass that map "
+                              "with --map, or give another --out",
+                              c.dir, recorded.name(), recorded.hash(), wanted.name(), wanted.hash()));
+    }
+    return;
+  }
+  if (wanted.hash() != maze::bundled_colordoor().hash() && fs::exists(marker_path(c.dir, "collect"))) {
+    throw Error(fmt::format("{} was made on ColorDoor (it has no map.map), not on '{}': give another --out", c.dir,
+                            wanted.name()));
+  }
+  fs::create_directories(c.dir);
+  std::string text(maze::bundled_colordoor_text());
+  if (!c.options.map.empty()) {
+    std::ifstream in(c.options.map, std::ios::binary);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  write_text_file(path, text);
 }
 
 void check_profile(const SeedContext& c) {
@@ -524,6 +570,13 @@ std::string seed_folder(const std::string& out, uint64_t seed) { return fmt::for
 std::string marker_path(const std::string& seed_dir, const std::string& phase) {
   return seed_dir + "/phases/" + phase + ".json";
 }
+std::string seed_map_path(const std::string& seed_dir) { return seed_dir + "/map.map"; }
+
+maze::Maze seed_map(const std::string& seed_dir) {
+  const std::string path = seed_map_path(seed_dir);
+  return fs::exists(path) ? maze::Maze::load(path) : maze::bundled_colordoor();
+}
+
 std::string ablation_cell_path(const std::string& seed_dir, const std::string& key) {
   return seed_dir + "/eval/ablations/" + key + ".json";
 }
@@ -532,6 +585,7 @@ SeedRunSummary run_seed(const PipelineOptions& options, uint64_t seed, int seed_
   const std::string dir = seed_folder(options.out, seed);
   const SeedContext c{options, options.profile, seed, dir, RunFolder{dir}, resolve_thread_count(options.threads)};
   check_profile(c);
+  check_map(c);
   fs::create_directories(c.run.evaluation());
   fs::create_directories(dir + "/phases");
   const auto& names = phase_names();

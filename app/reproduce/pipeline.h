@@ -13,6 +13,8 @@
 
 #include <cstdint>
 #include <string>
+
+#include "slgp/engine/maze.h"
 #include <vector>
 
 #include "profile.h"
@@ -27,7 +29,13 @@ struct PipelineOptions {
   std::vector<std::string> cells;   // ablation cell keys (empty: every cell of the profile)
   int threads = 0;                  // 0: all cores
   bool dagger = false;              // add the dagger phase (refine the classifier, recalibrate τ)
+  std::string map;                  // --map FILE: the maze of every phase ("" = the bundled ColorDoor)
 };
+
+// A seed folder's map: DIR/seed-S/map.map (written by the first run, checked
+// by every later one), or the bundled ColorDoor for a folder from before maps.
+std::string seed_map_path(const std::string& seed_dir);
+maze::Maze seed_map(const std::string& seed_dir);
 
 // Phase names in pipeline order.
 const std::vector<std::string>& phase_names();

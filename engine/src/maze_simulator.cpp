@@ -40,6 +40,27 @@ int Maze::route_id(std::span<const int> slots) const {
   return id;
 }
 
+std::vector<int> Maze::route_colors(int route) const {
+  std::vector<int> colors = route_slots(route);
+  for (size_t w = 0; w < colors.size(); ++w) colors[w] = door(static_cast<int>(w), colors[w]).color;
+  return colors;
+}
+
+std::string Maze::route_colors_text(int route, std::string_view separator) const {
+  std::string text;
+  for (const int color : route_colors(route)) {
+    if (!text.empty()) text += separator;
+    text += palette_[static_cast<size_t>(color)];
+  }
+  return text;
+}
+
+std::string Maze::route_short_label(int route) const {
+  std::string label = std::to_string(route) + " ";
+  for (const int color : route_colors(route)) label += palette_[static_cast<size_t>(color)].front();
+  return label;
+}
+
 std::vector<int> Maze::route_slots(int route) const {
   assert(route >= 0 && route < route_count());
   std::vector<int> slots(walls_.size(), -1);

@@ -30,7 +30,9 @@ const char* ansi_of(MapInk ink) {
   return "";
 }
 
-MapInk door_ink(const std::string& color) {
+}  // namespace
+
+MapInk door_ink(std::string_view color) {
   if (color == "green") return MapInk::kGreenDoor;
   if (color == "blue") return MapInk::kBlueDoor;
   if (color == "red") return MapInk::kRedDoor;
@@ -38,9 +40,9 @@ MapInk door_ink(const std::string& color) {
   return MapInk::kOtherDoor;
 }
 
-char door_glyph(const std::string& color) { return static_cast<char>(std::toupper(color.front())); }
-
-}  // namespace
+char door_glyph(std::string_view color) {
+  return color.empty() ? '?' : static_cast<char>(std::toupper(static_cast<unsigned char>(color.front())));
+}
 
 void MapGrid::mark(float x, float y, char glyph, MapInk ink) {
   if (!(x >= 0 && y >= 0 && x < static_cast<float>(maze_width_) && y < static_cast<float>(height_))) return;

@@ -5,17 +5,15 @@
 
 #include <fmt/format.h>
 
-#include "slgp/engine/colordoor.h"
+#include "slgp/engine/maze.h"
 #include "slgp/engine/paper_numbers.h"
 #include "slgp/engine/rng.h"
 
 namespace slgp::render {
 namespace {
 
-namespace cd = colordoor;
-
 // Steers toward `target` with a damped proportional controller plus noise.
-cd::Action steer(const cd::State& s, Point target, float noise_x, float noise_y) {
+maze::Action steer(const maze::State& s, Point target, float noise_x, float noise_y) {
   const float ax = 1.2f * (target.x - s.x) - 1.5f * s.vx + noise_x;
   const float ay = 1.2f * (target.y - s.y) - 1.5f * s.vy + noise_y;
   return {std::clamp(ax, -1.0f, 1.0f), std::clamp(ay, -1.0f, 1.0f)};
@@ -25,24 +23,41 @@ float distance(Point a, Point b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
 const std::vector<std::string> kRouteLabels = {"G-G", "G-B", "G-R", "B-G", "B-B", "B-R", "R-G", "R-B", "R-R"};
 
+// The door of `wall` in the colour named `color`.
+const maze::Door& door_named(const maze::Maze& maze, int wall, const std::string& color) {
+  const auto& names = maze.palette();
+  const int index = static_cast<int>(std::find(names.begin(), names.end(), color) - names.begin());
+  return maze.walls()[static_cast<size_t>(wall)].doors[static_cast<size_t>(maze.slot_with_color(wall, index))];
+}
+
 }  // namespace
 
 MazeFigureData demo_maze_data(uint64_t seed) {
   Rng rng(seed);
+  const maze::Maze& maze = maze::bundled_colordoor();
   MazeFigureData d;
   d.title = "CEM rollouts on the blue-blue route";
-  const Point start{6.5f, 2.5f}, goal{15.5f, 15.5f};
+  const Point start{6.5f, 2.5f}, goal{15.5f, 15.5f};  // in the bottom and top rooms
   d.start = start;
   d.goal = goal;
-  // Waypoints through the blue doors: x = 9.5 at wall A, x = 15.5 at wall B.
-  const std::vector<Point> waypoints = {{9.5f, 5.0f}, {9.5f, 8.0f}, {15.5f, 11.0f}, {15.5f, 14.0f}, goal};
-  cd::State s{start.x, start.y, 0, 0};
+  // Waypoints through the blue doors, a row below each wall and two above it.
+  const maze::Door& blue_a = door_named(maze, 0, "blue");
+  const maze::Door& blue_b = door_named(maze, 1, "blue");
+  const auto row_of = [&](const maze::Door& door) {
+    return static_cast<float>(maze.walls()[static_cast<size_t>(door.wall)].row);
+  };
+  const std::vector<Point> waypoints = {{blue_a.x_center(), row_of(blue_a) - 1},
+                                        {blue_a.x_center(), row_of(blue_a) + 2},
+                                        {blue_b.x_center(), row_of(blue_b) - 1},
+                                        {blue_b.x_center(), row_of(blue_b) + 2},
+                                        goal};
+  maze::State s{start.x, start.y, 0, 0};
   d.executed_path.push_back(start);
   size_t w = 0;
   for (int step = 0; step < 600 && w < 3; ++step) {
     if (distance({s.x, s.y}, waypoints[w]) < 0.6f) ++w;
     if (w >= 3) break;
-    s = cd::step(s, steer(s, waypoints[w], 0.25f * rng.normal(), 0.25f * rng.normal())).next;
+    s = maze.step(s, steer(s, waypoints[w], 0.25f * rng.normal(), 0.25f * rng.normal())).next;
     d.executed_path.push_back({s.x, s.y});
   }
   // Stop part-way through the middle room; the planner looks ahead from there.
@@ -50,17 +65,17 @@ MazeFigureData demo_maze_data(uint64_t seed) {
   d.executed_path.resize(std::max<size_t>(keep, 2));
   const Point agent = d.executed_path.back();
   d.agent = agent;
-  const cd::State here{agent.x, agent.y, 0.6f, 0.4f};
+  const maze::State here{agent.x, agent.y, 0.6f, 0.4f};
 
   // CEM samples: 40-step rollouts of noisy, correlated actions toward wall B's blue door.
-  const Point target{15.5f, 13.5f};
+  const Point target{blue_b.x_center(), row_of(blue_b) + 1.5f};
   struct Rollout {
     std::vector<Point> points;
     float cost;
   };
   std::vector<Rollout> rollouts;
   for (int k = 0; k < 120; ++k) {
-    cd::State r = here;
+    maze::State r = here;
     Rollout rollout;
     rollout.points.push_back(agent);
     float nx = 0, ny = 0, contact = 0;
@@ -68,7 +83,7 @@ MazeFigureData demo_maze_data(uint64_t seed) {
     for (int t = 0; t < 40; ++t) {
       nx = 0.8f * nx + 0.45f * rng.normal();
       ny = 0.8f * ny + 0.45f * rng.normal();
-      const cd::StepResult result = cd::step(r, steer(r, target, bias_x + nx, bias_y + ny));
+      const maze::StepResult result = maze.step(r, steer(r, target, bias_x + nx, bias_y + ny));
       r = result.next;
       contact += result.safe ? 0.0f : 1.0f;
       rollout.points.push_back({r.x, r.y});

@@ -15,8 +15,6 @@
 namespace slgp::calibration {
 namespace {
 
-namespace cd = colordoor;
-
 // One episode's steps, in the layout of PlannerSteps.
 struct EpisodeBuffer {
   PlannerSteps steps;
@@ -24,12 +22,12 @@ struct EpisodeBuffer {
   bool done = false;
 };
 
-float distance4(const Eigen::Ref<const Eigen::Vector4f>& a, const cd::State& b) {
+float distance4(const Eigen::Ref<const Eigen::Vector4f>& a, const maze::State& b) {
   const Eigen::Vector4f d = a - Eigen::Vector4f(b.x, b.y, b.vx, b.vy);
   return d.norm();
 }
 
-void append_state(std::vector<float>& out, const cd::State& s) { out.insert(out.end(), {s.x, s.y, s.vx, s.vy}); }
+void append_state(std::vector<float>& out, const maze::State& s) { out.insert(out.end(), {s.x, s.y, s.vx, s.vy}); }
 
 // Appends the steps of `from` (and its episode records) to `to`.
 void append(PlannerSteps& to, const PlannerSteps& from) {
@@ -63,7 +61,8 @@ PlannerSteps collect_planner_steps(const planner::Planner& prototype, const plan
   const int latent = models.world_model.latent();
   // Every episode executes at least one step, so `samples` episodes always suffice.
   const std::vector<planner::EpisodeSpec> specs =
-      planner::random_goal_episodes(static_cast<int>(std::min<int64_t>(config.samples, 1 << 30)), config.seed);
+      planner::random_goal_episodes(static_cast<int>(std::min<int64_t>(config.samples, 1 << 30)), config.seed,
+                                    prototype.maze());
   std::vector<EpisodeBuffer> buffers(specs.size());
   std::atomic<int64_t> executed{0}, completed_steps{0};
   const int workers = resolve_thread_count(config.threads);
@@ -101,12 +100,12 @@ PlannerSteps collect_planner_steps(const planner::Planner& prototype, const plan
       const bool has_states = plan.states.cols() == h + 1 && plan.states.rows() == 4;
       out.one_step_error.push_back(has_states ? distance4(plan.states.col(1), ex.result.next) : 0.0f);
       if (config.open_loop_check) {
-        cd::State s = ex.state;
+        maze::State s = ex.state;
         bool unsafe = false;
         float worst = 0.0f;
         for (int t = 0; t < h; ++t) {
           decoder.act(action, Eigen::Vector4f(s.x, s.y, s.vx, s.vy), plan.controls.col(t));
-          const cd::StepResult r = cd::step(s, {action(0, 0), action(1, 0)});
+          const maze::StepResult r = prototype.maze().step(s, {action(0, 0), action(1, 0)});
           unsafe = unsafe || !r.safe;
           if (has_states) worst = std::max(worst, distance4(plan.states.col(t + 1), r.next));
           s = r.next;

@@ -11,39 +11,57 @@
 #include "slgp/engine/nn/adam.h"
 #include "slgp/engine/nn/checkpoint.h"
 #include "slgp/engine/json_number.h"
+#include "slgp/engine/models/model_map.h"
 
 namespace slgp::language {
 namespace {
 
-namespace cd = colordoor;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr size_t kFailuresKept = 20;
 constexpr int kPredictBatch = 256;  // columns per Mlp::predict chunk
+// The match radius is kMatchRadiusCells / kMatchRadiusSpacing of the door spacing (ColorDoor: 2.5 cells of 6).
+constexpr float kMatchRadiusCells = 2.5f, kMatchRadiusSpacing = 6.0f;
+// Weight of the wall head's cross-entropy (one-door instructions) in the training loss.
+constexpr float kWallHeadWeight = 1.0f;
 
 // Seeds of the separate random streams of one training run.
 constexpr uint64_t kTrainDrawSalt = 0x7261696E, kValidationDrawSalt = 0x76616C69, kHeldOutDrawSalt = 0x68656C64,
                    kTypoDrawSalt = 0x7479706F, kNegativeSalt = 0x6E656761, kDemoSalt = 0x64656D6F,
                    kInitSalt = 0x696E6974;
 
-bool same_colors(int route, const std::vector<int>& colors) {
-  std::array<int, 2> named = {colors[0], colors[1]};
-  std::array<int, 2> doors = {static_cast<int>(cd::route_color_a(route)), static_cast<int>(cd::route_color_b(route))};
+// Whether the colours named are the route's doors, in any order.
+bool same_colors(const maze::Maze& maze, int route, std::vector<int> named) {
+  std::vector<int> doors = maze.route_colors(route);
   std::sort(named.begin(), named.end());
   std::sort(doors.begin(), doors.end());
   return named == doors;
 }
 
-std::string route_doors(int route) { return cd::route_colors_text(route); }
+std::string colors_text(const maze::Maze& maze, const std::vector<int>& colors) {
+  std::string text;
+  for (size_t i = 0; i < colors.size(); ++i) {
+    if (i > 0) text += i + 1 == colors.size() ? " and " : ", ";
+    text += maze.palette()[static_cast<size_t>(colors[i])];
+  }
+  return text;
+}
+
+std::string signature_text(const std::vector<float>& mu) {
+  std::string text;
+  for (const float x : mu) text += fmt::format("{}{:.2f}", text.empty() ? "" : ", ", x);
+  return "(" + text + ")";
+}
 
 // Features and targets of a set of instructions, for training.
 struct EncodedSet {
   nn::Matrix features;      // (dimension, n)
-  std::vector<int> target;  // route (two-door) or wall-A colour (one-door)
-  std::vector<uint8_t> one_door;
-  int skipped = 0;  // instructions the lexical checks rejected (a corpus problem)
+  std::vector<int> target;  // route (whole route) or the named door's slot (one door)
+  std::vector<int> wall;    // -1 (whole route) or the wall a one-door instruction names
+  int skipped = 0;          // instructions the lexical checks rejected (a corpus problem)
 };
 
-EncodedSet encode_set(const HashedEncoder& encoder, const std::vector<Instruction>& instructions) {
+EncodedSet encode_set(const HashedEncoder& encoder, const std::vector<Instruction>& instructions,
+                      const maze::Maze& maze) {
   EncodedSet set;
   std::vector<Analysis> analyses;
   for (const Instruction& in : instructions) {
@@ -52,8 +70,9 @@ EncodedSet encode_set(const HashedEncoder& encoder, const std::vector<Instructio
       ++set.skipped;
       continue;
     }
-    set.target.push_back(in.one_door ? in.color_a : in.route);
-    set.one_door.push_back(in.one_door);
+    set.target.push_back(in.one_door ? maze.slot_with_color(in.wall, in.colors[static_cast<size_t>(in.wall)])
+                                     : in.route);
+    set.wall.push_back(in.one_door ? in.wall : -1);
     analyses.push_back(std::move(a));
   }
   set.features.resize(encoder.dimension(), static_cast<Eigen::Index>(analyses.size()));
@@ -62,71 +81,84 @@ EncodedSet encode_set(const HashedEncoder& encoder, const std::vector<Instructio
   return set;
 }
 
-// The mixed two-door / one-door loss of a batch: two-door columns use both
-// coordinates and the 9 route centroids, one-door columns the wall-A
-// coordinate and the 3 wall-A prototypes. Writes grad (2, n) w.r.t. the
-// network output (not μ) and returns the mean loss.
+// The mixed whole-route / one-door loss of a batch: whole-route columns use
+// every coordinate and the route centroids, one-door columns at wall w that
+// wall's coordinate and its door prototypes, plus (with a wall head) the
+// cross-entropy of the head's wall logits. Writes grad (outputs, n) w.r.t.
+// the network output (not μ) and returns the mean loss.
 class MixedLoss {
  public:
   explicit MixedLoss(float anchor_weight) : anchor_weight_(anchor_weight) {}
 
-  float operator()(nn::MatrixRef grad_output, const nn::ConstMatrixRef& mu, const std::vector<int>& target,
-                   const std::vector<uint8_t>& one_door, const Aligner& aligner) {
+  float operator()(nn::MatrixRef grad_output, const nn::ConstMatrixRef& output, const nn::ConstMatrixRef& mu,
+                   const std::vector<int>& target, const std::vector<int>& wall, const Aligner& aligner) {
     const Eigen::Index n = mu.cols();
-    two_.clear();
-    one_.clear();
-    for (Eigen::Index i = 0; i < n; ++i) (one_door[static_cast<size_t>(i)] ? one_ : two_).push_back(i);
+    const int walls = aligner.walls();
     grad_output.setZero();
     double loss = 0;
-    const float scale = aligner.signature_scale();
-    if (!two_.empty()) {
-      const auto m = static_cast<Eigen::Index>(two_.size());
-      mu2_.resize(2, m);
-      grad2_.resize(2, m);
-      t2_.resize(two_.size());
-      for (Eigen::Index k = 0; k < m; ++k) {
-        mu2_.col(k) = mu.col(two_[static_cast<size_t>(k)]);
-        t2_[static_cast<size_t>(k)] = target[static_cast<size_t>(two_[static_cast<size_t>(k)])];
+    for (int group = -1; group < walls; ++group) {
+      columns_.clear();
+      for (Eigen::Index i = 0; i < n; ++i) {
+        if (wall[static_cast<size_t>(i)] == group) columns_.push_back(i);
       }
-      loss += prototypical_infonce_loss(grad2_, mu2_, aligner.centroids(), t2_, aligner.config().temperature) *
-              static_cast<double>(m);
-      if (anchor_weight_ > 0) {
-        anchor_grad_.resize(2, m);
-        loss += anchor_weight_ * prototype_anchor_loss(anchor_grad_, mu2_, aligner.centroids(), t2_) *
-                static_cast<double>(m);
-        grad2_ += anchor_weight_ * anchor_grad_;
-      }
-      const float w = static_cast<float>(m) / static_cast<float>(n) * scale;
-      for (Eigen::Index k = 0; k < m; ++k) grad_output.col(two_[static_cast<size_t>(k)]) = w * grad2_.col(k);
+      if (columns_.empty()) continue;
+      const nn::Matrix prototypes = group < 0 ? aligner.centroids() : aligner.wall_prototypes(group);
+      loss += group_loss(grad_output, mu, target, prototypes, group < 0 ? 0 : group, n, aligner);
     }
-    if (!one_.empty()) {
-      const auto m = static_cast<Eigen::Index>(one_.size());
-      mu1_.resize(1, m);
-      grad1_.resize(1, m);
-      t1_.resize(one_.size());
-      for (Eigen::Index k = 0; k < m; ++k) {
-        mu1_(0, k) = mu(0, one_[static_cast<size_t>(k)]);
-        t1_[static_cast<size_t>(k)] = target[static_cast<size_t>(one_[static_cast<size_t>(k)])];
-      }
-      const nn::Matrix wall_a = aligner.wall_a_prototypes();
-      loss +=
-          prototypical_infonce_loss(grad1_, mu1_, wall_a, t1_, aligner.config().temperature) * static_cast<double>(m);
-      if (anchor_weight_ > 0) {
-        anchor_grad_.resize(1, m);
-        loss += anchor_weight_ * prototype_anchor_loss(anchor_grad_, mu1_, wall_a, t1_) * static_cast<double>(m);
-        grad1_ += anchor_weight_ * anchor_grad_;
-      }
-      const float w = static_cast<float>(m) / static_cast<float>(n) * scale;
-      for (Eigen::Index k = 0; k < m; ++k) grad_output(0, one_[static_cast<size_t>(k)]) = w * grad1_(0, k);
-    }
+    if (aligner.has_wall_head()) loss += wall_head_loss(grad_output, output, wall, walls, n);
     return static_cast<float>(loss / static_cast<double>(n));
   }
 
  private:
+  // Σ over the group's columns of Eq. 3 (+ the anchor) on rows [first_row, first_row + d).
+  double group_loss(nn::MatrixRef grad_output, const nn::ConstMatrixRef& mu, const std::vector<int>& target,
+                    const nn::Matrix& prototypes, int first_row, Eigen::Index n, const Aligner& aligner) {
+    const auto m = static_cast<Eigen::Index>(columns_.size());
+    const Eigen::Index d = prototypes.rows();
+    mu_.resize(d, m);
+    grad_.resize(d, m);
+    targets_.resize(columns_.size());
+    for (Eigen::Index k = 0; k < m; ++k) {
+      mu_.col(k) = mu.block(first_row, columns_[static_cast<size_t>(k)], d, 1);
+      targets_[static_cast<size_t>(k)] = target[static_cast<size_t>(columns_[static_cast<size_t>(k)])];
+    }
+    double loss = prototypical_infonce_loss(grad_, mu_, prototypes, targets_, aligner.config().temperature) *
+                  static_cast<double>(m);
+    if (anchor_weight_ > 0) {
+      anchor_grad_.resize(d, m);
+      loss += anchor_weight_ * prototype_anchor_loss(anchor_grad_, mu_, prototypes, targets_) * static_cast<double>(m);
+      grad_ += anchor_weight_ * anchor_grad_;
+    }
+    const float w = static_cast<float>(m) / static_cast<float>(n) * aligner.signature_scale();
+    for (Eigen::Index k = 0; k < m; ++k) {
+      grad_output.block(first_row, columns_[static_cast<size_t>(k)], d, 1) = w * grad_.col(k);
+    }
+    return loss;
+  }
+
+  // Σ over the one-door columns of −log softmax(logits)_wall, logits in rows [walls, 2 walls).
+  double wall_head_loss(nn::MatrixRef grad_output, const nn::ConstMatrixRef& output, const std::vector<int>& wall,
+                        int walls, Eigen::Index n) const {
+    double loss = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const int y = wall[static_cast<size_t>(i)];
+      if (y < 0) continue;
+      const Eigen::VectorXf logits = output.col(i).segment(walls, walls);
+      const float top = logits.maxCoeff();
+      const Eigen::VectorXf e = (logits.array() - top).exp().matrix();
+      const float sum = e.sum();
+      loss += kWallHeadWeight * (static_cast<double>(std::log(sum)) + top - logits(y));
+      Eigen::VectorXf g = e / sum;
+      g(y) -= 1.0f;
+      grad_output.block(walls, i, walls, 1) = (kWallHeadWeight / static_cast<float>(n)) * g;
+    }
+    return loss;
+  }
+
   float anchor_weight_;
-  std::vector<Eigen::Index> two_, one_;
-  std::vector<int> t2_, t1_;
-  nn::Matrix mu2_, grad2_, mu1_, grad1_, anchor_grad_;
+  std::vector<Eigen::Index> columns_;
+  std::vector<int> targets_;
+  nn::Matrix mu_, grad_, anchor_grad_;
 };
 
 class AlignerTrainer : public models::Trainable {
@@ -147,8 +179,8 @@ class AlignerTrainer : public models::Trainable {
     }
     aligner_.net().reserve(config.batch);
     batch_features_.resize(train_.features.rows(), config.batch);
-    batch_mu_.resize(2, config.batch);
-    grad_.resize(2, config.batch);
+    batch_mu_.resize(aligner.walls(), config.batch);
+    grad_.resize(aligner.net().config().output, config.batch);
   }
 
   double train_epoch(int epoch, const ProgressFn& progress, const CancelToken* cancel) override {
@@ -166,17 +198,18 @@ class AlignerTrainer : public models::Trainable {
       if (cancel && cancel->cancelled()) throw Cancelled("training interrupted");
       const int n = static_cast<int>(std::min<int64_t>(config_.batch, n_train - start));
       batch_target_.resize(static_cast<size_t>(n));
-      batch_one_door_.resize(static_cast<size_t>(n));
+      batch_wall_.resize(static_cast<size_t>(n));
       for (int k = 0; k < n; ++k) {
         const int64_t i = order_[static_cast<size_t>(start + k)];
         batch_features_.col(k) = train_.features.col(i);
         batch_target_[static_cast<size_t>(k)] = train_.target[static_cast<size_t>(i)];
-        batch_one_door_[static_cast<size_t>(k)] = train_.one_door[static_cast<size_t>(i)];
+        batch_wall_[static_cast<size_t>(k)] = train_.wall[static_cast<size_t>(i)];
       }
       nn::ConstMatrixRef output = net.forward(batch_features_.leftCols(n));
       aligner_.output_to_signature(batch_mu_.leftCols(n), output);
       auto grad = grad_.leftCols(n);
-      loss_sum += static_cast<double>(loss_(grad, batch_mu_.leftCols(n), batch_target_, batch_one_door_, aligner_)) * n;
+      loss_sum +=
+          static_cast<double>(loss_(grad, output, batch_mu_.leftCols(n), batch_target_, batch_wall_, aligner_)) * n;
       net.backward(grad);
       adam_.step();
       adam_.zero_grad();
@@ -186,9 +219,11 @@ class AlignerTrainer : public models::Trainable {
   }
 
   double validation_loss() override {
-    nn::Matrix mu(2, validation_.features.cols()), grad(2, validation_.features.cols());
-    aligner_.project(mu, validation_.features);
-    return loss_(grad, mu, validation_.target, validation_.one_door, aligner_);
+    const Eigen::Index n = validation_.features.cols();
+    nn::Matrix output(aligner_.net().config().output, n), mu(aligner_.walls(), n), grad(output.rows(), n);
+    aligner_.net().predict(output, validation_.features);
+    aligner_.output_to_signature(mu, output);
+    return loss_(grad, output, mu, validation_.target, validation_.wall, aligner_);
   }
 
   int64_t train_samples() const override { return train_.features.cols(); }
@@ -212,7 +247,7 @@ class AlignerTrainer : public models::Trainable {
   MixedLoss loss_;
   std::vector<int64_t> order_;
   std::vector<int> batch_target_;
-  std::vector<uint8_t> batch_one_door_;
+  std::vector<int> batch_wall_;
   nn::Matrix batch_features_, batch_mu_, grad_;
 };
 
@@ -240,6 +275,25 @@ AlignerConfig aligner_config_from_json(const nlohmann::json& json) {
     throw Error(fmt::format("aligner configuration: {}", e.what()));
   }
   return c;
+}
+
+AlignerConfig fit_to_maze(AlignerConfig config, const maze::Maze& maze) {
+  double center = 0;
+  int doors = 0;
+  float spacing = std::numeric_limits<float>::infinity();
+  for (const maze::Wall& wall : maze.walls()) {
+    for (size_t k = 0; k < wall.doors.size(); ++k) {
+      center += wall.doors[k].x_center();
+      ++doors;
+      if (k > 0) spacing = std::min(spacing, wall.doors[k].x_center() - wall.doors[k - 1].x_center());
+    }
+  }
+  // A maze whose walls have one door each: the distance from the door to the side walls.
+  if (!std::isfinite(spacing)) spacing = 0.5f * static_cast<float>(maze.width());
+  if (config.signature_center == 0) config.signature_center = static_cast<float>(center / std::max(1, doors));
+  if (config.signature_scale == 0) config.signature_scale = spacing;
+  if (config.match_radius == 0) config.match_radius = spacing * kMatchRadiusCells / kMatchRadiusSpacing;
+  return config;
 }
 
 float prototypical_infonce_loss(nn::MatrixRef grad, const nn::ConstMatrixRef& mu, const nn::ConstMatrixRef& prototypes,
@@ -294,76 +348,93 @@ std::vector<RouteScore> Match::nearest(size_t count) const {
   return sorted;
 }
 
-nlohmann::ordered_json to_json(const Match& m) {
-  nlohmann::ordered_json tokens = nlohmann::ordered_json::array(), corrections = nlohmann::ordered_json::array();
-  for (const Token& t : m.analysis.tokens) tokens.push_back(t.text);
-  for (const auto& [typed, fixed] : m.analysis.corrections)
-    corrections.push_back({{"typed", typed}, {"read_as", fixed}});
-  nlohmann::ordered_json scores = nlohmann::ordered_json::array();
-  for (const RouteScore& s : m.scores) {
-    scores.push_back(
-        {{"route", s.route},
-         {"doors", {cd::color_name(cd::route_color_a(s.route)), cd::color_name(cd::route_color_b(s.route))}},
-         {"distance", s.distance},
-         {"probability", s.probability}});
-  }
-  nlohmann::ordered_json j = {
-      {"instruction", m.instruction}, {"accepted", m.accepted}, {"rejection", rejection_code(m.rejection)},
-      {"reason", m.reason},           {"one_door", m.one_door}, {"tokens", tokens},
-      {"corrections", corrections}};
+nlohmann::ordered_json to_json(const Match& m, const maze::Maze& maze) {
   using ordered = nlohmann::ordered_json;
-  j["signature"] = m.has_signature ? ordered{m.signature[0], m.signature[1]} : ordered(nullptr);
+  ordered tokens = ordered::array(), corrections = ordered::array();
+  for (const Token& t : m.analysis.tokens) tokens.push_back(t.text);
+  for (const auto& [typed, fixed] : m.analysis.corrections) corrections.push_back({{"typed", typed}, {"read_as", fixed}});
+  ordered scores = ordered::array();
+  for (const RouteScore& s : m.scores) {
+    std::vector<std::string> doors;
+    for (const int color : maze.route_colors(s.route)) doors.push_back(maze.palette()[static_cast<size_t>(color)]);
+    scores.push_back({{"route", s.route}, {"doors", doors}, {"distance", s.distance}, {"probability", s.probability}});
+  }
+  ordered j = {{"instruction", m.instruction}, {"accepted", m.accepted}, {"rejection", rejection_code(m.rejection)},
+               {"reason", m.reason},           {"one_door", m.one_door}, {"tokens", tokens},
+               {"corrections", corrections}};
+  j["wall"] = m.wall >= 0 ? ordered(maze::Maze::wall_name(m.wall)) : ordered(nullptr);
+  j["signature"] = m.has_signature ? ordered(m.signature) : ordered(nullptr);
+  if (!m.wall_probability.empty()) j["wall_probability"] = m.wall_probability;
   j["scores"] = scores;
   j["routes"] = m.routes;
   if (m.lateral_targets) {
-    const auto& t = *m.lateral_targets;
-    j["lateral_targets"] = {t[0], std::isnan(t[1]) ? ordered(nullptr) : ordered(t[1])};
+    ordered targets = ordered::array();
+    for (const float t : *m.lateral_targets) targets.push_back(std::isnan(t) ? ordered(nullptr) : ordered(t));
+    j["lateral_targets"] = targets;
   } else {
     j["lateral_targets"] = nullptr;
   }
   if (!m.accepted && m.has_signature) {
-    nlohmann::ordered_json nearest = nlohmann::ordered_json::array();
+    ordered nearest = ordered::array();
     for (const RouteScore& s : m.nearest(3)) nearest.push_back({{"route", s.route}, {"distance", s.distance}});
     j["nearest"] = nearest;
   }
   return j;
 }
 
-Aligner::Aligner(const EncoderConfig& encoder, Lexicon lexicon, const AlignerConfig& config, nn::Matrix centroids)
-    : encoder_(encoder, std::move(lexicon)), config_(config), centroids_(std::move(centroids)) {
-  if (centroids_.rows() != 2 || centroids_.cols() != cd::kNumRoutes) {
-    throw Error(fmt::format("aligner centroids must be (2, 9), got ({}, {})", centroids_.rows(), centroids_.cols()));
+Aligner::Aligner(const EncoderConfig& encoder, Lexicon lexicon, const AlignerConfig& config, nn::Matrix centroids,
+                 const maze::Maze& maze, bool wall_head)
+    : encoder_(encoder, std::move(lexicon)),
+      config_(fit_to_maze(config, maze)),
+      maze_(maze),
+      centroids_(std::move(centroids)),
+      wall_head_(wall_head && maze.wall_count() > 1) {
+  if (centroids_.rows() != maze.wall_count() || centroids_.cols() != maze.route_count()) {
+    throw Error(fmt::format("aligner centroids must be ({}, {}) for the map '{}', got ({}, {})", maze.wall_count(),
+                            maze.route_count(), maze.name(), centroids_.rows(), centroids_.cols()));
+  }
+  if (encoder_.lexicon().colors() != maze.palette() || encoder_.lexicon().walls() != maze.wall_count()) {
+    throw Error(fmt::format("the aligner's lexicon (colours {}, {} walls) is not the map '{}''s ({}, {} walls)",
+                            encoder_.lexicon().colors_text(), encoder_.lexicon().walls(), maze.name(),
+                            encoder_.lexicon().for_maze(maze).colors_text(), maze.wall_count()));
   }
   if (!(config_.temperature > 0) || !(config_.match_radius > 0) || !(config_.signature_scale > 0)) {
     throw Error("aligner temperature, match radius and signature scale must be positive");
   }
+  const int outputs = maze.wall_count() * (wall_head_ ? 2 : 1);
   net_ = nn::Mlp({.input = encoder_.dimension(),
                   .hidden = config_.hidden,
-                  .output = 2,
+                  .output = outputs,
                   .hidden_layers = config_.hidden_layers,
                   .layer_norm = true});
   net_.reserve(kPredictBatch);
   features_.resize(encoder_.dimension(), 1);
-  output_.resize(2, 1);
+  output_.resize(outputs, 1);
 }
 
 void Aligner::init(Rng& rng) { net_.init(rng); }
 
-nn::Matrix Aligner::wall_a_prototypes() const {
-  nn::Matrix p(1, cd::kNumDoorsPerWall);
-  for (int a = 0; a < cd::kNumDoorsPerWall; ++a) {
-    p(0, a) = (centroids_(0, 3 * a) + centroids_(0, 3 * a + 1) + centroids_(0, 3 * a + 2)) / 3.0f;
+nn::Matrix Aligner::wall_prototypes(int wall) const {
+  const int doors = static_cast<int>(maze_.walls()[static_cast<size_t>(wall)].doors.size());
+  nn::Matrix p = nn::Matrix::Zero(1, doors);
+  std::vector<int> count(static_cast<size_t>(doors), 0);
+  for (int r = 0; r < maze_.route_count(); ++r) {
+    const int slot = maze_.route_slots(r)[static_cast<size_t>(wall)];
+    p(0, slot) += centroids_(wall, r);
+    ++count[static_cast<size_t>(slot)];
   }
+  for (int k = 0; k < doors; ++k) p(0, k) /= static_cast<float>(count[static_cast<size_t>(k)]);
   return p;
 }
 
 void Aligner::output_to_signature(nn::MatrixRef mu, const nn::ConstMatrixRef& output) const {
-  mu = (config_.signature_scale * output.array() + config_.signature_center).matrix();
+  mu = (config_.signature_scale * output.topRows(walls()).array() + config_.signature_center).matrix();
 }
 
 void Aligner::project(nn::MatrixRef mu, const nn::ConstMatrixRef& features) {
-  net_.predict(mu, features);
-  mu = (config_.signature_scale * mu.array() + config_.signature_center).matrix();
+  nn::Matrix output(net_.config().output, features.cols());
+  net_.predict(output, features);
+  output_to_signature(mu, output);
 }
 
 Match Aligner::match(std::string_view instruction) {
@@ -371,66 +442,99 @@ Match Aligner::match(std::string_view instruction) {
   m.instruction = printable_text(instruction);
   m.analysis = encoder_.analyze(instruction);
   const Analysis& a = m.analysis;
-  m.one_door = a.colors.size() == 1;
+  const int walls = this->walls();
+  m.one_door = walls > 1 && a.colors.size() == 1;
   if (!a.tokens.empty()) {
     encoder_.encode(features_.col(0), a);
-    project(output_, features_);
+    net_.predict(output_, features_);
     m.has_signature = true;
-    m.signature = {output_(0, 0), output_(1, 0)};
+    m.signature.resize(static_cast<size_t>(walls));
+    for (int w = 0; w < walls; ++w) {
+      m.signature[static_cast<size_t>(w)] = config_.signature_scale * output_(w, 0) + config_.signature_center;
+    }
+    if (m.one_door) {
+      m.wall = 0;  // aligners without a wall head: one door names wall A
+      if (wall_head_) {
+        const Eigen::VectorXf logits = output_.col(0).segment(walls, walls);
+        const Eigen::VectorXf e = (logits.array() - logits.maxCoeff()).exp().matrix();
+        m.wall_probability.assign(e.data(), e.data() + e.size());
+        for (float& p : m.wall_probability) p /= e.sum();
+        Eigen::Index wall = 0;
+        logits.maxCoeff(&wall);
+        m.wall = static_cast<int>(wall);
+      }
+    }
     std::vector<double> logits;
-    for (int r = 0; r < cd::kNumRoutes; ++r) {
-      const float dx = m.signature[0] - centroids_(0, r), dy = m.signature[1] - centroids_(1, r);
-      const float distance = m.one_door ? std::abs(dx) : std::sqrt(dx * dx + dy * dy);
-      m.scores.push_back({r, distance, 0.0f});
-      logits.push_back(-static_cast<double>(distance) * distance / config_.temperature);
+    for (int r = 0; r < maze_.route_count(); ++r) {
+      double distance2 = 0;
+      for (int w = 0; w < walls; ++w) {
+        if (m.one_door && w != m.wall) continue;
+        const double d = m.signature[static_cast<size_t>(w)] - centroids_(w, r);
+        distance2 += d * d;
+      }
+      m.scores.push_back({r, static_cast<float>(std::sqrt(distance2)), 0.0f});
+      logits.push_back(-distance2 / config_.temperature);
     }
     const double top = *std::max_element(logits.begin(), logits.end());
     double sum = 0;
     for (double l : logits) sum += std::exp(l - top);
-    for (int r = 0; r < cd::kNumRoutes; ++r) {
-      m.scores[static_cast<size_t>(r)].probability =
-          static_cast<float>(std::exp(logits[static_cast<size_t>(r)] - top) / sum);
-    }
+    for (size_t r = 0; r < logits.size(); ++r) m.scores[r].probability = static_cast<float>(std::exp(logits[r] - top) / sum);
   }
   if (a.rejection != Rejection::kNone) {
     m.rejection = a.rejection;
     m.reason = a.reason;
     return m;
   }
-  const std::vector<RouteScore> nearest = m.nearest(cd::kNumRoutes);
-  const RouteScore& best = nearest.front();
+  const RouteScore best = m.nearest(1).front();
   if (best.distance > config_.match_radius) {
     m.rejection = Rejection::kNoMatch;
     m.reason = fmt::format(
-        "the instruction's signature ({:.2f}, {:.2f}) is {:.2f} cells from the nearest route "
-        "prototype (route {}: {}); at most {:.2f} is accepted",
-        m.signature[0], m.signature[1], best.distance, best.route, route_doors(best.route), config_.match_radius);
+        "the instruction's signature {} is {:.2f} cells from the nearest route prototype (route {}: {}); at most "
+        "{:.2f} is accepted",
+        signature_text(m.signature), best.distance, best.route, maze_.route_colors_text(best.route),
+        config_.match_radius);
     return m;
   }
-  if (m.one_door) {
-    const int door = static_cast<int>(cd::route_color_a(best.route));
-    if (door != a.colors[0]) {
-      m.rejection = Rejection::kInconsistent;
-      m.reason = fmt::format("the nearest wall-A door is {} but the instruction names {}",
-                             cd::color_name(cd::route_color_a(best.route)),
-                             cd::color_name(static_cast<cd::Color>(a.colors[0])));
-      return m;
-    }
-    m.routes = {3 * door, 3 * door + 1, 3 * door + 2};
-    m.lateral_targets = std::array<float, 2>{wall_a_prototypes()(0, door), kNaN};
-  } else {
-    if (!same_colors(best.route, a.colors)) {
-      m.rejection = Rejection::kInconsistent;
-      m.reason = fmt::format("the nearest route prototype is route {} ({}) but the instruction names {} and {}",
-                             best.route, route_doors(best.route), cd::color_name(static_cast<cd::Color>(a.colors[0])),
-                             cd::color_name(static_cast<cd::Color>(a.colors[1])));
-      return m;
-    }
-    m.routes = {best.route};
-    m.lateral_targets = std::array<float, 2>{centroids_(0, best.route), centroids_(1, best.route)};
-  }
-  m.accepted = true;
+  if (m.one_door)
+    match_one_door(m, best);
+  else
+    match_route(m, best);
+  m.accepted = m.rejection == Rejection::kNone;
   return m;
+}
+
+void Aligner::match_one_door(Match& m, const RouteScore& best) const {
+  const int wall = m.wall;
+  const int slot = maze_.route_slots(best.route)[static_cast<size_t>(wall)];
+  const int door = maze_.door(wall, slot).color, named = m.analysis.colors[0];
+  if (door != named) {
+    m.rejection = Rejection::kInconsistent;
+    m.reason = fmt::format("the nearest wall-{} door is {} but the instruction names {}{}", maze::Maze::wall_name(wall),
+                           maze_.palette()[static_cast<size_t>(door)], maze_.palette()[static_cast<size_t>(named)],
+                           maze_.slot_with_color(wall, named) < 0 ? fmt::format(" (wall {} has no {} door)",
+                                                                                maze::Maze::wall_name(wall),
+                                                                                maze_.palette()[static_cast<size_t>(named)])
+                                                                  : std::string());
+    return;
+  }
+  for (int r = 0; r < maze_.route_count(); ++r) {
+    if (maze_.route_slots(r)[static_cast<size_t>(wall)] == slot) m.routes.push_back(r);
+  }
+  std::vector<float> targets(static_cast<size_t>(walls()), kNaN);
+  targets[static_cast<size_t>(wall)] = wall_prototypes(wall)(0, slot);
+  m.lateral_targets = std::move(targets);
+}
+
+void Aligner::match_route(Match& m, const RouteScore& best) const {
+  if (!same_colors(maze_, best.route, m.analysis.colors)) {
+    m.rejection = Rejection::kInconsistent;
+    m.reason = fmt::format("the nearest route prototype is route {} ({}) but the instruction names {}", best.route,
+                           maze_.route_colors_text(best.route), colors_text(maze_, m.analysis.colors));
+    return;
+  }
+  m.routes = {best.route};
+  const auto column = centroids_.col(best.route);
+  m.lateral_targets = std::vector<float>(column.data(), column.data() + column.size());
 }
 
 void Aligner::save_file(const std::string& path, const nlohmann::json& extra) const {
@@ -440,23 +544,33 @@ void Aligner::save_file(const std::string& path, const nlohmann::json& extra) co
   checkpoint.metadata["encoder"] = to_json(encoder_.config());
   checkpoint.metadata["lexicon"] = encoder_.lexicon().to_json();
   checkpoint.metadata["aligner"] = to_json(config_);
+  checkpoint.metadata["wall_head"] = wall_head_;
+  checkpoint.metadata["data"]["map"] = models::map_entry(maze_);
   checkpoint.add("centroids", centroids_);
   net_.save(checkpoint, "aligner");
   nn::save_checkpoint(path, checkpoint);
 }
 
-Aligner Aligner::load_file(const std::string& path) {
+Aligner Aligner::load_file(const std::string& path, const maze::Maze& maze) {
   const nn::Checkpoint checkpoint = nn::load_checkpoint(path, kAlignerKind, "slgp train-lang");
+  if (const auto problem = models::model_map_problem(checkpoint, path, maze)) {
+    throw Error(*problem + "; pass --map with the aligner's map, or train one for this map with `slgp train-lang --map`");
+  }
   try {
     const nlohmann::json& meta = checkpoint.metadata;
     if (!meta.contains("encoder") || !meta.contains("lexicon") || !meta.contains("aligner")) {
       checkpoint.fail("the encoder, lexicon or aligner configuration is missing; " + checkpoint.retrain_hint());
     }
+    // Aligners from before maps: ColorDoor's, without a wall head.
+    const bool wall_head = meta.contains("wall_head") && meta.at("wall_head").get<bool>();
     Aligner aligner(encoder_config_from_json(meta.at("encoder")), Lexicon::from_json(meta.at("lexicon")),
-                    aligner_config_from_json(meta.at("aligner")), checkpoint.get("centroids", 2, cd::kNumRoutes));
+                    aligner_config_from_json(meta.at("aligner")),
+                    checkpoint.get("centroids", maze.wall_count(), maze.route_count()), maze, wall_head);
     aligner.net_.load(checkpoint, "aligner");
     aligner.metadata_ = meta;
     return aligner;
+  } catch (const nlohmann::json::exception& e) {
+    checkpoint.fail(fmt::format("{}; {}", e.what(), checkpoint.retrain_hint()));
   } catch (const Error& e) {
     if (std::string(e.what()).starts_with("checkpoint file")) throw;
     checkpoint.fail(fmt::format("{}; {}", e.what(), checkpoint.retrain_hint()));
@@ -507,7 +621,7 @@ nlohmann::ordered_json to_json(const MatchMetrics& m) {
 MatchMetrics evaluate_matches(Aligner& aligner, const std::vector<Instruction>& instructions, const std::string& name) {
   MatchMetrics metrics;
   metrics.name = name;
-  const nn::Matrix wall_a = aligner.wall_a_prototypes();
+  const maze::Maze& maze = aligner.maze();
   double distance_sum = 0;
   for (const Instruction& in : instructions) {
     const Match m = aligner.match(in.text);
@@ -518,20 +632,29 @@ MatchMetrics evaluate_matches(Aligner& aligner, const std::vector<Instruction>& 
       ++metrics.rejections[std::string(rejection_code(m.rejection))];
       what = fmt::format("rejected ({}): {}", rejection_code(m.rejection), m.reason);
     } else {
-      const bool correct = in.one_door ? (m.one_door && m.routes.front() / 3 == in.color_a)
-                                       : (!m.one_door && m.routes.front() == in.route);
-      const float distance =
-          in.one_door ? std::abs(m.signature[0] - wall_a(0, in.color_a))
-                      : (Eigen::Vector2f(m.signature[0], m.signature[1]) - aligner.centroids().col(in.route)).norm();
+      float distance = 0;
+      bool correct = false;
+      if (in.one_door) {
+        const int slot = maze.slot_with_color(in.wall, in.colors[static_cast<size_t>(in.wall)]);
+        correct = m.one_door && m.wall == in.wall &&
+                  maze.route_slots(m.routes.front())[static_cast<size_t>(in.wall)] == slot;
+        distance = std::abs(m.signature[static_cast<size_t>(in.wall)] - aligner.wall_prototypes(in.wall)(0, slot));
+      } else {
+        correct = !m.one_door && m.routes.front() == in.route;
+        const Eigen::Map<const Eigen::VectorXf> mu(m.signature.data(), static_cast<Eigen::Index>(m.signature.size()));
+        distance = (mu - aligner.centroids().col(in.route)).norm();
+      }
       distance_sum += distance;
       metrics.max_distance = std::max(metrics.max_distance, static_cast<double>(distance));
       if (correct) {
         ++metrics.correct;
       } else {
         ++metrics.wrong;
-        what = fmt::format("matched route {} ({}), expected {}", m.routes.front(), route_doors(m.routes.front()),
-                           in.one_door ? std::string(cd::color_name(static_cast<cd::Color>(in.color_a))) + " at wall A"
-                                       : fmt::format("route {} ({})", in.route, route_doors(in.route)));
+        what = fmt::format("matched {}, expected {}", describe_matched_routes(m, maze),
+                           in.one_door ? fmt::format("the {} door at wall {}",
+                                                     maze.palette()[static_cast<size_t>(in.colors[static_cast<size_t>(in.wall)])],
+                                                     maze::Maze::wall_name(in.wall))
+                                       : fmt::format("route {} ({})", in.route, maze.route_colors_text(in.route)));
       }
     }
     if (!what.empty() && metrics.failures.size() < kFailuresKept) metrics.failures.emplace_back(in.text, what);
@@ -568,29 +691,36 @@ MatchMetrics evaluate_rejections(Aligner& aligner, const std::vector<NegativeIns
   return metrics;
 }
 
-AlignerTrainingResult train_aligner(const Corpus& corpus, const Lexicon& lexicon, const EncoderConfig& encoder,
+AlignerTrainingResult train_aligner(const Corpus& corpus, const Lexicon& base_lexicon, const EncoderConfig& encoder,
                                     const AlignerConfig& config, const AlignerTrainConfig& train,
                                     const std::string& best_path, const nlohmann::json& provenance,
-                                    const models::EpochFn& on_epoch, const CancelToken* cancel) {
+                                    const models::EpochFn& on_epoch, const CancelToken* cancel,
+                                    const maze::Maze& maze) {
   AlignerTrainingResult result;
-  const std::vector<Demonstration> demos = make_demonstrations(train.demonstrations, train.seed ^ kDemoSalt);
-  result.prototypes = route_prototypes(demos);
-  Aligner aligner(encoder, lexicon, config, result.prototypes.centroids);
+  const Lexicon lexicon = base_lexicon.for_maze(maze);
+  const std::vector<Demonstration> demos = make_demonstrations(train.demonstrations, train.seed ^ kDemoSalt, maze);
+  result.prototypes = route_prototypes(demos, maze);
+  Aligner aligner(encoder, lexicon, config, result.prototypes.centroids, maze);
+  result.config = aligner.config();
   Rng init_rng = Rng::stream(train.seed, kInitSalt);
   aligner.init(init_rng);
 
   const NoiseConfig noise{.typo_probability = train.typo_probability};
   const NoiseConfig typos{.typo_probability = 1.0};
-  const auto train_set =
-      generate_instructions(corpus, Split::kTrain, train.train_draws, noise, lexicon, train.seed ^ kTrainDrawSalt);
-  const auto validation_set = generate_instructions(corpus, Split::kTrain, train.validation_draws, noise, lexicon,
-                                                    train.seed ^ kValidationDrawSalt);
-  const auto heldout_set = generate_instructions(corpus, Split::kHeldOut, train.heldout_draws, noise, lexicon,
-                                                 train.seed ^ kHeldOutDrawSalt);
-  const auto heldout_typo_set =
-      generate_instructions(corpus, Split::kHeldOut, train.heldout_draws, typos, lexicon, train.seed ^ kTypoDrawSalt);
-  EncodedSet train_encoded = encode_set(aligner.encoder(), train_set);
-  EncodedSet validation_encoded = encode_set(aligner.encoder(), validation_set);
+  auto draw = [&](Split split, int draws, const NoiseConfig& n, uint64_t salt) {
+    return generate_instructions(corpus, split, draws, n, lexicon, train.seed ^ salt, maze);
+  };
+  const auto train_set = draw(Split::kTrain, train.train_draws, noise, kTrainDrawSalt);
+  const auto validation_set = draw(Split::kTrain, train.validation_draws, noise, kValidationDrawSalt);
+  const auto heldout_set = draw(Split::kHeldOut, train.heldout_draws, noise, kHeldOutDrawSalt);
+  const auto heldout_typo_set = draw(Split::kHeldOut, train.heldout_draws, typos, kTypoDrawSalt);
+  if (heldout_set.empty()) {
+    throw Error(fmt::format("the corpus has no held-out template for the map '{}' ({} walls): add templates naming "
+                            "{{A}} to {{{}}}",
+                            maze.name(), maze.wall_count(), maze::Maze::wall_name(maze.wall_count() - 1)));
+  }
+  EncodedSet train_encoded = encode_set(aligner.encoder(), train_set, maze);
+  EncodedSet validation_encoded = encode_set(aligner.encoder(), validation_set, maze);
   result.train_instructions = static_cast<int>(train_encoded.target.size());
   result.validation_instructions = static_cast<int>(validation_encoded.target.size());
   if (train_encoded.skipped + validation_encoded.skipped > 0) {
@@ -605,33 +735,45 @@ AlignerTrainingResult train_aligner(const Corpus& corpus, const Lexicon& lexicon
   extra["training"] = to_json(train);
   extra["training"]["train_instructions"] = result.train_instructions;
   extra["training"]["validation_instructions"] = result.validation_instructions;
-  extra["prototypes"] = to_json(result.prototypes);
+  extra["prototypes"] = to_json(result.prototypes, maze);
   AlignerTrainer trainer(aligner, std::move(train_encoded), std::move(validation_encoded), train, best_path, extra);
   result.history =
       models::run_training(trainer, {}, {.max_epochs = train.epochs, .patience = train.patience}, on_epoch, {}, cancel);
   if (result.history.interrupted || result.history.best_epoch == 0) return result;
 
-  Aligner best = Aligner::load_file(best_path);
+  Aligner best = Aligner::load_file(best_path, maze);
   result.metrics.push_back(evaluate_matches(best, train_set, "train"));
   result.metrics.push_back(evaluate_matches(best, validation_set, "validation"));
   result.metrics.push_back(evaluate_matches(best, heldout_set, "heldout"));
   result.metrics.push_back(evaluate_matches(best, heldout_typo_set, "heldout_typos"));
   result.metrics.push_back(evaluate_rejections(
-      best, negative_instructions(corpus, lexicon, train.negatives_per_kind, train.seed ^ kNegativeSalt)));
+      best, negative_instructions(corpus, lexicon, train.negatives_per_kind, train.seed ^ kNegativeSalt, maze)));
   return result;
 }
 
-std::string describe_matched_routes(const Match& m) {
+std::string describe_matched_routes(const Match& m, const maze::Maze& maze) {
   if (m.routes.empty()) return "";
   const int route = m.routes.front();
-  const cd::Door& a = cd::door_with_color(cd::Wall::kA, cd::route_color_a(route));
+  const std::vector<int> slots = maze.route_slots(route);
+  auto door_text = [&](int w) {
+    const maze::Door& door = maze.door(w, slots[static_cast<size_t>(w)]);
+    return fmt::format("the {} door at wall {} (x {:.1f})", maze.palette()[static_cast<size_t>(door.color)],
+                       maze::Maze::wall_name(w), door.x_center());
+  };
   if (m.one_door) {
-    return fmt::format("routes {}, {}, {}: the {} door at wall A (x {:.1f}), any door at wall B", m.routes[0],
-                       m.routes[1], m.routes[2], cd::color_name(a.color), a.x_center);
+    std::string routes, others;
+    for (const int r : m.routes) routes += (routes.empty() ? "" : ", ") + std::to_string(r);
+    if (m.routes.size() > 4) routes = fmt::format("{} routes", m.routes.size());
+    else routes = "routes " + routes;
+    for (int w = 0; w < maze.wall_count(); ++w) {
+      if (w != m.wall) others += (others.empty() ? "" : " and ") + maze::Maze::wall_name(w);
+    }
+    return fmt::format("{}: {}, any door at wall{} {}", routes, door_text(m.wall), maze.wall_count() > 2 ? "s" : "",
+                       others);
   }
-  const cd::Door& b = cd::door_with_color(cd::Wall::kB, cd::route_color_b(route));
-  return fmt::format("route {}: the {} door at wall A (x {:.1f}), then the {} door at wall B (x {:.1f})", route,
-                     cd::color_name(a.color), a.x_center, cd::color_name(b.color), b.x_center);
+  std::string text = fmt::format("route {}: ", route);
+  for (int w = 0; w < maze.wall_count(); ++w) text += (w == 0 ? "" : ", then ") + door_text(w);
+  return text;
 }
 
 }  // namespace slgp::language

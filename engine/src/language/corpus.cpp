@@ -1,13 +1,13 @@
 #include "slgp/engine/language/corpus.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cctype>
 #include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>
 
-#include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
 
 namespace slgp::language {
@@ -34,6 +34,11 @@ std::vector<std::string> slot_names(const std::string& text, int line) {
   return names;
 }
 
+// The wall of a colour slot ({A} → 0, {B} → 1, ...), or -1 for a vocabulary slot.
+int wall_of_slot(const std::string& name) {
+  return name.size() == 1 && name[0] >= 'A' && name[0] <= 'Z' ? name[0] - 'A' : -1;
+}
+
 const std::string& pick(const std::vector<std::string>& items, Rng& rng) {
   return items[rng.uniform_int(items.size())];
 }
@@ -51,8 +56,8 @@ std::string tidy(const std::string& text) {
   return trim(out);
 }
 
-// Fills the slots; `colors` gives the strings of {A} and {B}.
-std::string expand(const Template& t, const std::string& a, const std::string& b, const Corpus& corpus, Rng& rng) {
+// Fills the slots; `doors[w]` is the string of wall w's slot.
+std::string expand(const Template& t, const std::vector<std::string>& doors, const Corpus& corpus, Rng& rng) {
   std::string out;
   for (size_t i = 0; i < t.text.size(); ++i) {
     if (t.text[i] != '{') {
@@ -61,10 +66,9 @@ std::string expand(const Template& t, const std::string& a, const std::string& b
     }
     const size_t close = t.text.find('}', i);
     const std::string name = t.text.substr(i + 1, close - i - 1);
-    if (name == "A")
-      out += a;
-    else if (name == "B")
-      out += b;
+    const int wall = wall_of_slot(name);
+    if (wall >= 0)
+      out += static_cast<size_t>(wall) < doors.size() ? doors[static_cast<size_t>(wall)] : std::string();
     else
       out += pick(corpus.slots.at(name), rng);
     i = close;
@@ -120,6 +124,12 @@ std::string apply_case(const std::string& text, Rng& rng) {
 
 std::string_view split_name(Split split) { return split == Split::kTrain ? "train" : "heldout"; }
 
+bool Template::whole_route(int wall_count) const { return static_cast<int>(walls.size()) == wall_count; }
+
+bool Template::one_door(int wall_count) const {
+  return wall_count > 1 && walls.size() == 1 && walls.front() < wall_count;
+}
+
 int Corpus::count(Split split) const {
   return static_cast<int>(
       std::count_if(templates.begin(), templates.end(), [&](const Template& t) { return t.split == split; }));
@@ -165,14 +175,22 @@ Corpus parse_corpus(const std::string& templates_text, const nlohmann::json& voc
     t.family = trim(content.substr(bar1 + 1, bar2 - bar1 - 1));
     t.text = trim(content.substr(bar2 + 1));
     const std::vector<std::string> names = slot_names(t.text, line_number);
-    const bool has_a = std::find(names.begin(), names.end(), "A") != names.end();
-    const bool has_b = std::find(names.begin(), names.end(), "B") != names.end();
-    if (!has_a) throw Error(fmt::format("templates line {}: a template needs the slot {{A}}", line_number));
-    t.one_door = !has_b;
     for (const std::string& n : names) {
-      if (n != "A" && n != "B" && !corpus.slots.contains(n)) {
+      const int wall = wall_of_slot(n);
+      if (wall < 0 && !corpus.slots.contains(n)) {
         throw Error(fmt::format("templates line {}: slot {{{}}} is not in the vocabulary", line_number, n));
       }
+      if (wall >= 0 && std::find(t.walls.begin(), t.walls.end(), wall) == t.walls.end()) t.walls.push_back(wall);
+    }
+    std::sort(t.walls.begin(), t.walls.end());
+    if (t.walls.empty()) {
+      throw Error(fmt::format("templates line {}: a template needs a door colour slot ({{A}}, {{B}}, ...)",
+                              line_number));
+    }
+    if (t.walls.size() > 1 && t.walls.back() != static_cast<int>(t.walls.size()) - 1) {
+      throw Error(fmt::format("templates line {}: a template names one wall, or every wall from {{A}} up to its "
+                              "last ({{A}} to {{{}}})",
+                              line_number, maze::Maze::wall_name(t.walls.back())));
     }
     corpus.templates.push_back(std::move(t));
   }
@@ -226,19 +244,29 @@ std::optional<std::string> make_typo(const std::string& word, const Lexicon& lex
   return std::nullopt;
 }
 
-Instruction realize(const Template& t, int color_a, int color_b, const Corpus& corpus, const NoiseConfig& noise,
-                    const Lexicon& lexicon, Rng& rng) {
+Instruction realize(const Template& t, const std::vector<int>& colors, const maze::Maze& maze, const Corpus& corpus,
+                    const NoiseConfig& noise, const Lexicon& lexicon, Rng& rng) {
+  assert(static_cast<int>(colors.size()) == maze.wall_count());
   Instruction in;
   in.template_id = t.id;
   in.family = t.family;
   in.split = t.split;
-  in.one_door = t.one_door;
-  in.color_a = color_a;
-  in.route = t.one_door ? -1 : 3 * color_a + color_b;
-  const auto& colors = lexicon.colors();
-  std::string text = expand(t, colors.at(static_cast<size_t>(color_a)),
-                            t.one_door ? std::string() : colors.at(static_cast<size_t>(color_b)), corpus, rng);
-  if (text.empty()) text = colors.at(static_cast<size_t>(color_a));
+  in.one_door = t.one_door(maze.wall_count());
+  in.wall = in.one_door ? t.walls.front() : -1;
+  in.colors.assign(colors.size(), -1);
+  std::vector<std::string> doors(colors.size());
+  for (const int w : t.walls) {
+    const auto k = static_cast<size_t>(w);
+    in.colors[k] = colors[k];
+    doors[k] = lexicon.colors().at(static_cast<size_t>(colors[k]));
+  }
+  if (!in.one_door) {
+    std::vector<int> slots(colors.size());
+    for (size_t w = 0; w < colors.size(); ++w) slots[w] = maze.slot_with_color(static_cast<int>(w), colors[w]);
+    in.route = maze.route_id(slots);
+  }
+  std::string text = expand(t, doors, corpus, rng);
+  if (text.empty()) text = doors[static_cast<size_t>(t.walls.front())];
   // Typos in distinct words.
   if (noise.typo_probability > 0 && rng.bernoulli(noise.typo_probability)) {
     const int wanted = 1 + static_cast<int>(rng.uniform_int(static_cast<uint64_t>(std::max(1, noise.max_typos))));
@@ -281,17 +309,30 @@ Instruction realize(const Template& t, int color_a, int color_b, const Corpus& c
 }
 
 std::vector<Instruction> generate_instructions(const Corpus& corpus, Split split, int draws, const NoiseConfig& noise,
-                                               const Lexicon& lexicon, uint64_t seed) {
+                                               const Lexicon& lexicon, uint64_t seed, const maze::Maze& maze) {
   std::vector<Instruction> out;
   uint64_t item = 0;
+  const int walls = maze.wall_count();
+  auto realize_draws = [&](const Template& t, const std::vector<int>& colors) {
+    for (int d = 0; d < draws; ++d) {
+      Rng rng = Rng::stream(seed, item++);
+      out.push_back(realize(t, colors, maze, corpus, noise, lexicon, rng));
+    }
+  };
   for (const Template& t : corpus.templates) {
     if (t.split != split) continue;
-    const int targets = t.one_door ? colordoor::kNumDoorsPerWall : colordoor::kNumRoutes;
-    for (int target = 0; target < targets; ++target) {
-      for (int d = 0; d < draws; ++d) {
-        Rng rng = Rng::stream(seed, item++);
-        const int a = t.one_door ? target : target / 3, b = t.one_door ? -1 : target % 3;
-        out.push_back(realize(t, a, b, corpus, noise, lexicon, rng));
+    if (t.whole_route(walls)) {
+      for (int route = 0; route < maze.route_count(); ++route) realize_draws(t, maze.route_colors(route));
+    } else if (t.one_door(walls)) {
+      // The wall's door colours in palette order.
+      std::vector<int> wall_colors;
+      for (const maze::Door& door : maze.walls()[static_cast<size_t>(t.walls.front())].doors)
+        wall_colors.push_back(door.color);
+      std::sort(wall_colors.begin(), wall_colors.end());
+      for (const int color : wall_colors) {
+        std::vector<int> colors(static_cast<size_t>(walls), -1);
+        colors[static_cast<size_t>(t.walls.front())] = color;
+        realize_draws(t, colors);
       }
     }
   }
@@ -299,39 +340,54 @@ std::vector<Instruction> generate_instructions(const Corpus& corpus, Split split
 }
 
 std::vector<NegativeInstruction> negative_instructions(const Corpus& corpus, const Lexicon& lexicon, int per_kind,
-                                                       uint64_t seed) {
+                                                       uint64_t seed, const maze::Maze& maze) {
   std::vector<NegativeInstruction> out;
-  std::vector<const Template*> two_door, with_doors;
+  const int walls = maze.wall_count();
+  std::vector<const Template*> whole, with_doors, partial;
   for (const Template& t : corpus.templates) {
-    if (t.one_door) continue;
-    two_door.push_back(&t);
-    // Templates whose {A} is followed by a door noun, for "a door without a colour".
-    if (t.text.find("{A} {door}") != std::string::npos && t.text.find("{B} {door}") != std::string::npos) {
-      with_doors.push_back(&t);
+    // Two walls named on a maze of three or more: too few doors.
+    if (walls > 2 && t.walls.size() == 2) partial.push_back(&t);
+    if (!t.whole_route(walls)) continue;
+    whole.push_back(&t);
+    // Templates whose every colour is followed by a door noun, for "a door without a colour".
+    bool doors = true;
+    for (const int w : t.walls) {
+      doors = doors && t.text.find("{" + maze::Maze::wall_name(w) + "} {door}") != std::string::npos;
     }
+    if (doors && walls > 1) with_doors.push_back(&t);
   }
+  if (whole.empty()) throw Error(fmt::format("the corpus has no template naming all {} walls of {}", walls, maze.name()));
   const auto& colors = lexicon.colors();
   const auto& others = lexicon.unknown_colors();
   for (int k = 0; k < per_kind; ++k) {
     Rng rng = Rng::stream(seed, static_cast<uint64_t>(k));
-    const Template& t = *two_door[rng.uniform_int(two_door.size())];
-    const std::string a = pick(colors, rng), b = pick(colors, rng), c = pick(colors, rng);
+    const Template& t = *whole[rng.uniform_int(whole.size())];
+    std::vector<std::string> doors(static_cast<size_t>(walls));
+    for (std::string& door : doors) door = pick(colors, rng);
+    const std::string extra = pick(colors, rng);
     const std::string other = pick(others, rng);
-    // An unknown colour at wall A or B.
-    out.push_back({rng.bernoulli(0.5) ? expand(t, other, b, corpus, rng) : expand(t, a, other, corpus, rng),
-                   Rejection::kUnknownColor});
-    // A third door.
-    out.push_back({expand(t, a, b, corpus, rng) + ", " + pick(corpus.slots.at("then"), rng) + " " +
-                       pick(corpus.slots.at("go_through"), rng) + " the " + c + " " +
+    // An unknown colour at one wall.
+    std::vector<std::string> with_other = doors;
+    with_other[rng.uniform_int(with_other.size())] = other;
+    out.push_back({expand(t, with_other, corpus, rng), Rejection::kUnknownColor});
+    // A door more than walls.
+    out.push_back({expand(t, doors, corpus, rng) + ", " + pick(corpus.slots.at("then"), rng) + " " +
+                       pick(corpus.slots.at("go_through"), rng) + " the " + extra + " " +
                        pick(corpus.slots.at("door"), rng),
                    Rejection::kTooManyDoors});
     // No colour at all.
-    out.push_back({expand(t, "", "", corpus, rng), Rejection::kNoDoor});
-    // Two doors, one colour.
+    out.push_back({expand(t, std::vector<std::string>(doors.size()), corpus, rng), Rejection::kNoDoor});
+    // Doors, one without its colour.
     if (!with_doors.empty()) {
       const Template& w = *with_doors[rng.uniform_int(with_doors.size())];
-      out.push_back({rng.bernoulli(0.5) ? expand(w, "", b, corpus, rng) : expand(w, a, "", corpus, rng),
-                     Rejection::kColorlessDoor});
+      std::vector<std::string> missing = doors;
+      missing[rng.uniform_int(missing.size())].clear();
+      out.push_back({expand(w, missing, corpus, rng), Rejection::kColorlessDoor});
+    }
+    // Two doors on a maze of three walls or more.
+    if (!partial.empty()) {
+      const Template& p = *partial[rng.uniform_int(partial.size())];
+      out.push_back({expand(p, doors, corpus, rng), Rejection::kTooFewDoors});
     }
     // Negations.
     static const char* const kNegations[] = {"do not take the {} door",
@@ -343,7 +399,9 @@ std::vector<NegativeInstruction> negative_instructions(const Corpus& corpus, con
                                              "take the {} door instead of the {} door",
                                              "skip the {} door"};
     out.push_back(
-        {fmt::format(fmt::runtime(kNegations[rng.uniform_int(std::size(kNegations))]), a, b), Rejection::kNegation});
+        {fmt::format(fmt::runtime(kNegations[rng.uniform_int(std::size(kNegations))]), doors.front(),
+                     doors.size() > 1 ? doors[1] : extra),
+         Rejection::kNegation});
     // Gibberish: random letters, 2-6 words of 5-9 letters.
     std::string gibberish;
     const int words = 2 + static_cast<int>(rng.uniform_int(5));

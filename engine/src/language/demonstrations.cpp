@@ -1,6 +1,7 @@
 #include "slgp/engine/language/demonstrations.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -12,8 +13,6 @@
 
 namespace slgp::language {
 
-namespace cd = colordoor;
-
 nlohmann::json to_json(const DemonstrationConfig& c) {
   return {{"per_route", c.per_route},
           {"waypoint_jitter", c.waypoint_jitter},
@@ -21,84 +20,108 @@ nlohmann::json to_json(const DemonstrationConfig& c) {
           {"max_steps", c.max_steps}};
 }
 
-std::array<float, 2> position_signature(const std::vector<cd::State>& path) {
-  std::array<float, 2> signature = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::quiet_NaN()};
+std::vector<float> position_signature(const std::vector<maze::State>& path, const maze::Maze& maze) {
+  std::vector<float> signature(static_cast<size_t>(maze.wall_count()), std::numeric_limits<float>::quiet_NaN());
   for (size_t i = 1; i < path.size(); ++i) {
-    const cd::State& p = path[i - 1];
-    const cd::State& n = path[i];
-    for (int w = 0; w < 2; ++w) {
-      const float line = cd::wall_row(static_cast<cd::Wall>(w)) + 0.5f;
+    const maze::State& p = path[i - 1];
+    const maze::State& n = path[i];
+    for (size_t w = 0; w < signature.size(); ++w) {
+      const float line = static_cast<float>(maze.walls()[w].row) + 0.5f;
       if (p.y < line && n.y >= line) {
         const float t = (line - p.y) / (n.y - p.y);
-        signature[static_cast<size_t>(w)] = p.x + t * (n.x - p.x);
+        signature[w] = p.x + t * (n.x - p.x);
       }
     }
   }
   return signature;
 }
 
-std::vector<Demonstration> make_demonstrations(const DemonstrationConfig& config, uint64_t seed) {
+namespace {
+
+// The y of the middle of the room below wall w (w = walls: the top room).
+float room_center_below(const maze::Maze& maze, size_t w) {
+  const auto& walls = maze.walls();
+  const int floor = w == 0 ? 0 : walls[w - 1].row;
+  const int ceiling = w < walls.size() ? walls[w].row : maze.height() - 1;
+  return 0.5f * static_cast<float>(floor + 1 + ceiling);
+}
+
+// One demonstration of `route`: line up below each door, go up through it to
+// the middle of the next room, on to the next wall's door.
+Demonstration demonstrate(const DemonstrationConfig& config, const maze::Maze& maze, int route, Rng& rng) {
+  const std::vector<int> slots = maze.route_slots(route);
+  const float j = config.waypoint_jitter;
+  auto jitter = [&] { return rng.uniform(-j, j); };
+  const maze::Region& start = maze.start();
+  maze::State s{rng.uniform(start.x_min, start.x_max), rng.uniform(start.y_min, start.y_max), 0.0f, 0.0f};
+  std::vector<float> door_x(slots.size());
+  for (size_t w = 0; w < slots.size(); ++w) door_x[w] = maze.door(static_cast<int>(w), slots[w]).x_center() + jitter();
+  std::vector<std::array<float, 2>> waypoints;
+  for (size_t w = 0; w < slots.size(); ++w) {
+    waypoints.push_back({door_x[w], room_center_below(maze, w)});
+    waypoints.push_back({door_x[w] + jitter() * 0.5f, room_center_below(maze, w + 1)});
+  }
+  Demonstration d;
+  d.route = route;
+  d.path.push_back(s);
+  maze::RouteTracker tracker(maze);
+  for (const auto& [wx, wy] : waypoints) {
+    while (d.steps < config.max_steps && std::hypot(s.x - wx, s.y - wy) >= 0.25f) {
+      const maze::Action a{
+          std::clamp(1.5f * (wx - s.x) - 3.0f * s.vx + config.action_noise * rng.normal(), -1.0f, 1.0f),
+          std::clamp(1.5f * (wy - s.y) - 3.0f * s.vy + config.action_noise * rng.normal(), -1.0f, 1.0f)};
+      const maze::State next = maze.step(s, a).next;
+      tracker.observe(s, next);
+      s = next;
+      d.path.push_back(s);
+      ++d.steps;
+    }
+  }
+  d.route_taken = tracker.route();
+  d.signature = position_signature(d.path, maze);
+  return d;
+}
+
+}  // namespace
+
+std::vector<Demonstration> make_demonstrations(const DemonstrationConfig& config, uint64_t seed,
+                                               const maze::Maze& maze) {
   std::vector<Demonstration> demos;
-  for (int route = 0; route < cd::kNumRoutes; ++route) {
-    const float xa = cd::door_with_color(cd::Wall::kA, cd::route_color_a(route)).x_center;
-    const float xb = cd::door_with_color(cd::Wall::kB, cd::route_color_b(route)).x_center;
+  for (int route = 0; route < maze.route_count(); ++route) {
     for (int k = 0; k < config.per_route; ++k) {
       Rng rng = Rng::stream(seed, static_cast<uint64_t>(route * config.per_route + k));
-      const float j = config.waypoint_jitter;
-      auto jitter = [&] { return rng.uniform(-j, j); };
-      cd::State s{rng.uniform(cd::kStartRegion.x_min, cd::kStartRegion.x_max),
-                  rng.uniform(cd::kStartRegion.y_min, cd::kStartRegion.y_max), 0.0f, 0.0f};
-      // Line up below door A, go up through it to the middle room, across to
-      // below door B, up through it into the top room.
-      const float ax = xa + jitter(), bx = xb + jitter();
-      const std::array<std::array<float, 2>, 4> waypoints = {
-          {{ax, 3.5f}, {ax + jitter() * 0.5f, 9.5f}, {bx, 9.5f}, {bx + jitter() * 0.5f, 15.5f}}};
-      Demonstration d;
-      d.route = route;
-      d.path.push_back(s);
-      cd::RouteTracker tracker;
-      for (const auto& [wx, wy] : waypoints) {
-        while (d.steps < config.max_steps && std::hypot(s.x - wx, s.y - wy) >= 0.25f) {
-          const cd::Action a{
-              std::clamp(1.5f * (wx - s.x) - 3.0f * s.vx + config.action_noise * rng.normal(), -1.0f, 1.0f),
-              std::clamp(1.5f * (wy - s.y) - 3.0f * s.vy + config.action_noise * rng.normal(), -1.0f, 1.0f)};
-          const cd::State next = cd::step(s, a).next;
-          tracker.observe(s, next);
-          s = next;
-          d.path.push_back(s);
-          ++d.steps;
-        }
-      }
-      d.route_taken = tracker.route();
-      d.signature = position_signature(d.path);
-      demos.push_back(std::move(d));
+      demos.push_back(demonstrate(config, maze, route, rng));
     }
   }
   return demos;
 }
 
-Prototypes route_prototypes(const std::vector<Demonstration>& demonstrations) {
+Prototypes route_prototypes(const std::vector<Demonstration>& demonstrations, const maze::Maze& maze) {
+  const Eigen::Index walls = maze.wall_count(), routes = maze.route_count();
   Prototypes p;
-  p.centroids = nn::Matrix::Zero(2, cd::kNumRoutes);
-  p.spread = nn::Matrix::Zero(2, cd::kNumRoutes);
-  nn::Matrix sum2 = nn::Matrix::Zero(2, cd::kNumRoutes);
+  p.centroids = nn::Matrix::Zero(walls, routes);
+  p.spread = nn::Matrix::Zero(walls, routes);
+  p.count.assign(static_cast<size_t>(routes), 0);
+  nn::Matrix sum2 = nn::Matrix::Zero(walls, routes);
   for (const Demonstration& d : demonstrations) {
-    if (d.route_taken != d.route || std::isnan(d.signature[0]) || std::isnan(d.signature[1])) {
+    const bool crossed = static_cast<Eigen::Index>(d.signature.size()) == walls &&
+                         std::none_of(d.signature.begin(), d.signature.end(), [](float x) { return std::isnan(x); });
+    if (d.route_taken != d.route || !crossed) {
       ++p.discarded;
       continue;
     }
     const auto r = static_cast<Eigen::Index>(d.route);
     ++p.count[static_cast<size_t>(d.route)];
-    for (int k = 0; k < 2; ++k) {
+    for (Eigen::Index k = 0; k < walls; ++k) {
       p.centroids(k, r) += d.signature[static_cast<size_t>(k)];
       sum2(k, r) += d.signature[static_cast<size_t>(k)] * d.signature[static_cast<size_t>(k)];
     }
   }
-  for (int r = 0; r < cd::kNumRoutes; ++r) {
+  for (Eigen::Index r = 0; r < routes; ++r) {
     const int n = p.count[static_cast<size_t>(r)];
     if (n == 0) throw Error(fmt::format("no usable demonstration of route {}; raise the demonstrations per route", r));
     p.centroids.col(r) /= static_cast<float>(n);
-    for (int k = 0; k < 2; ++k) {
+    for (Eigen::Index k = 0; k < walls; ++k) {
       const float variance = sum2(k, r) / static_cast<float>(n) - p.centroids(k, r) * p.centroids(k, r);
       p.spread(k, r) = std::sqrt(std::max(0.0f, variance));
     }
@@ -106,13 +129,18 @@ Prototypes route_prototypes(const std::vector<Demonstration>& demonstrations) {
   return p;
 }
 
-nlohmann::json to_json(const Prototypes& p) {
+nlohmann::json to_json(const Prototypes& p, const maze::Maze& maze) {
   nlohmann::json routes = nlohmann::json::array();
-  for (int r = 0; r < cd::kNumRoutes; ++r) {
+  for (int r = 0; r < maze.route_count(); ++r) {
+    std::vector<std::string> doors;
+    for (const int color : maze.route_colors(r)) doors.push_back(maze.palette()[static_cast<size_t>(color)]);
+    const auto column = [&](const nn::Matrix& m) {
+      return std::vector<float>(m.col(r).data(), m.col(r).data() + m.rows());
+    };
     routes.push_back({{"route", r},
-                      {"doors", {cd::color_name(cd::route_color_a(r)), cd::color_name(cd::route_color_b(r))}},
-                      {"centroid", {p.centroids(0, r), p.centroids(1, r)}},
-                      {"spread", {p.spread(0, r), p.spread(1, r)}},
+                      {"doors", doors},
+                      {"centroid", column(p.centroids)},
+                      {"spread", column(p.spread)},
                       {"demonstrations", p.count[static_cast<size_t>(r)]}});
   }
   return {{"routes", routes}, {"discarded", p.discarded}};

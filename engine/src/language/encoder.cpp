@@ -107,7 +107,11 @@ std::vector<std::string> HashedEncoder::feature_strings(const Analysis& analysis
     colors.push_back(c);
   }
   f.push_back(fmt::format("cn:{}", colors.size()));
-  if (colors.size() == 2) f.push_back("cp:" + colors[0] + " " + colors[1]);
+  if (colors.size() >= 2) {
+    std::string sequence = "cp:" + colors[0];
+    for (size_t k = 1; k < colors.size(); ++k) sequence += " " + colors[k];
+    f.push_back(sequence);
+  }
   return f;
 }
 

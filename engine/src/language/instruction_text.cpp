@@ -65,6 +65,8 @@ std::string_view rejection_code(Rejection rejection) {
       return "too_many_doors";
     case Rejection::kColorlessDoor:
       return "colorless_door";
+    case Rejection::kTooFewDoors:
+      return "too_few_doors";
     case Rejection::kNoMatch:
       return "no_match";
     case Rejection::kInconsistent:
@@ -264,15 +266,17 @@ int classify_tokens(const Lexicon& lexicon, Analysis& a) {
   return known;
 }
 
-// Whether the classified words can name a route: known words, known colours,
-// no negation, one or two doors.
-std::optional<Refusal> check_route_words(const Analysis& a, int known) {
+// Whether the classified words can name a route: known words, the maze's
+// colours, no negation, one door or one door per wall.
+std::optional<Refusal> check_route_words(const Analysis& a, int known, const Lexicon& lexicon) {
   const int unknown = static_cast<int>(a.unknown_words.size());
+  const std::string doors = lexicon.colors_text();
   if (known == 0) {
     return Refusal{Rejection::kGibberish,
                    fmt::format("none of the words is known ({}); describe a route such as 'go through the "
-                               "green door then the blue door'",
-                               quoted_list(a.unknown_words))};
+                               "{} door then the {} door'",
+                               quoted_list(a.unknown_words), lexicon.colors().front(),
+                               lexicon.colors()[std::min<size_t>(1, lexicon.colors().size() - 1)])};
   }
   if (unknown > known) {
     return Refusal{Rejection::kGibberish, fmt::format("most words are unknown ({} of {}: {})", unknown,
@@ -280,8 +284,8 @@ std::optional<Refusal> check_route_words(const Analysis& a, int known) {
   }
   if (!a.unknown_colors.empty()) {
     return Refusal{Rejection::kUnknownColor,
-                   fmt::format("{} {} not a door colour here; the doors are green, blue and red",
-                               quoted_list(a.unknown_colors), a.unknown_colors.size() == 1 ? "is" : "are")};
+                   fmt::format("{} {} not a door colour here; the doors are {}", quoted_list(a.unknown_colors),
+                               a.unknown_colors.size() == 1 ? "is" : "are", doors)};
   }
   if (!a.negations.empty()) {
     return Refusal{Rejection::kNegation, fmt::format("{} asks to avoid or replace something; say which doors to "
@@ -291,24 +295,31 @@ std::optional<Refusal> check_route_words(const Analysis& a, int known) {
   if (a.colors.empty()) {
     return Refusal{Rejection::kNoDoor,
                    a.unknown_words.empty()
-                       ? std::string("no door colour is named; say which doors to take (green, blue or red)")
-                       : fmt::format("no door colour is named (unknown words: {}); the doors are green, blue "
-                                     "and red",
-                                     quoted_list(a.unknown_words))};
+                       ? fmt::format("no door colour is named; say which doors to take ({})",
+                                     lexicon.colors_text(" or "))
+                       : fmt::format("no door colour is named (unknown words: {}); the doors are {}",
+                                     quoted_list(a.unknown_words), doors)};
   }
-  if (a.colors.size() > 2) {
-    return Refusal{Rejection::kTooManyDoors, fmt::format("{} doors are named; a route goes through one door in each "
-                                                         "of the two walls",
-                                                         a.colors.size())};
+  const int named = static_cast<int>(a.colors.size()), walls = lexicon.walls();
+  const std::string walls_text = walls == 2 ? std::string("the two walls") : fmt::format("the {} walls", walls);
+  if (named > walls) {
+    return Refusal{Rejection::kTooManyDoors,
+                   fmt::format("{} doors are named; a route goes through one door in each of {}", named, walls_text)};
   }
-  if (a.colors.size() == 1 && a.door_mentions >= 2) {
+  if (named < walls && a.door_mentions > named) {
     return Refusal{Rejection::kColorlessDoor,
-                   fmt::format("{} doors are mentioned but only one colour is recognised{}; the doors are green, "
-                               "blue and red",
-                               a.door_mentions,
+                   fmt::format("{} doors are mentioned but only {} recognised{}; the doors are {}", a.door_mentions,
+                               named == 1 ? std::string("one colour is") : fmt::format("{} colours are", named),
                                a.unknown_words.empty()
                                    ? std::string()
-                                   : fmt::format(" (unknown words: {})", quoted_list(a.unknown_words)))};
+                                   : fmt::format(" (unknown words: {})", quoted_list(a.unknown_words)),
+                               doors)};
+  }
+  if (named > 1 && named < walls) {
+    return Refusal{Rejection::kTooFewDoors,
+                   fmt::format("{} doors are named; a route goes through one door in each of {}: name all {}, or "
+                               "one door and its wall",
+                               named, walls_text, walls)};
   }
   return std::nullopt;
 }
@@ -340,7 +351,7 @@ Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, cons
   }
   tokenize(words, lexicon, a);
   const int known = classify_tokens(lexicon, a);
-  if (auto refusal = check_route_words(a, known)) return reject(std::move(a), refusal->rejection, refusal->reason);
+  if (auto refusal = check_route_words(a, known, lexicon)) return reject(std::move(a), refusal->rejection, refusal->reason);
   return a;
 }
 

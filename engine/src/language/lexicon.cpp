@@ -7,7 +7,6 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/json_number.h"
 
@@ -48,15 +47,15 @@ Lexicon Lexicon::from_json(const nlohmann::json& json) {
   lexicon.markers_ = string_list(json, "markers");
   lexicon.negations_ = string_list(json, "negations");
   lexicon.words_ = string_list(json, "words");
-  if (lexicon.colors_.size() != colordoor::kColors.size()) {
-    throw Error("lexicon: 'colors' must list the maze's three colours green, blue, red");
-  }
-  for (size_t i = 0; i < colordoor::kColors.size(); ++i) {
-    if (lexicon.colors_[i] != colordoor::color_name(colordoor::kColors[i])) {
-      throw Error(fmt::format("lexicon: colour {} is '{}', expected '{}' (the order is green, blue, red)", i,
-                              lexicon.colors_[i], colordoor::color_name(colordoor::kColors[i])));
+  if (lexicon.colors_.empty()) throw Error("lexicon: 'colors' must list the maze's door colours");
+  for (size_t i = 0; i < lexicon.colors_.size(); ++i) {
+    if (std::find(lexicon.colors_.begin(), lexicon.colors_.begin() + static_cast<std::ptrdiff_t>(i),
+                  lexicon.colors_[i]) != lexicon.colors_.begin() + static_cast<std::ptrdiff_t>(i)) {
+      throw Error(fmt::format("lexicon: colour '{}' is listed twice", lexicon.colors_[i]));
     }
   }
+  lexicon.walls_ = json.contains("walls") ? json_count(json.at("walls"), "lexicon walls") : 2;
+  if (lexicon.walls_ < 1) throw Error("lexicon: 'walls' must be at least 1");
   if (json.contains("phrases")) {
     if (!json.at("phrases").is_object()) throw Error("lexicon: 'phrases' must map phrases to tokens");
     for (const auto& [phrase, token] : json.at("phrases").items()) {
@@ -89,7 +88,32 @@ nlohmann::json Lexicon::to_json() const {
   }
   return {{"version", version_},       {"colors", colors_},  {"unknown_colors", unknown_colors_},
           {"door_words", door_words_}, {"phrases", phrases}, {"markers", markers_},
-          {"negations", negations_},   {"words", words_}};
+          {"negations", negations_},   {"words", words_},    {"walls", walls_}};
+}
+
+Lexicon Lexicon::for_maze(const maze::Maze& maze) const {
+  Lexicon lexicon = *this;
+  lexicon.colors_ = maze.palette();
+  lexicon.unknown_colors_.clear();
+  for (const std::vector<std::string>* list : {&colors_, &unknown_colors_}) {
+    for (const std::string& word : *list) {
+      if (std::find(lexicon.colors_.begin(), lexicon.colors_.end(), word) == lexicon.colors_.end()) {
+        lexicon.unknown_colors_.push_back(word);
+      }
+    }
+  }
+  lexicon.walls_ = maze.wall_count();
+  lexicon.index();
+  return lexicon;
+}
+
+std::string Lexicon::colors_text(std::string_view last) const {
+  std::string text;
+  for (size_t i = 0; i < colors_.size(); ++i) {
+    if (i > 0) text += i + 1 == colors_.size() ? std::string(last) : std::string(", ");
+    text += colors_[i];
+  }
+  return text;
 }
 
 void Lexicon::index() {

@@ -1,16 +1,16 @@
 #include "slgp/engine/language/route_episodes.h"
 
+#include <algorithm>
+
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "slgp/engine/error.h"
 
 namespace slgp::language {
 namespace {
 
-namespace cd = colordoor;
 constexpr uint64_t kRouteEpisodeSalt = 0x726F757465ull;
-
-std::string route_label(int route) { return cd::route_short_label(route); }
 
 }  // namespace
 
@@ -18,25 +18,31 @@ std::vector<RouteEpisode> route_episodes(Aligner& aligner, int per_route, uint64
   if (per_route < 1) throw Error(fmt::format("--per-route must be positive (got {})", per_route));
   const std::optional<Corpus> corpus = corpus_of(aligner);
   if (!corpus) throw Error("the aligner checkpoint carries no corpus; retrain it with `slgp train-lang`");
+  const maze::Maze& maze = aligner.maze();
   std::vector<const Template*> heldout;
   for (const Template& t : corpus->templates) {
-    if (t.split == Split::kHeldOut && !t.one_door) heldout.push_back(&t);
+    if (t.split == Split::kHeldOut && t.whole_route(maze.wall_count())) heldout.push_back(&t);
   }
-  if (heldout.empty()) throw Error("the aligner's corpus has no held-out two-door template");
+  if (heldout.empty()) {
+    throw Error(fmt::format("the aligner's corpus has no held-out template naming all {} walls of '{}'",
+                            maze.wall_count(), maze.name()));
+  }
   const NoiseConfig noise;  // the held-out set's noise, typos included
   std::vector<RouteEpisode> episodes;
-  for (int route = 0; route < cd::kNumRoutes; ++route) {
+  for (int route = 0; route < maze.route_count(); ++route) {
     for (int k = 0; k < per_route; ++k) {
       const uint64_t i = static_cast<uint64_t>(route * per_route + k);
       Rng rng = Rng::stream(seed ^ kRouteEpisodeSalt, i);
       RouteEpisode e;
-      e.spec.start = {rng.uniform(cd::kStartRegion.x_min, cd::kStartRegion.x_max),
-                      rng.uniform(cd::kStartRegion.y_min, cd::kStartRegion.y_max), 0.0f, 0.0f};
-      e.spec.goal_x = rng.uniform(cd::kGoalRegion.x_min, cd::kGoalRegion.x_max);
-      e.spec.goal_y = rng.uniform(cd::kGoalRegion.y_min, cd::kGoalRegion.y_max);
+      const maze::Region& start = maze.start();
+      const maze::Region& goal = maze.goal();
+      e.spec.start = {rng.uniform(start.x_min, start.x_max), rng.uniform(start.y_min, start.y_max), 0.0f, 0.0f};
+      e.spec.goal_x = rng.uniform(goal.x_min, goal.x_max);
+      e.spec.goal_y = rng.uniform(goal.y_min, goal.y_max);
       e.spec.instructed_route = route;
       const Template& t = *heldout[rng.uniform_int(heldout.size())];
-      const Instruction in = realize(t, route / 3, route % 3, *corpus, noise, aligner.encoder().lexicon(), rng);
+      const Instruction in =
+          realize(t, maze.route_colors(route), maze, *corpus, noise, aligner.encoder().lexicon(), rng);
       e.instruction = in.text;
       e.template_id = t.id;
       const Match m = aligner.match(in.text);
@@ -63,33 +69,38 @@ std::vector<planner::EpisodeSpec> specs_for_method(const std::vector<RouteEpisod
   return specs;
 }
 
-RouteConfusion route_confusion(const std::vector<planner::EpisodeResult>& results) {
-  RouteConfusion confusion{};
+RouteConfusion route_confusion(const std::vector<planner::EpisodeResult>& results, int routes) {
+  RouteConfusion confusion(static_cast<size_t>(routes), std::vector<int>(static_cast<size_t>(routes) + 1, 0));
   for (const planner::EpisodeResult& r : results) {
-    if (r.instructed_route < 0 || r.instructed_route >= cd::kNumRoutes) continue;
-    const int taken = r.route >= 0 && r.route < cd::kNumRoutes ? r.route : cd::kNumRoutes;
+    if (r.instructed_route < 0 || r.instructed_route >= routes) continue;
+    const int taken = r.route >= 0 && r.route < routes ? r.route : routes;
     ++confusion[static_cast<size_t>(r.instructed_route)][static_cast<size_t>(taken)];
   }
   return confusion;
 }
 
 nlohmann::json to_json(const RouteConfusion& confusion) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (const auto& row : confusion) rows.push_back(row);
-  return {{"rows", "instructed route 0..8"},
-          {"columns", "route taken 0..8, then 'none' (a wall not crossed upward)"},
-          {"counts", rows}};
+  const size_t routes = confusion.size();
+  return {{"rows", fmt::format("instructed route 0..{}", routes - 1)},
+          {"columns", fmt::format("route taken 0..{}, then 'none' (a wall not crossed upward)", routes - 1)},
+          {"counts", confusion}};
 }
 
-std::string format_confusion(const RouteConfusion& confusion) {
-  std::string out = fmt::format("{:<12}", "instr\\taken");
-  for (int c = 0; c < cd::kNumRoutes; ++c) out += fmt::format(" {:>4}", route_label(c).substr(2));
-  out += fmt::format(" {:>4}\n", "none");
-  for (int r = 0; r < cd::kNumRoutes; ++r) {
-    out += fmt::format("{:<12}", route_label(r));
-    for (int c = 0; c <= cd::kNumRoutes; ++c) {
+std::string format_confusion(const RouteConfusion& confusion, const maze::Maze& maze) {
+  const int routes = static_cast<int>(confusion.size());
+  const size_t label_width = std::max<size_t>(12, maze.route_short_label(routes - 1).size() + 1);
+  const int cell = std::max(4, maze.wall_count() + 1);
+  std::string out = fmt::format("{:<{}}", "instr\\taken", label_width);
+  for (int c = 0; c < routes; ++c) {
+    const std::string label = maze.route_short_label(c);
+    out += fmt::format(" {:>{}}", label.substr(label.find(' ') + 1), cell);
+  }
+  out += fmt::format(" {:>{}}\n", "none", cell);
+  for (int r = 0; r < routes; ++r) {
+    out += fmt::format("{:<{}}", maze.route_short_label(r), label_width);
+    for (int c = 0; c <= routes; ++c) {
       const int n = confusion[static_cast<size_t>(r)][static_cast<size_t>(c)];
-      out += n == 0 ? fmt::format(" {:>4}", ".") : fmt::format(" {:>4}", n);
+      out += n == 0 ? fmt::format(" {:>{}}", ".", cell) : fmt::format(" {:>{}}", n, cell);
     }
     out += "\n";
   }

@@ -43,13 +43,19 @@ std::optional<std::string> model_map_problem(const nn::Checkpoint& checkpoint, c
   return model_map_problem(checkpoint, path, maze.name(), maze.hash());
 }
 
+nlohmann::json map_entry(const std::string& name, uint64_t hash) {
+  return {{"name", name}, {"hash", fmt::format("xxh3:{:016x}", hash)}};
+}
+
+nlohmann::json map_entry(const maze::Maze& maze) { return map_entry(maze.name(), maze.hash()); }
+
 bool same_data(const nlohmann::json& saved, const nlohmann::json& current) {
   if (!saved.is_object() || saved.contains("map") || !current.is_object() || !current.contains("map")) {
     return saved == current;
   }
   const maze::Maze& colordoor = maze::bundled_colordoor();
   nlohmann::json with_map = saved;
-  with_map["map"] = {{"name", colordoor.name()}, {"hash", fmt::format("xxh3:{:016x}", colordoor.hash())}};
+  with_map["map"] = map_entry(colordoor);
   return with_map == current;
 }
 

@@ -39,7 +39,7 @@ const IterationReport& RandomPlanner::iterate(Rng& rng) {
   return report_;
 }
 
-colordoor::Action RandomPlanner::first_action(const colordoor::State& state) {
+maze::Action RandomPlanner::first_action(const maze::State& state) {
   if (!best_.valid) return {0.0f, 0.0f};
   nn::Matrix action(2, 1);
   models_.action_decoder.act(action, Eigen::Vector4f(state.x, state.y, state.vx, state.vy), best_.controls);
@@ -53,13 +53,14 @@ std::unique_ptr<Planner> OraclePlanner::clone() const { return std::unique_ptr<P
 
 void OraclePlanner::rollout(Rng&) {
   const int h = params_.horizon;
-  const colordoor::State s0 = problem_.state;
+  const maze::State s0 = problem_.state;
+  const maze::Maze& maze = models_.maze;
   for (Eigen::Index i = 0; i < controls_.cols(); ++i) {
-    colordoor::State s = s0;
+    maze::State s = s0;
     rollouts_.block(0, i, 4, 1) << s.x, s.y, s.vx, s.vy;
     float lowest = 1.0f, unsafe = 0.0f, discount = 1.0f;
     for (int t = 0; t < h; ++t) {
-      const colordoor::StepResult r = colordoor::step(s, {controls_(2 * t, i), controls_(2 * t + 1, i)});
+      const maze::StepResult r = maze.step(s, {controls_(2 * t, i), controls_(2 * t + 1, i)});
       s = r.next;
       rollouts_.block(4 * (t + 1), i, 4, 1) << s.x, s.y, s.vx, s.vy;
       if (!r.safe) {
@@ -73,7 +74,7 @@ void OraclePlanner::rollout(Rng&) {
   }
 }
 
-colordoor::Action OraclePlanner::first_action(const colordoor::State&) {
+maze::Action OraclePlanner::first_action(const maze::State&) {
   if (!best_.valid) return {0.0f, 0.0f};
   const Eigen::VectorXf a = executed_control();
   return {std::clamp(a(0), -1.0f, 1.0f), std::clamp(a(1), -1.0f, 1.0f)};

@@ -13,7 +13,7 @@
 namespace slgp::planner {
 
 // Rows per predicted state in rollouts_: (x, y, vx, vy).
-constexpr int kState = colordoor::kStateDim;
+constexpr int kState = 4;
 
 namespace {
 // Columns per classifier pass: large enough for efficient GEMMs, small enough
@@ -168,6 +168,10 @@ void CemPlanner::reset_episode() {
 
 void CemPlanner::begin(const PlanningProblem& problem, Rng&) {
   validate();
+  if (problem.lateral_targets && static_cast<int>(problem.lateral_targets->size()) != models_.maze.wall_count()) {
+    throw Error(fmt::format("{} lateral targets for a map with {} walls ({}): one target per wall",
+                            problem.lateral_targets->size(), models_.maze.wall_count(), models_.maze.name()));
+  }
   const Plan previous = best_;
   previous_control_.resize(0);
   if (previous.valid && previous.controls.rows() == control_dim()) previous_control_ = executed_control();
@@ -202,10 +206,12 @@ float CemPlanner::lateral_target(float predicted_y) const {
   // From the agent's room by default: staged by ŷ_H, a plan that crosses wall A
   // anywhere is already scored against the wall-B target (see docs/LANGUAGE.md).
   const float y = params_.stage_from_prediction ? predicted_y : problem_.state.y;
-  if (y < colordoor::kWallARow + 0.5f) return (*problem_.lateral_targets)[0];
-  // A NaN wall-B target (a one-door instruction) leaves the goal's x after wall A.
-  if (y < colordoor::kWallBRow + 0.5f && !std::isnan((*problem_.lateral_targets)[1])) {
-    return (*problem_.lateral_targets)[1];
+  const std::vector<maze::Wall>& walls = models_.maze.walls();
+  for (size_t w = 0; w < walls.size(); ++w) {
+    if (y >= static_cast<float>(walls[w].row) + 0.5f) continue;
+    // The first wall not yet crossed; a NaN target (a wall the instruction leaves free) means the goal's x.
+    const float target = (*problem_.lateral_targets)[w];
+    return std::isnan(target) ? problem_.goal_x : target;
   }
   return problem_.goal_x;
 }
@@ -214,13 +220,15 @@ void CemPlanner::update_route() {
   if (!params_.route_cost) {
     route_.reset();
     field_.reset();
+    door_targets_.reset();
     return;
   }
-  const colordoor::State& s = problem_.state;
+  const maze::State& s = problem_.state;
+  const maze::Maze& maze = models_.maze;
   FieldParams fp;
   fp.clearance_weight = params_.clearance_weight;
   if (problem_.lateral_targets) {
-    route_ = doors_from_targets(*problem_.lateral_targets);
+    route_ = doors_from_targets(maze, *problem_.lateral_targets);
     route_from_.reset();
   } else if (params_.auto_route) {
     // Chosen once per episode: again only for a new goal or when the agent
@@ -228,16 +236,17 @@ void CemPlanner::update_route() {
     const bool same_goal = field_ && field_->goal_x() == problem_.goal_x && field_->goal_y() == problem_.goal_y;
     const bool walked = route_from_ && std::hypot(s.x - route_from_->x, s.y - route_from_->y) < 1.0f;
     if (!(route_ && same_goal && walked)) {
-      route_ = choose_route(s.x, s.y, problem_.goal_x, problem_.goal_y, fp);
+      route_ = choose_route(maze, s.x, s.y, problem_.goal_x, problem_.goal_y, fp);
     }
     route_from_ = s;
   } else {
-    route_ = DoorChoice{kAnyDoor, kAnyDoor};
+    route_ = DoorChoice(static_cast<size_t>(maze.wall_count()), kAnyDoor);
     route_from_.reset();
   }
-  if (!field_ || !field_->matches(problem_.goal_x, problem_.goal_y, *route_, fp)) {
-    field_.emplace(problem_.goal_x, problem_.goal_y, *route_, fp);
+  if (!field_ || !field_->matches(maze, problem_.goal_x, problem_.goal_y, *route_, fp)) {
+    field_.emplace(maze, problem_.goal_x, problem_.goal_y, *route_, fp);
   }
+  door_targets_ = route_door_targets();
 }
 
 Eigen::VectorXf CemPlanner::executed_control() const {
@@ -246,7 +255,7 @@ Eigen::VectorXf CemPlanner::executed_control() const {
   return best_.controls.col(0);
 }
 
-double CemPlanner::crossing_cost(Eigen::Index col, const std::array<float, 2>& targets) const {
+double CemPlanner::crossing_cost(Eigen::Index col, const LateralTargets& targets) const {
   // Squared offset from that wall's target of every predicted upward entry
   // (x interpolated) into the wall-adjacent row below a wall and into the
   // wall's row itself: approaching the wall, or entering another door's
@@ -254,10 +263,10 @@ double CemPlanner::crossing_cost(Eigen::Index col, const std::array<float, 2>& t
   double cost = 0;
   for (int t = 0; t < params_.horizon; ++t) {
     const float y0 = rollouts_(kState * t + 1, col), y1 = rollouts_(kState * (t + 1) + 1, col);
-    for (int w = 0; w < 2; ++w) {
-      const float target = targets[static_cast<size_t>(w)];
+    for (size_t w = 0; w < targets.size(); ++w) {
+      const float target = targets[w];
       if (std::isnan(target)) continue;
-      const float row = static_cast<float>(w == 0 ? colordoor::kWallARow : colordoor::kWallBRow);
+      const float row = static_cast<float>(models_.maze.walls()[w].row);
       for (const float line : {row - 1.0f, row}) {
         if (!(y0 < line && y1 >= line)) continue;
         const float x0 = rollouts_(kState * t, col), x1 = rollouts_(kState * (t + 1), col);
@@ -277,7 +286,7 @@ void CemPlanner::rollout(Rng& rng) {
   if (masks_ > 1) {
     for (int m = 0; m < masks_; ++m) rollout_controls_.middleCols(m * params_.samples, params_.samples) = controls_;
   }
-  const colordoor::State& s0 = problem_.state;
+  const maze::State& s0 = problem_.state;
   rollouts_.topRows(kState).colwise() = Eigen::Vector4f(s0.x, s0.y, s0.vx, s0.vy);
   models::WorldModel& wm = masks_ > 1 ? *models_.dropout_world_model : models_.world_model;
   models::StateLatentNetwork& clf = models_.classifier.network();
@@ -361,14 +370,16 @@ void CemPlanner::sample_controls(Rng& rng) {
   }
 }
 
-std::optional<std::array<float, 2>> CemPlanner::route_door_targets() const {
-  if (!params_.route_cost || !route_ || ((*route_)[0] == kAnyDoor && (*route_)[1] == kAnyDoor)) return std::nullopt;
-  std::array<float, 2> targets{};
-  for (int w = 0; w < 2; ++w) {
-    const int slot = (*route_)[static_cast<size_t>(w)];
-    targets[static_cast<size_t>(w)] = slot == kAnyDoor
-                                          ? std::numeric_limits<float>::quiet_NaN()
-                                          : colordoor::door_at_slot(static_cast<colordoor::Wall>(w), slot).x_center;
+std::optional<LateralTargets> CemPlanner::route_door_targets() const {
+  if (!params_.route_cost || !route_ ||
+      std::all_of(route_->begin(), route_->end(), [](int slot) { return slot == kAnyDoor; })) {
+    return std::nullopt;
+  }
+  LateralTargets targets(route_->size());
+  for (size_t w = 0; w < targets.size(); ++w) {
+    const int slot = (*route_)[w];
+    targets[w] = slot == kAnyDoor ? std::numeric_limits<float>::quiet_NaN()
+                                  : models_.maze.door(static_cast<int>(w), slot).x_center();
   }
   return targets;
 }
@@ -394,7 +405,7 @@ void CemPlanner::score_samples() {
   // Costs (mean + κ·std over masks for rce).
   const int final_row = kState * p.horizon;
   // route_cost: the crossing cost pays for entering a wall's row away from the route's door centre.
-  const std::optional<std::array<float, 2>> door_targets = route_door_targets();
+  const std::optional<LateralTargets>& door_targets = door_targets_;
   for (int i = 0; i < n; ++i) {
     double sum = 0, sum2 = 0, goal = 0, lateral = 0, safety = 0, task = 0;
     // The smoothness terms depend on the controls alone, not on the mask.
@@ -523,7 +534,7 @@ void CemPlanner::keep_best() {
   r.best_cost = best_.cost;
 }
 
-colordoor::Action CemPlanner::first_action(const colordoor::State& state) {
+maze::Action CemPlanner::first_action(const maze::State& state) {
   if (!best_.valid) return {0.0f, 0.0f};
   const Eigen::Vector4f s(state.x, state.y, state.vx, state.vy);
   const nn::Matrix z = executed_control();

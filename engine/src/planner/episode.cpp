@@ -9,29 +9,29 @@
 
 namespace slgp::planner {
 
-namespace cd = colordoor;
-
 EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, int max_steps, const StepFn& on_step,
                           const CancelToken* cancel) {
   EpisodeResult result;
   result.instructed_route = spec.instructed_route;
-  cd::State state = spec.start;
+  const maze::Maze& maze = planner.maze();
+  if (max_steps < 0) max_steps = maze.physics().max_steps;
+  maze::State state = spec.start;
   result.path.push_back(state);
   planner.reset_episode();
   planner.set_cancel_token(cancel);
-  cd::RouteTracker tracker;
+  maze::RouteTracker tracker(maze);
   PlanningProblem problem{state, spec.goal_x, spec.goal_y, spec.lateral_targets};
   double planning_ms = 0, smoothness = 0;
   int wall_adjacent_steps = 0;
-  cd::Action previous{0, 0};
-  while (result.steps < max_steps && !cd::reached_goal(state, spec.goal_x, spec.goal_y)) {
+  maze::Action previous{0, 0};
+  while (result.steps < max_steps && !maze.reached_goal(state, spec.goal_x, spec.goal_y)) {
     if (cancel && cancel->cancelled()) throw Cancelled("episode interrupted");
     problem.state = state;
     const auto start = std::chrono::steady_clock::now();
     planner.plan(problem, rng);
-    const cd::Action action = planner.first_action(state);
+    const maze::Action action = planner.first_action(state);
     planning_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    const cd::StepResult r = cd::step(state, action);
+    const maze::StepResult r = maze.step(state, action);
     const ExecutedStep executed{result.steps + 1, state, &planner.best(), action, r};
     tracker.observe(state, r.next);
     if (result.steps > 0) smoothness += std::hypot(action.ax - previous.ax, action.ay - previous.ay);
@@ -40,12 +40,12 @@ EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, i
     ++result.steps;
     result.collisions += r.collision;
     result.unsafe_steps += !r.safe;
-    wall_adjacent_steps += cd::position_is_wall_adjacent(state.x, state.y);
+    wall_adjacent_steps += maze.position_is_wall_adjacent(state.x, state.y);
     result.path.push_back(state);
     if (on_step && !on_step(planner, executed)) break;
   }
-  result.success = cd::reached_goal(state, spec.goal_x, spec.goal_y);
-  result.goal_distance = cd::goal_distance(state, spec.goal_x, spec.goal_y);
+  result.success = maze.reached_goal(state, spec.goal_x, spec.goal_y);
+  result.goal_distance = maze::Maze::goal_distance(state, spec.goal_x, spec.goal_y);
   result.route = tracker.route();
   if (result.steps > 0) {
     result.wall_contact = static_cast<double>(wall_adjacent_steps) / result.steps;
@@ -55,15 +55,16 @@ EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, i
   return result;
 }
 
-std::vector<EpisodeSpec> random_goal_episodes(int count, uint64_t seed) {
+std::vector<EpisodeSpec> random_goal_episodes(int count, uint64_t seed, const maze::Maze& maze) {
   std::vector<EpisodeSpec> specs;
   for (int i = 0; i < count; ++i) {
     Rng rng = Rng::stream(seed ^ 0x5EEDE915ull, static_cast<uint64_t>(i));
     EpisodeSpec s;
-    s.start = {rng.uniform(cd::kStartRegion.x_min, cd::kStartRegion.x_max),
-               rng.uniform(cd::kStartRegion.y_min, cd::kStartRegion.y_max), 0.0f, 0.0f};
-    s.goal_x = rng.uniform(cd::kGoalRegion.x_min, cd::kGoalRegion.x_max);
-    s.goal_y = rng.uniform(cd::kGoalRegion.y_min, cd::kGoalRegion.y_max);
+    const maze::Region& start = maze.start();
+    const maze::Region& goal = maze.goal();
+    s.start = {rng.uniform(start.x_min, start.x_max), rng.uniform(start.y_min, start.y_max), 0.0f, 0.0f};
+    s.goal_x = rng.uniform(goal.x_min, goal.x_max);
+    s.goal_y = rng.uniform(goal.y_min, goal.y_max);
     specs.push_back(s);
   }
   return specs;

@@ -113,6 +113,7 @@ PlanningModels load_planning_models(const std::string& wm_dir, const std::string
     if (m.paper_threshold) m.paper_threshold_source = paper;
   }
   m.description = fmt::format("world model {}, classifier {}", wm, clf);
+  m.maze = maze;
   return m;
 }
 

@@ -33,6 +33,8 @@ struct Physics {
 struct Region {
   float x_min = 0, x_max = 0, y_min = 0, y_max = 0;
   bool contains(float x, float y) const { return x >= x_min && x < x_max && y >= y_min && y < y_max; }
+  float x_center() const { return 0.5f * (x_min + x_max); }
+  float y_center() const { return 0.5f * (y_min + y_max); }
 };
 
 // One door: a run of door cells in a wall row.
@@ -101,6 +103,16 @@ class Maze {
   int route_count() const;
   int route_id(std::span<const int> slots) const;  // one door slot per wall
   std::vector<int> route_slots(int route) const;
+  // The palette colour of each wall's door on a route, bottom wall first.
+  std::vector<int> route_colors(int route) const;
+  // "green, blue" (the colour names, bottom wall first, joined by `separator`).
+  std::string route_colors_text(int route, std::string_view separator = ", ") const;
+  // "5 br": the id and each door colour's initial.
+  std::string route_short_label(int route) const;
+  const Door& door(int wall, int slot) const {
+    return walls_[static_cast<size_t>(wall)].doors[static_cast<size_t>(slot)];
+  }
+  int wall_count() const { return static_cast<int>(walls_.size()); }
   // The door slot of `wall` whose columns contain x, or -1.
   int door_slot_at_x(int wall, float x) const;
   // The door of `wall` with colour index `color`, or -1.

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "slgp/engine/maze.h"
@@ -54,6 +55,11 @@ class MapGrid {
   int maze_width_ = 0;  // cells; the maze's height is height_
   std::vector<MapCell> cells_;
 };
+
+// A door of the palette colour named `color`: its ink (kOtherDoor for a
+// colour without an ink of its own) and its glyph, the colour's initial in upper case.
+MapInk door_ink(std::string_view color);
+char door_glyph(std::string_view color);
 
 MapGrid maze_grid(const maze::Maze& maze, int cell_width = 2, bool show_regions = true);
 // The bundled ColorDoor map.

@@ -42,6 +42,10 @@ inline constexpr Rgba kWallAdjacent = Rgba::hex(0xF3E6D8);  // free but unsafe: 
 inline constexpr Rgba kGreenDoor = Rgba::hex(0x2CA02C);
 inline constexpr Rgba kBlueDoor = Rgba::hex(0x1F77B4);
 inline constexpr Rgba kRedDoor = Rgba::hex(0xD62728);
+inline constexpr Rgba kYellowDoor = Rgba::hex(0xE0B000);
+// Doors of a palette colour without a colour of its own (purple, brown, pink, olive, cyan, orange).
+inline constexpr std::array<Rgba, 6> kOtherDoors = {Rgba::hex(0x9467BD), Rgba::hex(0x8C564B), Rgba::hex(0xE377C2),
+                                                   Rgba::hex(0x7F7F00), Rgba::hex(0x17BECF), Rgba::hex(0xFF7F0E)};
 inline constexpr Rgba kStartRegion = Rgba::hex(0xE3F4F7);
 inline constexpr Rgba kGoalRegion = Rgba::hex(0xFBF5D9);
 // Categorical colours for series, in order (Tableau 10).

@@ -1,8 +1,8 @@
 // Figure composers: each turns plain data (no planner types) into a Scene.
 // `draw_*` fills one panel of an existing scene (so a caller can put several
 // panels side by side, as in the paper's Figures 4, 5 and 7); `*_figure`
-// makes a whole figure of one panel. The maze takes its geometry from
-// slgp::colordoor; everything else is generic.
+// makes a whole figure of one panel. The maze figure draws any maze::Maze
+// (ColorDoor by default); everything else is generic.
 #pragma once
 
 #include <optional>
@@ -12,6 +12,10 @@
 
 #include "slgp/render/plot.h"
 #include "slgp/render/scene.h"
+
+namespace slgp::maze {
+class Maze;
+}
 
 namespace slgp::render {
 
@@ -30,8 +34,13 @@ struct MazeFigureData {
   std::optional<Point> start{}, goal{}, agent{};
   bool show_regions = false;  // tint the start and goal regions
   bool show_legend = true;
+  const maze::Maze* maze = nullptr;  // the maze drawn (its cells, doors, regions, physics); null: the bundled ColorDoor
 };
 inline constexpr int kMazeFigureWidth = 960, kMazeFigureHeight = 760;
+// The colour a door of palette colour `color` (an index into maze.palette())
+// is drawn in: palette::k*Door for green, blue, red and yellow; the other
+// colours take palette::kOtherDoors in turn, in palette order.
+Rgba maze_door_color(const maze::Maze& maze, int color);
 void draw_maze(Scene& scene, const Rect& panel, const MazeFigureData& data, const FigureStyle& style);
 Scene maze_figure(const MazeFigureData& data, const FigureOptions& options = {});
 

@@ -1,16 +1,18 @@
 // The prototypical language aligner g_ψ (paper §4.1, Eqs. 2–3): an MLP from
-// the hashed encoder's features to a position signature μ_ℓ ∈ R² (the
-// door-crossing x at wall A and at wall B), trained with the InfoNCE loss
-// with squared L2 distance against route centroids from demonstrations, and
-// the matcher on top of it: distances and probabilities for all 9 routes,
-// the matched route and its lateral targets, or a rejection with its reason
-// (lexical checks first, then the distance to the nearest prototype and its
-// agreement with the colours named). One-door instructions constrain wall A
-// only: they match the three routes through that door and leave the wall-B
-// target unset (NaN), so the planner steers to the goal after wall A.
+// the hashed encoder's features to a position signature μ_ℓ ∈ R^walls (the
+// door-crossing x at each wall of the maze, bottom first), trained with the
+// InfoNCE loss with squared L2 distance against route centroids from
+// demonstrations, and the matcher on top of it: distances and probabilities
+// for every route, the matched route and its lateral targets, or a rejection
+// with its reason (lexical checks first, then the distance to the nearest
+// prototype and its agreement with the colours named). A one-door
+// instruction constrains one wall: a second head of g_ψ (logits over the
+// walls, trained with cross-entropy) says which, and the instruction matches
+// every route through that door, leaving the other walls' targets unset
+// (NaN), so the planner steers to the goal there. An aligner belongs to the
+// map it was trained on (its checkpoint records it).
 #pragma once
 
-#include <array>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -18,10 +20,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "slgp/engine/colordoor.h"
 #include "slgp/engine/language/corpus.h"
 #include "slgp/engine/language/demonstrations.h"
 #include "slgp/engine/language/encoder.h"
+#include "slgp/engine/maze.h"
 #include "slgp/engine/models/training_loop.h"
 #include "slgp/engine/nn/mlp.h"
 
@@ -30,24 +32,27 @@ namespace slgp::language {
 inline constexpr const char* kAlignerKind = "language_aligner";
 
 struct AlignerConfig {
-  int hidden = 32;                // hidden units per layer
-  int hidden_layers = 2;          // hidden layers of g_ψ (Linear, LayerNorm, ReLU each)
-  float temperature = 4.0f;       // τ_c of Eq. 3, in cells²
-  float match_radius = 2.5f;      // largest accepted ‖μ_ℓ − c^r‖ (cells): under half the door spacing (6),
-                                  // so every other prototype is at least 3.5 cells away
-  float signature_center = 9.5f;  // g_ψ outputs (μ − center) / scale: the middle door ...
-  float signature_scale = 6.0f;   // ... and the spacing between doors
+  int hidden = 32;           // hidden units per layer
+  int hidden_layers = 2;     // hidden layers of g_ψ (Linear, LayerNorm, ReLU each)
+  float temperature = 4.0f;  // τ_c of Eq. 3, in cells²
+  // The three below are in cells; 0 takes them from the maze (fit_to_maze).
+  float match_radius = 0;      // largest accepted ‖μ_ℓ − c^r‖: 5/12 of the door spacing (ColorDoor: 2.5 of 6),
+                               // so every other prototype is at least 7/12 of the spacing away
+  float signature_center = 0;  // g_ψ outputs (μ − center) / scale: the mean door centre ...
+  float signature_scale = 0;   // ... and the smallest spacing between neighbouring doors of a wall
 
   bool operator==(const AlignerConfig&) const = default;
 };
+// The configuration with its zero fields taken from the maze's doors.
+AlignerConfig fit_to_maze(AlignerConfig config, const maze::Maze& maze);
 nlohmann::json to_json(const AlignerConfig& config);
 AlignerConfig aligner_config_from_json(const nlohmann::json& json);
 
 // Prototypical InfoNCE with squared L2 distance (Eq. 3), mean over the n
 // columns: loss = mean_i [ ‖μ_i − c_{y_i}‖² / τ + log Σ_r exp(−‖μ_i − c_r‖² / τ) ].
 // WRITES grad (d, n) = (2 / (τ n)) (Σ_r p_ir c_r − c_{y_i}). mu (d, n),
-// prototypes (d, R), target: n indices in [0, R). d is 2 for two-door
-// instructions and 1 (the wall-A coordinate) for one-door ones.
+// prototypes (d, R), target: n indices in [0, R). d is the wall count for
+// whole-route instructions and 1 (the named wall's coordinate) for one-door ones.
 float prototypical_infonce_loss(nn::MatrixRef grad, const nn::ConstMatrixRef& mu, const nn::ConstMatrixRef& prototypes,
                                 const std::vector<int>& target, float temperature);
 
@@ -61,8 +66,8 @@ float prototype_anchor_loss(nn::MatrixRef grad, const nn::ConstMatrixRef& mu, co
 
 struct RouteScore {
   int route = 0;
-  float distance = 0;     // ‖μ_ℓ − c^r‖ (one-door: |μ_A − c^r_A|), cells
-  float probability = 0;  // softmax of −distance² / τ_c over the 9 routes
+  float distance = 0;     // ‖μ_ℓ − c^r‖ (one door at wall w: |μ_w − c^r_w|), cells
+  float probability = 0;  // softmax of −distance² / τ_c over the routes
 };
 
 struct Match {
@@ -72,37 +77,46 @@ struct Match {
   Rejection rejection = Rejection::kNone;
   std::string reason;  // why it was rejected (empty when accepted)
   bool one_door = false;
-  bool has_signature = false;        // false when the text had no words to encode
-  std::array<float, 2> signature{};  // μ_ℓ = g_ψ(e_ℓ)
-  std::vector<RouteScore> scores;    // all 9 routes by id (empty without a signature)
-  std::vector<int> routes;           // matched: 1 route, or the 3 sharing the wall-A door
-  // Door-A x and door-B x for the planner (SPEC §4): the matched prototype
-  // c^r (one door: the wall-A prototype, and NaN at B), not μ_ℓ itself.
-  std::optional<std::array<float, 2>> lateral_targets;
+  int wall = -1;                    // one-door: the wall it names (the wall head's choice)
+  bool has_signature = false;       // false when the text had no words to encode
+  std::vector<float> signature;     // μ_ℓ = g_ψ(e_ℓ), one coordinate per wall
+  std::vector<float> wall_probability;  // one-door: the wall head's softmax (empty without a head)
+  std::vector<RouteScore> scores;   // every route by id (empty without a signature)
+  std::vector<int> routes;          // matched: 1 route, or every route through the one door
+  // The door x per wall for the planner (SPEC §4): the matched prototype c^r
+  // (one door: that wall's door prototype, NaN at the others), not μ_ℓ itself.
+  std::optional<std::vector<float>> lateral_targets;
 
   // Routes sorted by distance, nearest first (the candidates shown on rejection).
   std::vector<RouteScore> nearest(size_t count) const;
 };
-nlohmann::ordered_json to_json(const Match& match);
+nlohmann::ordered_json to_json(const Match& match, const maze::Maze& maze);
 
 class Aligner {
  public:
   Aligner() = default;
-  // Prototypes: (2, 9) centroids, column r = route r. Throws slgp::Error on bad shapes or configs.
-  Aligner(const EncoderConfig& encoder, Lexicon lexicon, const AlignerConfig& config, nn::Matrix centroids);
+  // Prototypes: (walls, routes) centroids, column r = route r. `wall_head`
+  // adds the one-door wall logits (aligners from before maps have none: their
+  // one-door instructions name wall A). Throws slgp::Error on bad shapes or configs.
+  Aligner(const EncoderConfig& encoder, Lexicon lexicon, const AlignerConfig& config, nn::Matrix centroids,
+          const maze::Maze& maze, bool wall_head = true);
 
   void init(Rng& rng);
   const HashedEncoder& encoder() const { return encoder_; }
   const AlignerConfig& config() const { return config_; }
+  const maze::Maze& maze() const { return maze_; }
   const nn::Matrix& centroids() const { return centroids_; }
-  // The wall-A prototypes (1, 3): door colour k's mean crossing x over its three routes.
-  nn::Matrix wall_a_prototypes() const;
+  int walls() const { return static_cast<int>(centroids_.rows()); }
+  bool has_wall_head() const { return wall_head_; }
+  // Wall w's door prototypes (1, doors), by slot: the mean crossing x of the routes through each door.
+  nn::Matrix wall_prototypes(int wall) const;
   nn::Mlp& net() { return net_; }
   const nn::Mlp& net() const { return net_; }
 
-  // μ (2, n) for features (dimension, n). Not thread-safe (shared workspace).
+  // μ (walls, n) and, with a wall head, its logits (walls, n) for features
+  // (dimension, n). Not thread-safe (shared workspace).
   void project(nn::MatrixRef mu, const nn::ConstMatrixRef& features);
-  // g_ψ's raw output → μ and its gradient back (the affine output scaling).
+  // g_ψ's raw output → μ (the affine output scaling of its first `walls` rows).
   void output_to_signature(nn::MatrixRef mu, const nn::ConstMatrixRef& output) const;
   float signature_scale() const { return config_.signature_scale; }
 
@@ -111,20 +125,26 @@ class Aligner {
 
   // The checkpoint carries everything needed to encode and match: the
   // encoder configuration, the lexicon, the aligner configuration, the
-  // centroids, the network and `extra` metadata (training, corpus).
+  // centroids, the network, the map and `extra` metadata (training, corpus).
   void save_file(const std::string& path, const nlohmann::json& extra) const;
-  static Aligner load_file(const std::string& path);
+  // Refuses an aligner trained on another map than `maze`, saying which.
+  static Aligner load_file(const std::string& path, const maze::Maze& maze = maze::bundled_colordoor());
   // The metadata saved beside the weights (training info, corpus, ...).
   const nlohmann::json& metadata() const { return metadata_; }
 
  private:
+  void match_one_door(Match& m, const RouteScore& best) const;
+  void match_route(Match& m, const RouteScore& best) const;
+
   HashedEncoder encoder_;
   AlignerConfig config_;
-  nn::Matrix centroids_;  // (2, 9)
+  maze::Maze maze_;
+  nn::Matrix centroids_;  // (walls, routes)
+  bool wall_head_ = false;
   nn::Mlp net_;
   nlohmann::json metadata_ = nlohmann::json::object();
   nn::Matrix features_;  // (dimension, 1) scratch for match()
-  nn::Matrix output_;    // (2, 1) scratch for match()
+  nn::Matrix output_;    // (outputs, 1) scratch for match()
 };
 
 // The corpus saved in an aligner checkpoint (train-lang stores it), or
@@ -166,22 +186,25 @@ MatchMetrics evaluate_rejections(Aligner& aligner, const std::vector<NegativeIns
 
 struct AlignerTrainingResult {
   models::TrainingHistory history;
+  AlignerConfig config;  // fitted to the maze
   Prototypes prototypes;
   std::vector<MatchMetrics> metrics;  // train, validation, heldout, heldout_typos, negatives
   int train_instructions = 0, validation_instructions = 0;
 };
 
-// Draws the corpus, computes prototypes from demonstrations, trains g_ψ with
-// early stopping and writes the best aligner to `best_path` (with the corpus
-// and `provenance` in its metadata), then measures it.
+// Draws the corpus on the maze, computes prototypes from demonstrations on
+// it, trains g_ψ with early stopping and writes the best aligner to
+// `best_path` (with the corpus, the map and `provenance` in its metadata),
+// then measures it. `lexicon` is made the maze's (Lexicon::for_maze).
 AlignerTrainingResult train_aligner(const Corpus& corpus, const Lexicon& lexicon, const EncoderConfig& encoder,
                                     const AlignerConfig& config, const AlignerTrainConfig& train,
                                     const std::string& best_path, const nlohmann::json& provenance,
-                                    const models::EpochFn& on_epoch, const CancelToken* cancel);
+                                    const models::EpochFn& on_epoch, const CancelToken* cancel,
+                                    const maze::Maze& maze = maze::bundled_colordoor());
 
 // The doors of a match in words: "route 5: the blue door at wall A (x 9.5),
-// then the red door at wall B (x 3.5)", or the one-door form listing the
-// three routes; empty for a rejection.
-std::string describe_matched_routes(const Match& match);
+// then the red door at wall B (x 3.5)", or the one-door form naming the door
+// and how many routes pass it; empty for a rejection.
+std::string describe_matched_routes(const Match& match, const maze::Maze& maze);
 
 }  // namespace slgp::language

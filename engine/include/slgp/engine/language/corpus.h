@@ -1,6 +1,8 @@
 // The instruction corpus generator (SPEC §6): paraphrase templates with
-// slots ({A}, {B} the route's door colours; {door}, {go_through}, {then}, …
-// from a vocabulary of synonyms), realised with random fillers and surface
+// slots ({A}, {B}, {C}, … the colours of the route's doors at walls A, B, C;
+// {door}, {go_through}, {then}, … from a vocabulary of synonyms), realised
+// for a maze — a template naming every wall is a whole route, one naming a
+// single wall of several a one-door instruction — with random fillers and surface
 // noise — capitalisation, punctuation, extra spaces and typos that the
 // spelling corrector can undo. Templates are split into train and held-out
 // sets by the template file itself, so held-out instructions come from
@@ -16,6 +18,7 @@
 
 #include "slgp/engine/language/instruction_text.h"
 #include "slgp/engine/language/lexicon.h"
+#include "slgp/engine/maze.h"
 #include "slgp/engine/rng.h"
 
 namespace slgp::language {
@@ -28,7 +31,12 @@ struct Template {
   Split split = Split::kTrain;
   std::string family;  // forward, ordinal, after, before, single, ...
   std::string text;
-  bool one_door = false;  // no {B}: the instruction constrains wall A only
+  std::vector<int> walls;  // the walls it names a colour for ({A}: 0, {B}: 1, ...), ascending
+
+  // On a maze of `wall_count` walls: names every wall (a whole route) ...
+  bool whole_route(int wall_count) const;
+  // ... or one wall of several (a one-door instruction); other templates are not used there.
+  bool one_door(int wall_count) const;
 };
 
 struct Corpus {
@@ -42,7 +50,8 @@ struct Corpus {
 
 // Parses templates.txt (lines "SPLIT | FAMILY | TEMPLATE", '#' comments) and
 // the vocabulary. Throws slgp::Error naming the line of a malformed template,
-// an unknown slot, or a template without {A}.
+// an unknown slot, a template without a wall slot, or one whose several wall
+// slots skip a wall ({A} and {C} without {B}).
 Corpus parse_corpus(const std::string& templates_text, const nlohmann::json& vocabulary);
 // FOLDER/templates.txt and FOLDER/vocabulary.json.
 Corpus load_corpus(const std::string& folder);
@@ -61,21 +70,22 @@ struct Instruction {
   std::string family;
   Split split = Split::kTrain;
   bool one_door = false;
-  int route = -1;    // two-door instructions: route id 0..8; one-door: -1
-  int color_a = -1;  // colour index of the door at wall A (always set)
+  int wall = -1;            // one-door: the wall it names
+  int route = -1;           // a whole route: its id; one-door: -1
+  std::vector<int> colors;  // palette index of the door named at each wall; -1 at a wall it leaves free
   int typos = 0;
 };
 
-// One instruction from template `t` for the doors (color_a, color_b);
-// color_b is ignored for one-door templates.
-Instruction realize(const Template& t, int color_a, int color_b, const Corpus& corpus, const NoiseConfig& noise,
-                    const Lexicon& lexicon, Rng& rng);
+// One instruction from template `t` for the doors `colors` (a palette index
+// per wall of `maze`; walls the template does not name are ignored).
+Instruction realize(const Template& t, const std::vector<int>& colors, const maze::Maze& maze, const Corpus& corpus,
+                    const NoiseConfig& noise, const Lexicon& lexicon, Rng& rng);
 
-// Every template of `split`, every target (9 routes, or 3 wall-A colours for
-// one-door templates), `draws` realisations each; item k draws from
-// Rng::stream(seed, k).
+// Every template of `split` usable on the maze, every target (each route for
+// a whole-route template, each door of its wall for a one-door one), `draws`
+// realisations each; item k draws from Rng::stream(seed, k).
 std::vector<Instruction> generate_instructions(const Corpus& corpus, Split split, int draws, const NoiseConfig& noise,
-                                               const Lexicon& lexicon, uint64_t seed);
+                                               const Lexicon& lexicon, uint64_t seed, const maze::Maze& maze);
 
 // A typo in `word` (transposition, deletion, duplication or a neighbouring
 // key) that is not a known word and that correct_spelling() maps back to
@@ -86,9 +96,10 @@ struct NegativeInstruction {
   std::string text;
   Rejection expected;  // the rejection the matcher must give
 };
-// Instructions that must be rejected: unknown colours, three doors, doors
-// without colours, negations, gibberish, bad bytes.
+// Instructions that must be rejected on the maze: unknown colours, a door
+// more than walls, doors without colours, too few doors (three walls or more),
+// negations, gibberish, bad bytes.
 std::vector<NegativeInstruction> negative_instructions(const Corpus& corpus, const Lexicon& lexicon, int per_kind,
-                                                       uint64_t seed);
+                                                       uint64_t seed, const maze::Maze& maze);
 
 }  // namespace slgp::language

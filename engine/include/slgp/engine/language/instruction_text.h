@@ -27,8 +27,9 @@ enum class Rejection {
   kUnknownColor,      // a colour the maze does not have ("purple")
   kNegation,          // "not", "avoid", "instead": constraints this product cannot follow
   kNoDoor,            // no door colour named
-  kTooManyDoors,      // three or more colours: a route has one door per wall
-  kColorlessDoor,     // two doors mentioned but only one colour recognised
+  kTooManyDoors,      // more colours than walls: a route has one door per wall
+  kColorlessDoor,     // more doors mentioned than colours recognised
+  kTooFewDoors,       // more than one colour but fewer than walls: name every wall's door, or one door
   kNoMatch,           // the aligner's signature is too far from every prototype
   kInconsistent,      // the nearest prototype's doors are not the colours named
 };
@@ -49,7 +50,7 @@ struct Token {
 
 struct Analysis {
   std::vector<Token> tokens;
-  std::vector<int> colors;  // colour index (0 green, 1 blue, 2 red) of each colour named, in order
+  std::vector<int> colors;  // palette index (ColorDoor: 0 green, 1 blue, 2 red) of each colour named, in order
   std::vector<std::string> unknown_colors, negations, unknown_words;
   std::vector<std::pair<std::string, std::string>> corrections;  // (typed, corrected)
   int door_mentions = 0;

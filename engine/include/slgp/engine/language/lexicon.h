@@ -14,6 +14,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "slgp/engine/maze.h"
+
 namespace slgp::language {
 
 // Classes in order of precedence: a word listed in two classes takes the first.
@@ -22,16 +24,26 @@ enum class WordClass { kUnknown, kColor, kUnknownColor, kNegation, kDoor, kMarke
 class Lexicon {
  public:
   Lexicon() = default;
-  // Throws slgp::Error naming a missing or mistyped field, or colours that are
-  // not the maze's green, blue, red in that order.
+  // Throws slgp::Error naming a missing or mistyped field, an empty or
+  // repeated colour list, or a wall count below 1. "walls" (the doors a route
+  // names) is 2 in lexicons from before maps.
   static Lexicon from_json(const nlohmann::json& json);
   static Lexicon load_file(const std::string& path);
   nlohmann::json to_json() const;
 
+  // This lexicon for a maze: its colours are the maze's palette, in palette
+  // order (a palette colour the lexicon does not list is added); every other
+  // colour word becomes an unknown colour; a route names one door per wall.
+  Lexicon for_maze(const maze::Maze& maze) const;
+  // Doors a whole route names: the maze's wall count.
+  int walls() const { return walls_; }
+
   WordClass classify(std::string_view word) const;
   bool known(std::string_view word) const { return classify(word) != WordClass::kUnknown; }
-  // 0, 1, 2 for green, blue, red (colordoor order); -1 otherwise.
+  // The palette index of a maze colour (ColorDoor: 0, 1, 2 for green, blue, red); -1 otherwise.
   int color_index(std::string_view word) const;
+  // "green, blue and red" (`last` joins the last two).
+  std::string colors_text(std::string_view last = " and ") const;
   const std::vector<std::string>& colors() const { return colors_; }
   const std::vector<std::string>& unknown_colors() const { return unknown_colors_; }
   // Multi-word phrases and the single token each becomes ("after that" → "after_that").
@@ -47,6 +59,7 @@ class Lexicon {
   std::unordered_map<std::string, WordClass> classes_;
   std::vector<std::string> dictionary_;
   int version_ = 1;
+  int walls_ = 2;
 };
 
 }  // namespace slgp::language

@@ -1,12 +1,11 @@
 // Route-specific evaluation episodes (paper §6.1, Table 2's SLGP_lang row,
-// Figure 4): for each of the 9 routes, episodes whose instruction is drawn
+// Figure 4): for each route of the aligner's maze, episodes whose instruction is drawn
 // from the held-out templates, matched by the aligner to lateral targets,
 // with start and goal drawn from the seed; and the route confusion matrix of
 // their results. Methods that do not follow instructions get the same
 // episodes without the targets (the instructed route is still recorded).
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -24,23 +23,25 @@ struct RouteEpisode {
   int template_id = -1;
 };
 
-// per_route episodes for each route, route-major (episode i = route i / per_route).
-// Episode i draws its start, goal and instruction from Rng::stream(seed, i),
-// the same for every method. Throws slgp::Error when the aligner has no
-// corpus, the corpus has no held-out two-door template, or an instruction is
-// not matched to its route (the aligner must be retrained).
+// per_route episodes for each route of the aligner's maze, route-major
+// (episode i = route i / per_route). Episode i draws its start, goal and
+// instruction from Rng::stream(seed, i), the same for every method. Throws
+// slgp::Error when the aligner has no corpus, the corpus has no held-out
+// whole-route template for the maze, or an instruction is not matched to its
+// route (the aligner must be retrained).
 std::vector<RouteEpisode> route_episodes(Aligner& aligner, int per_route, uint64_t seed);
 
 // The specs as a method sees them: with lateral targets when it follows
 // instructions, without them otherwise.
 std::vector<planner::EpisodeSpec> specs_for_method(const std::vector<RouteEpisode>& episodes, bool uses_language);
 
-// confusion[instructed][taken]; column 9 counts episodes that did not cross
-// both walls upward (no route). Episodes without an instructed route are skipped.
-using RouteConfusion = std::array<std::array<int, colordoor::kNumRoutes + 1>, colordoor::kNumRoutes>;
-RouteConfusion route_confusion(const std::vector<planner::EpisodeResult>& results);
+// confusion[instructed][taken], routes × (routes + 1); the last column counts
+// episodes that did not cross every wall upward (no route). Episodes without
+// an instructed route are skipped.
+using RouteConfusion = std::vector<std::vector<int>>;
+RouteConfusion route_confusion(const std::vector<planner::EpisodeResult>& results, int routes);
 nlohmann::json to_json(const RouteConfusion& confusion);
-// A fixed-width text table with route labels ("0 gg" .. "8 rr") and a "none" column.
-std::string format_confusion(const RouteConfusion& confusion);
+// A fixed-width text table with route labels ("0 gg" .. "8 rr" on ColorDoor) and a "none" column.
+std::string format_confusion(const RouteConfusion& confusion, const maze::Maze& maze);
 
 }  // namespace slgp::language

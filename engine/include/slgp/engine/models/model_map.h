@@ -28,6 +28,10 @@ std::optional<std::string> model_map_problem(const nn::Checkpoint& checkpoint, c
 std::optional<std::string> model_map_problem(const nn::Checkpoint& checkpoint, const std::string& path,
                                              const maze::Maze& maze);
 
+// The map entry a checkpoint records: {"name": ..., "hash": "xxh3:<16 hex digits>"}.
+nlohmann::json map_entry(const std::string& name, uint64_t hash);
+nlohmann::json map_entry(const maze::Maze& maze);
+
 // Whether a training state's recorded data (`saved`, its metadata.data) are
 // `current` (a provenance): equal, where a saved entry without a map (from
 // before maps) counts as ColorDoor's.

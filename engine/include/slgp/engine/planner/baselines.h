@@ -20,7 +20,8 @@ class RandomPlanner : public Planner {
   int iterations_done() const override { return iteration_; }
   const Plan& best() const override { return best_; }
   const IterationReport& last_report() const override { return report_; }
-  colordoor::Action first_action(const colordoor::State& state) override;
+  maze::Action first_action(const maze::State& state) override;
+  const maze::Maze& maze() const override { return models_.maze; }
   std::unique_ptr<Planner> clone() const override;
 
  private:
@@ -28,7 +29,7 @@ class RandomPlanner : public Planner {
   float prior_std_ = 1.0f;
   ParamTable table_;
   PlanningModels models_;
-  colordoor::State state_;
+  maze::State state_;
   int iteration_ = 0;
   Plan best_;
   IterationReport report_;
@@ -37,7 +38,7 @@ class RandomPlanner : public Planner {
 class OraclePlanner : public CemPlanner {
  public:
   OraclePlanner(std::string name, const CemParams& params, PlanningModels models);
-  colordoor::Action first_action(const colordoor::State& state) override;
+  maze::Action first_action(const maze::State& state) override;
   std::unique_ptr<Planner> clone() const override;
 
  protected:

@@ -78,7 +78,8 @@ class CemPlanner : public Planner {
   int iterations_done() const override { return iteration_; }
   const Plan& best() const override { return best_; }
   const IterationReport& last_report() const override { return report_; }
-  colordoor::Action first_action(const colordoor::State& state) override;
+  maze::Action first_action(const maze::State& state) override;
+  const maze::Maze& maze() const override { return models_.maze; }
   std::unique_ptr<Planner> clone() const override;
   int64_t working_set_bytes() const override;
   std::optional<DoorChoice> route() const override { return route_; }
@@ -101,7 +102,7 @@ class CemPlanner : public Planner {
   // (y crossing the row's lower edge) of sample column `col` of
   // (x_entry − that wall's target)², so that a plan into another door pays
   // for it even when its end state is on target.
-  double crossing_cost(Eigen::Index col, const std::array<float, 2>& targets) const;
+  double crossing_cost(Eigen::Index col, const LateralTargets& targets) const;
   // The doors this planning call follows (route_cost): from the instruction,
   // else chosen once per goal and episode (auto_route), else none.
   void update_route();
@@ -119,7 +120,7 @@ class CemPlanner : public Planner {
   // Σ_t ‖z_t − z_{t−1}‖² of sample i, z_{−1} the previous plan's first control when there is one.
   double action_rate(int i) const;
   // route_cost with a route: each wall's door centre (NaN: any door), for the crossing cost.
-  std::optional<std::array<float, 2>> route_door_targets() const;
+  std::optional<LateralTargets> route_door_targets() const;
 
   std::string name_;
   CemParams params_;
@@ -143,7 +144,8 @@ class CemPlanner : public Planner {
   std::vector<float> unsafe_sum_;  // (C)
   std::optional<RouteField> field_;         // route_cost: the current route's field
   std::optional<DoorChoice> route_;         // the doors followed, if any
-  std::optional<colordoor::State> route_from_;  // the state the automatic route was chosen from
+  std::optional<LateralTargets> door_targets_;  // route_door_targets() of the current route
+  std::optional<maze::State> route_from_;  // the state the automatic route was chosen from
   Eigen::VectorXf previous_control_;        // z_{−1} for the action-rate term (empty: none)
   std::vector<float> task_cost_;   // (N): J without the safety term
   std::vector<int> order_, safe_, unsafe_;

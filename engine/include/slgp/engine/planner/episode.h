@@ -19,9 +19,9 @@
 namespace slgp::planner {
 
 struct EpisodeSpec {
-  colordoor::State start;
+  maze::State start;
   float goal_x = 0, goal_y = 0;
-  std::optional<std::array<float, 2>> lateral_targets;  // from an instruction
+  std::optional<LateralTargets> lateral_targets;  // from an instruction, one per wall
   int instructed_route = -1;                            // -1: none
 };
 
@@ -37,7 +37,7 @@ struct EpisodeResult {
   double action_smoothness = 0; // mean ‖a_t − a_{t−1}‖
   double planning_ms_per_step = 0;
   double seconds = 0;           // wall time of the episode on its thread
-  std::vector<colordoor::State> path;  // start, then every state reached
+  std::vector<maze::State> path;  // start, then every state reached
 };
 
 // What one executed MPC step did: the state it started from, the plan's first
@@ -45,26 +45,28 @@ struct EpisodeResult {
 // simulator's result (next state, collision, safety label).
 struct ExecutedStep {
   int step = 0;  // 1-based
-  colordoor::State state;
+  maze::State state;
   const Plan* plan = nullptr;  // the planner's best plan for this step
-  colordoor::Action action;
-  colordoor::StepResult result;
+  maze::Action action;
+  maze::StepResult result;
 };
 
 // Called after every executed step with the planner (its last report and
 // best plan) and the step; return false to stop.
 using StepFn = std::function<bool(const Planner&, const ExecutedStep&)>;
 
-EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, int max_steps = colordoor::kMaxEpisodeSteps,
+// The planner's maze is the simulator; max_steps < 0: the maze's step limit.
+EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, int max_steps = -1,
                           const StepFn& on_step = {}, const CancelToken* cancel = nullptr);
 
-// `count` episodes: start uniform in the start region at rest, goal uniform
-// in the goal region, drawn from Rng::stream(seed, i) (method-independent).
-std::vector<EpisodeSpec> random_goal_episodes(int count, uint64_t seed);
+// `count` episodes: start uniform in the maze's start region at rest, goal
+// uniform in its goal region, drawn from Rng::stream(seed, i) (method-independent).
+std::vector<EpisodeSpec> random_goal_episodes(int count, uint64_t seed,
+                                              const maze::Maze& maze = maze::bundled_colordoor());
 
 // Runs every spec with a clone of `prototype` per thread. `progress` counts episodes.
 std::vector<EpisodeResult> evaluate_episodes(const Planner& prototype, const std::vector<EpisodeSpec>& specs,
-                                             uint64_t seed, int threads, int max_steps = colordoor::kMaxEpisodeSteps,
+                                             uint64_t seed, int threads, int max_steps = -1,
                                              const ProgressFn& progress = {}, const CancelToken* cancel = nullptr);
 
 // One planner configuration on its episodes: a method of a table, an ablation cell.
@@ -82,7 +84,7 @@ using JobDoneFn = std::function<void(size_t job, const std::vector<EpisodeResult
 // gives what evaluate_episodes(*job.prototype, job.specs, job.seed, ...) gives
 // for it. `progress` counts the episodes of all jobs.
 std::vector<std::vector<EpisodeResult>> evaluate_episode_jobs(const std::vector<EpisodeJob>& jobs, int threads,
-                                                              int max_steps = colordoor::kMaxEpisodeSteps, const ProgressFn& progress = {},
+                                                              int max_steps = -1, const ProgressFn& progress = {},
                                                               const CancelToken* cancel = nullptr,
                                                               const JobDoneFn& on_job_done = {});
 

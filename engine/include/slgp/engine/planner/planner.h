@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "slgp/engine/colordoor.h"
+#include "slgp/engine/maze.h"
 #include "slgp/engine/nn/tensor.h"
 #include "slgp/engine/planner/param_table.h"
 #include "slgp/engine/planner/planning_models.h"
@@ -21,13 +21,17 @@
 
 namespace slgp::planner {
 
+// Stage-aware lateral targets from a language instruction (SPEC §4): the x
+// at which to cross each wall, bottom wall first; NaN leaves a wall's door
+// free (a one-door instruction names one wall), and the lateral target is
+// then the goal's x.
+using LateralTargets = std::vector<float>;
+
 struct PlanningProblem {
-  colordoor::State state;
-  float goal_x = 9.5f, goal_y = 15.5f;
-  // Stage-aware lateral targets from a language instruction: the door x at
-  // wall A and at wall B (SPEC §4). Without them the lateral target is goal_x;
-  // a NaN wall-B target (one-door instruction) means goal_x after wall A.
-  std::optional<std::array<float, 2>> lateral_targets;
+  maze::State state;
+  float goal_x = 0, goal_y = 0;  // cells; the maze's goal region centre unless a goal is given
+  // Without targets the lateral target is goal_x.
+  std::optional<LateralTargets> lateral_targets;
 };
 
 // The best plan so far. `controls` are latent actions (latent, H) for
@@ -80,7 +84,9 @@ class Planner {
   virtual const Plan& best() const = 0;
   virtual const IterationReport& last_report() const = 0;
   // The simulator action that executes the first step of the best plan from `state`.
-  virtual colordoor::Action first_action(const colordoor::State& state) = 0;
+  virtual maze::Action first_action(const maze::State& state) = 0;
+  // The map this planner plans on (its models were trained on it).
+  virtual const maze::Maze& maze() const = 0;
   // The doors the current plan follows (instructed or chosen), if the planner follows a route.
   virtual std::optional<DoorChoice> route() const { return std::nullopt; }
   // A deep copy with its own models and buffers, for another thread.

@@ -36,6 +36,8 @@ struct PlanningModels {
   bool calibrated = false;  // `threshold` came from a calibration of these models
   ModelHashes hashes;       // of the checkpoints loaded
   std::string description;  // where the models came from
+  // The map the models were trained on and are planned on (load_planning_models checks it).
+  maze::Maze maze = maze::bundled_colordoor();
 };
 
 // The calibration folder does not fit the models (missing, of other models,

@@ -13,14 +13,14 @@
 #include <array>
 #include <vector>
 
-#include "slgp/engine/colordoor.h"
+#include "slgp/engine/maze.h"
 
 namespace slgp::planner {
 
-// The door slot (0..2, left to right) to pass at each wall, bottom to top;
-// kAnyDoor leaves the wall's doors all open (a one-door instruction at wall B).
+// The door slot (left to right) to pass at each wall, bottom to top; kAnyDoor
+// leaves the wall's doors all open (a wall a one-door instruction leaves free).
 inline constexpr int kAnyDoor = -1;
-using DoorChoice = std::array<int, 2>;
+using DoorChoice = std::vector<int>;
 
 struct FieldParams {
   int resolution = 4;             // nodes per cell along each axis
@@ -30,7 +30,8 @@ struct FieldParams {
 
 class RouteField {
  public:
-  RouteField(float goal_x, float goal_y, DoorChoice doors, const FieldParams& params = {});
+  // Keeps a pointer to the maze. `doors` has one entry per wall.
+  RouteField(const maze::Maze& maze, float goal_x, float goal_y, DoorChoice doors, const FieldParams& params = {});
 
   // Cost-to-go at (x, y) in cells of (inflated) travel; bilinear between nodes,
   // clamped to the grid. Inside walls and closed doors it is large but finite.
@@ -40,22 +41,27 @@ class RouteField {
   float goal_y() const { return goal_y_; }
   const DoorChoice& doors() const { return doors_; }
   const FieldParams& params() const { return params_; }
-  bool matches(float goal_x, float goal_y, const DoorChoice& doors, const FieldParams& params) const;
+  bool matches(const maze::Maze& maze, float goal_x, float goal_y, const DoorChoice& doors,
+               const FieldParams& params) const;
 
  private:
+  const maze::Maze* maze_;
   float goal_x_, goal_y_;
   DoorChoice doors_;
   FieldParams params_;
-  int side_;  // nodes along each axis
-  std::vector<float> value_;  // side_ × side_, row-major by y
+  int columns_, rows_;        // nodes along x and along y
+  std::vector<float> value_;  // rows_ × columns_, row-major by y
 };
 
 // The doors of the route whose field value at (x, y) is smallest (ties: the
 // lower slots). A wall already crossed (the agent is above it) keeps kAnyDoor.
-DoorChoice choose_route(float x, float y, float goal_x, float goal_y, const FieldParams& params = {});
+// Every route of the maze is tried (one field each).
+DoorChoice choose_route(const maze::Maze& maze, float x, float y, float goal_x, float goal_y,
+                        const FieldParams& params = {});
 
 // Door slots named by lateral targets (door-crossing x per wall, NaN: any door):
 // the door whose centre is nearest each target.
-DoorChoice doors_from_targets(const std::array<float, 2>& lateral_targets);
+// One target per wall.
+DoorChoice doors_from_targets(const maze::Maze& maze, const std::vector<float>& lateral_targets);
 
 }  // namespace slgp::planner
