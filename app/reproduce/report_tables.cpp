@@ -193,19 +193,25 @@ Section table2(const ReportContext& c) {
 
 // ---- Route accuracy --------------------------------------------------------
 
-// The paper's route accuracy for a method: 100% with language, chance without; none for rce and the floor.
+// The paper's route accuracy for a method: 100% with language, chance (1/9 on
+// ColorDoor) without; none for rce and the floor.
 std::optional<double> paper_route_accuracy(const std::string& method) {
   if (method.starts_with("reference") || method == "rce") return std::nullopt;
   return planner::method_uses_language(method) ? 1.0 : 1.0 / colordoor::kNumRoutes;
 }
 
+// The routes of the seeds' map (DIR/seed-S/map.map; ColorDoor for folders from before maps).
+int report_routes(const ReportContext& c) {
+  return c.seeds.empty() ? colordoor::kNumRoutes : seed_map(c.seeds.front().dir).route_count();
+}
+
 Section route_accuracy(const ReportContext& c) {
   json rows = json::array();
   std::string md = "## Route accuracy: the route-episode protocol\n\n";
+  const int routes = report_routes(c);
   md += fmt::format("{} episodes per route and seed ({} in all; the paper: 3 per route, 27), instructions from "
                     "the held-out templates. Chance is 1/{} = {:.0f}%.\n\n",
-                    c.profile.per_route, colordoor::kNumRoutes * c.profile.per_route, colordoor::kNumRoutes,
-                    100.0 / colordoor::kNumRoutes);
+                    c.profile.per_route, routes * c.profile.per_route, routes, 100.0 / routes);
   md += "| method | route accuracy (paper) | success | wall contact | where and why ours differs |\n|---|---|---|---|---|\n";
   for (const std::string& method : c.profile.route_methods) {
     auto m = [&](const std::string& ptr) {
