@@ -51,6 +51,7 @@ add_dependencies(cli_models_test slgp)
 slgp_add_test(language_test language_test.cpp)
 add_dependencies(language_test slgp)
 slgp_add_test(multi_wall_test multi_wall_test.cpp)
+add_dependencies(multi_wall_test slgp)
 slgp_add_test(calibration_test calibration_test.cpp)
 add_dependencies(calibration_test slgp)
 # Explorer (issue 8): interpreter, script mode, screen composition, TUI end to end (tmux).

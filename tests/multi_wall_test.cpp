@@ -6,6 +6,7 @@
 // three-wall route is walked end to end.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -266,6 +267,29 @@ TEST(MultiWallPlanning, AThreeWallRouteIsWalkedEndToEnd) {
   const language::RouteConfusion c = language::route_confusion({r}, m.route_count());
   EXPECT_EQ(c[static_cast<size_t>(route)][static_cast<size_t>(route)], 1);
   EXPECT_NE(language::format_confusion(c, m).find("26 "), std::string::npos) << "27 routes labelled";
+}
+
+// ---------------------------------------------------------------- commands
+
+TEST(MultiWallCommands, ModelsAndAlignersAreRefusedOnAnotherMap) {
+  const std::string three = render::find_asset("maps/three-walls.map").string();
+  const test::TempDir dir;
+  test::expect_commands({
+      // The bundled models and aligner are ColorDoor's.
+      {"plan --map '" + three + "' --set iterations=1", 1, "trained on the map 'colordoor'"},
+      {"evaluate --map '" + three + "' --episodes 1", 1, "trained on the map 'colordoor'"},
+      {"match --map '" + three + "' 'green then blue then red'", 1, "trained on the map 'colordoor'"},
+      {"match --map /nonexistent.map 'green then blue'", 1, "cannot read the map"},
+      {"train-lang --map /nonexistent.map --out '" + dir.file("lang") + "'", 1, "cannot read the map"},
+      {"reproduce --quick --map /nonexistent.map --out '" + dir.file("r") + "'", 1, "cannot read the map"},
+  });
+  EXPECT_FALSE(std::filesystem::exists(dir.file("lang/aligner.ckpt")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("r")));
+  // A run folder keeps its map: resuming it on another is refused, naming both.
+  test::expect_commands({{"reproduce --quick --only collect --out '" + dir.file("run") + "'", 0, "collect"}});
+  EXPECT_TRUE(std::filesystem::exists(dir.file("run/seed-42/map.map")));
+  test::expect_commands({{"reproduce --quick --only collect --map '" + three + "' --out '" + dir.file("run") + "'", 1,
+                          "made on the map 'colordoor'"}});
 }
 
 }  // namespace

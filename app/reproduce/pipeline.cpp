@@ -82,10 +82,6 @@ planner::PlanningModels load_models(const std::string& seed_dir) {
                                        planner::CalibrationUse::kIfPresent, seed_map(seed_dir));
 }
 
-// The --map option every command of a phase gets: the seed folder's copy of the map.
-std::string map_flag(const std::string& seed_dir) {
-  return fs::exists(seed_map_path(seed_dir)) ? seed_map_path(seed_dir) : std::string();
-}
 
 // Route episodes from the seed's aligner. A weak aligner (the quick profile)
 // may mis-match a drawn instruction; then the next instruction seed is tried
@@ -255,7 +251,7 @@ void phase_classifier(const SeedContext& c) {
 void phase_dagger(const SeedContext& c) {
   DaggerOptions o;
   o.models.run = c.dir;
-  o.models.map = map_flag(c.dir);
+  o.models.map = seed_map_path(c.dir);
   o.settings = c.profile.planner_settings;
   o.rounds = c.profile.dagger_rounds;
   o.steps = c.profile.dagger_steps;
@@ -268,7 +264,7 @@ void phase_dagger(const SeedContext& c) {
   run_dagger(o);
   CalibrateOptions k;
   k.models.run = c.dir;
-  k.models.map = map_flag(c.dir);
+  k.models.map = seed_map_path(c.dir);
   k.models.clf = read_json_file(c.dir + "/dagger/report.json")["classifier"].get<std::string>();
   k.out = c.dir + "/dagger/calib";
   k.settings = c.profile.planner_settings;
@@ -284,7 +280,7 @@ void phase_dagger(const SeedContext& c) {
 void phase_language(const SeedContext& c) {
   TrainLangOptions o;
   o.run = c.dir;
-  o.map = map_flag(c.dir);
+  o.map = seed_map_path(c.dir);
   o.train.seed = c.seed;
   o.train.epochs = c.profile.lang_epochs;
   o.train.patience = c.profile.lang_patience;
@@ -298,7 +294,7 @@ void phase_language(const SeedContext& c) {
 void calibrate_into(const SeedContext& c, const std::string& method, const std::string& out) {
   CalibrateOptions o;
   o.models.run = c.dir;
-  o.models.map = map_flag(c.dir);
+  o.models.map = seed_map_path(c.dir);
   o.method = method;
   o.out = out;
   o.settings = c.profile.planner_settings;
@@ -382,7 +378,7 @@ void phase_safemass(const SeedContext& c) {
   // part of the prior is unsafe), at the profile's sizes.
   SafeMassOptions o;
   o.models.run = c.dir;
-  o.models.map = map_flag(c.dir);
+  o.models.map = seed_map_path(c.dir);
   o.calibration = planner::CalibrationUse::kIfPresent;  // a profile that certifies no τ: the paper's, said so
   o.iterations = c.profile.safemass_iterations;
   o.horizon = c.profile.safemass_horizon;
@@ -445,7 +441,8 @@ bool phase_ablations(const SeedContext& c) {
 }
 
 // The seed folder's map: written on the first run (the map file's bytes, so
-// its hash is the map's), and every later run must name the same map.
+// its hash is the map's), and every later run must name the same map. Every
+// phase passes that copy as --map to the commands it runs.
 void check_map(const SeedContext& c) {
   const maze::Maze wanted = app::load_map(c.options.map);
   const std::string path = seed_map_path(c.dir);

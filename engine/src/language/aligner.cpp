@@ -102,7 +102,7 @@ class MixedLoss {
         if (wall[static_cast<size_t>(i)] == group) columns_.push_back(i);
       }
       if (columns_.empty()) continue;
-      const nn::Matrix prototypes = group < 0 ? aligner.centroids() : aligner.wall_prototypes(group);
+      const nn::Matrix& prototypes = group < 0 ? aligner.centroids() : aligner.wall_prototypes(group);
       loss += group_loss(grad_output, mu, target, prototypes, group < 0 ? 0 : group, n, aligner);
     }
     if (aligner.has_wall_head()) loss += wall_head_loss(grad_output, output, wall, walls, n);
@@ -401,6 +401,17 @@ Aligner::Aligner(const EncoderConfig& encoder, Lexicon lexicon, const AlignerCon
   if (!(config_.temperature > 0) || !(config_.match_radius > 0) || !(config_.signature_scale > 0)) {
     throw Error("aligner temperature, match radius and signature scale must be positive");
   }
+  for (int w = 0; w < maze.wall_count(); ++w) {
+    const auto doors = static_cast<Eigen::Index>(maze.walls()[static_cast<size_t>(w)].doors.size());
+    nn::Matrix p = nn::Matrix::Zero(1, doors);
+    nn::Matrix count = nn::Matrix::Zero(1, doors);
+    for (int r = 0; r < maze.route_count(); ++r) {
+      const int slot = maze.route_slots(r)[static_cast<size_t>(w)];
+      p(0, slot) += centroids_(w, r);
+      count(0, slot) += 1.0f;
+    }
+    wall_prototypes_.push_back(p.cwiseQuotient(count));
+  }
   const int outputs = maze.wall_count() * (wall_head_ ? 2 : 1);
   net_ = nn::Mlp({.input = encoder_.dimension(),
                   .hidden = config_.hidden,
@@ -413,19 +424,6 @@ Aligner::Aligner(const EncoderConfig& encoder, Lexicon lexicon, const AlignerCon
 }
 
 void Aligner::init(Rng& rng) { net_.init(rng); }
-
-nn::Matrix Aligner::wall_prototypes(int wall) const {
-  const int doors = static_cast<int>(maze_.walls()[static_cast<size_t>(wall)].doors.size());
-  nn::Matrix p = nn::Matrix::Zero(1, doors);
-  std::vector<int> count(static_cast<size_t>(doors), 0);
-  for (int r = 0; r < maze_.route_count(); ++r) {
-    const int slot = maze_.route_slots(r)[static_cast<size_t>(wall)];
-    p(0, slot) += centroids_(wall, r);
-    ++count[static_cast<size_t>(slot)];
-  }
-  for (int k = 0; k < doors; ++k) p(0, k) /= static_cast<float>(count[static_cast<size_t>(k)]);
-  return p;
-}
 
 void Aligner::output_to_signature(nn::MatrixRef mu, const nn::ConstMatrixRef& output) const {
   mu = (config_.signature_scale * output.topRows(walls()).array() + config_.signature_center).matrix();

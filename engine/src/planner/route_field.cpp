@@ -44,7 +44,9 @@ float wall_distance(const maze::Maze& maze, float x, float y, int reach) {
 
 RouteField::RouteField(const maze::Maze& maze, float goal_x, float goal_y, DoorChoice doors,
                        const FieldParams& params)
-    : maze_(&maze), goal_x_(goal_x), goal_y_(goal_y), doors_(std::move(doors)), params_(params) {
+    : maze_hash_(maze.hash()),
+      outside_(kBlockedCost * static_cast<float>(maze.width() + maze.height())),
+      goal_x_(goal_x), goal_y_(goal_y), doors_(std::move(doors)), params_(params) {
   assert(static_cast<int>(doors_.size()) == maze.wall_count());
   const int r = std::max(1, params.resolution);
   columns_ = maze.width() * r;
@@ -108,7 +110,7 @@ float RouteField::operator()(float x, float y) const {
   const float r = static_cast<float>(params_.resolution);
   const float fu = std::clamp(x * r - 0.5f, 0.0f, static_cast<float>(columns_ - 1));
   const float fv = std::clamp(y * r - 0.5f, 0.0f, static_cast<float>(rows_ - 1));
-  if (!std::isfinite(fu) || !std::isfinite(fv)) return kBlockedCost * static_cast<float>(maze_->width() + maze_->height());
+  if (!std::isfinite(fu) || !std::isfinite(fv)) return outside_;
   const int u0 = std::min(static_cast<int>(fu), columns_ - 2), v0 = std::min(static_cast<int>(fv), rows_ - 2);
   const float a = fu - static_cast<float>(u0), b = fv - static_cast<float>(v0);
   const float* row0 = &value_[static_cast<size_t>(v0) * columns_ + u0];
@@ -118,7 +120,7 @@ float RouteField::operator()(float x, float y) const {
 
 bool RouteField::matches(const maze::Maze& maze, float goal_x, float goal_y, const DoorChoice& doors,
                          const FieldParams& params) const {
-  return &maze == maze_ && goal_x == goal_x_ && goal_y == goal_y_ && doors == doors_ && params.resolution == params_.resolution &&
+  return maze.hash() == maze_hash_ && goal_x == goal_x_ && goal_y == goal_y_ && doors == doors_ && params.resolution == params_.resolution &&
          params.clearance == params_.clearance && params.clearance_weight == params_.clearance_weight;
 }
 

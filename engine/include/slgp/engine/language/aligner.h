@@ -109,7 +109,7 @@ class Aligner {
   int walls() const { return static_cast<int>(centroids_.rows()); }
   bool has_wall_head() const { return wall_head_; }
   // Wall w's door prototypes (1, doors), by slot: the mean crossing x of the routes through each door.
-  nn::Matrix wall_prototypes(int wall) const;
+  const nn::Matrix& wall_prototypes(int wall) const { return wall_prototypes_[static_cast<size_t>(wall)]; }
   nn::Mlp& net() { return net_; }
   const nn::Mlp& net() const { return net_; }
 
@@ -140,6 +140,7 @@ class Aligner {
   AlignerConfig config_;
   maze::Maze maze_;
   nn::Matrix centroids_;  // (walls, routes)
+  std::vector<nn::Matrix> wall_prototypes_;  // per wall (1, doors), from centroids_
   bool wall_head_ = false;
   nn::Mlp net_;
   nlohmann::json metadata_ = nlohmann::json::object();

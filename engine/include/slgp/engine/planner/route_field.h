@@ -10,7 +10,7 @@
 // route when no instruction names them.
 #pragma once
 
-#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "slgp/engine/maze.h"
@@ -30,7 +30,7 @@ struct FieldParams {
 
 class RouteField {
  public:
-  // Keeps a pointer to the maze. `doors` has one entry per wall.
+  // `doors` has one entry per wall.
   RouteField(const maze::Maze& maze, float goal_x, float goal_y, DoorChoice doors, const FieldParams& params = {});
 
   // Cost-to-go at (x, y) in cells of (inflated) travel; bilinear between nodes,
@@ -45,7 +45,8 @@ class RouteField {
                const FieldParams& params) const;
 
  private:
-  const maze::Maze* maze_;
+  uint64_t maze_hash_;  // the map the field was made for
+  float outside_;       // the value at a non-finite position: more than any travel through the maze
   float goal_x_, goal_y_;
   DoorChoice doors_;
   FieldParams params_;
