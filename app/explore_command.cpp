@@ -39,6 +39,7 @@ explorer::ExplorerConfig explorer_config(const ExploreOptions& o) {
   c.wm_dir = o.models.wm_dir();
   c.clf_dir = o.models.clf_dir();
   c.calib_dir = o.models.calib_dir();
+  c.maze = o.models.maze();
   if (o.models.uncalibrated) c.calibration = planner::CalibrationUse::kUncalibrated;
   if (!o.language.lang.empty()) {
     c.aligner_path = o.language.aligner_path(o.models.run);  // asked for: a wrong folder is an error

@@ -216,6 +216,9 @@ void register_lang_commands(CLI::App& app) {
     cmd->add_option("--dimension", o->encoder.dimension, "Hashed feature buckets")->capture_default_str();
     cmd->add_option("--word-weight", o->encoder.word_weight, "Weight of word n-gram features (skeleton: 1)")
         ->capture_default_str();
+    cmd->add_option("--binding-weight", o->encoder.binding_weight,
+                    "Weight of the colour-marker binding features (cl:, cr:, cd:; skeleton: 1)")
+        ->capture_default_str();
     cmd->add_option("--hidden", o->aligner.hidden, "Hidden units of the aligner")->capture_default_str()
         ->check(CLI::Range(1, 4096));
     cmd->add_option("--temperature", o->aligner.temperature, "InfoNCE temperature tau_c (cells^2)")

@@ -279,6 +279,7 @@ TEST(MultiWallCommands, ModelsAndAlignersAreRefusedOnAnotherMap) {
       {"plan --map '" + three + "' --set iterations=1", 1, "trained on the map 'colordoor'"},
       {"evaluate --map '" + three + "' --episodes 1", 1, "trained on the map 'colordoor'"},
       {"match --map '" + three + "' 'green then blue then red'", 1, "trained on the map 'colordoor'"},
+      {"explore --measure --repetitions 1 --map '" + three + "'", 1, "trained on the map 'colordoor'"},
       {"match --map /nonexistent.map 'green then blue'", 1, "cannot read the map"},
       {"train-lang --map /nonexistent.map --out '" + dir.file("lang") + "'", 1, "cannot read the map"},
       {"reproduce --quick --map /nonexistent.map --out '" + dir.file("r") + "'", 1, "cannot read the map"},

@@ -129,7 +129,8 @@ std::vector<std::string> export_kinds() { return {"maze", "rollouts", "confusion
 
 ExplorerSession::ExplorerSession(const ExplorerConfig& config) : config_(config), rng_(config.seed), seed_(config.seed) {
   try {
-    models_ = planner::load_planning_models(config.wm_dir, config.clf_dir, config.calib_dir, config.calibration);
+    models_ = planner::load_planning_models(config.wm_dir, config.clf_dir, config.calib_dir, config.calibration,
+                                            config.maze);
   } catch (const planner::CalibrationError&) {
     throw;  // the models load; the message says how to calibrate them (or --uncalibrated)
   } catch (const Error& e) {

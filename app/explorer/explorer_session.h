@@ -29,6 +29,7 @@ namespace slgp::explorer {
 // Where the models come from (paths resolved by the caller).
 struct ExplorerConfig {
   std::string wm_dir, clf_dir, calib_dir, aligner_path;
+  maze::Maze maze = maze::bundled_colordoor();  // the map the models must belong to (--map)
   planner::CalibrationUse calibration = planner::CalibrationUse::kRequired;  // kUncalibrated: --uncalibrated
   std::string models_label = "bundled models";  // shown in the log ("bundled models", "run runs/full")
   bool bundled = true;                           // the error on a model that does not load says how to retrain

@@ -604,6 +604,10 @@ nlohmann::json to_json(const AlignerTrainConfig& c) {
 nlohmann::ordered_json to_json(const MatchMetrics& m) {
   nlohmann::ordered_json failures = nlohmann::ordered_json::array();
   for (const auto& [text, what] : m.failures) failures.push_back({{"instruction", text}, {"result", what}});
+  nlohmann::ordered_json templates = nlohmann::ordered_json::array();
+  for (const auto& [id, counts] : m.by_template) {
+    templates.push_back({{"template", id}, {"instructions", counts.first}, {"correct", counts.second}});
+  }
   return {{"set", m.name},
           {"instructions", m.instructions},
           {"correct", m.correct},
@@ -613,7 +617,8 @@ nlohmann::ordered_json to_json(const MatchMetrics& m) {
           {"mean_distance", m.mean_distance},
           {"max_distance", m.max_distance},
           {"rejections", m.rejections},
-          {"failures", failures}};
+          {"failures", failures},
+          {"templates", templates}};
 }
 
 MatchMetrics evaluate_matches(Aligner& aligner, const std::vector<Instruction>& instructions, const std::string& name) {
@@ -624,6 +629,7 @@ MatchMetrics evaluate_matches(Aligner& aligner, const std::vector<Instruction>& 
   for (const Instruction& in : instructions) {
     const Match m = aligner.match(in.text);
     ++metrics.instructions;
+    ++metrics.by_template[in.template_id].first;
     std::string what;
     if (!m.accepted) {
       ++metrics.rejected;
@@ -644,6 +650,7 @@ MatchMetrics evaluate_matches(Aligner& aligner, const std::vector<Instruction>& 
       }
       distance_sum += distance;
       metrics.max_distance = std::max(metrics.max_distance, static_cast<double>(distance));
+      metrics.by_template[in.template_id].second += correct;
       if (correct) {
         ++metrics.correct;
       } else {

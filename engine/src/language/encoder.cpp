@@ -22,7 +22,8 @@ nlohmann::json to_json(const EncoderConfig& c) {
   return {{"dimension", c.dimension},
           {"hash_seed", c.hash_seed},
           {"features_version", c.features_version},
-          {"word_weight", c.word_weight}};
+          {"word_weight", c.word_weight},
+          {"binding_weight", c.binding_weight}};
 }
 
 EncoderConfig encoder_config_from_json(const nlohmann::json& json) {
@@ -32,6 +33,7 @@ EncoderConfig encoder_config_from_json(const nlohmann::json& json) {
     c.hash_seed = json.at("hash_seed").get<uint64_t>();
     c.features_version = json_count(json.at("features_version"), "features_version");
     c.word_weight = json.at("word_weight").get<float>();
+    c.binding_weight = json.value("binding_weight", EncoderConfig{}.binding_weight);
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("encoder configuration: {}", e.what()));
   }
@@ -104,7 +106,30 @@ std::vector<std::string> HashedEncoder::feature_strings(const Analysis& analysis
     // The markers next to the colour on either side, whatever the order.
     if (i > 0) f.push_back("ca:" + c + "~" + at(i - 1));
     if (i + 1 < n) f.push_back("ca:" + c + "~" + at(i + 1));
+    // ... and on each side, whatever the colour's rank ("the second door is
+    // blue" and "take the blue door second" in any clause of any order).
+    if (i > 0) f.push_back("cl:" + at(i - 1) + ">" + c);
+    if (i + 1 < n) f.push_back("cr:" + c + "<" + at(i + 1));
     colors.push_back(c);
+  }
+  // A colour and the marker across a door noun, within one phrase: "the
+  // second door is blue" (cd:second>blue), "take the blue door second"
+  // (cd:blue<second). Scanning from the colour, other words are skipped; a
+  // colour or a second door noun ends the phrase.
+  for (size_t i = 0; i < tokens.size(); ++i) {
+    if (tokens[i].word_class != WordClass::kColor) continue;
+    for (const int step : {-1, 1}) {
+      bool door = false;
+      for (auto k = static_cast<std::ptrdiff_t>(i) + step; k >= 0 && k < static_cast<std::ptrdiff_t>(tokens.size());
+           k += step) {
+        const Token& t = tokens[static_cast<size_t>(k)];
+        if (t.word_class == WordClass::kColor || (door && t.word_class == WordClass::kDoor)) break;
+        if (t.word_class == WordClass::kDoor) door = true;
+        if (t.word_class != WordClass::kMarker) continue;
+        if (door) f.push_back(step < 0 ? "cd:" + t.text + ">" + tokens[i].text : "cd:" + tokens[i].text + "<" + t.text);
+        break;
+      }
+    }
   }
   f.push_back(fmt::format("cn:{}", colors.size()));
   if (colors.size() >= 2) {
@@ -120,7 +145,8 @@ void HashedEncoder::encode(Eigen::Ref<Eigen::VectorXf> features, const Analysis&
   for (const std::string& s : feature_strings(analysis)) {
     const HashedFeature h = hash_feature(s, config_);
     const bool lexical = s.starts_with("w:") || s.starts_with("b:");
-    features(h.index) += h.sign * (lexical ? config_.word_weight : 1.0f);
+    const bool binding = s.starts_with("cl:") || s.starts_with("cr:") || s.starts_with("cd:");
+    features(h.index) += h.sign * (lexical ? config_.word_weight : binding ? config_.binding_weight : 1.0f);
   }
   const float norm = features.norm();
   if (norm > 0) features /= norm;

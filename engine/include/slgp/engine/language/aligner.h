@@ -172,13 +172,15 @@ nlohmann::json to_json(const AlignerTrainConfig& config);
 struct MatchMetrics {
   std::string name;
   int instructions = 0;
-  int correct = 0;  // accepted with the right route (one-door: the right wall-A door)
+  int correct = 0;  // accepted with the right route (one-door: the right door at the right wall)
   int wrong = 0;    // accepted with another route
   int rejected = 0;
   double accuracy = 0;                                        // correct / instructions
   double mean_distance = 0, max_distance = 0;                 // distance to the true prototype, accepted ones
   std::map<std::string, int> rejections;                      // reason code -> count
   std::vector<std::pair<std::string, std::string>> failures;  // (text, what happened), the first few
+  // Per template id (instructions): {instructions, correct}, to find the sentence structures that fail.
+  std::map<int, std::pair<int, int>> by_template;
 };
 nlohmann::ordered_json to_json(const MatchMetrics& metrics);
 MatchMetrics evaluate_matches(Aligner& aligner, const std::vector<Instruction>& instructions, const std::string& name);

@@ -2,7 +2,8 @@
 // Sentence-BERT). Feature strings of an analysed instruction — words, word
 // bigrams, and order-carrying features of its skeleton (the colours and
 // markers in the order typed: their positions, bigrams, trigrams, the whole
-// skeleton, and each colour mention with its neighbouring markers) — are
+// skeleton, each colour mention with its neighbouring markers, and the
+// binding of a colour to the marker beside it or across its door noun) — are
 // hashed with XXH3 into `dimension` signed buckets, summed and L2-normalised.
 // Deterministic and platform-independent; no learned weights. The feature
 // design and its reasons are in docs/LANGUAGE.md.
@@ -24,8 +25,9 @@ namespace slgp::language {
 struct EncoderConfig {
   int dimension = 2048;             // hashed feature buckets
   uint64_t hash_seed = 0x534C4750;  // XXH3 seed of the feature hash ("SLGP")
-  int features_version = 1;         // bumped whenever the feature strings change
+  int features_version = 2;         // bumped whenever the feature strings change (2: the binding features)
   float word_weight = 0.5f;         // weight of word unigrams and bigrams; skeleton features weigh 1
+  float binding_weight = 4.0f;      // weight of the binding features (cl:, cr:, cd:): a colour and its marker
 
   bool operator==(const EncoderConfig&) const = default;
 };
