@@ -10,8 +10,8 @@
 
 #include "json_files.h"
 #include "slgp/engine/paper_numbers.h"
+#include "pipeline.h"
 #include "profile.h"
-#include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
 #include "slgp/render/figures.h"
 #include "slgp/render/gl_renderer.h"
@@ -21,11 +21,9 @@ namespace {
 
 using json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
-namespace cd = colordoor;
 using render::Point;
 using render::Rect;
 
-constexpr int kNumRoutes = cd::kNumRoutes;
 
 json load_or_null(const std::string& path) { return fs::exists(path) ? read_json_file(path) : json(nullptr); }
 
@@ -33,7 +31,6 @@ double mean_of(const json& stat) { return stat.is_object() ? stat.value("mean", 
 double std_of(const json& stat) { return stat.is_object() ? stat.value("std", 0.0) : 0.0; }
 
 
-std::string route_long(int route) { return cd::route_colors_text(route, " then "); }
 
 const json* find_method(const json& evaluation, const std::string& method) {
   if (evaluation.is_null() || !evaluation.contains("methods")) return nullptr;
@@ -134,7 +131,8 @@ render::Scene figure3(const std::vector<json>& safemass, const render::FigureSty
 }
 
 // Figure 4: route confusion matrices of cem, slgp and slgp_lang, summed over seeds.
-render::Scene figure4(const std::vector<json>& routes, const render::FigureStyle& style) {
+render::Scene figure4(const std::vector<json>& routes, const maze::Maze& maze, const render::FigureStyle& style) {
+  const int routes_count = maze.route_count();
   const std::vector<std::pair<std::string, std::string>> methods = {
       {"cem", "CEM"}, {"slgp", "SLGP (no language)"}, {"slgp_lang", "SLGP_lang"}};
   const int w = render::kConfusionFigureWidth, h = render::kConfusionFigureHeight;
@@ -144,14 +142,14 @@ render::Scene figure4(const std::vector<json>& routes, const render::FigureStyle
   for (size_t k = 0; k < methods.size(); ++k) {
     render::ConfusionMatrixData d;
     d.title = methods[k].second;
-    d.counts.assign(kNumRoutes, std::vector<int>(kNumRoutes + 1, 0));
+    d.counts.assign(static_cast<size_t>(routes_count), std::vector<int>(static_cast<size_t>(routes_count) + 1, 0));
     int total = 0, correct = 0;
     for (const json& r : routes) {
       const json* m = find_method(r, methods[k].first);
       if (!m || !m->contains("confusion")) continue;
       const json& counts = (*m)["confusion"]["counts"];
-      for (int i = 0; i < kNumRoutes && i < static_cast<int>(counts.size()); ++i) {
-        for (int j = 0; j <= kNumRoutes && j < static_cast<int>(counts[i].size()); ++j) {
+      for (int i = 0; i < routes_count && i < static_cast<int>(counts.size()); ++i) {
+        for (int j = 0; j <= routes_count && j < static_cast<int>(counts[i].size()); ++j) {
           const int c = counts[i][j].get<int>();
           d.counts[i][j] += c;
           total += c;
@@ -160,7 +158,7 @@ render::Scene figure4(const std::vector<json>& routes, const render::FigureStyle
       }
     }
     if (total > 0) d.title += fmt::format(" — route accuracy {:.0f}%", 100.0 * correct / total);
-    for (int i = 0; i < kNumRoutes; ++i) d.row_labels.push_back(cd::route_short_label(i));
+    for (int i = 0; i < routes_count; ++i) d.row_labels.push_back(maze.route_short_label(i));
     d.column_labels = d.row_labels;
     d.column_labels.push_back("none");
     render::draw_confusion_matrix(scene, Rect{static_cast<float>(w * k), 40, static_cast<float>(w),
@@ -295,12 +293,14 @@ render::Scene figure7(const std::vector<std::string>& seed_dirs, const Profile& 
 // A maze per route: the executed paths of slgp_lang for that instruction (first seed).
 std::string route_maze_file(int route) { return fmt::format("maze_route_{}.png", route); }
 
-std::vector<FigureScene> route_mazes(const json& routes, const std::string& seed_name, const render::FigureStyle& style) {
+std::vector<FigureScene> route_mazes(const json& routes, const std::string& seed_name, const maze::Maze& maze,
+                                     const render::FigureStyle& style) {
   std::vector<FigureScene> out;
   const json* m = find_method(routes, "slgp_lang");
-  for (int route = 0; route < kNumRoutes; ++route) {
+  for (int route = 0; route < maze.route_count(); ++route) {
     render::MazeFigureData d;
-    d.title = fmt::format("route {} ({}), {}", route, route_long(route), seed_name);
+    d.maze = &maze;
+    d.title = fmt::format("route {} ({}), {}", route, maze.route_colors_text(route, " then "), seed_name);
     d.show_regions = true;
     if (m && routes.contains("episode_specs")) {
       const json& specs = routes["episode_specs"];
@@ -318,7 +318,7 @@ std::vector<FigureScene> route_mazes(const json& routes, const std::string& seed
           std::string instruction = specs[i].value("instruction", "");
           if (instruction.size() > 42) instruction = instruction.substr(0, 39) + "...";
           d.title += fmt::format(": \"{}\" → took {}", instruction,
-                                 results[i].value("route", -1) >= 0 ? cd::route_short_label(results[i].value("route", -1))
+                                 results[i].value("route", -1) >= 0 ? maze.route_short_label(results[i].value("route", -1))
                                                                     : std::string("none"));
           first = false;
         } else {
@@ -338,6 +338,7 @@ struct FigureInputs {
   const Profile& profile;
   std::vector<json> safemass, routes;  // of the seeds that have them
   render::FigureStyle style;
+  maze::Maze maze;  // the seeds' map (DIR/seed-S/map.map)
 };
 
 // The paper's figures, in report order: the file and what draws it. The
@@ -349,7 +350,7 @@ struct FigureEntry {
 constexpr FigureEntry kPaperFigures[] = {
     {"fig2_fsr.png", [](const FigureInputs& in) { return figure2(in.report, in.style); }},
     {"fig3_safe_mass.png", [](const FigureInputs& in) { return figure3(in.safemass, in.style); }},
-    {"fig4_route_confusion.png", [](const FigureInputs& in) { return figure4(in.routes, in.style); }},
+    {"fig4_route_confusion.png", [](const FigureInputs& in) { return figure4(in.routes, in.maze, in.style); }},
     {"fig5_summary.png", [](const FigureInputs& in) { return figure5(in.report, in.style); }},
     {"fig6_tradeoff.png", [](const FigureInputs& in) { return figure6(in.report, in.style); }},
     {"fig7_ablation_heatmaps.png", [](const FigureInputs& in) { return figure7(in.seed_dirs, in.profile, in.style); }},
@@ -357,16 +358,16 @@ constexpr FigureEntry kPaperFigures[] = {
 
 }  // namespace
 
-std::vector<std::string> figure_files() {
+std::vector<std::string> figure_files(const maze::Maze& maze) {
   std::vector<std::string> files;
   for (const FigureEntry& f : kPaperFigures) files.emplace_back(f.file);
-  for (int r = 0; r < kNumRoutes; ++r) files.push_back(route_maze_file(r));
+  for (int r = 0; r < maze.route_count(); ++r) files.push_back(route_maze_file(r));
   return files;
 }
 
 std::vector<FigureScene> build_figures(const std::vector<std::string>& seed_dirs, const json& report) {
   const Profile profile = profile_named(report["profile"].value("name", "full"));
-  FigureInputs in{seed_dirs, report, profile, {}, {}, render::resolved({})};
+  FigureInputs in{seed_dirs, report, profile, {}, {}, render::resolved({}), seed_map(seed_dirs.front())};
   for (const std::string& dir : seed_dirs) {
     json s = load_or_null(dir + "/eval/safemass.json");
     if (!s.is_null()) in.safemass.push_back(std::move(s));
@@ -376,7 +377,8 @@ std::vector<FigureScene> build_figures(const std::vector<std::string>& seed_dirs
   std::vector<FigureScene> figures;
   for (const FigureEntry& f : kPaperFigures) figures.push_back({f.file, f.build(in)});
   const json first_routes = in.routes.empty() ? json(nullptr) : in.routes.front();
-  for (FigureScene& f : route_mazes(first_routes, fs::path(seed_dirs.front()).filename().string(), in.style))
+  for (FigureScene& f :
+       route_mazes(first_routes, fs::path(seed_dirs.front()).filename().string(), in.maze, in.style))
     figures.push_back(std::move(f));
   return figures;
 }

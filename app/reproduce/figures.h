@@ -9,6 +9,8 @@
 #pragma once
 
 #include <string>
+
+#include "slgp/engine/maze.h"
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -26,7 +28,7 @@ struct FigureScene {
 std::vector<FigureScene> build_figures(const std::vector<std::string>& seed_dirs, const nlohmann::ordered_json& report);
 
 // The file names build_figures makes (the integration test checks them all).
-std::vector<std::string> figure_files();
+std::vector<std::string> figure_files(const maze::Maze& maze);
 
 struct FiguresWritten {
   std::vector<std::string> files;
