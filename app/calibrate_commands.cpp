@@ -194,6 +194,7 @@ void run_calibrate(CalibrateOptions o) {
   const std::string out = resolve_path(o.out, o.models.run, &RunFolder::calibration, "--out");
   const std::string data_path = resolve_path(o.data, o.models.run, &RunFolder::dataset, "--data");
   o.collection.threads = resolve_threads(o.collection.threads);
+  o.collection.max_steps = step_limit(o.collection.max_steps, o.models.maze());
   check_calibrate_options(o);
   o.collection.open_loop_check = !o.no_open_loop;
 

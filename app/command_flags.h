@@ -9,6 +9,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "slgp/engine/maze.h"
+
 namespace slgp::app {
 
 // --epochs, --batch, --lr, --patience and --seed of a training config (any
@@ -47,8 +49,15 @@ inline void add_gradient_threads_flag(CLI::App* command, int& threads) {
 }
 
 // --max-steps of an MPC episode.
+// --max-steps N into `max_steps`; left at 0 it means the map's step limit
+// (step_limit below; 800 on the bundled maps).
 inline void add_max_steps_flag(CLI::App* command, int& max_steps) {
-  command->add_option("--max-steps", max_steps, "Step limit per episode")->capture_default_str();
+  command->add_option("--max-steps", max_steps, "Step limit per episode (default: the map's, 800 on the bundled maps)")
+      ->check(CLI::Range(1, 1000000));
+}
+// The step limit of a --max-steps value: the map's when it was not given (0).
+inline int step_limit(int max_steps, const maze::Maze& maze) {
+  return max_steps > 0 ? max_steps : maze.physics().max_steps;
 }
 
 // A planner's --method and its --set key=value parameters.

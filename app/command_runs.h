@@ -17,7 +17,6 @@
 #include "slgp/engine/models/action_decoder.h"
 #include "slgp/engine/models/safety_classifier.h"
 #include "slgp/engine/models/train_world_model.h"
-#include "slgp/engine/colordoor.h"
 
 namespace slgp::app {
 
@@ -109,7 +108,7 @@ struct DaggerOptions {
   std::vector<std::string> settings;
   int rounds = 1;
   int64_t steps = 20'000;     // planner steps a round; half of the episodes are held out
-  int max_steps = colordoor::kMaxEpisodeSteps;
+  int max_steps = 0;          // 0: the map's step limit
   uint64_t seed = 0;
   int threads = 0;            // 0: all cores
   models::ClassifierTrainConfig train;

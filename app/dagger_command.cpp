@@ -83,7 +83,7 @@ json run_round(const DaggerOptions& o, int round, const std::string& out, const 
 
   cal::CollectionConfig collection;
   collection.samples = o.steps;
-  collection.max_steps = o.max_steps;
+  collection.max_steps = step_limit(o.max_steps, o.models.maze());
   collection.seed = o.seed * 1000 + static_cast<uint64_t>(round);
   collection.threads = resolve_threads(o.threads);
   collection.open_loop_check = false;
@@ -174,7 +174,8 @@ void run_dagger(const DaggerOptions& o) {
   if (o.rounds > 100) throw Error(fmt::format("--rounds must be at most 100 (got {})", o.rounds));
   resolve_threads(o.threads);
   // The planner steps of a round (~200 bytes each, as calibrate) and the aggregated dataset (50 bytes a transition).
-  check_memory(fmt::format("--steps {}", o.steps), 250.0 * (static_cast<double>(o.steps) + o.max_steps));
+  check_memory(fmt::format("--steps {}", o.steps),
+               250.0 * (static_cast<double>(o.steps) + step_limit(o.max_steps, o.models.maze())));
   if (planner::method_traits(o.method).kind != planner::MethodKind::kLatentCem) {
     throw Error(fmt::format("dagger needs a latent CEM planner with a classifier (slgp, cem_safety, cem, rce), not {}",
                             o.method));

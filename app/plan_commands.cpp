@@ -19,7 +19,6 @@
 #include "resource_budget.h"
 #include "run_folder.h"
 #include "slgp/engine/calibration/statistics.h"
-#include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/language/route_episodes.h"
 #include "slgp/engine/planner/cem_planner.h"
@@ -139,7 +138,7 @@ struct EvaluateOptions {
   ModelOptions models;
   std::string methods = "random,cem,rce,cem_safety,slgp,mpc_oracle";
   std::vector<std::string> settings;
-  int episodes = 10, threads = 0, max_steps = colordoor::kMaxEpisodeSteps;
+  int episodes = 10, threads = 0, max_steps = 0;  // max_steps 0: the map's
   uint64_t seed = 42;
   std::string out;
   bool json = false, paths = false;
@@ -151,13 +150,13 @@ void run_evaluate(const EvaluateOptions& o) {
   const std::vector<std::string> methods = split_list(o.methods, "--methods");
   if (methods.empty()) throw Error("--methods is empty");
   if (o.episodes < 1) throw Error(fmt::format("--episodes must be at least 1 (got {})", o.episodes));
-  if (o.max_steps < 1) throw Error(fmt::format("--max-steps must be at least 1 (got {})", o.max_steps));
   if (o.per_route == 0 || o.per_route < -1) throw Error(fmt::format("--per-route must be at least 1 (got {})", o.per_route));
   const int threads = resolve_threads(o.threads);
+  const int max_steps = step_limit(o.max_steps, o.models.maze());
   {
     // Per episode and method: its spec, its result and their JSON (~4 KiB), and with --paths the path twice.
     const double episodes = o.per_route > 0 ? 27.0 * o.per_route : static_cast<double>(o.episodes);
-    const double per_episode = 4096.0 + (o.paths ? 160.0 * o.max_steps : 0.0);
+    const double per_episode = 4096.0 + (o.paths ? 160.0 * max_steps : 0.0);
     check_memory(fmt::format("{} episodes of {} methods{}", episodes, methods.size(), o.paths ? " with --paths" : ""),
                  episodes * static_cast<double>(methods.size()) * per_episode);
   }
@@ -211,7 +210,7 @@ void run_evaluate(const EvaluateOptions& o) {
     ProgressBar bar(p->name(), "episodes");
     const auto& method_specs =
         o.per_route > 0 ? language::specs_for_method(route_episodes, planner::method_uses_language(p->name())) : specs;
-    const auto results = planner::evaluate_episodes(*p, method_specs, o.seed, threads, o.max_steps, bar.callback(),
+    const auto results = planner::evaluate_episodes(*p, method_specs, o.seed, threads, max_steps, bar.callback(),
                                                     &interrupt_token());
     bar.finish();
     summaries.push_back(planner::summarize(p->name(), results));

@@ -10,6 +10,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "planner_test_util.h"
 #include "slgp/engine/error.h"
@@ -271,6 +272,17 @@ TEST(MultiWallPlanning, AThreeWallRouteIsWalkedEndToEnd) {
 
 // ---------------------------------------------------------------- commands
 
+TEST(MultiWallCommands, TheStepLimitIsTheMapsUnlessGiven) {
+  // random never reaches the goal: its episodes run to the limit.
+  const auto r = test::run_slgp("evaluate --methods random --episodes 1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  EXPECT_EQ(j["methods"][0]["steps"]["mean"].get<double>(), maze::bundled_colordoor().physics().max_steps);
+  const auto limited = test::run_slgp("evaluate --methods random --episodes 1 --max-steps 7 --json");
+  ASSERT_EQ(limited.exit_code, 0) << limited.output;
+  EXPECT_EQ(nlohmann::json::parse(limited.output.substr(limited.output.find('{')))["methods"][0]["steps"]["mean"], 7.0);
+}
+
 TEST(MultiWallCommands, ModelsAndAlignersAreRefusedOnAnotherMap) {
   const std::string three = render::find_asset("maps/three-walls.map").string();
   const test::TempDir dir;
@@ -281,6 +293,7 @@ TEST(MultiWallCommands, ModelsAndAlignersAreRefusedOnAnotherMap) {
       {"match --map '" + three + "' 'green then blue then red'", 1, "trained on the map 'colordoor'"},
       {"explore --measure --repetitions 1 --map '" + three + "'", 1, "trained on the map 'colordoor'"},
       {"match --map /nonexistent.map 'green then blue'", 1, "cannot read the map"},
+      {"evaluate --max-steps 0 --episodes 1", 1, "--max-steps: Value 0 not in range 1 to 1000000"},
       {"train-lang --map /nonexistent.map --out '" + dir.file("lang") + "'", 1, "cannot read the map"},
       {"reproduce --quick --map /nonexistent.map --out '" + dir.file("r") + "'", 1, "cannot read the map"},
   });

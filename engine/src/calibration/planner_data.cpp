@@ -56,7 +56,8 @@ PlannerSteps collect_planner_steps(const planner::Planner& prototype, const plan
                                    const CollectionConfig& config, const ProgressFn& progress,
                                    const CancelToken* cancel) {
   if (config.samples < 1) throw Error(fmt::format("calibration samples must be positive (got {})", config.samples));
-  if (config.max_steps < 1) throw Error(fmt::format("max steps must be positive (got {})", config.max_steps));
+  if (config.max_steps < 0) throw Error(fmt::format("max steps must be positive (got {})", config.max_steps));
+  const int max_steps = config.max_steps > 0 ? config.max_steps : prototype.maze().physics().max_steps;
   const auto start_time = std::chrono::steady_clock::now();
   const int latent = models.world_model.latent();
   // Every episode executes at least one step, so `samples` episodes always suffice.
@@ -118,7 +119,7 @@ PlannerSteps collect_planner_steps(const planner::Planner& prototype, const plan
       return true;
     };
     const planner::EpisodeResult result =
-        planner::run_episode(*planner, specs[e], rng, config.max_steps, on_step, cancel);
+        planner::run_episode(*planner, specs[e], rng, max_steps, on_step, cancel);
     buffer.success = result.success;
     buffer.done = true;
     completed_steps += result.steps;

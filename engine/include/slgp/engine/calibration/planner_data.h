@@ -16,13 +16,12 @@
 #include "slgp/engine/planner/episode.h"
 #include "slgp/engine/planner/planning_models.h"
 #include "slgp/engine/progress.h"
-#include "slgp/engine/colordoor.h"
 
 namespace slgp::calibration {
 
 struct CollectionConfig {
   int64_t samples = 40'000;     // executed steps to collect (whole episodes: at least this many)
-  int max_steps = colordoor::kMaxEpisodeSteps;          // step limit per episode
+  int max_steps = 0;            // step limit per episode; 0: the planner's map's
   uint64_t seed = 0;            // starts, goals and planner noise
   int threads = 1;              // worker threads; the data do not depend on it
   bool open_loop_check = true;  // execute every plan open loop to check it as a whole trajectory
