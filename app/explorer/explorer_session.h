@@ -73,8 +73,8 @@ struct EpisodeRecord {
 // One executed MPC step of the current episode (the steps panel, `show steps`).
 struct StepRecord {
   int step = 0;                 // 1-based, within the episode
-  colordoor::State state;       // after the step
-  colordoor::Action action;     // decoded first action of the plan
+  maze::State state;       // after the step
+  maze::Action action;     // decoded first action of the plan
   double safe_mass = 0;         // safe mass of the plan's last CEM iteration
   float plan_safety = 1;        // min_t c(ŝ_t, z_t) of the executed plan
   bool fell_back = false;       // no sample passed τ: the planner's fallback chose the plan
@@ -129,11 +129,11 @@ class ExplorerSession {
   // The planner's parameters, read-only (Planner::params() has no const overload).
   const planner::ParamTable& params() const { return const_cast<planner::Planner&>(*planner_).params(); }
   const std::string& method() const { return method_; }
-  const colordoor::State& state() const { return state_; }
-  const colordoor::State& start() const { return start_; }
+  const maze::State& state() const { return state_; }
+  const maze::State& start() const { return start_; }
   float goal_x() const { return goal_x_; }
   float goal_y() const { return goal_y_; }
-  const std::vector<colordoor::State>& executed_path() const { return path_; }
+  const std::vector<maze::State>& executed_path() const { return path_; }
   int steps_executed() const { return static_cast<int>(path_.size()) - 1; }
   bool reached_goal() const;
   const std::string& instruction() const { return instruction_; }
@@ -208,10 +208,10 @@ class ExplorerSession {
   uint64_t seed_ = 0;
 
   const maze::Maze* maze_ = &maze::bundled_colordoor();
-  colordoor::State start_{9.5f, 3.0f, 0.0f, 0.0f};
-  colordoor::State state_ = start_;
+  maze::State start_;  // the start region's centre of the models' map (constructor)
+  maze::State state_ = start_;
   float goal_x_ = 9.5f, goal_y_ = 15.5f;
-  std::vector<colordoor::State> path_;
+  std::vector<maze::State> path_;
   maze::RouteTracker tracker_{maze::bundled_colordoor()};  // on models_.maze once loaded
   bool episode_recorded_ = false;
   std::vector<EpisodeRecord> episodes_;
