@@ -17,6 +17,7 @@ packages=(
   libeigen3-dev libfmt-dev libcli11-dev nlohmann-json3-dev libxxhash-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 libncurses-dev tmux libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libstb-dev zlib1g-dev
+  libgif-dev
 )
 
 missing=()
