@@ -51,7 +51,8 @@ class GifWriter {
   // Throws slgp::Error when the frame's size differs, after finish(), or when writing fails.
   void add_frame(const Image& frame);
   // Writes the trailer and renames the temporary to the path; throws slgp::Error naming the path on
-  // an I/O failure (the temporary is then removed by the destructor).
+  // an I/O failure (the temporary is then removed by the destructor), when no frame was added, or
+  // when called twice.
   void finish();
 
   int frames() const;
