@@ -27,6 +27,11 @@ set(CURSES_NEED_NCURSES TRUE)
 find_package(Curses REQUIRED)
 add_library(slgp_explorer STATIC
   explorer/explorer_session.cpp
+  explorer/explorer_figures.cpp
+  explorer/episode_animation.cpp
+  explorer/comparison.cpp
+  explorer/session_file.cpp
+  explorer/screen_picture.cpp
   explorer/screen.cpp
   explorer/line_editor.cpp
   explorer/script_mode.cpp

@@ -16,7 +16,9 @@
 #include "commands.h"
 #include "explorer/explorer_session.h"
 #include "explorer/screen.h"
+#include "explorer/screen_picture.h"
 #include "explorer/script_mode.h"
+#include "slgp/render/gl_renderer.h"
 #include "explorer/tui.h"
 #include "lang_options.h"
 #include "model_options.h"
@@ -28,7 +30,7 @@ namespace {
 struct ExploreOptions {
   ModelOptions models;
   LanguageOptions language;
-  std::string method = "slgp_lang", script, measure_size = "120x40";
+  std::string method = "slgp_lang", script, session, measure_size = "120x40", screenshot, screenshot_size = "120x40";
   uint64_t seed = 0;
   bool measure = false, ascii = false, no_color = false;
   int measure_repetitions = 200;
@@ -57,15 +59,21 @@ explorer::ExplorerConfig explorer_config(const ExploreOptions& o) {
   return c;
 }
 
-void run_measure(explorer::ExplorerSession& session, const ExploreOptions& o) {
+// "WIDTHxHEIGHT" of a screen, from the smallest the layout fits to the given maximum.
+std::pair<int, int> screen_size(const std::string& text, const char* flag, int max_width, int max_height) {
   int width = 0, height = 0;
   char x = 0;
-  std::istringstream in(o.measure_size);
-  if (!(in >> width >> x >> height) || x != 'x' || width < explorer::kMinScreenWidth ||
-      height < explorer::kMinScreenHeight || width > 1000 || height > 1000) {
-    throw Error(fmt::format("--measure-size must be WIDTHxHEIGHT, at least {}x{} (got '{}')",
-                            explorer::kMinScreenWidth, explorer::kMinScreenHeight, o.measure_size));
+  std::istringstream in(text);
+  if (!(in >> width >> x >> height) || x != 'x' || !in.eof() || width < explorer::kMinScreenWidth ||
+      height < explorer::kMinScreenHeight || width > max_width || height > max_height) {
+    throw Error(fmt::format("{} must be WIDTHxHEIGHT, from {}x{} to {}x{} (got '{}')", flag, explorer::kMinScreenWidth,
+                            explorer::kMinScreenHeight, max_width, max_height, text));
   }
+  return {width, height};
+}
+
+void run_measure(explorer::ExplorerSession& session, const ExploreOptions& o) {
+  const auto [width, height] = screen_size(o.measure_size, "--measure-size", 1000, 1000);
   if (o.measure_repetitions < 1) throw Error("--repetitions must be positive");
   const explorer::LatencyReport r = explorer::measure_latency(session, o.measure_repetitions, width, height);
   fmt::print("keypress -> screen for `step` ({} method, {} repetitions, {}x{} screen{}):\n", session.method(),
@@ -73,6 +81,16 @@ void run_measure(explorer::ExplorerSession& session, const ExploreOptions& o) {
   fmt::print("  total    median {:.2f} ms, p95 {:.2f} ms, max {:.2f} ms\n", r.median_ms, r.p95_ms, r.max_ms);
   fmt::print("  parts    step {:.2f} ms, compose {:.2f} ms, draw {:.2f} ms (medians)\n", r.step_median_ms,
              r.compose_median_ms, r.draw_median_ms);
+}
+
+// The screen after the script, as the TUI would draw it at `size`, rendered to a PNG.
+void write_screenshot(const explorer::ExplorerSession& session, const ExploreOptions& o) {
+  const auto [width, height] = screen_size(o.screenshot_size, "--screenshot-size", 400, 200);
+  const explorer::CellGrid grid = explorer::compose_screen(session, {}, {width, height, true});
+  render::Renderer renderer;
+  const render::Scene scene = explorer::screen_scene(grid);
+  renderer.render_png(scene, o.screenshot);
+  fmt::print("wrote {} ({}x{} pixels: the {}x{} screen)\n", o.screenshot, scene.width(), scene.height(), width, height);
 }
 
 void run_explore(const ExploreOptions& o) {
@@ -86,11 +104,30 @@ void run_explore(const ExploreOptions& o) {
     file.open(o.script);
     if (!file) throw Error(fmt::format("cannot read the script {}", o.script));
   }
+  if (!o.screenshot.empty() && (o.script.empty() || o.measure)) {
+    throw Error("--screenshot draws the screen after a script: give --script FILE too");
+  }
+  if (!o.screenshot.empty() && (o.screenshot.size() < 5 || o.screenshot.substr(o.screenshot.size() - 4) != ".png")) {
+    throw Error(fmt::format("--screenshot writes a PNG: '{}' should end in .png", o.screenshot));
+  }
+  if (!o.session.empty() && !std::filesystem::is_regular_file(o.session)) {
+    throw Error(fmt::format("--session {}: no such file (a session file is written by the explorer's `save FILE`)",
+                            o.session));
+  }
   explorer::ExplorerSession session(explorer_config(o));
+  if (!o.session.empty()) {
+    const explorer::CommandResult loaded = session.load_session(o.session);
+    if (!loaded.ok) {
+      std::string reason = loaded.lines.empty() ? "cannot load it" : loaded.lines.back().text;
+      if (reason.rfind("error: ", 0) == 0) reason = reason.substr(7);
+      throw Error(reason);
+    }
+  }
   if (o.measure) return run_measure(session, o);
   int status = 0;
   if (!o.script.empty()) {
     status = explorer::run_script(session, file, std::cout);
+    if (!o.screenshot.empty()) write_screenshot(session, o);
   } else if (!interactive_terminal) {
     status = explorer::run_script(session, std::cin, std::cout);
   } else {
@@ -109,9 +146,13 @@ void register_explore_command(CLI::App& app) {
   o->language.add_to(cmd);
   cmd->add_option("--script", o->script, "Run the commands in FILE without a terminal and print a transcript");
   cmd->add_option("--method", o->method, "Planner to start with")->capture_default_str();
+  cmd->add_option("--session", o->session, "Start from a session saved with `save FILE` (method, parameters, "
+                                           "instruction, start, goal, seed, steps)");
   cmd->add_option("--seed", o->seed, "Planner seed")->capture_default_str();
   cmd->add_flag("--ascii", o->ascii, "No Unicode box drawing, bars or sparklines");
   cmd->add_flag("--no-color", o->no_color, "No colours (also $NO_COLOR)");
+  cmd->add_option("--screenshot", o->screenshot, "After --script, draw the screen as the TUI shows it into FILE.png");
+  cmd->add_option("--screenshot-size", o->screenshot_size, "Screen size for --screenshot")->capture_default_str();
   cmd->add_flag("--measure", o->measure, "Time keypress -> screen for a CEM step and exit");
   cmd->add_option("--measure-size", o->measure_size, "Screen size for --measure")->capture_default_str();
   cmd->add_option("--repetitions", o->measure_repetitions, "Steps timed by --measure")->capture_default_str();

@@ -1,7 +1,9 @@
 // `slgp plan` (one planning call, iteration by iteration), `slgp evaluate`
 // (MPC episodes per method: the Table 2 metrics) and `slgp safemass` (safe
 // mass per iteration with and without the mixture: the Figure 3 data).
+#include <filesystem>
 #include <functional>
+#include <optional>
 #include <memory>
 #include <numeric>
 #include <sstream>
@@ -11,6 +13,8 @@
 #include <fmt/ranges.h>
 
 #include "command_flags.h"
+#include "explorer/episode_animation.h"
+#include "slgp/render/gl_renderer.h"
 #include "cli_common.h"
 #include "command_runs.h"
 #include "commands.h"
@@ -144,7 +148,70 @@ struct EvaluateOptions {
   bool json = false, paths = false;
   int per_route = -1;          // language: route-specific episodes per route (-1: not given, random goals)
   LanguageOptions language;
+  std::string animate, animate_episodes = "0", animate_size = "640x480";  // --animate DIR: GIFs of chosen episodes
+  int animate_fps = 10;
 };
+
+// --animate: which episodes, at what size; checked before any episode runs.
+struct AnimateRequest {
+  std::vector<int> episodes;
+  explorer::AnimationOptions options;
+};
+
+std::optional<AnimateRequest> animate_request(const EvaluateOptions& o, int episode_count) {
+  if (o.animate.empty()) return std::nullopt;
+  AnimateRequest request;
+  for (const std::string& item : split_list(o.animate_episodes, "--animate-episodes")) {
+    size_t used = 0;
+    int index = -1;
+    try {
+      index = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || index < 0 || index >= episode_count) {
+      throw Error(fmt::format("--animate-episodes: '{}' is not an episode index 0..{}", item, episode_count - 1));
+    }
+    request.episodes.push_back(index);
+  }
+  request.options.fps = o.animate_fps;
+  explorer::parse_animation_size(o.animate_size, request.options);
+  if (std::filesystem::exists(o.animate) && !std::filesystem::is_directory(o.animate)) {
+    throw Error(fmt::format("--animate {} is a file; give a folder for the GIFs", o.animate));
+  }
+  if (const auto reason = render::renderer_unavailable_reason()) {
+    throw Error(fmt::format("--animate needs the EGL renderer: {}", *reason));
+  }
+  return request;
+}
+
+// Films each chosen episode of one method again (the same episode: same clone
+// seed and stream) and writes DIR/METHOD-episode-I.gif.
+void write_animations(const AnimateRequest& request, const std::string& dir, const planner::Planner& prototype,
+                      const std::vector<planner::EpisodeSpec>& specs, const std::vector<planner::EpisodeResult>& results,
+                      uint64_t seed, int max_steps, render::Renderer& renderer, bool quiet) {
+  std::filesystem::create_directories(dir);
+  for (int index : request.episodes) {
+    planner::EpisodeResult again;
+    const auto& spec = specs[static_cast<size_t>(index)];
+    const std::string title = fmt::format("{}, episode {} (seed {})", prototype.name(), index, seed);
+    const explorer::EpisodeFilm film =
+        explorer::film_episode(prototype, spec, seed, index, max_steps, title, &again, &interrupt_token());
+    if (again.steps != results[static_cast<size_t>(index)].steps || again.success != results[static_cast<size_t>(index)].success) {
+      fmt::print(stderr, "warning: the filmed episode {} of {} differs from the evaluated one ({} vs {} steps)\n",
+                 index, prototype.name(), again.steps, results[static_cast<size_t>(index)].steps);
+    }
+    const std::string path = fmt::format("{}/{}-episode-{}.gif", dir, prototype.name(), index);
+    ProgressBar bar(fmt::format("{} #{}", prototype.name(), index), "frames");
+    const explorer::AnimationResult r =
+        explorer::write_animation(renderer, film, path, request.options, bar.callback(), &interrupt_token());
+    bar.finish();
+    if (!quiet) {
+      fmt::print("wrote {} ({} frames, {:.1f} kB, {:.1f} s)\n", path, r.frames, static_cast<double>(r.bytes) / 1024,
+                 r.seconds);
+    }
+  }
+}
 
 void run_evaluate(const EvaluateOptions& o) {
   const std::vector<std::string> methods = split_list(o.methods, "--methods");
@@ -205,6 +272,9 @@ void run_evaluate(const EvaluateOptions& o) {
     report["instructions"] = json::array();
     for (const auto& e : route_episodes) report["instructions"].push_back(e.instruction);
   }
+  const std::optional<AnimateRequest> animate = animate_request(o, static_cast<int>(specs.size()));
+  std::unique_ptr<render::Renderer> renderer;
+  if (animate) renderer = std::make_unique<render::Renderer>();
   std::vector<planner::MethodSummary> summaries;
   for (auto& p : planners) {
     ProgressBar bar(p->name(), "episodes");
@@ -213,6 +283,7 @@ void run_evaluate(const EvaluateOptions& o) {
     const auto results = planner::evaluate_episodes(*p, method_specs, o.seed, threads, max_steps, bar.callback(),
                                                     &interrupt_token());
     bar.finish();
+    if (animate) write_animations(*animate, o.animate, *p, method_specs, results, o.seed, max_steps, *renderer, o.json);
     summaries.push_back(planner::summarize(p->name(), results));
     json method = json(planner::to_json(summaries.back()));
     method["params"] = json(p->params().to_json());
@@ -415,6 +486,11 @@ void register_plan_commands(CLI::App& app) {
     add_max_steps_flag(cmd, o->max_steps);
     cmd->add_option("--set", o->settings, "Parameter key=value for every method that has it (repeatable)");
     cmd->add_option("--out", o->out, "Write the JSON report here (default: RUN/eval/evaluate.json with --run)");
+    cmd->add_option("--animate", o->animate, "Write a GIF of chosen episodes of each method into DIR");
+    cmd->add_option("--animate-episodes", o->animate_episodes, "Comma-separated episode indices to animate")
+        ->capture_default_str();
+    cmd->add_option("--animate-fps", o->animate_fps, "Frames per second of the GIFs (1..50)")->capture_default_str();
+    cmd->add_option("--animate-size", o->animate_size, "GIF size WIDTHxHEIGHT")->capture_default_str();
     cmd->add_flag("--paths", o->paths, "Include every executed path in the JSON");
     cmd->add_flag("--json", o->json, "Machine-readable output");
     add_max_memory_option(cmd);

@@ -72,3 +72,7 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME CodeShape.NoFunctionLongerThan120Lines
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/function_lengths.py --max 120 app engine render data
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# Issue 19: sessions, compare, mouse, log scroll, animations, and the TUI doing them.
+slgp_add_test(explorer_features_test explorer_features_test.cpp)
+target_link_libraries(explorer_features_test PRIVATE slgp_explorer)
+add_dependencies(explorer_features_test slgp)

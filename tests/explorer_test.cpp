@@ -20,11 +20,14 @@
 #include "explorer/line_editor.h"
 #include "explorer/screen.h"
 #include "render_test_util.h"
+#include "slgp/engine/colordoor.h"
 #include "slgp/engine/maze.h"
 #include "slgp/render/assets.h"
 #include "slgp/render/ascii_map.h"
 #include "slgp/render/gl_renderer.h"
+#include "explorer_test_util.h"
 #include "test_util.h"
+#include "tmux_driver.h"
 
 namespace slgp::explorer {
 namespace {
@@ -32,18 +35,8 @@ namespace {
 using test::run_slgp;
 using test::TempDir;
 
-// Small planner sizes so that episodes take a fraction of a second.
-constexpr const char* kFastSettings[] = {"set samples 60", "set elites 6", "set iterations 3", "set horizon 20"};
-constexpr auto kScreenTimeout = std::chrono::seconds(20);
-
-ExplorerConfig bundled_config() {
-  ExplorerConfig c;
-  c.wm_dir = render::find_asset("models/wm/world_model.ckpt").parent_path().string();
-  c.clf_dir = render::find_asset("models/clf/safety_classifier.ckpt").parent_path().string();
-  c.calib_dir = render::find_asset("models/calib/threshold.json").parent_path().string();
-  c.aligner_path = render::find_asset("models/lang/aligner.ckpt").string();
-  return c;
-}
+using test_support::bundled_config;
+using test_support::kFastSettings;
 
 bool mentions(const CommandResult& r, const std::string& text) {
   for (const auto& l : r.lines) {
@@ -595,53 +588,7 @@ TEST(ExplorerScriptTest, BundledModelsInAnotherFormatSayHowToRetrain) {
 
 // ---- The real TUI in a terminal (tmux) ------------------------------------------
 
-// A tmux server of its own (its own socket), killed at the end.
-class Tmux {
- public:
-  Tmux() : socket_(fmt::format("slgp-explorer-test-{}", ::getpid())) {}
-  ~Tmux() { run("kill-server"); }
-  static bool available() { return std::system("command -v tmux > /dev/null 2>&1") == 0; }
-
-  int run(const std::string& args, std::string* output = nullptr) const {
-    const std::string command = fmt::format("tmux -L '{}' {} 2>&1", socket_, args);
-    FILE* pipe = ::popen(command.c_str(), "r");
-    if (!pipe) return -1;
-    std::string text;
-    char buffer[4096];
-    size_t n;
-    while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) text.append(buffer, n);
-    const int status = ::pclose(pipe);
-    if (output) *output = text;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::string screen() const {
-    std::string text;
-    run("capture-pane -p -t explorer", &text);
-    return text;
-  }
-  // Polls the screen until it shows `text` (true) or the timeout passes (false).
-  bool wait_for(const std::string& text) const {
-    const auto deadline = std::chrono::steady_clock::now() + kScreenTimeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (screen().find(text) != std::string::npos) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return false;
-  }
-  bool wait_for_exit() const {
-    const auto deadline = std::chrono::steady_clock::now() + kScreenTimeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (run("has-session -t explorer") != 0) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return false;
-  }
-  void type(const std::string& text) const { run(fmt::format("send-keys -t explorer -l '{}'", text)); }
-  void key(const std::string& name) const { run(fmt::format("send-keys -t explorer {}", name)); }
-
- private:
-  std::string socket_;
-};
+using test::Tmux;
 
 TEST(ExplorerTuiTest, TypesAnInstructionStepsAndHandlesResize) {
   if (!Tmux::available()) GTEST_SKIP() << "tmux is not installed (setup.sh installs it)";

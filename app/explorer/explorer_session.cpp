@@ -8,15 +8,18 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <thread>
+#include <chrono>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "explorer/explorer_figures.h"
 #include "explorer/screen.h"
+#include "explorer/session_file.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/planner/episode.h"
 #include "slgp/engine/text.h"
-#include "slgp/render/figures.h"
 #include "slgp/render/gl_renderer.h"
 
 namespace slgp::explorer {
@@ -24,6 +27,7 @@ namespace {
 
 constexpr size_t kMaxLogLines = 1000;
 constexpr int kMaxStepsPerCommand = 1000;
+constexpr int kComparePollMilliseconds = 20;  // how often play_step looks at a running `compare`
 
 
 std::string lower(std::string s) {
@@ -107,12 +111,8 @@ std::array<float, 2> parse_point(const std::vector<std::string>& args, const std
   return {values[0], values[1]};
 }
 
-std::string param_or_dash(const planner::ParamTable& table, const char* name) {
-  return table.find(name) ? table.get(name) : std::string("-");
-}
-
-bool ends_with_png(const std::string& path) {
-  return path.size() > 4 && lower(path.substr(path.size() - 4)) == ".png";
+bool ends_with(const std::string& path, const std::string& suffix) {
+  return path.size() > suffix.size() && lower(path.substr(path.size() - suffix.size())) == suffix;
 }
 
 }  // namespace
@@ -124,8 +124,6 @@ std::vector<std::string> command_names() {
   for (const auto& c : command_table()) names.emplace_back(c.name);
   return names;
 }
-
-std::vector<std::string> export_kinds() { return {"maze", "rollouts", "confusion", "safemass"}; }
 
 ExplorerSession::ExplorerSession(const ExplorerConfig& config) : config_(config), rng_(config.seed), seed_(config.seed) {
   try {
@@ -250,6 +248,7 @@ void ExplorerSession::begin_planning() {
   planning_open_ = true;
   plan_complete_ = false;
   safe_mass_history_.clear();
+  cost_history_.clear();
 }
 
 const planner::IterationReport& ExplorerSession::iterate_once() {
@@ -257,6 +256,7 @@ const planner::IterationReport& ExplorerSession::iterate_once() {
   const planner::IterationReport& r = planner_->iterate(rng_);
   has_report_ = true;
   safe_mass_history_.push_back(r.safe_mass);
+  cost_history_.push_back(r.elite_mean_cost);
   plan_complete_ = planner_->iterations_done() >= planner_->iterations_per_plan();
   return r;
 }
@@ -277,6 +277,7 @@ void ExplorerSession::execute_one_step() {
   if (const planner::Plan* best = best_plan()) record.plan_safety = best->min_safety;
   record.safe = r.safe;
   record.collision = r.collision;
+  record.picture = std::make_shared<const FramePicture>(picture_of(planner_->last_report(), best_plan()));
   steps_.push_back(record);
   tracker_.observe(state_, r.next);
   state_ = r.next;
@@ -332,7 +333,7 @@ CommandResult ExplorerSession::execute(const std::string& raw_line, bool interac
   push_log(result.lines.back());
   result.changed |= kChangedLog;
   try {
-    if (playing_) stop_play();
+    if (playing()) stop_play();
     const std::vector<std::string> words = split_words(line);
     const std::string name = words.empty() ? "" : lower(words[0]);
     const auto names = command_names();
@@ -376,6 +377,7 @@ void ExplorerSession::run_command(const std::string& name, const std::vector<std
 void ExplorerSession::cmd_clear(CommandResult& result) {
   instruction_.clear();
   match_.reset();
+  comparison_.reset();
   invalidate_plan();
   result.changed |= kChangedInstruction;
   add(result, LogKind::kResult, "instruction cleared: the planner steers to the goal only");
@@ -426,8 +428,17 @@ const std::vector<ExplorerCommand>& ExplorerSession::commands() {
        "print the planner's parameters, the methods, the state or the episode's executed steps (the last N)",
        [](const S&) { return std::vector<std::string>{"params", "methods", "state", "steps"}; },
        [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_show(a, r); }},
-      {"export", "export maze|rollouts|confusion|safemass FILE.png", "write a figure through the renderer",
+      {"export", "export KIND FILE [fps N] [size WxH]",
+       "write a figure (maze, rollouts, confusion, safemass, compare: PNG) or the episode (animation: GIF)",
        [](const S&) { return export_kinds(); }, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_export(a, r); }},
+      {"compare", "compare METHOD [METHOD...]",
+       "run the methods on the same episode (start, goal, instruction, seed) and tabulate them",
+       [](const S&) { return planner::method_names(); },
+       [](S& s, const CommandArgs& a, bool interactive, R& r) { s.cmd_compare(a, interactive, r); }},
+      {"save", "save FILE.json", "save the session (method, parameters, instruction, start, goal, seed, steps)",
+       nullptr, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_save(a, r); }},
+      {"load", "load FILE.json", "load a saved session (refused with the reason when it is damaged or from elsewhere)",
+       nullptr, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_load(a, r); }},
       {"map", "map", "print the maze with the samples, the plan and the path as text", nullptr,
        [](S& s, const CommandArgs& a, bool, R& r) {
          require_no_args("map", a);
@@ -447,6 +458,7 @@ void ExplorerSession::set_instruction(const std::string& text, CommandResult& re
   if (!aligner_) throw Error(aligner_error_);
   match_ = aligner_->match(text);
   instruction_ = match_->instruction;
+  comparison_.reset();
   invalidate_plan();
   result.changed |= kChangedInstruction | kChangedMap;
   const language::Match& m = *match_;
@@ -538,7 +550,7 @@ void ExplorerSession::cmd_play(bool interactive, int max_steps, CommandResult& r
       fmt::format("playing {} from step {}{}", method_, steps_executed(),
                   interactive ? " (any key stops)" : ""));
   if (interactive) {
-    playing_ = true;
+    job_ = Job::kPlay;
     result.start_play = true;
     return;
   }
@@ -551,16 +563,26 @@ void ExplorerSession::cmd_play(bool interactive, int max_steps, CommandResult& r
 }
 
 bool ExplorerSession::play_step() {
-  if (!playing_) return false;
+  if (job_ == Job::kCompare) {
+    if (!compare_runner_.finished()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(kComparePollMilliseconds));
+      return true;
+    }
+    job_ = Job::kNone;
+    CommandResult r;
+    finish_compare(r);
+    return false;
+  }
+  if (job_ != Job::kPlay) return false;
   try {
     execute_one_step();
   } catch (const std::exception& e) {
-    playing_ = false;
+    job_ = Job::kNone;
     push_log({LogKind::kError, fmt::format("error: {}", e.what())});
     return false;
   }
   if (reached_goal() || steps_executed() >= playing_limit_) {
-    playing_ = false;
+    job_ = Job::kNone;
     CommandResult r;
     add(r, LogKind::kResult,
         fmt::format("played {} steps: at ({:.2f}, {:.2f}), {:.2f} from the goal", steps_executed() - play_started_at_,
@@ -572,8 +594,15 @@ bool ExplorerSession::play_step() {
 }
 
 void ExplorerSession::stop_play() {
-  if (!playing_) return;
-  playing_ = false;
+  if (job_ == Job::kCompare) {
+    job_ = Job::kNone;
+    compare_runner_.cancel();
+    push_log({LogKind::kInfo, fmt::format("compare stopped ({} of {} episodes had finished)",
+                                          compare_runner_.episodes_done(), compare_runner_.episodes_total())});
+    return;
+  }
+  if (job_ != Job::kPlay) return;
+  job_ = Job::kNone;
   push_log({LogKind::kInfo, fmt::format("play stopped after {} steps, at step {}", steps_executed() - play_started_at_,
                                         steps_executed())});
 }
@@ -593,6 +622,13 @@ void ExplorerSession::cmd_reset(const std::vector<std::string>& args, CommandRes
     }
     seed_ = value;
   }
+  restart_episode();
+  add(result, LogKind::kResult,
+      fmt::format("reset: agent at the start ({:.2f}, {:.2f}), seed {}", start_.x, start_.y, seed_));
+  result.changed |= kChangedEverything;
+}
+
+void ExplorerSession::restart_episode() {
   if (steps_executed() > 0 && !episode_recorded_) record_episode();
   rng_.reseed(seed_);
   state_ = start_;
@@ -604,15 +640,14 @@ void ExplorerSession::cmd_reset(const std::vector<std::string>& args, CommandRes
   invalidate_plan();
   has_report_ = false;
   safe_mass_history_.clear();
-  playing_ = false;
-  add(result, LogKind::kResult,
-      fmt::format("reset: agent at the start ({:.2f}, {:.2f}), seed {}", start_.x, start_.y, seed_));
-  result.changed |= kChangedEverything;
+  cost_history_.clear();
+  job_ = Job::kNone;
 }
 
 void ExplorerSession::cmd_position(const std::string& which, const std::vector<std::string>& args,
                                    CommandResult& result) {
   const auto p = parse_point(args, which, models_.maze);
+  comparison_.reset();
   if (which == "start") {
     start_ = {p[0], p[1], 0.0f, 0.0f};
     cmd_reset({}, result);
@@ -620,6 +655,7 @@ void ExplorerSession::cmd_position(const std::string& which, const std::vector<s
   }
   goal_x_ = p[0];
   goal_y_ = p[1];
+  comparison_.reset();
   planner_->reset_episode();
   invalidate_plan();
   add(result, LogKind::kResult, fmt::format("goal at ({:.2f}, {:.2f})", goal_x_, goal_y_));
@@ -642,6 +678,7 @@ void ExplorerSession::cmd_method(const std::vector<std::string>& args, CommandRe
   invalidate_plan();
   has_report_ = false;
   safe_mass_history_.clear();
+  cost_history_.clear();
   add(result, LogKind::kResult, fmt::format("method {}: {}", method_, planner::method_description(method_)));
   if (match_ && match_->accepted && !planner::method_uses_language(method_)) {
     add(result, LogKind::kInfo, fmt::format("note: {} ignores the instruction; slgp_lang follows it", method_));
@@ -675,6 +712,7 @@ void ExplorerSession::cmd_set(const std::vector<std::string>& args, CommandResul
   invalidate_plan();
   has_report_ = false;
   safe_mass_history_.clear();
+  cost_history_.clear();
   add(result, LogKind::kResult, fmt::format("{} = {} (was {})", args[0], table.get(args[0]), previous));
   result.changed |= kChangedCem | kChangedMap;
 }
@@ -722,107 +760,210 @@ void ExplorerSession::cmd_status(CommandResult& result) {
 
 void ExplorerSession::cmd_export(const std::vector<std::string>& args, CommandResult& result) {
   const auto kinds = export_kinds();
-  if (args.size() != 2 || std::find(kinds.begin(), kinds.end(), lower(args[0])) == kinds.end()) {
-    throw Error(fmt::format("usage: export {} FILE.png", fmt::join(kinds, "|")));
+  if (args.size() < 2 || std::find(kinds.begin(), kinds.end(), lower(args[0])) == kinds.end()) {
+    throw Error(fmt::format("usage: export maze|rollouts|confusion|safemass|compare FILE.png, or export animation "
+                            "FILE.gif [fps N] [size WxH]"));
   }
   const std::string kind = lower(args[0]);
   const std::string& path = args[1];
-  if (!ends_with_png(path)) throw Error(fmt::format("export writes PNG files: '{}' should end in .png", path));
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
   if (!parent.empty() && !std::filesystem::is_directory(parent)) {
     throw Error(fmt::format("cannot write {}: the folder {} does not exist", path, parent.string()));
   }
-  render::Scene scene = [&] {
-    auto to_points = [](const std::vector<maze::State>& states) {
-      std::vector<render::Point> points;
-      for (const auto& s : states) points.push_back({s.x, s.y});
-      return points;
-    };
-    if (kind == "maze" || kind == "rollouts") {
-      render::MazeFigureData data;
-      data.title = instruction_.empty() ? method_ : fmt::format("{}: \"{}\"", method_, instruction_);
-      data.executed_path = to_points(path_);
-      data.start = render::Point{start_.x, start_.y};
-      data.goal = render::Point{goal_x_, goal_y_};
-      data.agent = render::Point{state_.x, state_.y};
-      data.show_regions = true;
-      data.maze = maze_;
-      if (const planner::Plan* best = best_plan()) {
-        for (Eigen::Index t = 0; t < best->states.cols(); ++t) {
-          data.best_plan.push_back({best->states(0, t), best->states(1, t)});
-        }
-      }
-      if (kind == "rollouts") {
-        const planner::IterationReport* r = last_report();
-        if (!r) throw Error("no CEM iteration yet to draw: `step` first");
-        std::vector<bool> elite(static_cast<size_t>(r->samples), false);
-        for (int i : r->elite_indices) {
-          if (i >= 0 && i < r->samples) elite[static_cast<size_t>(i)] = true;
-        }
-        const Eigen::Index steps = r->rollouts.rows() / 4;
-        for (int i = 0; i < r->samples && i < r->rollouts.cols(); ++i) {
-          std::vector<render::Point> line;
-          for (Eigen::Index t = 0; t < steps; ++t) line.push_back({r->rollouts(4 * t, i), r->rollouts(4 * t + 1, i)});
-          (elite[static_cast<size_t>(i)] ? data.elites : data.samples).push_back(std::move(line));
-        }
-      }
-      return render::maze_figure(data);
-    }
-    if (kind == "confusion") {
-      render::ConfusionMatrixData data;
-      data.title = "route taken per instructed route (this session's episodes)";
-      const int routes = models_.maze.route_count();
-      data.counts.assign(static_cast<size_t>(routes), std::vector<int>(static_cast<size_t>(routes) + 1, 0));
-      int counted = 0;
-      for (const auto& e : episodes_) {
-        if (e.instructed_route < 0) continue;
-        ++counted;
-        ++data.counts[static_cast<size_t>(e.instructed_route)][static_cast<size_t>(e.route >= 0 ? e.route : routes)];
-      }
-      if (counted == 0) {
-        throw Error("no finished episode with a whole-route instruction yet: type one, `play`, then export again");
-      }
-      for (int r = 0; r < routes; ++r) {
-        const std::string label = models_.maze.route_short_label(r);
-        data.row_labels.push_back(label);
-        data.column_labels.push_back(label);
-      }
-      data.column_labels.push_back("none");
-      return render::confusion_matrix_figure(data);
-    }
-    // safemass
-    if (safe_mass_history_.empty()) throw Error("no CEM iteration yet: `step` or `plan` first");
-    render::LinePlotData data;
-    data.title = fmt::format("safe mass per CEM iteration ({}, N {}, tau {})", method_,
-                             param_or_dash(params(), "samples"), param_or_dash(params(), "tau"));
-    data.x_label = "iteration";
-    data.y_label = "safe mass";
-    render::LineSeries series;
-    series.name = method_;
-    series.markers = true;
-    for (size_t i = 0; i < safe_mass_history_.size(); ++i) {
-      series.x.push_back(static_cast<double>(i + 1));
-      series.y.push_back(safe_mass_history_[i]);
-    }
-    data.series.push_back(series);
-    data.y_range = render::Range{0.0, 1.0};
-    if (planner_->params().find("alpha")) {
-      const double alpha = std::stod(planner_->params().get("alpha"));
-      if (alpha > 0) {
-        // Iteration 1 samples the prior N(0, I): its safe mass estimates p_min.
-        data.reference_lines.push_back(
-            {alpha * safe_mass_history_.front(), true, fmt::format("alpha*p_min = {:.3f}", alpha * safe_mass_history_.front())});
-      }
-    }
-    return render::line_plot_figure(data);
-  }();
-  if (!renderer_) {
-    render::RendererOptions options;
-    options.platform = config_.egl_platform;
-    renderer_ = std::make_unique<render::Renderer>(options);
-  }
-  renderer_->render_png(scene, path);
+  if (!exporter_) exporter_ = std::make_unique<FigureExporter>(config_.egl_platform);
+  if (kind == "animation") return cmd_export_animation(args, result);
+  if (args.size() != 2) throw Error(fmt::format("usage: export {} FILE.png", kind));
+  if (!ends_with(path, ".png")) throw Error(fmt::format("export writes PNG files: '{}' should end in .png", path));
+  const render::Scene scene = session_figure(*this, kind);
+  exporter_->renderer().render_png(scene, path);
   add(result, LogKind::kResult, fmt::format("wrote {} ({}x{}, {})", path, scene.width(), scene.height(), kind));
+}
+
+void ExplorerSession::cmd_export_animation(const std::vector<std::string>& args, CommandResult& result) {
+  const std::string& path = args[1];
+  if (!ends_with(path, ".gif")) throw Error(fmt::format("export animation writes GIF files: '{}' should end in .gif", path));
+  AnimationOptions options;
+  for (size_t k = 2; k < args.size(); k += 2) {
+    const std::string key = lower(args[k]);
+    if (k + 1 >= args.size() || (key != "fps" && key != "size")) {
+      throw Error("usage: export animation FILE.gif [fps N] [size WxH] (e.g. `export animation run.gif fps 10 size 640x480`)");
+    }
+    if (key == "fps") options.fps = parse_int(args[k + 1], 1, 50, "fps");
+    else parse_animation_size(args[k + 1], options);
+  }
+  if (steps_executed() == 0) throw Error("no executed step to animate yet: `play` (or `exec`) first");
+  const EpisodeFilm film = session_film(*this);
+  const AnimationResult r = write_animation(exporter_->renderer(), film, path, options);
+  add(result, LogKind::kResult,
+      fmt::format("wrote {} ({} frames, {}x{}, {} fps, {:.1f} kB, {:.1f} s)", path, r.frames, options.width,
+                  options.height, options.fps, static_cast<double>(r.bytes) / 1024, r.seconds));
+  if (std::any_of(steps_.begin(), steps_.end(), [](const StepRecord& st) { return !st.picture; })) {
+    add(result, LogKind::kInfo, "steps of a loaded session have no samples to draw: their frames show the path only");
+  }
+}
+
+void ExplorerSession::cmd_compare(const std::vector<std::string>& args, bool interactive, CommandResult& result) {
+  if (args.empty() || static_cast<int>(args.size()) > kMaxComparedMethods) {
+    throw Error(fmt::format("usage: compare METHOD [METHOD...] (1 to {} of: {})", kMaxComparedMethods,
+                            fmt::join(planner::method_names(), ", ")));
+  }
+  Comparison setup;
+  setup.episode = {start_, goal_x_, goal_y_, std::nullopt, -1};
+  const bool instructed = match_ && match_->accepted && match_->lateral_targets;
+  if (instructed) setup.instruction = instruction_;
+  setup.seed = seed_;
+  std::vector<std::unique_ptr<planner::Planner>> prototypes;
+  std::vector<planner::EpisodeSpec> specs;
+  for (const std::string& name : args) {
+    for (const auto& run : setup.runs) {
+      if (run.method == name) throw Error(fmt::format("compare names {} twice", name));
+    }
+    // The current method keeps its parameters; the others are their presets.
+    auto prototype = name == method_ ? planner_->clone() : planner::make_planner(name, models_);
+    prototype->validate();
+    planner::EpisodeSpec spec = setup.episode;
+    if (instructed && planner::method_uses_language(name)) {
+      spec.lateral_targets = match_->lateral_targets;
+      if (!match_->one_door && !match_->routes.empty()) spec.instructed_route = match_->routes[0];
+    }
+    prototypes.push_back(std::move(prototype));
+    specs.push_back(spec);
+    setup.runs.push_back({name, {}});
+  }
+  add(result, LogKind::kInfo,
+      fmt::format("comparing {} on one episode: start ({:.2f}, {:.2f}), goal ({:.2f}, {:.2f}), {}, seed {}{}",
+                  fmt::join(args, ", "), start_.x, start_.y, goal_x_, goal_y_,
+                  instructed ? "\"" + instruction_ + "\"" : "no instruction", seed_,
+                  interactive ? " (any key stops)" : ""));
+  comparison_.reset();
+  compare_runner_.start(std::move(setup), std::move(prototypes), specs, /*threads=*/0, interactive);
+  if (interactive) {
+    job_ = Job::kCompare;
+    result.start_play = true;
+    return;
+  }
+  finish_compare(result);
+}
+
+void ExplorerSession::finish_compare(CommandResult& result) {
+  try {
+    comparison_ = compare_runner_.take();
+  } catch (const Cancelled&) {
+    add(result, LogKind::kInfo, "compare stopped before its episodes finished");
+    return;
+  } catch (const std::exception& e) {
+    add(result, LogKind::kError, fmt::format("error: compare failed: {}", e.what()));
+    return;
+  }
+  for (const std::string& line : comparison_table(*comparison_)) add(result, LogKind::kResult, line);
+  add(result, LogKind::kInfo, "the map shows each method's path by its number; `export compare FILE.png` draws them");
+  result.changed |= kChangedMap;
+}
+
+void ExplorerSession::cmd_save(const std::vector<std::string>& args, CommandResult& result) {
+  if (args.empty()) throw Error("usage: save FILE.json");
+  const std::string path = fmt::format("{}", fmt::join(args, " "));
+  SessionSnapshot snapshot;
+  snapshot.map_name = models_.maze.name();
+  snapshot.map_hash = models_.maze.hash();
+  snapshot.method = method_;
+  for (const std::string& key : planner_->params().names()) snapshot.params.emplace_back(key, planner_->params().get(key));
+  snapshot.instruction = instruction_;
+  snapshot.start = start_;
+  snapshot.goal_x = goal_x_;
+  snapshot.goal_y = goal_y_;
+  snapshot.seed = seed_;
+  for (const StepRecord& r : steps_) snapshot.steps.push_back({r.state, r.action, r.safe_mass, r.plan_safety, r.fell_back});
+  write_session_file(path, snapshot);
+  add(result, LogKind::kResult,
+      fmt::format("saved the session to {} ({}, {} parameters, {}, {} steps, seed {})", path, method_,
+                  snapshot.params.size(), instruction_.empty() ? "no instruction" : "\"" + instruction_ + "\"",
+                  snapshot.steps.size(), seed_));
+}
+
+void ExplorerSession::cmd_load(const std::vector<std::string>& args, CommandResult& result) {
+  if (args.empty()) throw Error("usage: load FILE.json");
+  const std::string path = fmt::format("{}", fmt::join(args, " "));
+  restore(read_session_file(path, models_.maze), result);
+  add(result, LogKind::kResult,
+      fmt::format("loaded {}: {}, seed {}, {} steps, at ({:.2f}, {:.2f})", path, method_, seed_, steps_executed(),
+                  state_.x, state_.y));
+  if (steps_executed() > 0) {
+    add(result, LogKind::kInfo, "planning goes on from the last saved state with a fresh warm start (the planner's "
+                                "internal state is not saved)");
+  }
+}
+
+CommandResult ExplorerSession::load_session(const std::string& path) {
+  CommandResult result;
+  try {
+    cmd_load({path}, result);
+  } catch (const Error& e) {
+    result.ok = false;
+    add(result, LogKind::kError, fmt::format("error: {}", e.what()));
+  }
+  return result;
+}
+
+void ExplorerSession::restore(const SessionSnapshot& snapshot, CommandResult& result) {
+  // Everything is checked before anything changes: a refused file leaves the session as it was.
+  auto next = planner::make_planner(snapshot.method, models_);
+  for (const auto& [key, value] : snapshot.params) {
+    if (!next->params().find(key)) {
+      throw Error(fmt::format("the session's method {} has no parameter '{}' in this build", snapshot.method, key));
+    }
+    next->params().set(key, value);
+  }
+  next->validate();
+  std::optional<language::Match> match;
+  if (!snapshot.instruction.empty()) {
+    if (!aligner_) throw Error(aligner_error_);
+    match = aligner_->match(snapshot.instruction);
+  }
+  planner_ = std::move(next);
+  method_ = snapshot.method;
+  instruction_ = snapshot.instruction;
+  match_ = std::move(match);
+  start_ = snapshot.start;
+  goal_x_ = snapshot.goal_x;
+  goal_y_ = snapshot.goal_y;
+  seed_ = snapshot.seed;
+  comparison_.reset();
+  restart_episode();
+  for (const SavedStep& saved : snapshot.steps) {
+    const maze::StepResult r = models_.maze.step(state_, saved.action);
+    StepRecord record;
+    record.step = steps_executed() + 1;
+    record.state = saved.state;
+    record.action = saved.action;
+    record.safe_mass = saved.safe_mass;
+    record.plan_safety = saved.plan_safety;
+    record.fell_back = saved.fell_back;
+    record.safe = r.safe;
+    record.collision = r.collision;
+    steps_.push_back(record);
+    tracker_.observe(state_, saved.state);
+    state_ = saved.state;
+    path_.push_back(state_);
+  }
+  finish_episode_if_over(&result);
+  result.changed |= kChangedEverything;
+}
+
+CommandResult ExplorerSession::click_cell(int i, int j, bool set_start) {
+  const maze::Maze& maze = models_.maze;
+  if (i < 0 || j < 0 || i >= maze.width() || j >= maze.height()) {
+    CommandResult result;
+    add(result, LogKind::kInfo, fmt::format("click outside the maze (cell {}, {}): nothing moved", i, j));
+    return result;
+  }
+  if (maze.is_wall_cell(i, j)) {
+    CommandResult result;
+    add(result, LogKind::kInfo, fmt::format("clicked a wall at cell ({}, {}): nothing moved; click a free cell to "
+                                            "set the goal (right or Ctrl-click: the start)", i, j));
+    return result;
+  }
+  return execute(fmt::format("{} {:.1f},{:.1f}", set_start ? "start" : "goal", i + 0.5, j + 0.5));
 }
 
 void ExplorerSession::cmd_help(const std::vector<std::string>& args, CommandResult& result) {
@@ -843,7 +984,9 @@ void ExplorerSession::cmd_help(const std::vector<std::string>& args, CommandResu
   add(result, LogKind::kResult, "any other text is an instruction, e.g. \"go through the red door then the green door\"");
   for (const auto& c : commands()) add(result, LogKind::kResult, fmt::format("  {:<48} {}", c.usage, c.summary));
   add(result, LogKind::kResult, "keys: F2 step, F3 exec, F4 play, F5 export maze, Tab completes, Up/Down history, "
-                                "F10 or Ctrl-C quits");
+                                "PageUp/PageDown or the wheel scroll the log, F10 or Ctrl-C quits");
+  add(result, LogKind::kResult, "mouse: a click on a free cell sets the goal; a right click (or Ctrl/Shift-click) "
+                                "the start");
 }
 
 std::vector<std::string> ExplorerSession::map_lines() const {

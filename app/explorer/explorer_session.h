@@ -14,15 +14,12 @@
 #include <string>
 #include <vector>
 
-#include "slgp/engine/colordoor.h"
+#include "explorer/comparison.h"
+#include "explorer/episode_animation.h"
 #include "slgp/engine/language/aligner.h"
 #include "slgp/engine/maze.h"
 #include "slgp/engine/planner/planner.h"
 #include "slgp/engine/rng.h"
-
-namespace slgp::render {
-class Renderer;
-}
 
 namespace slgp::explorer {
 
@@ -80,9 +77,12 @@ struct StepRecord {
   bool fell_back = false;       // no sample passed τ: the planner's fallback chose the plan
   bool safe = true;             // the simulator's label y for the step
   bool collision = false;
+  std::shared_ptr<const FramePicture> picture;  // what the planner saw (null for steps of a loaded session)
 };
 
 class ExplorerSession;
+class FigureExporter;
+struct SessionSnapshot;
 using CommandArgs = std::vector<std::string>;
 
 // One command of the explorer, everything about it in one entry of one table
@@ -100,8 +100,6 @@ struct ExplorerCommand {
 // Every command, in the order `help` lists them.
 const std::vector<ExplorerCommand>& command_table();
 std::vector<std::string> command_names();
-// Figure kinds of `export`.
-std::vector<std::string> export_kinds();
 
 class ExplorerSession {
  public:
@@ -120,7 +118,14 @@ class ExplorerSession {
   bool play_step();
   // Stops a `play` (a key was pressed); logs how far it got.
   void stop_play();
-  bool playing() const { return playing_; }
+  // Whether `play` or a `compare` runs (interactive: the front end calls play_step()).
+  bool playing() const { return job_ != Job::kNone; }
+  bool comparing() const { return job_ == Job::kCompare; }
+  // Loads a session file (`load FILE`, `slgp explore --session FILE`).
+  CommandResult load_session(const std::string& path);
+  // A click on maze cell (i, j): on a free cell it sets the goal (or the
+  // start), on a wall or outside the maze it is a log line.
+  CommandResult click_cell(int i, int j, bool set_start);
 
   // ---- State for the front ends (read-only) ----
   const planner::Planner& planner() const { return *planner_; }
@@ -147,6 +152,10 @@ class ExplorerSession {
   const planner::Plan* best_plan() const;
   // Safe mass of every iteration of the current planning call.
   const std::vector<double>& safe_mass_history() const { return safe_mass_history_; }
+  // The elite mean cost of every iteration of the current planning call.
+  const std::vector<double>& cost_history() const { return cost_history_; }
+  // The last finished `compare` (cleared when the episode's start, goal or instruction change).
+  const std::optional<Comparison>& comparison() const { return comparison_; }
   const std::deque<LogLine>& log() const { return log_; }
   const std::vector<EpisodeRecord>& episodes() const { return episodes_; }
   const std::vector<StepRecord>& step_records() const { return steps_; }
@@ -175,11 +184,19 @@ class ExplorerSession {
   void cmd_exec(const std::vector<std::string>& args, bool interactive, CommandResult& result);
   void cmd_play(bool interactive, int max_steps, CommandResult& result);
   void cmd_reset(const std::vector<std::string>& args, CommandResult& result);
+  // Back to the start with the session's seed: path, steps, tracker and planner state cleared (no log line).
+  void restart_episode();
   void cmd_position(const std::string& which, const std::vector<std::string>& args, CommandResult& result);
   void cmd_method(const std::vector<std::string>& args, CommandResult& result);
   void cmd_set(const std::vector<std::string>& args, CommandResult& result);
   void cmd_show(const std::vector<std::string>& args, CommandResult& result);
   void cmd_export(const std::vector<std::string>& args, CommandResult& result);
+  void cmd_export_animation(const std::vector<std::string>& args, CommandResult& result);
+  void cmd_compare(const std::vector<std::string>& args, bool interactive, CommandResult& result);
+  void finish_compare(CommandResult& result);
+  void cmd_save(const std::vector<std::string>& args, CommandResult& result);
+  void cmd_load(const std::vector<std::string>& args, CommandResult& result);
+  void restore(const SessionSnapshot& snapshot, CommandResult& result);
   void cmd_help(const std::vector<std::string>& args, CommandResult& result);
   void cmd_status(CommandResult& result);
 
@@ -223,14 +240,18 @@ class ExplorerSession {
   bool planning_open_ = false;  // begin() called for the current state and settings
   bool plan_complete_ = false;  // every iteration of the open planning call done
   bool has_report_ = false;
-  std::vector<double> safe_mass_history_;
+  std::vector<double> safe_mass_history_, cost_history_;
 
-  bool playing_ = false;
+  std::optional<Comparison> comparison_;
+  ComparisonRunner compare_runner_;
+
+  enum class Job { kNone, kPlay, kCompare };
+  Job job_ = Job::kNone;
   int play_started_at_ = 0;  // steps_executed() when play began
   int playing_limit_ = 0;    // play stops at this step count
 
   std::deque<LogLine> log_;
-  std::unique_ptr<render::Renderer> renderer_;
+  std::unique_ptr<FigureExporter> exporter_;  // opened at the first export
 };
 
 }  // namespace slgp::explorer

@@ -24,8 +24,9 @@ constexpr int kWideLayoutWidth = 124;          // from here on the log gets its 
 constexpr int kWideRightColumnWidth = 44;
 constexpr int kMinLogColumnWidth = 30;         // the wide layout's log column
 constexpr int kMinLogRows = 1;                 // the narrow layout's log under the maze
-constexpr std::string_view kMazeLegend = " @ G S *plan o elite :sample +path ";
-constexpr std::string_view kCompactMazeLegend = " @ G S * o : + ";
+constexpr std::string_view kMazeLegend = " @ G S *plan o elite ~mean :sample +path ";
+constexpr std::string_view kShortMazeLegend = " @ G S *plan o elite ~mean : + ";
+constexpr std::string_view kCompactMazeLegend = " @ G S * o ~ : + ";
 
 Ink ink_of(render::MapInk ink) {
   switch (ink) {
@@ -244,7 +245,7 @@ std::vector<std::string> wrap_words(std::string_view text, int width) {
   return lines;
 }
 
-void draw_log(CellGrid& grid, const Box& box, const ExplorerSession& s, bool boxed, bool unicode) {
+void draw_log(CellGrid& grid, const Box& box, const ExplorerSession& s, bool boxed, bool unicode, int scroll) {
   int top = box.y, left = box.x, width = box.width, bottom = box.y + box.height;  // content rows [top, bottom)
   if (boxed) {
     draw_box(grid, box, "log", unicode);
@@ -255,10 +256,15 @@ void draw_log(CellGrid& grid, const Box& box, const ExplorerSession& s, bool box
     top += 1;
   }
   if (width <= 0 || bottom <= top) return;
-  // Wrap the newest lines upwards from the bottom.
+  // Wrap the newest lines upwards from the bottom (scrolled: from `scroll` lines back, and say so).
   int row = bottom - 1;
   const auto& log = s.log();
-  for (auto it = log.rbegin(); it != log.rend() && row >= top; ++it) {
+  const int skipped = std::clamp(scroll, 0, std::max(0, static_cast<int>(log.size()) - 1));
+  if (skipped > 0 && row >= top) {
+    grid.put(left, row--, fmt::format("-- {} newer line{} below (PageDown, wheel) --", skipped, skipped == 1 ? "" : "s"),
+             Ink::kTitle, width);
+  }
+  for (auto it = log.rbegin() + skipped; it != log.rend() && row >= top; ++it) {
     const Ink ink = it->kind == LogKind::kError     ? Ink::kError
                     : it->kind == LogKind::kCommand ? Ink::kCommand
                     : it->kind == LogKind::kInfo    ? Ink::kDim
@@ -330,6 +336,16 @@ std::string sparkline(const std::vector<double>& values, int width, bool unicode
   return out;
 }
 
+std::string scaled_sparkline(const std::vector<double>& values, int width, bool unicode) {
+  const size_t count = std::min(values.size(), static_cast<size_t>(std::max(0, width)));
+  if (count == 0) return "";
+  const auto first = values.end() - static_cast<std::ptrdiff_t>(count);
+  const auto [lo, hi] = std::minmax_element(first, values.end());
+  std::vector<double> scaled;
+  for (auto it = first; it != values.end(); ++it) scaled.push_back(*hi > *lo ? (*it - *lo) / (*hi - *lo) : 0.5);
+  return sparkline(scaled, width, unicode);
+}
+
 CellGrid maze_cells(const ExplorerSession& s, bool unicode, int cell_width) {
   (void)unicode;
   const maze::Maze& maze = s.maze();
@@ -379,8 +395,20 @@ CellGrid maze_cells(const ExplorerSession& s, bool unicode, int cell_width) {
       }
     }
   }
+  if (const planner::IterationReport* r = s.last_report()) {
+    const std::vector<render::Point> mean = elite_mean_path(*r);
+    for (size_t t = 1; t < mean.size(); ++t) mark_free(mean[t].x, mean[t].y, U'~', Ink::kEliteMean);
+  }
   if (const planner::Plan* best = s.best_plan()) {
     for (Eigen::Index t = 1; t < best->states.cols(); ++t) mark(best->states(0, t), best->states(1, t), U'*', Ink::kPlan);
+  }
+  if (const auto& c = s.comparison()) {
+    constexpr Ink kInks[] = {Ink::kCompared1, Ink::kCompared2, Ink::kCompared3, Ink::kCompared4};
+    for (size_t k = 0; k < c->runs.size(); ++k) {
+      for (const auto& p : c->runs[k].result.path) {
+        mark_free(p.x, p.y, static_cast<char32_t>(U'1' + k), kInks[k % std::size(kInks)]);
+      }
+    }
   }
   for (const auto& p : s.executed_path()) mark(p.x, p.y, U'+', Ink::kPath);
   mark(s.start().x, s.start().y, U'S', Ink::kStartRegion);
@@ -402,7 +430,8 @@ std::vector<std::string> cem_lines(const ExplorerSession& s, int width, bool uni
   if (r) {
     lines.push_back(fmt::format("safe mass {} {:.3f}  feasible {}/{}", sparkline(s.safe_mass_history(), 12, unicode),
                                 r->safe_mass, r->feasible, r->samples));
-    lines.push_back(fmt::format("best {:.2f}  elite {:.2f}  fallback {}", r->best_cost, r->elite_mean_cost,
+    lines.push_back(fmt::format("cost {} best {:.2f}  elite {:.2f}  fallback {}",
+                                scaled_sparkline(s.cost_history(), 8, unicode), r->best_cost, r->elite_mean_cost,
                                 r->fell_back ? "YES" : "no"));
     lines.push_back(fmt::format("{:.2f} ms/iter  step {}  {:.2f} to goal", r->milliseconds, s.steps_executed(),
                                 maze::Maze::goal_distance(s.state(), s.goal_x(), s.goal_y())));
@@ -416,7 +445,8 @@ std::vector<std::string> cem_lines(const ExplorerSession& s, int width, bool uni
   const std::string doors = r ? s.followed_doors() : "";
   const std::string no_instruction =
       doors.empty() ? "steering to the goal (no instruction)" : "shortest route: " + doors;
-  std::string status = s.playing()             ? "PLAYING - any key stops"
+  std::string status = s.comparing()           ? "COMPARING - any key stops"
+                       : s.playing()           ? "PLAYING - any key stops"
                        : s.reached_goal()      ? "goal reached - `reset` starts again"
                        : s.following_instruction() ? "following the instruction"
                                                    : no_instruction;
@@ -532,11 +562,24 @@ void draw_maze_panel(CellGrid& grid, const ScreenLayout& layout, const ExplorerS
     for (int col = 0; col < std::min(maze.width(), box.width - 2); ++col) grid.at(1 + col, 1 + row) = maze.at(col, row);
   }
   const int room = box.width - 4;
-  const std::string_view legend = static_cast<int>(kMazeLegend.size()) <= room ? kMazeLegend : kCompactMazeLegend;
+  const std::string_view legend = static_cast<int>(kMazeLegend.size()) <= room        ? kMazeLegend
+                                  : static_cast<int>(kShortMazeLegend.size()) <= room ? kShortMazeLegend
+                                                                                      : kCompactMazeLegend;
   grid.put(2, box.height - 1, legend, Ink::kTitle, room);
 }
 
 }  // namespace
+
+std::optional<std::array<int, 2>> maze_cell_at(const ExplorerSession& s, const ScreenOptions& o, int column, int row) {
+  if (o.width < kMinScreenWidth || o.height < kMinScreenHeight) return std::nullopt;
+  const ScreenLayout layout = screen_layout(s.maze(), o);
+  const Box& box = layout.maze;
+  // The cells fill the box inside its border from (1, 1), clipped to it.
+  if (column < 1 || row < 1 || column >= box.width - 1 || row >= box.height - 1) return std::nullopt;
+  const int i = (column - 1) / layout.cell_width, r = row - 1;
+  if (i >= s.maze().width() || r >= s.maze().height()) return std::nullopt;
+  return std::array<int, 2>{i, s.maze().height() - 1 - r};
+}
 
 CellGrid compose_screen(const ExplorerSession& s, const InputView& input, const ScreenOptions& o) {
   CellGrid grid(std::max(0, o.width), std::max(0, o.height));
@@ -558,13 +601,13 @@ CellGrid compose_screen(const ExplorerSession& s, const InputView& input, const 
   // Log, and in the wide layout the executed steps.
   const int input_row = o.height - 2, hint_row = o.height - 1;
   if (layout.wide) {
-    draw_log(grid, layout.log, s, true, o.unicode);
+    draw_log(grid, layout.log, s, true, o.unicode, input.log_scroll);
     draw_steps(grid, layout.below, s, o.unicode);
   } else {
-    draw_log(grid, layout.below, s, false, o.unicode);
+    draw_log(grid, layout.below, s, false, o.unicode, input.log_scroll);
   }
   // Command line, scrolled so that the cursor stays visible.
-  const std::string prompt = s.playing() ? "(playing) " : "> ";
+  const std::string prompt = s.comparing() ? "(comparing) " : s.playing() ? "(playing) " : "> ";
   const int prompt_width = static_cast<int>(prompt.size());
   const int field = o.width - prompt_width - 1;
   std::vector<std::string> glyphs;  // input as code points

@@ -5,7 +5,9 @@
 // `--measure` inspect it directly.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -38,6 +40,11 @@ enum class Ink : uint8_t {
   kCommand,
   kGood,
   kBar,
+  kEliteMean,
+  kCompared1,  // the paths of a `compare`, one ink per method (then the inks repeat)
+  kCompared2,
+  kCompared3,
+  kCompared4,
   kCount,
 };
 
@@ -78,6 +85,7 @@ struct InputView {
   std::string text;
   size_t cursor = 0;   // byte offset in text
   std::string notice;  // shown on the key-hint line (e.g. completion candidates)
+  int log_scroll = 0;  // log lines hidden below the view (the wheel, PageUp/PageDown); 0: the newest at the bottom
 };
 
 struct ScreenOptions {
@@ -104,6 +112,14 @@ std::vector<std::string> cem_lines(const ExplorerSession& session, int width, bo
 std::vector<std::string> step_lines(const ExplorerSession& session, int rows);
 // Safe mass values in [0, 1] as a sparkline of `width` glyphs at most (the latest values).
 std::string sparkline(const std::vector<double>& values, int width, bool unicode);
+
+// Sparkline of any values, scaled from their minimum (lowest glyph) to their maximum.
+std::string scaled_sparkline(const std::vector<double>& values, int width, bool unicode);
+
+// The maze cell (i, j), maze coordinates, y up) under a screen position of
+// compose_screen's layout, or nullopt when it is not on the maze panel's cells.
+std::optional<std::array<int, 2>> maze_cell_at(const ExplorerSession& session, const ScreenOptions& options,
+                                               int column, int row);
 
 // The whole screen: maze, instruction and match, CEM state, log, command
 // line and key hints (from kWideLayoutWidth columns on, the log gets its own

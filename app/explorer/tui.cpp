@@ -31,6 +31,31 @@ namespace {
 constexpr const char* kExportMazeFile = "explorer_maze.png";  // F5
 constexpr int kPlayFrameMilliseconds = 15;                      // lower bound of a `play` frame, so it can be watched
 constexpr int kIdlePollMilliseconds = 200;                      // how often an idle explorer checks for SIGTERM
+constexpr int kWheelLogLines = 3;                               // log lines one wheel notch scrolls
+
+// A mouse event: a click on the maze sets the goal (the right button, Ctrl or
+// Shift: the start), elsewhere it does nothing; the wheel scrolls the log.
+void handle_mouse(ExplorerSession& session, const ScreenOptions& screen, int& log_scroll) {
+  MEVENT event;
+  if (getmouse(&event) != OK) return;
+  if (event.bstate & BUTTON4_PRESSED) {
+    log_scroll += kWheelLogLines;
+    return;
+  }
+#ifdef BUTTON5_PRESSED
+  if (event.bstate & BUTTON5_PRESSED) {
+    log_scroll = std::max(0, log_scroll - kWheelLogLines);
+    return;
+  }
+#endif
+  const bool left = event.bstate & (BUTTON1_CLICKED | BUTTON1_PRESSED);
+  const bool right = event.bstate & (BUTTON3_CLICKED | BUTTON3_PRESSED);
+  if (!left && !right) return;
+  const auto cell = maze_cell_at(session, screen, event.x, event.y);
+  if (!cell) return;
+  const bool start = right || (event.bstate & (BUTTON_CTRL | BUTTON_SHIFT));
+  session.click_cell((*cell)[0], (*cell)[1], start);
+}
 
 struct InkStyle {
   short foreground;  // -1: the terminal's default
@@ -62,6 +87,11 @@ InkStyle style_of(Ink ink) {
     case Ink::kCommand: return {COLOR_CYAN, A_NORMAL};
     case Ink::kGood: return {COLOR_GREEN, A_BOLD};
     case Ink::kBar: return {COLOR_CYAN, A_NORMAL};
+    case Ink::kEliteMean: return {COLOR_YELLOW, A_BOLD};
+    case Ink::kCompared1: return {COLOR_BLUE, A_BOLD};
+    case Ink::kCompared2: return {COLOR_RED, A_BOLD};
+    case Ink::kCompared3: return {COLOR_GREEN, A_BOLD};
+    case Ink::kCompared4: return {COLOR_MAGENTA, A_BOLD};
     case Ink::kCount: break;
   }
   return {-1, A_NORMAL};
@@ -122,6 +152,11 @@ struct CursesSession {
     nonl();
     keypad(stdscr, TRUE);
     set_escdelay(25);
+    // Clicks set the goal (button 3 or Ctrl/Shift: the start); the wheel scrolls the log.
+    mousemask(BUTTON1_CLICKED | BUTTON1_PRESSED | BUTTON3_CLICKED | BUTTON3_PRESSED | BUTTON4_PRESSED |
+                  BUTTON5_PRESSED | BUTTON_CTRL | BUTTON_SHIFT,
+              nullptr);
+    mouseinterval(0);  // a press is a click at once, no waiting for the release
   }
   ~CursesSession() { endwin(); }
 };
@@ -148,8 +183,10 @@ int run_tui(ExplorerSession& session, const TuiOptions& options) {
   Painter painter(color);
   LineEditor editor;
   std::string notice;
+  int log_scroll = 0;
   auto run_line = [&](const std::string& line) {
     notice.clear();
+    log_scroll = 0;
     const CommandResult r = session.execute(line, /*interactive=*/true);
     return !r.quit;
   };
@@ -157,7 +194,8 @@ int run_tui(ExplorerSession& session, const TuiOptions& options) {
   auto cancelled = [&] { return options.cancel && options.cancel->cancelled(); };
   while (running && !cancelled()) {
     ScreenOptions screen{COLS, LINES, unicode};
-    painter.draw(compose_screen(session, {editor.text(), editor.cursor(), notice}, screen));
+    log_scroll = std::clamp(log_scroll, 0, std::max(0, static_cast<int>(session.log().size()) - 1));
+    painter.draw(compose_screen(session, {editor.text(), editor.cursor(), notice, log_scroll}, screen));
     wint_t key = 0;
     int kind = 0;
     if (session.playing()) {
@@ -187,6 +225,9 @@ int run_tui(ExplorerSession& session, const TuiOptions& options) {
         case KEY_END: editor.end(); break;
         case KEY_BACKSPACE: editor.backspace(); break;
         case KEY_DC: editor.delete_forward(); break;
+        case KEY_PPAGE: log_scroll += std::max(1, LINES / 2); break;
+        case KEY_NPAGE: log_scroll = std::max(0, log_scroll - std::max(1, LINES / 2)); break;
+        case KEY_MOUSE: handle_mouse(session, screen, log_scroll); break;
         case KEY_ENTER: running = run_line(editor.submit()); break;
         default:
           if (key == static_cast<wint_t>(KEY_F(1))) running = run_line("help");

@@ -17,6 +17,7 @@ constexpr float kSampleAlpha = 0.18f;
 constexpr Rgba kEliteColor = Rgba::hex(0xF28E2B);
 constexpr float kEliteAlpha = 0.75f;
 constexpr Rgba kBestPlanColor = Rgba::hex(0x7B2CBF);
+constexpr Rgba kEliteMeanColor = Rgba::hex(0xB35806);
 constexpr Rgba kExecutedColor = Rgba::hex(0x1A1A1A);
 constexpr Rgba kGoalColor = Rgba::hex(0xFFC20A);
 constexpr Rgba kStartColor = Rgba::hex(0xFFFFFF);
@@ -53,7 +54,8 @@ bool has_named_door_color(const std::string& name) {
   return name == "green" || name == "blue" || name == "red" || name == "yellow";
 }
 
-void add_path(Scene& scene, const PlotTransform& t, const std::vector<Point>& path, Rgba color, float width) {
+void add_path(Scene& scene, const PlotTransform& t, const std::vector<Point>& path, Rgba color, float width,
+              const std::vector<float>& dash = {}) {
   if (path.size() < 2) return;
   std::vector<Point> pixels;
   pixels.reserve(path.size());
@@ -63,7 +65,8 @@ void add_path(Scene& scene, const PlotTransform& t, const std::vector<Point>& pa
     line.points = std::move(piece);
     line.color = color;
     line.width = width;
-    line.cap = LineCap::kRound;
+    line.cap = dash.empty() ? LineCap::kRound : LineCap::kButt;
+    line.dash = dash;
     scene.add_polyline(std::move(line));
   }
 }
@@ -73,6 +76,8 @@ std::vector<LegendEntry> legend_of(const maze::Maze& maze, const MazeFigureData&
   if (!data.samples.empty()) legend.push_back(LegendEntry::line("CEM samples", kSampleColor.with_alpha(0.55f), 1.5f));
   if (!data.elites.empty()) legend.push_back(LegendEntry::line("elites", kEliteColor, 2));
   if (data.best_plan.size() > 1) legend.push_back(LegendEntry::line("best plan", kBestPlanColor, 3.5f));
+  if (data.elite_mean.size() > 1) legend.push_back(LegendEntry::line("elite mean", kEliteMeanColor, 2.5f));
+  for (const ComparedPath& c : data.compared) legend.push_back(LegendEntry::line(c.name, c.color, 3));
   if (data.executed_path.size() > 1) legend.push_back(LegendEntry::line("executed path", kExecutedColor, 2.5f));
   if (data.start) legend.push_back(LegendEntry::marker_entry("start", kStartColor, MarkerShape::kCircle));
   if (data.goal) legend.push_back(LegendEntry::marker_entry("goal", kGoalColor, MarkerShape::kStar));
@@ -110,7 +115,9 @@ MazeLayout layout_of(const Scene& scene, const Rect& panel, const maze::Maze& ma
     tick_label_width = std::max(tick_label_width, font.measure(std::to_string(k), style.tick_size));
   }
   const float left = style.padding + tick_label_width + 6;
-  const float bottom = style.padding + tick_metrics.ascent + tick_metrics.descent + 4;
+  const FontMetrics label_metrics = font.metrics(style.label_size);
+  const float caption_height = data.caption.empty() ? 0 : label_metrics.ascent + label_metrics.descent + 6;
+  const float bottom = style.padding + tick_metrics.ascent + tick_metrics.descent + 4 + caption_height;
   MazeLayout layout;
   for (size_t w = 0; w < maze.walls().size(); ++w) {
     layout.wall_name_width = std::max(layout.wall_name_width, font.measure(wall_label(w), style.tick_size));
@@ -178,8 +185,10 @@ void draw_paths_and_markers(Scene& scene, const MazeLayout& layout, const maze::
   const float cell = layout.cell;
   for (const auto& s : data.samples) add_path(scene, t, s, kSampleColor.with_alpha(kSampleAlpha), 1.25f);
   for (const auto& e : data.elites) add_path(scene, t, e, kEliteColor.with_alpha(kEliteAlpha), 1.75f);
+  for (const ComparedPath& c : data.compared) add_path(scene, t, c.points, c.color, 3);
   add_path(scene, t, data.executed_path, kExecutedColor, 2.5f);
   add_path(scene, t, data.best_plan, kBestPlanColor, 3.5f);
+  add_path(scene, t, data.elite_mean, kEliteMeanColor, 2.5f, {7, 4});
   if (data.goal) {
     const Point g = t.to_pixels(data.goal->x, data.goal->y);
     const float radius = maze.physics().success_radius * cell;
@@ -262,6 +271,12 @@ void draw_maze(Scene& scene, const Rect& panel, const MazeFigureData& data, cons
   scene.add_rect_outline(layout.maze.inset(-1), palette::kInk, 1);
   draw_coordinates(scene, layout, maze, style);
   if (!data.title.empty()) add_title(scene, data.title, panel, layout.maze.center().x, style);
+  if (!data.caption.empty()) {
+    const FontMetrics tick_metrics = scene.font()->metrics(style.tick_size);
+    const float y = layout.maze.bottom() + 4 + tick_metrics.ascent + tick_metrics.descent + 6;
+    const float room = panel.right() - style.padding - layout.maze.left();
+    scene.add_text(fit_text(scene, data.caption, style.label_size, room), {layout.maze.left(), y}, style.label_size, palette::kInk, HAlign::kLeft, VAlign::kTop);
+  }
   if (data.show_legend) {
     draw_legend_at(scene, {layout.maze.right() + layout.wall_name_width + style.padding, layout.maze.top()}, legend,
                    style);

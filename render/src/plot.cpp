@@ -246,22 +246,26 @@ PlotTransform draw_axes(Scene& scene, const Rect& panel, const AxesSpec& spec, c
   return transform;
 }
 
+std::string fit_text(const Scene& scene, const std::string& text, float size, float room) {
+  if (scene.text_width(text, size) <= room) return text;
+  // Cut whole code points (never inside a UTF-8 sequence) and mark the cut.
+  std::u32string points = slgp::text::decode_utf8(text);
+  std::string cut = text;
+  while (!points.empty() && scene.text_width(cut, size) > room) {
+    points.pop_back();
+    cut.clear();
+    for (char32_t c : points) cut += slgp::text::encode_utf8(c);
+    cut += "…";
+  }
+  return cut;
+}
+
 Rect add_title(Scene& scene, const std::string& title, const Rect& panel, float center_x, const FigureStyle& style) {
   const float room = std::max(1.0f, panel.width - 2 * style.padding);
   float size = style.title_size;
   // Smaller, half a pixel at a time, until it fits or reaches the label size.
   while (size > style.label_size && scene.text_width(title, size) > room) size = std::max(style.label_size, size - 0.5f);
-  std::string text = title;
-  if (scene.text_width(text, size) > room) {
-    // Cut whole code points (never inside a UTF-8 sequence) and mark the cut.
-    std::u32string points = slgp::text::decode_utf8(title);
-    while (!points.empty() && scene.text_width(text, size) > room) {
-      points.pop_back();
-      text.clear();
-      for (char32_t c : points) text += slgp::text::encode_utf8(c);
-      text += "…";
-    }
-  }
+  const std::string text = fit_text(scene, title, size, room);
   const float width = scene.text_width(text, size);
   const float lo = panel.left() + style.padding + width / 2, hi = panel.right() - style.padding - width / 2;
   const float x = lo <= hi ? std::clamp(center_x, lo, hi) : panel.center().x;

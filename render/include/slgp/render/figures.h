@@ -25,12 +25,21 @@ struct FigureOptions {
 };
 
 // ---- The maze with CEM rollouts (maze coordinates: cells, y up) ----------
+// A path of another method on the same episode (`compare`), in its own ink.
+struct ComparedPath {
+  std::string name{};
+  std::vector<Point> points{};
+  Rgba color = palette::kInk;
+};
 struct MazeFigureData {
   std::string title{};
+  std::string caption{};  // a line under the maze (e.g. an animation frame's step, safe mass and min c)
   std::vector<std::vector<Point>> samples{};  // all CEM samples, drawn faint
   std::vector<std::vector<Point>> elites{};   // the elite samples
   std::vector<Point> best_plan{};
+  std::vector<Point> elite_mean{};  // the mean of the elites' predicted states per step, drawn beside the best plan
   std::vector<Point> executed_path{};
+  std::vector<ComparedPath> compared{};  // other methods' executed paths
   std::optional<Point> start{}, goal{}, agent{};
   bool show_regions = false;  // tint the start and goal regions
   bool show_legend = true;

@@ -91,6 +91,10 @@ struct AxesSpec {
   bool box = false;  // a full frame instead of left and bottom spines
 };
 
+// `text` as it fits `room` pixels at `size`: whole, or cut at a code point and
+// ended with "…".
+std::string fit_text(const Scene& scene, const std::string& text, float size, float room);
+
 // A figure title at the top of `panel`, centred on `center_x` where it fits:
 // a title wider than the panel is drawn smaller (down to the label size), then
 // cut with "…", and shifted so that its box stays inside the panel. Returns

@@ -1,0 +1,457 @@
+// Explorer features of issue 19: sessions saved and loaded (and every kind of
+// bad file refused), `compare` on one episode, clicks on the maze, the log
+// scrolled, the elite mean and the cost sparkline, episodes exported as GIF
+// animations (from the explorer and from `slgp evaluate --animate`), and the
+// real TUI in tmux doing all of it.
+#include <algorithm>
+#include <array>
+#include <functional>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "explorer/explorer_figures.h"
+#include "explorer/explorer_session.h"
+#include "explorer/screen.h"
+#include "explorer/session_file.h"
+#include "slgp/render/assets.h"
+#include "slgp/render/gif.h"
+#include "slgp/render/gl_renderer.h"
+#include "explorer_test_util.h"
+#include "test_util.h"
+#include "tmux_driver.h"
+
+namespace slgp::explorer {
+namespace {
+
+using test::TempDir;
+
+using test_support::bundled_config;
+using test_support::kFastSettings;
+
+std::string joined(const CommandResult& r) {
+  std::string out;
+  for (const auto& l : r.lines) out += l.text + "\n";
+  return out;
+}
+
+bool can_render() { return !render::renderer_unavailable_reason().has_value(); }
+
+class ExplorerFeatures : public ::testing::Test {
+ protected:
+  void SetUp() override { session = std::make_unique<ExplorerSession>(bundled_config()); }
+  void fast(ExplorerSession& s) {
+    for (const char* line : kFastSettings) ASSERT_TRUE(s.execute(line).ok) << line;
+  }
+  CommandResult ok(const std::string& line) {
+    CommandResult r = session->execute(line);
+    EXPECT_TRUE(r.ok) << line << "\n" << joined(r);
+    return r;
+  }
+  CommandResult fails(const std::string& line, const std::string& reason) {
+    CommandResult r = session->execute(line);
+    EXPECT_FALSE(r.ok) << line << "\n" << joined(r);
+    EXPECT_NE(joined(r).find(reason), std::string::npos) << line << "\nexpected '" << reason << "' in\n" << joined(r);
+    return r;
+  }
+  std::unique_ptr<ExplorerSession> session;
+};
+
+// ---- Sessions -------------------------------------------------------------------
+
+TEST_F(ExplorerFeatures, ASavedSessionLoadsBackWithEverythingItHeld) {
+  TempDir dir;
+  fast(*session);
+  ok("set alpha 0.3");
+  ok("go through the red door then the green door");
+  ok("reset 7");
+  ok("exec 5");
+  const std::string path = (dir.path() / "s.json").string();
+  ok("save " + path);
+  ASSERT_TRUE(std::filesystem::exists(path));
+
+  ExplorerSession loaded(bundled_config());
+  const CommandResult r = loaded.load_session(path);
+  ASSERT_TRUE(r.ok) << joined(r);
+  EXPECT_EQ(loaded.method(), session->method());
+  EXPECT_EQ(loaded.params().get("alpha"), "0.3");
+  EXPECT_EQ(loaded.params().get("samples"), "60");
+  EXPECT_EQ(loaded.instruction(), session->instruction());
+  ASSERT_TRUE(loaded.match() && loaded.match()->accepted);
+  EXPECT_EQ(loaded.steps_executed(), 5);
+  ASSERT_EQ(loaded.executed_path().size(), session->executed_path().size());
+  for (size_t k = 0; k < loaded.executed_path().size(); ++k) {
+    EXPECT_EQ(loaded.executed_path()[k].x, session->executed_path()[k].x) << k;
+    EXPECT_EQ(loaded.executed_path()[k].vy, session->executed_path()[k].vy) << k;
+  }
+  EXPECT_EQ(loaded.state().x, session->state().x);
+  EXPECT_EQ(loaded.step_records().back().action.ax, session->step_records().back().action.ax);
+  EXPECT_NE(joined(loaded.execute("show state")).find("seed 7"), std::string::npos);
+  // Planning goes on from the loaded state.
+  EXPECT_TRUE(loaded.execute("exec").ok);
+  EXPECT_EQ(loaded.steps_executed(), 6);
+}
+
+TEST_F(ExplorerFeatures, DamagedOrForeignSessionFilesAreRefusedAndChangeNothing) {
+  TempDir dir;
+  fast(*session);
+  ok("exec 3");
+  const std::string good = (dir.path() / "good.json").string();
+  ok("save " + good);
+  std::ifstream in(good);
+  const nlohmann::json original = nlohmann::json::parse(in);
+  auto write = [&](const std::string& name, const std::string& text) {
+    const std::string p = (dir.path() / name).string();
+    std::ofstream(p) << text;
+    return p;
+  };
+  auto edited = [&](const std::string& name, const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json j = original;
+    edit(j);
+    return write(name, j.dump());
+  };
+  ExplorerSession target(bundled_config());
+  ASSERT_TRUE(target.execute("goal 3.5,15.5").ok);
+  const struct {
+    std::string path, reason;
+  } cases[] = {
+      {(dir.path() / "missing.json").string(), "cannot read session file"},
+      {write("truncated.json", original.dump().substr(0, 40)), "is damaged (not JSON"},
+      {write("array.json", "[1, 2]"), "is not a JSON object"},
+      {edited("format.json", [](auto& j) { j["format"] = "something-else"; }), "is not an explorer session"},
+      {edited("version.json", [](auto& j) { j["version"] = 2; }), "format version 2; this build reads version 1"},
+      {edited("map.json", [](auto& j) { j["map"]["hash"] = "0123456789abcdef"; }), "was saved on map"},
+      {edited("method.json", [](auto& j) { j["method"] = "warp_drive"; }), "warp_drive"},
+      {edited("param.json", [](auto& j) { j["params"]["warp"] = "9"; }), "has no parameter 'warp'"},
+      {edited("range.json", [](auto& j) { j["params"]["samples"] = "-4"; }), "samples"},
+      {edited("start.json", [](auto& j) { j["start"] = {0.5, 9.5, 0, 0}; }), "start:"},
+      {edited("goal.json", [](auto& j) { j["goal"] = {1e9, 2}; }), "goal"},
+      {edited("field.json", [](auto& j) { j.erase("seed"); }), "has no field 'seed'"},
+      {edited("seed.json", [](auto& j) { j["seed"] = -3; }), "'seed' is not a non-negative whole number"},
+      {edited("step.json", [](auto& j) { j["steps"][1]["state"][0] = 12.0; }), "does not follow from the step before"},
+      {edited("nan.json", [](auto& j) { j["steps"][0]["action"] = {"x", 0}; }), "is not a finite number"},
+  };
+  for (const auto& c : cases) {
+    const CommandResult r = target.execute("load " + c.path);
+    EXPECT_FALSE(r.ok) << c.path;
+    EXPECT_NE(joined(r).find(c.reason), std::string::npos) << c.path << ": expected '" << c.reason << "' in\n"
+                                                           << joined(r);
+    EXPECT_EQ(joined(r).find("internal error"), std::string::npos) << joined(r);
+    // Nothing changed: the goal set above and no steps.
+    EXPECT_EQ(target.goal_x(), 3.5f) << c.path;
+    EXPECT_EQ(target.steps_executed(), 0) << c.path;
+  }
+  EXPECT_TRUE(target.execute("load " + good).ok);
+  EXPECT_EQ(target.steps_executed(), 3);
+}
+
+TEST(ExplorerSessionCli, ExploreStartsFromASessionFileAndRefusesABadOne) {
+  TempDir dir;
+  const std::string path = (dir.path() / "s.json").string();
+  {
+    ExplorerSession s(bundled_config());
+    for (const char* line : kFastSettings) ASSERT_TRUE(s.execute(line).ok);
+    ASSERT_TRUE(s.execute("goal 15.5,15.5").ok);
+    ASSERT_TRUE(s.execute("exec 2").ok);
+    ASSERT_TRUE(s.execute("save " + path).ok);
+  }
+  const std::string script = (dir.path() / "script.txt").string();
+  std::ofstream(script) << "show state\n";
+  const auto r = test::run_slgp(fmt::format("explore --session '{}' --script '{}'", path, script));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("goal (15.50, 15.50)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("step 2"), std::string::npos) << r.output;
+  std::ofstream(dir.path() / "bad.json") << "{\"format\": \"slgp-explorer-session\", \"version\": 9}";
+  test::expect_command({fmt::format("explore --session '{}' --script '{}'", (dir.path() / "bad.json").string(), script),
+                        1, "format version 9"});
+  test::expect_command({fmt::format("explore --session '{}'", (dir.path() / "none.json").string()), 1,
+                        "no such file"});
+}
+
+// ---- Compare ----------------------------------------------------------------------
+
+TEST_F(ExplorerFeatures, CompareRunsTheMethodsOnOneEpisodeAndTabulatesThem) {
+  fast(*session);
+  ok("go through the red door then the green door");
+  fails("compare", "usage: compare METHOD");
+  fails("compare slgp_lang slgp_lang", "twice");
+  fails("compare warp", "warp");
+  const CommandResult r = ok("compare slgp_lang random");
+  const std::string text = joined(r);
+  EXPECT_NE(text.find("success"), std::string::npos) << text;
+  EXPECT_NE(text.find("ms/step"), std::string::npos) << text;
+  ASSERT_TRUE(session->comparison());
+  const Comparison& c = *session->comparison();
+  ASSERT_EQ(c.runs.size(), 2u);
+  EXPECT_EQ(c.runs[0].method, "slgp_lang");
+  EXPECT_EQ(c.instruction, session->instruction());
+  EXPECT_TRUE(c.runs[0].result.success) << text;  // slgp_lang reaches the goal with the fast settings
+  EXPECT_GT(c.runs[0].result.steps, 0);
+  EXPECT_EQ(c.runs[0].result.path.front().x, session->start().x);
+  EXPECT_EQ(c.runs[1].result.path.front().x, session->start().x);
+  // The same comparison again gives the same numbers (same seed).
+  const std::vector<float> first_path_x = [&] {
+    std::vector<float> xs;
+    for (const auto& s : c.runs[0].result.path) xs.push_back(s.x);
+    return xs;
+  }();
+  ok("compare slgp_lang random");
+  ASSERT_TRUE(session->comparison());
+  ASSERT_EQ(session->comparison()->runs[0].result.path.size(), first_path_x.size());
+  for (size_t k = 0; k < first_path_x.size(); ++k) EXPECT_EQ(session->comparison()->runs[0].result.path[k].x, first_path_x[k]);
+  // The map shows each method's path by its number.
+  const std::string map = fmt::format("{}", fmt::join(session->map_lines(), "\n"));
+  EXPECT_NE(map.find('1'), std::string::npos) << map;
+  EXPECT_NE(map.find('2'), std::string::npos) << map;
+  // A new goal clears it.
+  ok("goal 15.5,15.5");
+  EXPECT_FALSE(session->comparison());
+  fails("export compare x.png", "no comparison yet");
+}
+
+TEST_F(ExplorerFeatures, AnInteractiveCompareRunsInTheBackgroundAndAKeyStopsIt) {
+  fast(*session);
+  CommandResult r = session->execute("compare slgp_lang random", /*interactive=*/true);
+  ASSERT_TRUE(r.ok) << joined(r);
+  EXPECT_TRUE(r.start_play);
+  EXPECT_TRUE(session->comparing());
+  int polls = 0;
+  while (session->play_step() && polls < 100000) ++polls;
+  EXPECT_FALSE(session->comparing());
+  ASSERT_TRUE(session->comparison());
+  EXPECT_EQ(session->comparison()->runs.size(), 2u);
+  // Stopped at once: no comparison, a log line, and the session answers again.
+  r = session->execute("compare slgp_lang", true);
+  ASSERT_TRUE(session->comparing());
+  session->stop_play();
+  EXPECT_FALSE(session->comparing());
+  EXPECT_FALSE(session->comparison());
+  EXPECT_NE(session->log().back().text.find("compare stopped"), std::string::npos) << session->log().back().text;
+  EXPECT_TRUE(session->execute("step").ok);
+}
+
+// ---- Mouse and the screen -------------------------------------------------------------
+
+TEST_F(ExplorerFeatures, ClicksSetTheGoalOrTheStartAndAWallIsALogLine) {
+  const maze::Maze& m = session->maze();
+  int wall_i = -1, wall_j = -1;
+  for (int j = 0; j < m.height() && wall_i < 0; ++j) {
+    for (int i = 0; i < m.width(); ++i) {
+      if (m.is_wall_cell(i, j) && i > 0 && i < m.width() - 1 && j > 0 && j < m.height() - 1) {
+        wall_i = i, wall_j = j;
+        break;
+      }
+    }
+  }
+  ASSERT_GE(wall_i, 0);
+  const float goal_x = session->goal_x();
+  CommandResult r = session->click_cell(wall_i, wall_j, false);
+  EXPECT_NE(joined(r).find("clicked a wall"), std::string::npos) << joined(r);
+  EXPECT_EQ(session->goal_x(), goal_x);
+  r = session->click_cell(3, 15, false);
+  EXPECT_TRUE(r.ok) << joined(r);
+  EXPECT_EQ(session->goal_x(), 3.5f);
+  EXPECT_EQ(session->goal_y(), 15.5f);
+  r = session->click_cell(15, 3, true);
+  EXPECT_TRUE(r.ok) << joined(r);
+  EXPECT_EQ(session->start().x, 15.5f);
+  EXPECT_EQ(session->state().y, 3.5f);
+  r = session->click_cell(-1, 400, false);
+  EXPECT_NE(joined(r).find("outside the maze"), std::string::npos);
+}
+
+TEST_F(ExplorerFeatures, ScreenPositionsMapBackToTheCellsTheyShow) {
+  for (const ScreenOptions o : {ScreenOptions{120, 40, true}, ScreenOptions{80, 26, true}, ScreenOptions{200, 60, true}}) {
+    const CellGrid grid = compose_screen(*session, {}, o);
+    // The agent '@' is drawn in the cell of the state: clicking it maps back there.
+    int found = 0;
+    for (int row = 0; row < grid.height(); ++row) {
+      for (int col = 0; col < grid.width(); ++col) {
+        if (grid.at(col, row).glyph != U'@' || grid.at(col, row).ink != Ink::kAgent) continue;
+        const auto cell = maze_cell_at(*session, o, col, row);
+        ASSERT_TRUE(cell) << o.width << "x" << o.height;
+        EXPECT_EQ((*cell)[0], static_cast<int>(session->state().x));
+        EXPECT_EQ((*cell)[1], static_cast<int>(session->state().y));
+        ++found;
+      }
+    }
+    EXPECT_GE(found, 1) << o.width << "x" << o.height;
+    EXPECT_FALSE(maze_cell_at(*session, o, 0, 0)) << "the border is not a cell";
+    EXPECT_FALSE(maze_cell_at(*session, o, o.width - 1, o.height - 1));
+  }
+}
+
+TEST_F(ExplorerFeatures, TheLogScrollsBackAndSaysSo) {
+  for (int k = 0; k < 30; ++k) session->execute("show state");
+  const CellGrid newest = compose_screen(*session, {}, {120, 40, true});
+  InputView scrolled;
+  scrolled.log_scroll = 20;
+  const CellGrid back = compose_screen(*session, scrolled, {120, 40, true});
+  EXPECT_EQ(newest.text().find("newer lines below"), std::string::npos);
+  EXPECT_NE(back.text().find("20 newer lines below"), std::string::npos) << back.text();
+  EXPECT_NE(newest.text(), back.text());
+}
+
+TEST_F(ExplorerFeatures, TheEliteMeanAndTheCostSparklineAreShown) {
+  fast(*session);
+  ok("exec 12");
+  ok("step 3");
+  // Each elite-mean point is drawn '~' unless the plan, the path, the agent or a wall is on its cell.
+  const CellGrid grid = maze_cells(*session, false, 2);
+  const planner::IterationReport* report = session->last_report();
+  ASSERT_TRUE(report);
+  const std::vector<render::Point> elite_mean = elite_mean_path(*report);
+  int drawn = 0;
+  for (size_t t = 1; t < elite_mean.size(); ++t) {
+    const int col = static_cast<int>(elite_mean[t].x * 2), row = session->maze().height() - 1 - static_cast<int>(elite_mean[t].y);
+    const Cell& c = grid.at(col, row);
+    if (c.glyph == U'~') ++drawn;
+    else EXPECT_TRUE(c.ink == Ink::kPlan || c.ink == Ink::kPath || c.ink == Ink::kAgent || c.ink == Ink::kWall ||
+                     c.ink == Ink::kGoal || c.ink == Ink::kStartRegion) << "step " << t << ": '" << static_cast<char>(c.glyph) << "'";
+  }
+  EXPECT_GT(drawn, 0) << grid.text();
+  ASSERT_EQ(session->cost_history().size(), 3u);
+  std::string panel;
+  for (const std::string& l : cem_lines(*session, 80, true)) panel += l + "\n";
+  EXPECT_NE(panel.find("cost "), std::string::npos) << panel;
+  EXPECT_EQ(scaled_sparkline({3, 2, 1}, 8, false), "#=_");  // highest first, lowest last
+  EXPECT_EQ(scaled_sparkline({5, 5}, 8, false).size(), 2u);
+  const planner::IterationReport* r = session->last_report();
+  ASSERT_TRUE(r);
+  const auto mean = elite_mean_path(*r);
+  ASSERT_EQ(mean.size(), static_cast<size_t>(r->rollouts.rows() / 4));
+  // The mean of the elites' first predicted state is the state planned from.
+  EXPECT_NEAR(mean[0].x, session->state().x, 1e-4);
+}
+
+// ---- Animations -----------------------------------------------------------------------
+
+TEST_F(ExplorerFeatures, AnEpisodeExportsAsAGifWithAFramePerStep) {
+  TempDir dir;
+  fast(*session);
+  fails("export animation " + (dir.path() / "a.gif").string(), "no executed step");
+  ok("exec 6");
+  fails("export animation " + (dir.path() / "a.png").string(), "should end in .gif");
+  fails("export animation " + (dir.path() / "a.gif").string() + " fps 0", "fps must be in [1, 50]");
+  fails("export animation " + (dir.path() / "a.gif").string() + " size 10x10", "160..2048");
+  fails("export animation " + (dir.path() / "a.gif").string() + " speed 3", "usage: export animation");
+  if (!can_render()) GTEST_SKIP() << "no EGL display here";
+  const std::string path = (dir.path() / "a.gif").string();
+  const CommandResult r = ok("export animation " + path + " fps 20 size 320x240");
+  EXPECT_NE(joined(r).find("7 frames"), std::string::npos) << joined(r);
+  const render::GifInfo info = render::read_gif_info(path);
+  EXPECT_EQ(info.width, 320);
+  EXPECT_EQ(info.height, 240);
+  EXPECT_EQ(info.frames, 7);  // the start and one per step
+  ASSERT_FALSE(info.delays_cs.empty());
+  EXPECT_EQ(info.delays_cs[0], 5);
+  const auto frames = render::read_gif_frames(path);
+  ASSERT_EQ(frames.size(), 7u);
+  EXPECT_NE(frames[0].rgba, frames[6].rgba) << "the agent moved between the first and the last frame";
+}
+
+TEST_F(ExplorerFeatures, FilmFramesCaptionTheStepSafeMassAndMinC) {
+  fast(*session);
+  ok("exec 2");
+  const EpisodeFilm film = session_film(*session);
+  ASSERT_EQ(film.frames(), 3);
+  ASSERT_EQ(film.steps.size(), 2u);
+  ASSERT_TRUE(film.steps[0]);
+  EXPECT_FALSE(film.steps[0]->elites.empty());
+  EXPECT_FALSE(film.steps[0]->plan.empty());
+  const render::Scene scene = film_frame(film, 1, {});
+  bool caption = false, title = false;
+  for (const auto& p : scene.primitives()) {
+    if (const auto* t = std::get_if<render::Text>(&p)) {
+      caption = caption || (t->text.find("step 1/2") != std::string::npos && t->text.find("min c") != std::string::npos);
+      title = title || t->text.find(session->method()) != std::string::npos;
+    }
+  }
+  EXPECT_TRUE(caption);
+  EXPECT_TRUE(title);
+  EXPECT_THROW(film_frame(film, 3, {}), Error);
+}
+
+TEST(EvaluateAnimate, WritesAGifOfTheChosenEpisodeWithItsSteps) {
+  TempDir dir;
+  const std::string base = "evaluate --methods slgp --episodes 2 --seed 3 --threads 1 --set samples=60 --set elites=6 "
+                           "--set iterations=3 --set horizon=20 --json";
+  test::expect_command({base + " --animate-episodes 5 --animate " + dir.path().string(), 1, "not an episode index"});
+  test::expect_command({base + " --animate-size 9x9 --animate " + dir.path().string(), 1, "160..2048"});
+  if (!can_render()) GTEST_SKIP() << "no EGL display here";
+  const auto r = test::run_slgp(base + " --animate-episodes 1 --animate-size 320x240 --animate " + dir.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto report = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  const int steps = report["methods"][0]["results"][1]["steps"].get<int>();
+  const std::string gif = (dir.path() / "slgp-episode-1.gif").string();
+  ASSERT_TRUE(std::filesystem::exists(gif)) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "slgp-episode-0.gif"));
+  EXPECT_EQ(render::read_gif_info(gif).frames, steps + 1);
+}
+
+// ---- The real TUI ---------------------------------------------------------------------
+
+TEST(ExplorerTuiFeatures, ClickCompareSaveLoadAndExportAnAnimation) {
+  using test::Tmux;
+  if (!Tmux::available()) GTEST_SKIP() << "tmux is not installed (setup.sh installs it)";
+  TempDir dir;
+  Tmux tmux("explorer-features");
+  ASSERT_EQ(tmux.run(fmt::format("new-session -d -s explorer -x 120 -y 40 \"'{}'\"", SLGP_SLGP_EXE)), 0);
+  ASSERT_TRUE(tmux.wait_for("F2 step")) << tmux.screen();
+  auto command = [&](const std::string& line) {
+    tmux.type(line);
+    tmux.key("Enter");
+  };
+  for (const char* line : kFastSettings) command(line);
+  ASSERT_TRUE(tmux.wait_for("horizon = 20")) << tmux.screen();
+  // Where cells are on a 120x40 screen, from the layout the TUI draws.
+  const ExplorerSession layout(bundled_config());
+  auto position = [&](int i, int j) {
+    for (int row = 0; row < 40; ++row) {
+      for (int col = 0; col < 120; ++col) {
+        const auto cell = maze_cell_at(layout, {120, 40, true}, col, row);
+        if (cell && (*cell)[0] == i && (*cell)[1] == j) return std::array<int, 2>{col, row};
+      }
+    }
+    ADD_FAILURE() << "cell " << i << "," << j << " is not on the screen";
+    return std::array<int, 2>{0, 0};
+  };
+  const auto free_cell = position(3, 15), wall_cell = position(5, 6);  // a room cell, a cell of wall A
+  tmux.click(free_cell[0], free_cell[1]);
+  tmux.click(free_cell[0], free_cell[1], 3);  // the release
+  ASSERT_TRUE(tmux.wait_for("goal at (3.50, 15.50)")) << tmux.screen();
+  tmux.click(wall_cell[0], wall_cell[1]);
+  tmux.click(wall_cell[0], wall_cell[1], 3);
+  ASSERT_TRUE(tmux.wait_for("clicked a wall")) << tmux.screen();
+  command("goal 9.5,15.5");
+  command("compare slgp_lang random");
+  ASSERT_TRUE(tmux.wait_for("ms/step")) << tmux.screen();
+  const std::string session = (dir.path() / "tui.json").string();
+  command("exec 4");
+  ASSERT_TRUE(tmux.wait_for("played 4 steps")) << tmux.screen();  // on a terminal `exec n` plays
+  command("save " + session);
+  ASSERT_TRUE(tmux.wait_for("saved the session")) << tmux.screen();
+  command("reset");
+  command("load " + session);
+  ASSERT_TRUE(tmux.wait_for("4 steps, at")) << tmux.screen();
+  if (can_render()) {
+    command("exec 2");
+    ASSERT_TRUE(tmux.wait_for("played 2 steps")) << tmux.screen();
+    const std::string gif = (dir.path() / "tui.gif").string();
+    command("export animation " + gif + " size 320x240");
+    ASSERT_TRUE(tmux.wait_for("7 frames")) << tmux.screen();
+    EXPECT_EQ(render::read_gif_info(gif).frames, 7);
+  }
+  command("quit");
+  EXPECT_TRUE(tmux.wait_for_exit()) << tmux.screen();
+}
+
+}  // namespace
+}  // namespace slgp::explorer
