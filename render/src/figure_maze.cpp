@@ -76,7 +76,7 @@ std::vector<LegendEntry> legend_of(const maze::Maze& maze, const MazeFigureData&
   if (!data.samples.empty()) legend.push_back(LegendEntry::line("CEM samples", kSampleColor.with_alpha(0.55f), 1.5f));
   if (!data.elites.empty()) legend.push_back(LegendEntry::line("elites", kEliteColor, 2));
   if (data.best_plan.size() > 1) legend.push_back(LegendEntry::line("best plan", kBestPlanColor, 3.5f));
-  if (data.elite_mean.size() > 1) legend.push_back(LegendEntry::line("elite mean", kEliteMeanColor, 2.5f));
+  if (data.elite_mean.size() > 1) legend.push_back(LegendEntry::line("elite mean", kEliteMeanColor, 2.5f, {7, 4}));
   for (const ComparedPath& c : data.compared) legend.push_back(LegendEntry::line(c.name, c.color, 3));
   if (data.executed_path.size() > 1) legend.push_back(LegendEntry::line("executed path", kExecutedColor, 2.5f));
   if (data.start) legend.push_back(LegendEntry::marker_entry("start", kStartColor, MarkerShape::kCircle));
