@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -24,6 +25,7 @@
 #include "slgp/render/assets.h"
 #include "slgp/render/gif.h"
 #include "slgp/render/gl_renderer.h"
+#include "slgp/render/image.h"
 #include "explorer_test_util.h"
 #include "test_util.h"
 #include "tmux_driver.h"
@@ -394,6 +396,29 @@ TEST(EvaluateAnimate, WritesAGifOfTheChosenEpisodeWithItsSteps) {
   ASSERT_TRUE(std::filesystem::exists(gif)) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "slgp-episode-0.gif"));
   EXPECT_EQ(render::read_gif_info(gif).frames, steps + 1);
+}
+
+TEST(ExplorerScreenshot, TheScreenAfterAScriptIsDrawnAsAPicture) {
+  TempDir dir;
+  const std::string script = (dir.path() / "s.txt").string();
+  std::ofstream(script) << "go through the red door then the green door\nstep\n";
+  test::expect_command({"explore --screenshot x.png", 1, "give --script FILE too"});
+  test::expect_command({fmt::format("explore --script '{}' --screenshot x.jpg", script), 1, "should end in .png"});
+  test::expect_command(
+      {fmt::format("explore --script '{}' --screenshot x.png --screenshot-size 20x5", script), 1, "from 80x26"});
+  if (!can_render()) GTEST_SKIP() << "no EGL display here";
+  const std::string png = (dir.path() / "screen.png").string();
+  const auto r = test::run_slgp(fmt::format("explore --script '{}' --screenshot '{}'", script, png));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const render::Image image = render::read_png(png);
+  EXPECT_GT(image.width, 120 * 6);  // 120 columns of a monospace font
+  EXPECT_GT(image.height, 40 * 10);
+  // The dark background and coloured text: more than a handful of colours.
+  std::set<uint32_t> colours;
+  for (size_t k = 0; k + 3 < image.rgba.size(); k += 4 * 97) {
+    colours.insert(image.rgba[k] << 16 | image.rgba[k + 1] << 8 | image.rgba[k + 2]);
+  }
+  EXPECT_GT(colours.size(), 5u);
 }
 
 // ---- The real TUI ---------------------------------------------------------------------
