@@ -357,6 +357,30 @@ TEST_F(ExplorerFeatures, AnEpisodeExportsAsAGifWithAFramePerStep) {
   const auto frames = render::read_gif_frames(path);
   ASSERT_EQ(frames.size(), 7u);
   EXPECT_NE(frames[0].rgba, frames[6].rgba) << "the agent moved between the first and the last frame";
+
+  // On a terminal it is written a frame per loop, the progress on the CEM panel; a key stops it with no file.
+  const std::string interactive = (dir.path() / "b.gif").string();
+  CommandResult started = session->execute("export animation " + interactive + " size 320x240", true);
+  ASSERT_TRUE(started.start_play) << joined(started);
+  EXPECT_EQ(session->export_progress(), (std::pair<int, int>{0, 7}));
+  ASSERT_TRUE(session->play_step());
+  EXPECT_EQ(session->export_progress().first, 1);
+  std::string panel;
+  for (const std::string& l : cem_lines(*session, 80)) panel += l + "\n";
+  EXPECT_NE(panel.find("EXPORTING frame 1/7"), std::string::npos) << panel;
+  while (session->play_step()) {
+  }
+  EXPECT_EQ(render::read_gif_info(interactive).frames, 7);
+  EXPECT_NE(session->log().back().text.find("wrote " + interactive), std::string::npos);
+  const std::string stopped = (dir.path() / "c.gif").string();
+  ASSERT_TRUE(session->execute("export animation " + stopped + " size 320x240", true).start_play);
+  ASSERT_TRUE(session->play_step());
+  session->stop_play();
+  EXPECT_NE(session->log().back().text.find("not written"), std::string::npos);
+  EXPECT_EQ(session->export_progress().second, 0);
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    EXPECT_EQ(entry.path().filename().string().find("c.gif"), std::string::npos) << entry.path();
+  }
 }
 
 TEST_F(ExplorerFeatures, FilmFramesCaptionTheStepSafeMassAndMinC) {
@@ -471,7 +495,7 @@ TEST(ExplorerTuiFeatures, ClickCompareSaveLoadAndExportAnAnimation) {
     ASSERT_TRUE(tmux.wait_for("played 2 steps")) << tmux.screen();
     const std::string gif = (dir.path() / "tui.gif").string();
     command("export animation " + gif + " size 320x240");
-    ASSERT_TRUE(tmux.wait_for("7 frames")) << tmux.screen();
+    ASSERT_TRUE(tmux.wait_for("(7 frames,")) << tmux.screen();  // the line after the last frame
     EXPECT_EQ(render::read_gif_info(gif).frames, 7);
   }
   command("quit");

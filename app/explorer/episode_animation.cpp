@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <map>
 
 #include <fmt/format.h>
 
@@ -166,42 +165,61 @@ render::Scene film_frame(const EpisodeFilm& film, int frame, const AnimationOpti
   return render::maze_figure(data, figure);
 }
 
+AnimationExport::AnimationExport(render::Renderer& renderer, EpisodeFilm film, std::string path,
+                                 const AnimationOptions& options)
+    : renderer_(renderer), film_(std::move(film)), path_(std::move(path)), options_(options),
+      started_(std::chrono::steady_clock::now()) {
+  check_animation_options(options_);
+  if (film_.frames() < 1) throw Error("nothing to animate: the episode has no state yet");
+  if (film_.frames() > options_.max_frames) {
+    throw Error(fmt::format("the episode has {} frames, more than an animation holds ({})", film_.frames(),
+                            options_.max_frames));
+  }
+  std::vector<const render::Image*> palette_frames;
+  for (int i : palette_frame_indices(film_.frames())) {
+    kept_.emplace(i, renderer_.render(film_frame(film_, i, options_)));
+    palette_frames.push_back(&kept_.at(i));
+  }
+  render::GifOptions gif;
+  gif.delay_cs = std::max(1, 100 / options_.fps);
+  writer_ = std::make_unique<render::GifWriter>(path_, options_.width, options_.height, palette_frames, gif);
+}
+
+AnimationExport::~AnimationExport() = default;
+
+void AnimationExport::write_next_frame() {
+  if (done()) return;
+  if (auto it = kept_.find(next_); it != kept_.end()) {
+    writer_->add_frame(it->second);
+    kept_.erase(it);
+  } else {
+    writer_->add_frame(renderer_.render(film_frame(film_, next_, options_)));
+  }
+  ++next_;
+}
+
+AnimationResult AnimationExport::finish() {
+  if (!done()) throw Error(fmt::format("the animation {} is not complete ({} of {} frames)", path_, next_, frames()));
+  writer_->finish();
+  AnimationResult result;
+  result.frames = frames();
+  result.bytes = writer_->bytes_written();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  return result;
+}
+
 AnimationResult write_animation(render::Renderer& renderer, const EpisodeFilm& film, const std::string& path,
                                 const AnimationOptions& options, const ProgressFn& progress,
                                 const CancelToken* cancel) {
-  check_animation_options(options);
-  if (film.frames() < 1) throw Error("nothing to animate: the episode has no state yet");
-  if (film.frames() > options.max_frames) {
-    throw Error(fmt::format("the episode has {} frames, more than an animation holds ({})", film.frames(),
-                            options.max_frames));
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  const int frames = film.frames();
-  std::map<int, render::Image> kept;  // the palette frames, rendered once
-  std::vector<const render::Image*> palette_frames;
-  for (int i : palette_frame_indices(frames)) {
-    kept.emplace(i, renderer.render(film_frame(film, i, options)));
-    palette_frames.push_back(&kept.at(i));
-  }
-  render::GifOptions gif;
-  gif.delay_cs = std::max(1, 100 / options.fps);
-  render::GifWriter writer(path, options.width, options.height, palette_frames, gif);
-  for (int i = 0; i < frames; ++i) {
-    if (cancel && cancel->cancelled()) throw Cancelled(fmt::format("animation stopped at frame {}: {} not written", i, path));
-    if (auto it = kept.find(i); it != kept.end()) {
-      writer.add_frame(it->second);
-      kept.erase(it);
-    } else {
-      writer.add_frame(renderer.render(film_frame(film, i, options)));
+  AnimationExport animation(renderer, film, path, options);
+  while (!animation.done()) {
+    if (cancel && cancel->cancelled()) {
+      throw Cancelled(fmt::format("animation stopped at frame {}: {} not written", animation.frames_written(), path));
     }
-    if (progress) progress(i + 1, frames);
+    animation.write_next_frame();
+    if (progress) progress(animation.frames_written(), animation.frames());
   }
-  writer.finish();
-  AnimationResult result;
-  result.frames = frames;
-  result.bytes = writer.bytes_written();
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return result;
+  return animation.finish();
 }
 
 }  // namespace slgp::explorer

@@ -5,6 +5,8 @@
 // `export animation` and `slgp evaluate --animate` both film episodes here.
 #pragma once
 
+#include <chrono>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,10 +16,12 @@
 #include "slgp/engine/planner/planner.h"
 #include "slgp/engine/progress.h"
 #include "slgp/render/geometry.h"
+#include "slgp/render/image.h"
 #include "slgp/render/scene.h"
 
 namespace slgp::render {
 class Renderer;
+class GifWriter;
 }
 
 namespace slgp::explorer {
@@ -77,6 +81,35 @@ struct AnimationResult {
   size_t bytes = 0;
   double seconds = 0;
 };
+// An animation written a frame at a time (the TUI renders one frame per loop,
+// so a key can stop it): the constructor renders the palette frames and opens
+// the GIF; a destroyed export that did not finish leaves no file.
+class AnimationExport {
+ public:
+  AnimationExport(render::Renderer& renderer, EpisodeFilm film, std::string path, const AnimationOptions& options);
+  ~AnimationExport();
+  AnimationExport(const AnimationExport&) = delete;
+  AnimationExport& operator=(const AnimationExport&) = delete;
+  bool done() const { return next_ >= film_.frames(); }
+  int frames_written() const { return next_; }
+  int frames() const { return film_.frames(); }
+  const std::string& path() const { return path_; }
+  const AnimationOptions& options() const { return options_; }
+  void write_next_frame();
+  // After done(): the trailer, the rename, the figures.
+  AnimationResult finish();
+
+ private:
+  render::Renderer& renderer_;
+  EpisodeFilm film_;
+  std::string path_;
+  AnimationOptions options_;
+  std::map<int, render::Image> kept_;  // the palette frames, rendered once
+  std::unique_ptr<render::GifWriter> writer_;
+  int next_ = 0;
+  std::chrono::steady_clock::time_point started_;
+};
+
 // Renders every frame and writes the GIF atomically (nothing under `path`
 // unless every frame was written). `progress` counts frames; a set `cancel`
 // stops it with slgp::Cancelled and no file.

@@ -430,7 +430,8 @@ const std::vector<ExplorerCommand>& ExplorerSession::commands() {
        [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_show(a, r); }},
       {"export", "export KIND FILE [fps N] [size WxH]",
        "write a figure (maze, rollouts, confusion, safemass, compare: PNG) or the episode (animation: GIF)",
-       [](const S&) { return export_kinds(); }, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_export(a, r); }},
+       [](const S&) { return export_kinds(); },
+       [](S& s, const CommandArgs& a, bool interactive, R& r) { s.cmd_export(a, interactive, r); }},
       {"compare", "compare METHOD [METHOD...]",
        "run the methods on the same episode (start, goal, instruction, seed) and tabulate them",
        [](const S&) { return planner::method_names(); },
@@ -563,6 +564,20 @@ void ExplorerSession::cmd_play(bool interactive, int max_steps, CommandResult& r
 }
 
 bool ExplorerSession::play_step() {
+  if (job_ == Job::kAnimate) {
+    try {
+      animation_->write_next_frame();
+      if (!animation_->done()) return true;
+      job_ = Job::kNone;
+      CommandResult r;
+      finish_animation(r);
+    } catch (const std::exception& e) {
+      job_ = Job::kNone;
+      animation_.reset();
+      push_log({LogKind::kError, fmt::format("error: export animation failed: {}", e.what())});
+    }
+    return false;
+  }
   if (job_ == Job::kCompare) {
     if (!compare_runner_.finished()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(kComparePollMilliseconds));
@@ -594,6 +609,14 @@ bool ExplorerSession::play_step() {
 }
 
 void ExplorerSession::stop_play() {
+  if (job_ == Job::kAnimate) {
+    job_ = Job::kNone;
+    const std::string path = animation_->path();
+    const int written = animation_->frames_written(), total = animation_->frames();
+    animation_.reset();  // the writer removes its temporary: nothing under the path
+    push_log({LogKind::kInfo, fmt::format("export stopped after {} of {} frames: {} not written", written, total, path)});
+    return;
+  }
   if (job_ == Job::kCompare) {
     job_ = Job::kNone;
     compare_runner_.cancel();
@@ -758,7 +781,7 @@ void ExplorerSession::cmd_status(CommandResult& result) {
   for (const std::string& l : cem_lines(*this, 200)) add(result, LogKind::kResult, l);
 }
 
-void ExplorerSession::cmd_export(const std::vector<std::string>& args, CommandResult& result) {
+void ExplorerSession::cmd_export(const std::vector<std::string>& args, bool interactive, CommandResult& result) {
   const auto kinds = export_kinds();
   if (args.size() < 2 || std::find(kinds.begin(), kinds.end(), lower(args[0])) == kinds.end()) {
     throw Error(fmt::format("usage: export maze|rollouts|confusion|safemass|compare FILE.png, or export animation "
@@ -771,7 +794,7 @@ void ExplorerSession::cmd_export(const std::vector<std::string>& args, CommandRe
     throw Error(fmt::format("cannot write {}: the folder {} does not exist", path, parent.string()));
   }
   if (!exporter_) exporter_ = std::make_unique<FigureExporter>(config_.egl_platform);
-  if (kind == "animation") return cmd_export_animation(args, result);
+  if (kind == "animation") return cmd_export_animation(args, interactive, result);
   if (args.size() != 2) throw Error(fmt::format("usage: export {} FILE.png", kind));
   if (!ends_with(path, ".png")) throw Error(fmt::format("export writes PNG files: '{}' should end in .png", path));
   const render::Scene scene = session_figure(*this, kind);
@@ -779,7 +802,8 @@ void ExplorerSession::cmd_export(const std::vector<std::string>& args, CommandRe
   add(result, LogKind::kResult, fmt::format("wrote {} ({}x{}, {})", path, scene.width(), scene.height(), kind));
 }
 
-void ExplorerSession::cmd_export_animation(const std::vector<std::string>& args, CommandResult& result) {
+void ExplorerSession::cmd_export_animation(const std::vector<std::string>& args, bool interactive,
+                                           CommandResult& result) {
   const std::string& path = args[1];
   if (!ends_with(path, ".gif")) throw Error(fmt::format("export animation writes GIF files: '{}' should end in .gif", path));
   AnimationOptions options;
@@ -792,14 +816,32 @@ void ExplorerSession::cmd_export_animation(const std::vector<std::string>& args,
     else parse_animation_size(args[k + 1], options);
   }
   if (steps_executed() == 0) throw Error("no executed step to animate yet: `play` (or `exec`) first");
-  const EpisodeFilm film = session_film(*this);
-  const AnimationResult r = write_animation(exporter_->renderer(), film, path, options);
-  add(result, LogKind::kResult,
-      fmt::format("wrote {} ({} frames, {}x{}, {} fps, {:.1f} kB, {:.1f} s)", path, r.frames, options.width,
-                  options.height, options.fps, static_cast<double>(r.bytes) / 1024, r.seconds));
+  animation_ = std::make_unique<AnimationExport>(exporter_->renderer(), session_film(*this), path, options);
   if (std::any_of(steps_.begin(), steps_.end(), [](const StepRecord& st) { return !st.picture; })) {
     add(result, LogKind::kInfo, "steps of a loaded session have no samples to draw: their frames show the path only");
   }
+  if (interactive) {
+    // A frame per front-end loop, so the screen shows the progress and a key stops it.
+    add(result, LogKind::kInfo, fmt::format("writing {} frames to {} (any key stops)", animation_->frames(), path));
+    job_ = Job::kAnimate;
+    result.start_play = true;
+    return;
+  }
+  while (!animation_->done()) animation_->write_next_frame();
+  finish_animation(result);
+}
+
+void ExplorerSession::finish_animation(CommandResult& result) {
+  const std::unique_ptr<AnimationExport> animation = std::move(animation_);
+  const AnimationResult r = animation->finish();
+  add(result, LogKind::kResult,
+      fmt::format("wrote {} ({} frames, {}x{}, {} fps, {:.1f} kB, {:.1f} s)", animation->path(), r.frames,
+                  animation->options().width, animation->options().height, animation->options().fps,
+                  static_cast<double>(r.bytes) / 1024, r.seconds));
+}
+
+std::pair<int, int> ExplorerSession::export_progress() const {
+  return animation_ ? std::pair{animation_->frames_written(), animation_->frames()} : std::pair{0, 0};
 }
 
 void ExplorerSession::cmd_compare(const std::vector<std::string>& args, bool interactive, CommandResult& result) {

@@ -121,6 +121,8 @@ class ExplorerSession {
   // Whether `play` or a `compare` runs (interactive: the front end calls play_step()).
   bool playing() const { return job_ != Job::kNone; }
   bool comparing() const { return job_ == Job::kCompare; }
+  // An `export animation` running frame by frame on a terminal: frames written and the total (0, 0: none).
+  std::pair<int, int> export_progress() const;
   // Loads a session file (`load FILE`, `slgp explore --session FILE`).
   CommandResult load_session(const std::string& path);
   // A click on maze cell (i, j): on a free cell it sets the goal (or the
@@ -190,8 +192,9 @@ class ExplorerSession {
   void cmd_method(const std::vector<std::string>& args, CommandResult& result);
   void cmd_set(const std::vector<std::string>& args, CommandResult& result);
   void cmd_show(const std::vector<std::string>& args, CommandResult& result);
-  void cmd_export(const std::vector<std::string>& args, CommandResult& result);
-  void cmd_export_animation(const std::vector<std::string>& args, CommandResult& result);
+  void cmd_export(const std::vector<std::string>& args, bool interactive, CommandResult& result);
+  void cmd_export_animation(const std::vector<std::string>& args, bool interactive, CommandResult& result);
+  void finish_animation(CommandResult& result);
   void cmd_compare(const std::vector<std::string>& args, bool interactive, CommandResult& result);
   void finish_compare(CommandResult& result);
   void cmd_save(const std::vector<std::string>& args, CommandResult& result);
@@ -245,7 +248,9 @@ class ExplorerSession {
   std::optional<Comparison> comparison_;
   ComparisonRunner compare_runner_;
 
-  enum class Job { kNone, kPlay, kCompare };
+  std::unique_ptr<AnimationExport> animation_;  // an interactive `export animation` in progress
+
+  enum class Job { kNone, kPlay, kCompare, kAnimate };
   Job job_ = Job::kNone;
   int play_started_at_ = 0;  // steps_executed() when play began
   int playing_limit_ = 0;    // play stops at this step count

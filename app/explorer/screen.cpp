@@ -445,7 +445,9 @@ std::vector<std::string> cem_lines(const ExplorerSession& s, int width, bool uni
   const std::string doors = r ? s.followed_doors() : "";
   const std::string no_instruction =
       doors.empty() ? "steering to the goal (no instruction)" : "shortest route: " + doors;
-  std::string status = s.comparing()           ? "COMPARING - any key stops"
+  const auto [written, frames] = s.export_progress();
+  std::string status = frames > 0              ? fmt::format("EXPORTING frame {}/{} - any key stops", written, frames)
+                       : s.comparing()         ? "COMPARING - any key stops"
                        : s.playing()           ? "PLAYING - any key stops"
                        : s.reached_goal()      ? "goal reached - `reset` starts again"
                        : s.following_instruction() ? "following the instruction"
@@ -607,7 +609,10 @@ CellGrid compose_screen(const ExplorerSession& s, const InputView& input, const 
     draw_log(grid, layout.below, s, false, o.unicode, input.log_scroll);
   }
   // Command line, scrolled so that the cursor stays visible.
-  const std::string prompt = s.comparing() ? "(comparing) " : s.playing() ? "(playing) " : "> ";
+  const std::string prompt = s.export_progress().second > 0 ? "(exporting) "
+                             : s.comparing()                ? "(comparing) "
+                             : s.playing()                  ? "(playing) "
+                                                            : "> ";
   const int prompt_width = static_cast<int>(prompt.size());
   const int field = o.width - prompt_width - 1;
   std::vector<std::string> glyphs;  // input as code points
