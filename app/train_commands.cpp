@@ -22,6 +22,9 @@
 #include "slgp/engine/models/train_world_model.h"
 
 namespace slgp::app {
+
+// The longest open-loop rollout curve train-wm evaluates (steps).
+constexpr int kMaxRolloutHorizon = 10000;
 namespace {
 
 using json = nlohmann::ordered_json;
@@ -267,7 +270,7 @@ void register_train_commands(CLI::App& app) {
     cmd->add_option("--decoder-epochs", o->decoder.epochs, "Maximum epochs of the action decoder")
         ->capture_default_str()->check(CLI::Range(1, 100000));
     cmd->add_option("--horizon", o->horizon, "Steps of the open-loop rollout error curve")->capture_default_str()
-        ->check(CLI::Range(1, colordoor::kMaxEpisodeSteps));
+        ->check(CLI::Range(1, kMaxRolloutHorizon));
     add_gradient_threads_flag(cmd, o->threads);
     cmd->add_flag("--resume", o->resume, "Continue from the saved training state");
     cmd->add_flag("--json", o->json, "Print the metrics as JSON (no per-epoch lines)");

@@ -255,7 +255,7 @@ void phase_dagger(const SeedContext& c) {
   o.settings = c.profile.planner_settings;
   o.rounds = c.profile.dagger_rounds;
   o.steps = c.profile.dagger_steps;
-  o.max_steps = c.profile.max_steps;
+  o.max_steps = c.profile.episode_steps(seed_map(c.dir));
   o.seed = c.seed;
   o.threads = c.threads;
   o.train.epochs = c.profile.clf_epochs;
@@ -269,7 +269,7 @@ void phase_dagger(const SeedContext& c) {
   k.out = c.dir + "/dagger/calib";
   k.settings = c.profile.planner_settings;
   k.collection.samples = c.profile.calibration_samples;
-  k.collection.max_steps = c.profile.max_steps;
+  k.collection.max_steps = c.profile.episode_steps(seed_map(c.dir));
   k.collection.seed = c.seed + 1'000'003;  // other episodes than the first calibration's
   k.collection.threads = c.threads;
   k.require_certified = false;
@@ -299,7 +299,7 @@ void calibrate_into(const SeedContext& c, const std::string& method, const std::
   o.out = out;
   o.settings = c.profile.planner_settings;
   o.collection.samples = c.profile.calibration_samples;
-  o.collection.max_steps = c.profile.max_steps;
+  o.collection.max_steps = c.profile.episode_steps(seed_map(c.dir));
   o.collection.seed = c.seed;
   o.collection.threads = c.threads;
   o.require_certified = false;
@@ -332,7 +332,7 @@ json evaluation_header(const planner::PlanningModels& models, const SeedContext&
                  {"profile", c.profile.name},
                  {"threshold", models.threshold},
                  {"threshold_source", models.threshold_source},
-                 {"max_steps", c.profile.max_steps},
+                 {"max_steps", c.profile.episode_steps(seed_map(c.dir))},
                  {"map", json(models::map_entry(models.maze))},
                  {"planner_settings", c.profile.planner_settings}};
   if (models.paper_threshold) {  // the τ of the paper's presets (calib/paper/)
@@ -348,7 +348,7 @@ void phase_evaluate(const SeedContext& c) {
   json report = evaluation_header(models, c);
   report["episodes"] = c.profile.episodes;
   report["methods"] = evaluate_methods(models, c.profile.table2_methods, c.profile.planner_settings, specs, nullptr,
-                                       c.seed, c.threads, c.profile.max_steps, false, "table 2");
+                                       c.seed, c.threads, c.profile.episode_steps(seed_map(c.dir)), false, "table 2");
   write_json_file(c.run.evaluation() + "/table2.json", report);
 }
 
@@ -369,7 +369,7 @@ void phase_routes(const SeedContext& c) {
                                        {"instruction", e.instruction}});
   }
   report["methods"] = evaluate_methods(models, c.profile.route_methods, c.profile.planner_settings, {}, &routes,
-                                       c.seed, c.threads, c.profile.max_steps, true, "routes");
+                                       c.seed, c.threads, c.profile.episode_steps(seed_map(c.dir)), true, "routes");
   write_json_file(c.run.evaluation() + "/routes.json", report);
 }
 
@@ -425,7 +425,7 @@ bool phase_ablations(const SeedContext& c) {
                              [](size_t n, const MethodRun& r) { return n + r.specs.size(); }));
   check_cancelled();
   const json header = evaluation_header(models, c);
-  run_methods(runs, c.seed, c.threads, c.profile.max_steps, "cells",
+  run_methods(runs, c.seed, c.threads, c.profile.episode_steps(seed_map(c.dir)), "cells",
               [&](size_t j, const std::vector<planner::EpisodeResult>& r) {
                 json report = header;
                 report["cell"] = todo[j]->to_json();

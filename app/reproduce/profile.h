@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "slgp/engine/colordoor.h"
+#include "slgp/engine/maze.h"
 
 namespace slgp::app::reproduce {
 
@@ -51,7 +51,9 @@ struct Profile {
   // Planner, applied to every method that has the parameter (empty: the paper's defaults).
   std::vector<std::string> planner_settings;
   int horizon = 30;
-  int max_steps = colordoor::kMaxEpisodeSteps;
+  int max_steps = 0;  // episode step limit; 0: the map's (800 on the bundled maps)
+  // The step limit of episodes on `maze`.
+  int episode_steps(const maze::Maze& maze) const { return max_steps > 0 ? max_steps : maze.physics().max_steps; }
   // Calibration (Table 1).
   long long calibration_samples = 40'000;
   // Table 2 and route accuracy.

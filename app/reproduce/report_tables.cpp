@@ -156,12 +156,18 @@ std::string table2_note(const ReportContext& c, const paper::Table2Row& p, const
   return quick_prefix(c) + note;
 }
 
+// The episodes' step limit: the profile's, else the seeds' map's.
+int report_step_limit(const ReportContext& c) {
+  if (c.profile.max_steps > 0 || c.seeds.empty()) return c.profile.max_steps;
+  return c.profile.episode_steps(seed_map(c.seeds.front().dir));
+}
+
 Section table2(const ReportContext& c) {
   json rows = json::array();
   std::string md = "## Table 2: all methods\n\n";
   md += fmt::format("Random-goal episodes ({} per method and seed, at most {} steps; the route column from the "
                     "route-episode protocol below). Each cell: ours (paper).\n\n",
-                    c.profile.episodes, c.profile.max_steps);
+                    c.profile.episodes, report_step_limit(c));
   md += "| method | success | goal dist. | wall contact | route acc. | collisions / ep. | where and why ours differs |\n"
         "|---|---|---|---|---|---|---|\n";
   for (const paper::Table2Row& p : paper::kTable2) {
@@ -187,7 +193,7 @@ Section table2(const ReportContext& c) {
                     {"note", note}});
   }
   return {"table2_methods",
-          {{"rows", rows}, {"episodes", c.profile.episodes}, {"max_steps", c.profile.max_steps}},
+          {{"rows", rows}, {"episodes", c.profile.episodes}, {"max_steps", report_step_limit(c)}},
           md + "\n"};
 }
 
