@@ -679,6 +679,39 @@ TEST(RenderFigures, EveryDemoFigureIsCleanAndDeterministic) {
   }
 }
 
+// ---------------------------------------------------------------------------
+// Text layout of every figure: no two texts overlap, none leaves the image,
+// with the demo data and with data made to crowd them (long titles and names,
+// points on one spot and at the plot's corners, many categories).
+
+// The check itself finds what it should: overlapping labels (the paper's
+// Figure 6 drew "slgp_lang (paper)" over "slgp_lang"), text leaving the
+// image; and it passes boxes that only touch, and turned labels whose
+// axis-aligned bounds overlap while the labels do not.
+TEST(RenderTextLayout, TheCheckFindsOverlapsAndTextOutsideTheImage) {
+  Scene scene(400, 200, palette::kWhite, shared_font());
+  scene.add_text("slgp_lang", {100, 100}, 12, palette::kInk);
+  scene.add_text("slgp_lang (paper)", {104, 103}, 12, palette::kInk);
+  scene.add_text("cut off", {-6, 150}, 12, palette::kInk);
+  const test::TextLayoutProblems problems = test::text_layout_problems(scene);
+  ASSERT_EQ(problems.overlapping.size(), 1u) << problems.describe();
+  EXPECT_EQ(problems.boxes[problems.overlapping[0].first].text->text, "slgp_lang");
+  EXPECT_EQ(problems.boxes[problems.overlapping[0].second].text->text, "slgp_lang (paper)");
+  ASSERT_EQ(problems.outside.size(), 1u);
+  EXPECT_EQ(problems.boxes[problems.outside[0]].text->text, "cut off");
+
+  Scene clean(400, 200, palette::kWhite, shared_font());
+  const Rect left = clean.add_text("left", {20, 40}, 12, palette::kInk);
+  clean.add_text("right", {left.right(), 40}, 12, palette::kInk);  // touching
+  // Two labels turned 30 degrees, 30 px apart: their bounds overlap, they do not.
+  const Rect a = clean.add_text("a long category name", {200, 80}, 12, palette::kInk, HAlign::kRight,
+                                VAlign::kMiddle, 30);
+  const Rect b = clean.add_text("a long category name", {230, 80}, 12, palette::kInk, HAlign::kRight,
+                                VAlign::kMiddle, 30);
+  ASSERT_TRUE(a.overlaps(b));
+  EXPECT_TRUE(test::text_layout_problems(clean).clean()) << test::text_layout_problems(clean).describe();
+}
+
 TEST(RenderFigures, StressFigureHasTheBenchmarkCounts) {
   const Scene scene = stress_figure(shared_font(), 10000, 200);
   size_t segments = 0;

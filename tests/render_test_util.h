@@ -4,6 +4,9 @@
 // the maps the maze drawings (figure and explorer) are tested on.
 #pragma once
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <memory>
@@ -16,11 +19,12 @@
 #include "slgp/engine/maze.h"
 #include "slgp/render/assets.h"
 #include "slgp/render/gl_renderer.h"
+#include "slgp/render/geometry.h"
 #include "slgp/render/scene.h"
 
 namespace slgp::test {
 
-// Layout: text boxes may touch but not overlap by more than this (pixels).
+// Layout: text boxes may touch, or overlap or leave the image by at most this (pixels).
 inline constexpr float kTextOverlapSlack = 0.5f;
 // Exact-pixel tests allow this much per channel for alpha blending rounding.
 inline constexpr int kBlendTolerance = 1;
@@ -40,21 +44,86 @@ inline std::shared_ptr<const render::Font> shared_font() {
   return font;
 }
 
-// Every text inside the figure, and no two texts overlapping.
-inline void expect_text_layout_clean(const render::Scene& scene) {
-  const auto texts = scene.texts();
-  const render::Rect bounds = scene.bounds();
-  for (const auto& [text, box] : texts) {
-    EXPECT_TRUE(bounds.contains(box, kTextOverlapSlack))
-        << "'" << text->text << "' leaves the figure: box " << box.x << "," << box.y << " " << box.width << "x"
-        << box.height;
-  }
-  for (size_t a = 0; a < texts.size(); ++a) {
-    for (size_t b = a + 1; b < texts.size(); ++b) {
-      const render::Rect ra = texts[a].second.inset(kTextOverlapSlack), rb = texts[b].second.inset(kTextOverlapSlack);
-      EXPECT_FALSE(ra.overlaps(rb)) << "'" << texts[a].first->text << "' overlaps '" << texts[b].first->text << "'";
+// Every text of a scene with its box (the ascent-descent box turned with the
+// text, as the scene lays it out with its font), in draw order.
+struct TextBox {
+  const render::Text* text = nullptr;
+  std::array<render::Point, 4> corners{};
+};
+inline std::vector<TextBox> text_boxes(const render::Scene& scene) {
+  std::vector<TextBox> boxes;
+  for (const auto& [text, bounds] : scene.texts()) boxes.push_back({text, scene.text_corners(*text)});
+  return boxes;
+}
+
+// How far two convex quadrilaterals overlap: the smallest overlap of their
+// projections over the four edge directions (separating axes); <= 0 when apart.
+inline float quad_overlap(const std::array<render::Point, 4>& a, const std::array<render::Point, 4>& b) {
+  float depth = INFINITY;
+  for (const auto* quad : {&a, &b}) {
+    for (size_t k = 0; k < 2; ++k) {
+      const render::Point edge = (*quad)[k + 1] - (*quad)[k];
+      const float length = std::hypot(edge.x, edge.y);
+      if (length == 0) continue;
+      const render::Point axis{-edge.y / length, edge.x / length};
+      auto project = [&](const std::array<render::Point, 4>& q) {
+        std::pair<float, float> range{INFINITY, -INFINITY};
+        for (const render::Point& p : q) {
+          const float d = p.x * axis.x + p.y * axis.y;
+          range = {std::min(range.first, d), std::max(range.second, d)};
+        }
+        return range;
+      };
+      const auto [a0, a1] = project(a);
+      const auto [b0, b1] = project(b);
+      depth = std::min(depth, std::min(a1, b1) - std::max(a0, b0));
     }
   }
+  return depth;
+}
+
+// What is wrong with a scene's text: pairs of boxes overlapping by more than
+// kTextOverlapSlack, and boxes reaching more than that outside the image.
+struct TextLayoutProblems {
+  std::vector<TextBox> boxes;
+  std::vector<std::pair<size_t, size_t>> overlapping;  // indices into boxes
+  std::vector<size_t> outside;
+  bool clean() const { return overlapping.empty() && outside.empty(); }
+  std::string describe() const {
+    std::string out;
+    for (const auto& [a, b] : overlapping) {
+      out += "'" + boxes[a].text->text + "' overlaps '" + boxes[b].text->text + "'\n";
+    }
+    for (size_t k : outside) {
+      const render::Text& t = *boxes[k].text;
+      out += "'" + t.text + "' (at " + std::to_string(t.position.x) + ", " + std::to_string(t.position.y) +
+             ") leaves the image\n";
+    }
+    return out;
+  }
+};
+inline TextLayoutProblems text_layout_problems(const render::Scene& scene) {
+  TextLayoutProblems problems;
+  problems.boxes = text_boxes(scene);
+  const render::Rect image = scene.bounds();
+  for (size_t a = 0; a < problems.boxes.size(); ++a) {
+    const auto& corners = problems.boxes[a].corners;
+    if (!std::all_of(corners.begin(), corners.end(), [&](render::Point p) {
+          return image.inset(-kTextOverlapSlack).contains(p);
+        })) {
+      problems.outside.push_back(a);
+    }
+    for (size_t b = a + 1; b < problems.boxes.size(); ++b) {
+      if (quad_overlap(corners, problems.boxes[b].corners) > kTextOverlapSlack) problems.overlapping.push_back({a, b});
+    }
+  }
+  return problems;
+}
+
+// Every text inside the figure, and no two texts overlapping.
+inline void expect_text_layout_clean(const render::Scene& scene) {
+  const TextLayoutProblems problems = text_layout_problems(scene);
+  EXPECT_TRUE(problems.clean()) << problems.describe();
 }
 
 // The bundled maps (docs/MAPS.md), and one more: four-doors with its yellow

@@ -1,5 +1,6 @@
 #include "slgp/render/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -85,14 +86,19 @@ Point Scene::text_origin(const Text& text, const TextLayout& layout) const {
   return text.position + rotate(local, text.rotation);
 }
 
-Rect Scene::text_bounds(const Text& text) const {
+std::array<Point, 4> Scene::text_corners(const Text& text) const {
   const TextLayout layout = text_font().layout(text.text, text.size);
   const Point origin = text_origin(text, layout);
-  const Point corners[4] = {{0, -layout.ascent}, {layout.width, -layout.ascent}, {layout.width, layout.descent},
-                            {0, layout.descent}};
+  const Point local[4] = {{0, -layout.ascent}, {layout.width, -layout.ascent}, {layout.width, layout.descent},
+                          {0, layout.descent}};
+  std::array<Point, 4> corners;
+  for (size_t k = 0; k < 4; ++k) corners[k] = origin + rotate(local[k], text.rotation);
+  return corners;
+}
+
+Rect Scene::text_bounds(const Text& text) const {
   float x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
-  for (const Point& corner : corners) {
-    const Point p = origin + rotate(corner, text.rotation);
+  for (const Point& p : text_corners(text)) {
     x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
   }
   return Rect::from_corners(x0, y0, x1, y1);

@@ -4,6 +4,7 @@
 // (gl_renderer.h) only rasterises them. Later primitives draw over earlier ones.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -117,9 +118,12 @@ class Scene {
                 VAlign v = VAlign::kBaseline, float rotation = 0);
   void add_image(std::shared_ptr<const Image> image, Rect destination, bool smooth = true);
 
-  // Where text would be drawn: the origin of its baseline (after alignment)
-  // and its axis-aligned bounds. Uses the scene's font.
+  // Where text would be drawn: the origin of its baseline (after alignment),
+  // the corners of its ascent-descent box turned with it (top-left, top-right,
+  // bottom-right, bottom-left as read) and their axis-aligned bounds. Uses the
+  // scene's font.
   Rect text_bounds(const Text& text) const;
+  std::array<Point, 4> text_corners(const Text& text) const;
   Point text_origin(const Text& text, const TextLayout& layout) const;
   float text_width(std::string_view text, float size) const;
 
