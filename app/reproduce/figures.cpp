@@ -242,7 +242,7 @@ render::Scene figure6(const json& report, const render::FigureStyle& style) {
 }
 
 // Figure 7: route accuracy and violation rate over c_w × λ_ℓ.
-render::Scene figure7(const std::vector<std::string>& seed_dirs, const Profile& profile,
+render::Scene figure7(const std::vector<std::map<std::string, json>>& ablations, const Profile& profile,
                       const render::FigureStyle& style) {
   const int w = render::kHeatmapFigureWidth, h = render::kHeatmapFigureHeight;
   render::Scene scene = new_scene(w * 2, h + 40, style);
@@ -269,9 +269,9 @@ render::Scene figure7(const std::vector<std::string>& seed_dirs, const Profile& 
         cell.language_weight = ls[j];
         double sum = 0;
         int count = 0;
-        for (const std::string& dir : seed_dirs) {
-          const json c = load_or_null(dir + "/eval/ablations/" + cell.key() + ".json");
-          const json* m = find_method(c, kAblationMethod);
+        for (const auto& cells : ablations) {
+          const auto c = cells.find(cell.key());
+          const json* m = c == cells.end() ? nullptr : find_method(c->second, kAblationMethod);
           if (!m) continue;
           const json& v = panel == 0 ? (*m)["route_accuracy"] : (*m)["wall_contact"]["mean"];
           if (v.is_number()) {
@@ -331,16 +331,6 @@ std::vector<FigureScene> route_mazes(const json& routes, const std::string& seed
   return out;
 }
 
-// What every figure is drawn from.
-struct FigureInputs {
-  const std::vector<std::string>& seed_dirs;
-  const json& report;
-  const Profile& profile;
-  std::vector<json> safemass, routes;  // of the seeds that have them
-  render::FigureStyle style;
-  maze::Maze maze;  // the seeds' map (DIR/seed-S/map.map)
-};
-
 // The paper's figures, in report order: the file and what draws it. The
 // per-route mazes (route_mazes) follow them.
 struct FigureEntry {
@@ -353,7 +343,7 @@ constexpr FigureEntry kPaperFigures[] = {
     {"fig4_route_confusion.png", [](const FigureInputs& in) { return figure4(in.routes, in.maze, in.style); }},
     {"fig5_summary.png", [](const FigureInputs& in) { return figure5(in.report, in.style); }},
     {"fig6_tradeoff.png", [](const FigureInputs& in) { return figure6(in.report, in.style); }},
-    {"fig7_ablation_heatmaps.png", [](const FigureInputs& in) { return figure7(in.seed_dirs, in.profile, in.style); }},
+    {"fig7_ablation_heatmaps.png", [](const FigureInputs& in) { return figure7(in.ablations, in.profile, in.style); }},
 };
 
 }  // namespace
@@ -365,22 +355,37 @@ std::vector<std::string> figure_files(const maze::Maze& maze) {
   return files;
 }
 
-std::vector<FigureScene> build_figures(const std::vector<std::string>& seed_dirs, const json& report) {
-  const Profile profile = profile_named(report["profile"].value("name", "full"));
-  FigureInputs in{seed_dirs, report, profile, {}, {}, render::resolved({}), seed_map(seed_dirs.front())};
+FigureInputs figure_inputs(const std::vector<std::string>& seed_dirs, const json& report) {
+  FigureInputs in;
+  in.report = report;
+  in.profile = profile_named(report["profile"].value("name", "full"));
+  in.maze = seed_map(seed_dirs.front());
+  in.seed_name = fs::path(seed_dirs.front()).filename().string();
+  in.style = render::resolved({});
   for (const std::string& dir : seed_dirs) {
     json s = load_or_null(dir + "/eval/safemass.json");
     if (!s.is_null()) in.safemass.push_back(std::move(s));
     json r = load_or_null(dir + "/eval/routes.json");
     if (!r.is_null()) in.routes.push_back(std::move(r));
+    std::map<std::string, json>& cells = in.ablations.emplace_back();
+    for (const AblationCell& cell : in.profile.figure7_cells()) {
+      json c = load_or_null(dir + "/eval/ablations/" + cell.key() + ".json");
+      if (!c.is_null()) cells.emplace(cell.key(), std::move(c));
+    }
   }
+  return in;
+}
+
+std::vector<FigureScene> build_figures(const FigureInputs& in) {
   std::vector<FigureScene> figures;
   for (const FigureEntry& f : kPaperFigures) figures.push_back({f.file, f.build(in)});
   const json first_routes = in.routes.empty() ? json(nullptr) : in.routes.front();
-  for (FigureScene& f :
-       route_mazes(first_routes, fs::path(seed_dirs.front()).filename().string(), in.maze, in.style))
-    figures.push_back(std::move(f));
+  for (FigureScene& f : route_mazes(first_routes, in.seed_name, in.maze, in.style)) figures.push_back(std::move(f));
   return figures;
+}
+
+std::vector<FigureScene> build_figures(const std::vector<std::string>& seed_dirs, const json& report) {
+  return build_figures(figure_inputs(seed_dirs, report));
 }
 
 FiguresWritten render_figures(const std::vector<FigureScene>& figures, const std::string& out_dir) {

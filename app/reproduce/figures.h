@@ -8,13 +8,15 @@
 // message when there is no display.
 #pragma once
 
+#include <map>
 #include <string>
-
-#include "slgp/engine/maze.h"
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "profile.h"
+#include "slgp/engine/maze.h"
+#include "slgp/render/plot.h"
 #include "slgp/render/scene.h"
 
 namespace slgp::app::reproduce {
@@ -24,7 +26,23 @@ struct FigureScene {
   render::Scene scene;
 };
 
-// Every figure of the report from the seed folders and the built report.json.
+// What the figures are drawn from: the built report.json and the seeds'
+// outputs, read from the seed folders by figure_inputs (or made up by a test).
+struct FigureInputs {
+  nlohmann::ordered_json report;
+  Profile profile;                                        // the report's profile
+  std::vector<nlohmann::ordered_json> safemass, routes;  // eval/safemass.json, eval/routes.json of the seeds that have them
+  // Figure 7: each seed's ablation cells that exist (eval/ablations/KEY.json), by cell key.
+  std::vector<std::map<std::string, nlohmann::ordered_json>> ablations;
+  maze::Maze maze = maze::bundled_colordoor();  // the seeds' map (DIR/seed-S/map.map)
+  std::string seed_name;                        // the first seed folder's name (the route mazes' titles)
+  render::FigureStyle style;                    // with its font loaded
+};
+FigureInputs figure_inputs(const std::vector<std::string>& seed_dirs, const nlohmann::ordered_json& report);
+
+// Every figure of the report, in figure_files order.
+std::vector<FigureScene> build_figures(const FigureInputs& inputs);
+// The same from the seed folders and the built report.json.
 std::vector<FigureScene> build_figures(const std::vector<std::string>& seed_dirs, const nlohmann::ordered_json& report);
 
 // The file names build_figures makes (the integration test checks them all).
