@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -141,64 +142,149 @@ FigureStyle resolved(FigureStyle style) {
   return style;
 }
 
+namespace {
+
+// An axis's tick values and their labels.
+struct AxisTicks {
+  std::vector<double> values;
+  std::vector<std::string> labels;
+};
+
+AxisTicks ticks_of(const Axis& axis) {
+  AxisTicks ticks;
+  ticks.values = axis.ticks.empty() ? nice_ticks(axis.range) : axis.ticks;
+  const double step = ticks.values.size() > 1 ? std::abs(ticks.values[1] - ticks.values[0]) : 1.0;
+  for (size_t k = 0; k < ticks.values.size(); ++k) {
+    ticks.labels.push_back(k < axis.tick_labels.size() ? axis.tick_labels[k]
+                           : axis.tick_labels.empty()  ? format_tick(ticks.values[k], step) + axis.tick_suffix
+                                                       : std::string());
+  }
+  return ticks;
+}
+
+// A turned x tick label: right-aligned, turned about its end at the tick.
+Text turned_tick_label(const std::string& label, Point tick, float rotation, const FontMetrics& metrics,
+                       const FigureStyle& style) {
+  return Text{label, {tick.x + 2, tick.y + metrics.cap_height / 2}, style.tick_size, palette::kMutedInk,
+              HAlign::kRight, VAlign::kMiddle, rotation};
+}
+
+// The left margin that keeps turned x tick labels inside the panel: a label
+// at fraction f of the plot's width reaches left of its tick, and the tick
+// moves right with the margin by (1 - f) of it.
+float turned_labels_left_margin(const Scene& scene, const Rect& panel, const Axis& axis, const AxisTicks& ticks,
+                                float left, float right, const FontMetrics& metrics, const FigureStyle& style) {
+  const double span = axis.range.span() != 0 ? axis.range.span() : 1.0;
+  for (size_t k = 0; k < ticks.values.size(); ++k) {
+    const float f = static_cast<float>((ticks.values[k] - axis.range.min) / span);
+    if (f < 0 || f >= 1) continue;
+    const Rect box = scene.text_bounds(turned_tick_label(ticks.labels[k], {0, 0}, axis.tick_rotation, metrics, style));
+    const float reach = -box.left() + 1;  // beyond the tick, plus the tick's rounding to a pixel centre
+    left = std::max(left, (style.padding + reach - f * (panel.width - right)) / (1 - f));
+  }
+  return left;
+}
+
+// The title as add_title draws it.
+Text title_text(const Scene& scene, const std::string& title, const Rect& panel, float center_x,
+                const FigureStyle& style) {
+  const FittedText fitted =
+      fit_text(scene, title, style.title_size, style.label_size, std::max(1.0f, panel.width - 2 * style.padding));
+  const float width = scene.text_width(fitted.text, fitted.size);
+  const float lo = panel.left() + style.padding + width / 2, hi = panel.right() - style.padding - width / 2;
+  const float x = lo <= hi ? std::clamp(center_x, lo, hi) : panel.center().x;
+  return Text{fitted.text, {x, panel.top() + style.padding}, fitted.size, palette::kInk, HAlign::kCenter, VAlign::kTop};
+}
+
+// Whether the title over a plot between `left` and `right` margins reaches
+// over the y tick labels, which end 4 px and a tick left of the plot.
+bool title_reaches_tick_labels(const Scene& scene, const Rect& panel, const std::string& title, float left,
+                               float right, float tick_label_width, const FigureStyle& style) {
+  if (title.empty()) return false;
+  const float center = panel.left() + left + (panel.width - left - right) / 2;
+  const Rect box = scene.text_bounds(title_text(scene, title, panel, center, style));
+  const float labels_right = panel.left() + left - style.tick_length - 4;
+  return box.left() < labels_right && box.right() > labels_right - tick_label_width;
+}
+
+// The axis titles, fitted to their side of the plot, and the figure title.
+void draw_axis_titles(Scene& scene, const Rect& panel, const Rect& plot, const AxesSpec& spec,
+                      const FigureStyle& style) {
+  if (!spec.x.label.empty()) {
+    const FittedText label = fit_text(scene, spec.x.label, style.label_size, style.tick_size,
+                                      std::max(1.0f, panel.width - 2 * style.padding));
+    const float half = scene.text_width(label.text, label.size) / 2;
+    const float lo = panel.left() + style.padding + half, hi = panel.right() - style.padding - half;
+    scene.add_text(label.text, {lo <= hi ? std::clamp(plot.center().x, lo, hi) : panel.center().x,
+                                panel.bottom() - style.padding},
+                   label.size, palette::kInk, HAlign::kCenter, VAlign::kBottom);
+  }
+  if (!spec.y.label.empty()) {
+    const FittedText label = fit_text(scene, spec.y.label, style.label_size, style.tick_size, std::max(1.0f, plot.height));
+    scene.add_text(label.text, {panel.left() + style.padding, plot.center().y}, label.size, palette::kInk,
+                   HAlign::kCenter, VAlign::kTop, 90);
+  }
+  if (!spec.title.empty()) add_title(scene, spec.title, panel, plot.center().x, style);
+}
+
+}  // namespace
+
 PlotTransform draw_axes(Scene& scene, const Rect& panel, const AxesSpec& spec, const FigureStyle& style) {
   const Font& font = *scene.font();
   const FontMetrics tick_metrics = font.metrics(style.tick_size);
   const FontMetrics label_metrics = font.metrics(style.label_size);
   const FontMetrics title_metrics = font.metrics(style.title_size);
+  AxisTicks x = ticks_of(spec.x);
+  const AxisTicks y = ticks_of(spec.y);
 
-  auto labels_of = [](const Axis& axis, std::vector<double>& ticks) {
-    ticks = axis.ticks.empty() ? nice_ticks(axis.range) : axis.ticks;
-    std::vector<std::string> labels;
-    const double step = ticks.size() > 1 ? std::abs(ticks[1] - ticks[0]) : 1.0;
-    for (size_t k = 0; k < ticks.size(); ++k) {
-      labels.push_back(k < axis.tick_labels.size() ? axis.tick_labels[k]
-                       : axis.tick_labels.empty()  ? format_tick(ticks[k], step) + axis.tick_suffix
-                                                   : std::string());
-    }
-    return labels;
-  };
-  std::vector<double> x_ticks, y_ticks;
-  const std::vector<std::string> x_labels = labels_of(spec.x, x_ticks);
-  const std::vector<std::string> y_labels = labels_of(spec.y, y_ticks);
-
-  // How much room the tick labels need.
+  // How much room the tick labels need; turned labels reach down a third of the panel at most.
   float y_label_width = 0;
-  for (const auto& l : y_labels) y_label_width = std::max(y_label_width, font.measure(l, style.tick_size));
+  for (const auto& l : y.labels) y_label_width = std::max(y_label_width, font.measure(l, style.tick_size));
   const float rotation = spec.x.tick_rotation;
-  const float radians = rotation * 3.14159265f / 180.0f;
+  const float sine = std::abs(std::sin(rotation * 3.14159265f / 180.0f));
   float x_label_extent = tick_metrics.ascent + tick_metrics.descent;
   float last_x_label_width = 0;
-  for (const auto& l : x_labels) {
+  for (auto& l : x.labels) {
+    if (rotation != 0) {
+      l = fit_text(scene, l, style.tick_size, style.tick_size,
+                   std::max(10.0f, (panel.height / 3 - tick_metrics.ascent) / std::max(sine, 0.1f)))
+              .text;
+    }
     const float w = font.measure(l, style.tick_size);
-    if (rotation != 0) x_label_extent = std::max(x_label_extent, w * std::sin(radians) + tick_metrics.ascent);
+    if (rotation != 0) x_label_extent = std::max(x_label_extent, w * sine + tick_metrics.ascent);
     last_x_label_width = w;
   }
   const float label_height = label_metrics.ascent + label_metrics.descent;
-  const float left = style.padding + (spec.y.label.empty() ? 0 : label_height + kLabelGap) + y_label_width + 4 +
-                     style.tick_length;
+  float left = style.padding + (spec.y.label.empty() ? 0 : label_height + kLabelGap) + y_label_width + 4 +
+               style.tick_length;
   const float bottom = style.padding + style.tick_length + 3 + x_label_extent +
                        (spec.x.label.empty() ? 0 : label_height + kLabelGap);
-  const float top = style.padding + (spec.title.empty() ? tick_metrics.cap_height / 2
-                                                        : title_metrics.ascent + title_metrics.descent + kLabelGap);
   const float right = rotation != 0 ? style.padding : std::max(style.padding, last_x_label_width / 2 + 4);
+  if (rotation != 0) left = turned_labels_left_margin(scene, panel, spec.x, x, left, right, tick_metrics, style);
+  float top = style.padding + (spec.title.empty() ? tick_metrics.cap_height / 2
+                                                  : title_metrics.ascent + title_metrics.descent + kLabelGap);
+  if (title_reaches_tick_labels(scene, panel, spec.title, left, right, y_label_width, style)) {
+    // The top tick label, centred on the plot's top edge, stays clear of the title above it.
+    top = std::max(top, style.padding + title_metrics.ascent + title_metrics.descent + tick_metrics.ascent -
+                            tick_metrics.cap_height / 2 + 1);
+  }
   const Rect plot = panel.inset(left, top, right, bottom);
   const PlotTransform transform(plot, spec.x.range, spec.y.range);
 
   // Grid first, so everything else draws over it.
   const float eps = 0.01f;
   if (spec.y.grid) {
-    for (double t : y_ticks) {
-      const float y = crisp(transform.y_pixel(t));
-      if (y < plot.top() - eps || y > plot.bottom() + eps) continue;
-      scene.add_line({plot.left(), y}, {plot.right(), y}, palette::kGrid, style.grid_width);
+    for (double t : y.values) {
+      const float py = crisp(transform.y_pixel(t));
+      if (py < plot.top() - eps || py > plot.bottom() + eps) continue;
+      scene.add_line({plot.left(), py}, {plot.right(), py}, palette::kGrid, style.grid_width);
     }
   }
   if (spec.x.grid) {
-    for (double t : x_ticks) {
-      const float x = crisp(transform.x_pixel(t));
-      if (x < plot.left() - eps || x > plot.right() + eps) continue;
-      scene.add_line({x, plot.top()}, {x, plot.bottom()}, palette::kGrid, style.grid_width);
+    for (double t : x.values) {
+      const float px = crisp(transform.x_pixel(t));
+      if (px < plot.left() - eps || px > plot.right() + eps) continue;
+      scene.add_line({px, plot.top()}, {px, plot.bottom()}, palette::kGrid, style.grid_width);
     }
   }
   // Spines.
@@ -213,59 +299,49 @@ PlotTransform draw_axes(Scene& scene, const Rect& panel, const AxesSpec& spec, c
                    style.axis_width);
   }
   // Ticks and their labels.
-  for (size_t k = 0; k < y_ticks.size(); ++k) {
-    const float y = crisp(transform.y_pixel(y_ticks[k]));
-    if (y < plot.top() - 1 || y > plot.bottom() + 1) continue;
-    scene.add_line({y_axis_x - style.tick_length, y}, {y_axis_x, y}, palette::kInk, style.axis_width);
-    scene.add_text(y_labels[k], {y_axis_x - style.tick_length - 4, y}, style.tick_size, palette::kMutedInk,
+  for (size_t k = 0; k < y.values.size(); ++k) {
+    const float py = crisp(transform.y_pixel(y.values[k]));
+    if (py < plot.top() - 1 || py > plot.bottom() + 1) continue;
+    scene.add_line({y_axis_x - style.tick_length, py}, {y_axis_x, py}, palette::kInk, style.axis_width);
+    scene.add_text(y.labels[k], {y_axis_x - style.tick_length - 4, py}, style.tick_size, palette::kMutedInk,
                    HAlign::kRight, VAlign::kMiddle);
   }
-  for (size_t k = 0; k < x_ticks.size(); ++k) {
-    const float x = crisp(transform.x_pixel(x_ticks[k]));
-    if (x < plot.left() - 1 || x > plot.right() + 1) continue;
-    scene.add_line({x, x_axis_y}, {x, x_axis_y + style.tick_length}, palette::kInk, style.axis_width);
-    const float y = x_axis_y + style.tick_length + 3;
+  for (size_t k = 0; k < x.values.size(); ++k) {
+    const float px = crisp(transform.x_pixel(x.values[k]));
+    if (px < plot.left() - 1 || px > plot.right() + 1) continue;
+    scene.add_line({px, x_axis_y}, {px, x_axis_y + style.tick_length}, palette::kInk, style.axis_width);
+    const float py = x_axis_y + style.tick_length + 3;
     if (rotation == 0) {
-      scene.add_text(x_labels[k], {x, y}, style.tick_size, palette::kMutedInk, HAlign::kCenter, VAlign::kTop);
+      scene.add_text(x.labels[k], {px, py}, style.tick_size, palette::kMutedInk, HAlign::kCenter, VAlign::kTop);
     } else {
-      // Rotated labels end at their tick: right-aligned, turned about that end.
-      scene.add_text(x_labels[k], {x + 2, y + tick_metrics.cap_height / 2}, style.tick_size, palette::kMutedInk,
-                     HAlign::kRight, VAlign::kMiddle, rotation);
+      scene.add_text(turned_tick_label(x.labels[k], {px, py}, rotation, tick_metrics, style));
     }
   }
-  // Axis titles and the figure title.
-  if (!spec.x.label.empty()) {
-    scene.add_text(spec.x.label, {plot.center().x, panel.bottom() - style.padding}, style.label_size, palette::kInk,
-                   HAlign::kCenter, VAlign::kBottom);
-  }
-  if (!spec.y.label.empty()) {
-    scene.add_text(spec.y.label, {panel.left() + style.padding, plot.center().y}, style.label_size, palette::kInk,
-                   HAlign::kCenter, VAlign::kTop, 90);
-  }
-  if (!spec.title.empty()) add_title(scene, spec.title, panel, plot.center().x, style);
+  draw_axis_titles(scene, panel, plot, spec, style);
   return transform;
 }
 
-Rect add_title(Scene& scene, const std::string& title, const Rect& panel, float center_x, const FigureStyle& style) {
-  const float room = std::max(1.0f, panel.width - 2 * style.padding);
-  float size = style.title_size;
-  // Smaller, half a pixel at a time, until it fits or reaches the label size.
-  while (size > style.label_size && scene.text_width(title, size) > room) size = std::max(style.label_size, size - 0.5f);
-  std::string text = title;
-  if (scene.text_width(text, size) > room) {
+FittedText fit_text(const Scene& scene, const std::string& text, float size, float min_size, float room) {
+  FittedText fitted{text, size};
+  // Smaller, half a pixel at a time, until it fits or reaches the smallest size.
+  while (fitted.size > min_size && scene.text_width(text, fitted.size) > room) {
+    fitted.size = std::max(min_size, fitted.size - 0.5f);
+  }
+  if (scene.text_width(text, fitted.size) > room) {
     // Cut whole code points (never inside a UTF-8 sequence) and mark the cut.
-    std::u32string points = slgp::text::decode_utf8(title);
-    while (!points.empty() && scene.text_width(text, size) > room) {
+    std::u32string points = slgp::text::decode_utf8(text);
+    while (!points.empty() && scene.text_width(fitted.text, fitted.size) > room) {
       points.pop_back();
-      text.clear();
-      for (char32_t c : points) text += slgp::text::encode_utf8(c);
-      text += "…";
+      fitted.text.clear();
+      for (char32_t c : points) fitted.text += slgp::text::encode_utf8(c);
+      fitted.text += "…";
     }
   }
-  const float width = scene.text_width(text, size);
-  const float lo = panel.left() + style.padding + width / 2, hi = panel.right() - style.padding - width / 2;
-  const float x = lo <= hi ? std::clamp(center_x, lo, hi) : panel.center().x;
-  return scene.add_text(text, {x, panel.top() + style.padding}, size, palette::kInk, HAlign::kCenter, VAlign::kTop);
+  return fitted;
+}
+
+Rect add_title(Scene& scene, const std::string& title, const Rect& panel, float center_x, const FigureStyle& style) {
+  return scene.add_text(title_text(scene, title, panel, center_x, style));
 }
 
 Point legend_size(const Scene& scene, std::span<const LegendEntry> entries, const FigureStyle& style) {
@@ -309,32 +385,81 @@ Rect draw_legend_at(Scene& scene, Point top_left, std::span<const LegendEntry> e
   return box;
 }
 
-Rect draw_legend(Scene& scene, const Rect& area, std::span<const LegendEntry> entries, LegendPosition position,
-                 const FigureStyle& style, std::span<const Point> avoid) {
-  if (position == LegendPosition::kNone || entries.empty()) return {};
-  const Point size = legend_size(scene, entries, style);
-  auto corner = [&](LegendPosition p) -> Point {
-    const float left = area.left() + kLegendMargin, right = area.right() - kLegendMargin - size.x;
-    const float top = area.top() + kLegendMargin, bottom = area.bottom() - kLegendMargin - size.y;
+namespace {
+
+// Where a legend of `size` may go in `area`: the four corners, and places
+// along the edges and through the area.
+struct LegendPlaces {
+  float left, right, top, bottom;
+  Point corner(LegendPosition p) const {
     switch (p) {
       case LegendPosition::kUpperLeft: return {left, top};
       case LegendPosition::kLowerRight: return {right, bottom};
       case LegendPosition::kLowerLeft: return {left, bottom};
       default: return {right, top};
     }
-  };
-  LegendPosition chosen = position;
-  if (position == LegendPosition::kBest) {
-    size_t best_count = std::numeric_limits<size_t>::max();
-    for (LegendPosition p : {LegendPosition::kUpperRight, LegendPosition::kUpperLeft, LegendPosition::kLowerRight,
-                             LegendPosition::kLowerLeft}) {
-      const Point c = corner(p);
-      const Rect box = Rect{c.x, c.y, size.x, size.y}.inset(-4);
-      const auto count = static_cast<size_t>(std::count_if(avoid.begin(), avoid.end(), [&](Point q) { return box.contains(q); }));
-      if (count < best_count) best_count = count, chosen = p;
-    }
   }
-  return draw_legend_at(scene, corner(chosen), entries, style);
+  std::vector<Point> grid() const {
+    constexpr int kSteps = 8;
+    std::vector<Point> places;
+    for (int j = 0; j <= kSteps; ++j) {
+      for (int i = 0; i <= kSteps; ++i) {
+        places.push_back({left + (right - left) * static_cast<float>(i) / kSteps,
+                          top + (bottom - top) * static_cast<float>(j) / kSteps});
+      }
+    }
+    return places;
+  }
+};
+
+}  // namespace
+
+Rect draw_legend(Scene& scene, const Rect& area, std::span<const LegendEntry> entries, LegendPosition position,
+                 const FigureStyle& style, std::span<const Point> avoid, std::span<const Rect> keep_clear) {
+  if (position == LegendPosition::kNone || entries.empty()) return {};
+  std::vector<LegendEntry> fitted(entries.begin(), entries.end());
+  const float label_room = area.width - 2 * kLegendMargin - (2 * kLegendPadding + kLegendSwatch + kLegendGap);
+  for (LegendEntry& e : fitted) {
+    e.label = fit_text(scene, e.label, style.legend_size, style.legend_size, std::max(1.0f, label_room)).text;
+  }
+  const Point size = legend_size(scene, fitted, style);
+  const LegendPlaces places{area.left() + kLegendMargin, area.right() - kLegendMargin - size.x,
+                            area.top() + kLegendMargin, area.bottom() - kLegendMargin - size.y};
+  auto covered = [&](Point at) {
+    const Rect box = Rect{at.x, at.y, size.x, size.y}.inset(-4);
+    return static_cast<size_t>(std::count_if(avoid.begin(), avoid.end(), [&](Point q) { return box.contains(q); }));
+  };
+  auto hidden = [&](Point at) {
+    const Rect box{at.x, at.y, size.x, size.y};
+    return static_cast<size_t>(
+        std::count_if(keep_clear.begin(), keep_clear.end(), [&](const Rect& r) { return r.overlaps(box); }));
+  };
+  // The first of `candidates` clear of keep_clear that covers the fewest of avoid.
+  auto best_clear = [&](std::span<const Point> candidates) -> std::optional<Point> {
+    std::optional<Point> best;
+    size_t best_count = std::numeric_limits<size_t>::max();
+    for (Point c : candidates) {
+      if (hidden(c) > 0) continue;
+      if (const size_t count = covered(c); count < best_count) best = c, best_count = count;
+    }
+    return best;
+  };
+  std::vector<Point> corners;
+  for (LegendPosition p : {LegendPosition::kUpperRight, LegendPosition::kUpperLeft, LegendPosition::kLowerRight,
+                           LegendPosition::kLowerLeft}) {
+    corners.push_back(places.corner(p));
+  }
+  const Point named = places.corner(position);
+  std::optional<Point> chosen;
+  if (position != LegendPosition::kBest && hidden(named) == 0) chosen = named;
+  if (!chosen) chosen = best_clear(corners);
+  if (!chosen) chosen = best_clear(places.grid());
+  if (!chosen) {
+    // Nowhere clear: the corner hiding the fewest labels.
+    chosen = position == LegendPosition::kBest ? corners.front() : named;
+    for (Point c : corners) chosen = hidden(c) < hidden(*chosen) ? c : *chosen;
+  }
+  return draw_legend_at(scene, *chosen, fitted, style);
 }
 
 void add_hatching(Scene& scene, const Rect& rect, Rgba color, float spacing, float width) {

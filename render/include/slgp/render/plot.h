@@ -91,6 +91,15 @@ struct AxesSpec {
   bool box = false;  // a full frame instead of left and bottom spines
 };
 
+// Text fitted into `room` pixels of width: drawn smaller, half a pixel at a
+// time down to `min_size`, then cut with "…" (whole code points) until it
+// fits. Text that fits is returned as it is.
+struct FittedText {
+  std::string text;
+  float size = 0;
+};
+FittedText fit_text(const Scene& scene, const std::string& text, float size, float min_size, float room);
+
 // A figure title at the top of `panel`, centred on `center_x` where it fits:
 // a title wider than the panel is drawn smaller (down to the label size), then
 // cut with "…", and shifted so that its box stays inside the panel. Returns
@@ -99,7 +108,10 @@ Rect add_title(Scene& scene, const std::string& title, const Rect& panel, float 
 
 // Lays out the axes inside `panel` (margins from the measured tick labels and
 // titles), draws grid, spines, ticks, labels and title, and returns the
-// transform of the plot area. Data drawn afterwards lies over the grid.
+// transform of the plot area. Data drawn afterwards lies over the grid. Axis
+// titles longer than their side of the plot are drawn smaller, then cut;
+// turned tick labels are cut to a third of the panel's height and the left
+// margin leaves room for the first ones.
 PlotTransform draw_axes(Scene& scene, const Rect& panel, const AxesSpec& spec, const FigureStyle& style);
 
 struct LegendEntry {
@@ -135,10 +147,15 @@ enum class LegendPosition : uint8_t { kBest, kUpperRight, kUpperLeft, kLowerRigh
 Point legend_size(const Scene& scene, std::span<const LegendEntry> entries, const FigureStyle& style);
 // Draws a legend with its top-left corner at `top_left`; returns its box.
 Rect draw_legend_at(Scene& scene, Point top_left, std::span<const LegendEntry> entries, const FigureStyle& style);
-// Draws a legend in a corner of `area`; kBest takes the corner covering the
-// fewest of `avoid` (data points in pixels). Returns its box (empty for kNone).
+// Draws a legend inside `area` (labels cut to fit its width). It never covers
+// a box of `keep_clear` (labels already drawn) where it can help it: kBest
+// takes, of the corners clear of them, the one covering the fewest of `avoid`
+// (data points in pixels); a named corner is kept when it is clear. When no
+// corner is clear, the legend goes to the clear place along the area's edges
+// and through it that covers the fewest of `avoid`. Returns its box (empty
+// for kNone).
 Rect draw_legend(Scene& scene, const Rect& area, std::span<const LegendEntry> entries, LegendPosition position,
-                 const FigureStyle& style, std::span<const Point> avoid = {});
+                 const FigureStyle& style, std::span<const Point> avoid = {}, std::span<const Rect> keep_clear = {});
 
 // Diagonal hatch lines clipped to `rect`, `spacing` pixels apart.
 void add_hatching(Scene& scene, const Rect& rect, Rgba color, float spacing = 6, float width = 1.25f);
