@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <numbers>
+#include <tuple>
 #include <type_traits>
 #include <variant>
 
@@ -636,13 +637,14 @@ TEST(RenderFigures, BarChartBarsErrorsAndHatching) {
   EXPECT_GT(hatch_lines, 10);
 }
 
-TEST(RenderFigures, ScatterLabelsStayClear) {
-  const ScatterData data = demo_scatter_data();
-  const Scene scene = laid_out(scatter_figure, data);
-  for (const ScatterPoint& p : data.points) EXPECT_TRUE(has_text(scene, p.label)) << p.label;
-  EXPECT_TRUE(has_text(scene, "ideal region"));
-  // Labels do not cover any marker.
-  const auto markers = all_of_kind<Marker>(scene);
+// No text covers a marker (a legend's swatches aside).
+void expect_labels_clear_of_markers(const Scene& scene) {
+  std::vector<const Marker*> markers;
+  Rect legend;
+  for (const Primitive& p : scene.primitives()) {
+    if (const auto* r = std::get_if<FilledRect>(&p); r && r->color == palette::kWhite.with_alpha(0.88f)) legend = r->rect;
+    if (const auto* m = std::get_if<Marker>(&p); m && !legend.contains(m->center)) markers.push_back(m);
+  }
   for (const auto& [text, box] : scene.texts()) {
     for (const Marker* m : markers) {
       const float r = marker_radius(m->shape, m->size);
@@ -650,6 +652,14 @@ TEST(RenderFigures, ScatterLabelsStayClear) {
           << "'" << text->text << "' covers a marker";
     }
   }
+}
+
+TEST(RenderFigures, ScatterLabelsStayClear) {
+  const ScatterData data = demo_scatter_data();
+  const Scene scene = laid_out(scatter_figure, data);
+  for (const ScatterPoint& p : data.points) EXPECT_TRUE(has_text(scene, p.label)) << p.label;
+  EXPECT_TRUE(has_text(scene, "ideal region"));
+  expect_labels_clear_of_markers(scene);
 }
 
 TEST(RenderFigures, HeatmapValuesHighlightAndColorbar) {
@@ -710,6 +720,233 @@ TEST(RenderTextLayout, TheCheckFindsOverlapsAndTextOutsideTheImage) {
                                 VAlign::kMiddle, 30);
   ASSERT_TRUE(a.overlaps(b));
   EXPECT_TRUE(test::text_layout_problems(clean).clean()) << test::text_layout_problems(clean).describe();
+}
+
+// `start` and `words` more words: long_name("name", 3) is "name very long and on very long".
+std::string long_name(const std::string& start, int words) {
+  std::string name = start;
+  for (int k = 0; k < words; ++k) name += k % 2 ? " and on" : " very long";
+  return name;
+}
+
+// Composers draw into any panel size: the default, small, wide and tall.
+const std::pair<int, int> kPanelSizes[] = {{0, 0}, {420, 320}, {1400, 420}, {480, 900}};
+
+// A figure drawn at each panel size, its text checked.
+template <typename Figure, typename Data>
+void expect_clean_at_every_size(Figure figure, const Data& data) {
+  for (const auto& [width, height] : kPanelSizes) {
+    SCOPED_TRACE(fmt::format("{}x{}", width, height));
+    FigureOptions options;
+    options.style.font = shared_font();
+    options.width = width, options.height = height;
+    test::expect_text_layout_clean(figure(data, options));
+  }
+}
+
+TEST(RenderTextLayout, MazeFiguresOfEveryMap) {
+  std::vector<maze::Maze> mazes;
+  for (const std::string& name : test::kBundledMaps) mazes.push_back(test::bundled_map(name));
+  mazes.push_back(test::map_with_a_purple_door());
+  for (const maze::Maze& m : mazes) {
+    SCOPED_TRACE(m.name());
+    MazeFigureData data = demo_maze_data();
+    data.maze = &m;
+    data.show_regions = true;
+    data.title = "route 26 (red then green then blue), seed-3: \"go through the red door, then the green one\"";
+    // Start and goal in opposite corners of the maze.
+    data.start = Point{0.5f, 0.5f};
+    data.goal = Point{static_cast<float>(m.width()) - 0.5f, static_cast<float>(m.height()) - 0.5f};
+    data.agent = data.goal;
+    expect_clean_at_every_size(maze_figure, data);
+  }
+}
+
+TEST(RenderTextLayout, ConfusionMatricesWithManyRoutesAndLongLabels) {
+  std::vector<ConfusionMatrixData> cases = {demo_confusion_data()};
+  // Figure 4 on three-walls: 27 routes and "none", hundreds of episodes in a cell.
+  const maze::Maze three = test::bundled_map("three-walls");
+  ConfusionMatrixData many;
+  many.title = "SLGP_lang — route accuracy 97%";
+  for (int r = 0; r < three.route_count(); ++r) many.row_labels.push_back(three.route_short_label(r));
+  many.column_labels = many.row_labels;
+  many.column_labels.push_back("none");
+  many.counts.assign(many.row_labels.size(), std::vector<int>(many.column_labels.size(), 0));
+  for (size_t r = 0; r < many.counts.size(); ++r) many.counts[r][r] = 480, many.counts[r][(r + 1) % 28] = 7;
+  cases.push_back(many);
+  ConfusionMatrixData names = demo_confusion_data();
+  names.title = long_name("Route confusion of a method with a", 12);
+  for (int r = 0; r < 9; ++r) names.row_labels[r] = names.column_labels[r] = three.route_colors_text(r, " then ");
+  names.row_title = long_name("instructed route", 6);
+  names.column_title = long_name("route taken", 10);
+  cases.push_back(names);
+  for (size_t k = 0; k < cases.size(); ++k) {
+    SCOPED_TRACE(k);
+    expect_clean_at_every_size(confusion_matrix_figure, cases[k]);
+  }
+}
+
+TEST(RenderTextLayout, HeatmapsWithManyCellsAndLongLabels) {
+  std::vector<HeatmapData> cases = {demo_heatmap_data()};
+  // Figure 7's layout: whole percentages, a cell without data.
+  HeatmapData ablation;
+  ablation.title = "violation rate (wall contact)";
+  ablation.row_title = "c_w", ablation.column_title = "λ_ℓ";
+  ablation.row_labels = {"0", "1", "3"}, ablation.column_labels = {"0", "0.5", "5"};
+  ablation.values = {{100, 66.7, std::nan("")}, {0, 33.3, 11.1}, {5, 100, 0}};
+  ablation.value_range = Range{0, 100};
+  ablation.decimals = 0, ablation.value_suffix = "%";
+  ablation.highlighted = {{1, 2}};
+  cases.push_back(ablation);
+  HeatmapData wide = demo_heatmap_data();
+  wide.title = long_name("Route accuracy over a", 14);
+  wide.colorbar_label = long_name("route accuracy of the", 8);
+  wide.row_title = long_name("constraint weight", 6);
+  wide.column_title = long_name("language weight", 12);
+  wide.values.assign(4, std::vector<double>(14, 100.0));
+  wide.row_labels = {"0.001", "0.3", "1.0", "30000.0"};
+  wide.column_labels.clear();
+  for (int c = 0; c < 14; ++c) wide.column_labels.push_back(fmt::format("λ = {}.125", c));
+  cases.push_back(wide);
+  for (size_t k = 0; k < cases.size(); ++k) {
+    SCOPED_TRACE(k);
+    expect_clean_at_every_size(heatmap_figure, cases[k]);
+  }
+}
+
+TEST(RenderTextLayout, LinePlotsWithLongNamesAndCrowdedReferenceLines) {
+  std::vector<LinePlotData> cases = {demo_line_plot_data()};
+  // Figure 3's layout: three series with bands and two bounds close together.
+  LinePlotData bounds = demo_line_plot_data();
+  bounds.title = "Figure 3: safe mass per CEM iteration";
+  bounds.y_label = "safe mass (fraction of samples with min c ≥ τ)";
+  bounds.series.push_back(bounds.series[0]);
+  bounds.series.back().name = "α = 0.2, exact mixture";
+  bounds.series.back().color = palette::kBlueDoor;
+  bounds.series[0].name = "α = 0.2, moment-matched Gaussian (SPEC)";
+  bounds.reference_lines.push_back({.value = 0.064, .label = "α·p_min = 0.064 (ours)"});
+  bounds.reference_lines.push_back({.value = 0.058, .label = "a third bound = 0.058"});
+  cases.push_back(bounds);
+  // Long series names, the bound on the top edge, a vertical bound, lines through the corners.
+  LinePlotData names = demo_line_plot_data();
+  names.title = long_name("Safe mass of a", 16);
+  for (LineSeries& s : names.series) s.name = long_name(s.name, 10);
+  names.reference_lines = {{.value = 0.25, .label = "top bound = 0.25"},
+                           {.value = 0, .label = "bottom bound = 0"},
+                           {.value = 25, .horizontal = false, .label = "iteration 25"}};
+  names.series.push_back({.name = "corner to corner", .x = {0, 50}, .y = {0, 0.25}});
+  names.series.push_back({.name = "the other diagonal", .x = {0, 50}, .y = {0.25, 0}, .markers = true});
+  cases.push_back(names);
+  for (size_t k = 0; k < cases.size(); ++k) {
+    SCOPED_TRACE(k);
+    expect_clean_at_every_size(line_plot_figure, cases[k]);
+  }
+}
+
+TEST(RenderTextLayout, BarChartsWithValueLabelsLegendsAndManyCategories) {
+  std::vector<BarChartData> cases = {demo_bar_chart_data()};
+  // Figure 2's layout: two categories, three series, decimals and a unit over every bar.
+  BarChartData fsr;
+  fsr.title = "Figure 2: selection bias in safety calibration";
+  fsr.y_label = "false-safe rate P[unsafe | accepted] (%)";
+  fsr.categories = {"random policy", "planner (held out)"};
+  fsr.series = {{.name = "ours, τ = 0.407", .values = {12.34, 31.5}, .errors = {1.25, 4.5}},
+                {.name = "ours, calibrated τ*", .values = {4.86, 4.99}, .errors = {0.51, 0.62}},
+                {.name = "paper, τ = 0.407", .values = {8.49, 30.17}}};
+  fsr.reference_lines.push_back({.value = 5, .label = "target 5%"});
+  fsr.value_decimals = 2, fsr.value_suffix = "%";
+  cases.push_back(fsr);
+  // Every bar at the top of a fixed range, equal neighbours, a legend with nowhere free.
+  BarChartData full = fsr;
+  full.y_range = Range{0, 100};
+  for (BarSeries& s : full.series) s.values = {100, 100}, s.errors.clear();
+  full.reference_lines = {{.value = 100, .label = "perfect 100%"}};
+  cases.push_back(full);
+  // Many categories with long names (Figure 5 has ten methods), bars at every height.
+  BarChartData many;
+  many.title = long_name("Results of", 14);
+  many.y_label = "%";
+  for (int c = 0; c < 16; ++c) many.categories.push_back(c % 3 ? fmt::format("method_{}", c) : long_name("method", 2));
+  many.series = {{.name = "ours"}, {.name = "paper"}};
+  for (int c = 0; c < 16; ++c) {
+    many.series[0].values.push_back(c * 6.5), many.series[0].errors.push_back(3);
+    many.series[1].values.push_back(100 - c * 6.25);
+  }
+  many.series[0].hatched = {3};
+  many.reference_lines.push_back({.value = 100.0 / 9, .label = "chance 11%"});
+  cases.push_back(many);
+  BarChartData names = demo_bar_chart_data();
+  for (BarSeries& s : names.series) s.name = long_name(s.name, 12);
+  names.legend = LegendPosition::kBest;
+  cases.push_back(names);
+  for (size_t k = 0; k < cases.size(); ++k) {
+    SCOPED_TRACE(k);
+    expect_clean_at_every_size(bar_chart_figure, cases[k]);
+  }
+}
+
+// Figure 6's points: each method ours and the paper's, SLGP_lang's two on one spot.
+ScatterData tradeoff_data() {
+  ScatterData d;
+  d.title = "Figure 6: safety–performance trade-off";
+  d.x_label = "wall contact (%)";
+  d.y_label = "success rate (%)";
+  d.regions.push_back({.x = {0, 20}, .y = {90, 105}, .label = "ideal region"});
+  const std::vector<std::tuple<std::string, double, double, double, double>> methods = {
+      {"random", 62, 4, 48.5, 2},      {"cem", 26.2, 80, 27, 78},       {"rce", 19.8, 90, 20, 88},
+      {"cem_safety", 21.5, 90, 22, 90}, {"slgp_paper", 15.8, 100, 15.8, 100}, {"slgp", 15.2, 100, 15.8, 100},
+      {"mpc_oracle", 4.6, 30, 5, 30},  {"slgp_lang", 15.8, 100, 15.8, 100}, {"slgp_lang_paper", 16, 99, 15.8, 100}};
+  int index = 0;
+  for (const auto& [name, wall, success, paper_wall, paper_success] : methods) {
+    d.points.push_back({.x = wall, .y = success, .label = name, .color = series_color(index),
+                        .shape = name == "slgp_lang" ? MarkerShape::kStar : MarkerShape::kCircle,
+                        .size = name == "slgp_lang" ? 18.0f : 12.0f});
+    d.points.push_back({.x = paper_wall, .y = paper_success, .label = name + " (paper)",
+                        .color = series_color(index).with_alpha(0.5f), .shape = MarkerShape::kCross, .size = 10});
+    ++index;
+  }
+  d.x_range = Range{0, 100};
+  d.y_range = Range{0, 105};
+  return d;
+}
+
+TEST(RenderTextLayout, ScatterLabelsOnOneSpotAtCornersAndInCrowds) {
+  std::vector<ScatterData> cases = {demo_scatter_data(), tradeoff_data()};
+  // Points on the plot's corners and edges.
+  ScatterData corners;
+  corners.title = "corners";
+  corners.x_range = Range{0, 10}, corners.y_range = Range{0, 10};
+  for (double x : {0.0, 5.0, 10.0}) {
+    for (double y : {0.0, 5.0, 10.0}) corners.points.push_back({.x = x, .y = y, .label = fmt::format("({:g}, {:g})", x, y)});
+  }
+  cases.push_back(corners);
+  // A crowd: twelve points within a few pixels, labels long.
+  ScatterData crowd;
+  crowd.title = long_name("A crowd of", 14);
+  crowd.x_range = Range{0, 100}, crowd.y_range = Range{0, 100};
+  for (int k = 0; k < 12; ++k) {
+    crowd.points.push_back({.x = 50 + 0.3 * (k % 4), .y = 50 + 0.4 * (k / 4), .label = long_name(fmt::format("point {}", k), k % 3)});
+  }
+  crowd.points.push_back({.x = 0, .y = 100, .label = long_name("top-left corner", 6)});
+  crowd.points.push_back({.x = 100, .y = 0, .label = long_name("bottom-right corner", 6)});
+  cases.push_back(crowd);
+  for (size_t k = 0; k < cases.size(); ++k) {
+    SCOPED_TRACE(k);
+    expect_clean_at_every_size(scatter_figure, cases[k]);
+    const Scene scene = laid_out(scatter_figure, cases[k]);
+    expect_labels_clear_of_markers(scene);
+    // Every point keeps its label: beside it, in a column, or in the legend (cut to fit there).
+    for (const ScatterPoint& p : cases[k].points) {
+      const auto drawn = [&](const auto& text_and_box) {
+        const std::string& t = text_and_box.first->text;
+        const size_t cut = t.size() >= std::string("…").size() ? t.rfind("…") : std::string::npos;
+        return t == p.label || (cut != std::string::npos && cut + std::string("…").size() == t.size() &&
+                                p.label.rfind(t.substr(0, cut), 0) == 0);
+      };
+      const auto texts = scene.texts();
+      EXPECT_TRUE(std::any_of(texts.begin(), texts.end(), drawn)) << p.label;
+    }
+  }
 }
 
 TEST(RenderFigures, StressFigureHasTheBenchmarkCounts) {

@@ -2,8 +2,13 @@
 // temporary folder produces report.md / report.json with every table and
 // every figure as a valid PNG; a re-run resumes (every phase skipped);
 // `--emit-jobs` and `slgp report` work on the same folder; bad input fails
-// with a message.
+// with a message; and the paper's figures, built from made-up results, keep
+// their labels apart and inside the image.
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -16,7 +21,26 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "render_test_util.h"
+#include "slgp/engine/error.h"
+#include "slgp/engine/maze.h"
+#include "slgp/engine/paper_numbers.h"
 #include "test_util.h"
+
+// The paper's figure builders live in the `slgp` program, which the other
+// tests here run as a process. To look at their scenes, this test compiles
+// them in: figures.cpp with the profile and JSON helpers it uses.
+#include "../app/reproduce/figures.cpp"
+#include "../app/reproduce/json_files.cpp"
+#include "../app/reproduce/profile.cpp"
+
+namespace slgp::app::reproduce {
+// figure_inputs reads the seeds' map with pipeline.cpp's seed_map, which is
+// not compiled in; the figures below are built from FigureInputs made here.
+maze::Maze seed_map(const std::string& seed_dir) {
+  throw Error("seed_map(" + seed_dir + ") is not compiled into reproduce_test");
+}
+}  // namespace slgp::app::reproduce
 
 namespace slgp {
 namespace {
@@ -180,6 +204,135 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
     const auto job = run_slgp("reproduce --quick --seeds 1 --only safemass" + out);
     EXPECT_EQ(job.exit_code, 0) << job.output;
     EXPECT_NE(job.output.find("skipped"), std::string::npos);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// The paper's figures, built from a made-up report.json and seed outputs: no
+// two labels overlap and none leaves the image, also where the methods crowd.
+
+using ordered_json = nlohmann::ordered_json;
+
+ordered_json stat_json(double mean, double std = 0) { return {{"mean", mean}, {"std", std}, {"n", 2}}; }
+
+// How the made-up results lie.
+enum class Results {
+  kLikeThePaper,  // ours a hair off the paper's numbers: every "(paper)" point on its method's
+  kSpread,        // ours apart from the paper's
+  kExtremes,      // ours at 0% and 100%, on the plots' corners
+};
+
+// Ours for Table 2 (success, wall contact, route accuracy), from the paper's row.
+std::array<double, 3> ours_for(const paper::Table2Row& row, size_t index, Results results) {
+  const double success = row.success.value_or(0.7), wall = row.wall.value_or(0.12), route = row.route.value_or(0.5);
+  switch (results) {
+    case Results::kLikeThePaper: return {success - 0.001, wall + 0.001, route};
+    case Results::kSpread: return {0.3 + 0.07 * static_cast<double>(index), 0.4 - 0.035 * static_cast<double>(index),
+                                   1.0 / (1.0 + static_cast<double>(index))};
+    case Results::kExtremes: return {index % 2 ? 1.0 : 0.0, index % 3 ? 0.0 : 1.0, index % 2 ? 1.0 : 0.0};
+  }
+  return {};
+}
+
+ordered_json made_up_report(Results results) {
+  ordered_json report;
+  report["profile"] = {{"name", "quick"}};
+  ordered_json& table1 = report["tables"]["table1_selection_bias"]["rows"];
+  for (int k = 0; k < 8; ++k) {
+    const double fsr = results == Results::kExtremes ? (k % 2 ? 1.0 : 0.0) : 0.049 + 0.01 * k;
+    table1.push_back({{"ours", stat_json(fsr, 0.004)}});
+  }
+  ordered_json& table2 = report["tables"]["table2_methods"]["rows"];
+  size_t index = 0;
+  for (const paper::Table2Row& row : paper::kTable2) {
+    const auto [success, wall, route] = ours_for(row, index++, results);
+    auto paper_value = [](std::optional<double> v) { return v ? ordered_json(*v) : ordered_json(nullptr); };
+    table2.push_back({{"method", row.method},
+                      {"success_rate", {{"ours", stat_json(success, 0.05)}, {"paper", paper_value(row.success)}}},
+                      {"wall_contact", {{"ours", stat_json(wall, 0.01)}, {"paper", paper_value(row.wall)}}},
+                      {"route_accuracy", {{"ours", stat_json(route, 0.02)}, {"paper", paper_value(row.route)}}}});
+  }
+  return report;
+}
+
+// Figure 3's runs: safe mass per iteration for each curve, the bound a hair above the paper's.
+ordered_json made_up_safemass(Results results) {
+  ordered_json runs = ordered_json::array();
+  const std::vector<std::pair<double, std::string>> kinds = {
+      {0.0, "none"}, {0.2, "moment_matching"}, {0.2, "exact_mixture"}};
+  for (size_t k = 0; k < kinds.size(); ++k) {
+    std::vector<double> mass;
+    for (int t = 0; t < 50; ++t) {
+      mass.push_back(results == Results::kExtremes ? (k == 0 ? 1.0 : 0.0)
+                                                   : 0.06 + 0.9 * std::exp(-0.2 * t * (k + 1)) * (k == 0 ? 0 : 1));
+    }
+    runs.push_back({{"alpha", kinds[k].first}, {"update", kinds[k].second}, {"safe_mass", mass}, {"bound", 0.0612}});
+  }
+  return {{"runs", runs}};
+}
+
+// Route episodes: a confusion matrix per method (mostly right, a few slips and
+// unfinished episodes), and slgp_lang's paths with long instructions.
+ordered_json made_up_routes(const maze::Maze& maze) {
+  const int routes = maze.route_count();
+  ordered_json methods = ordered_json::array();
+  for (const char* method : {"cem", "slgp", "slgp_lang"}) {
+    ordered_json counts = ordered_json::array();
+    for (int i = 0; i < routes; ++i) {
+      std::vector<int> row(static_cast<size_t>(routes) + 1, 0);
+      row[static_cast<size_t>(i)] = 128;
+      row[static_cast<size_t>((i + 1) % routes)] = 3;
+      row.back() = 11;
+      counts.push_back(row);
+    }
+    methods.push_back({{"method", method}, {"confusion", {{"counts", counts}}}, {"results", ordered_json::array()}});
+  }
+  ordered_json specs = ordered_json::array();
+  for (int i = 0; i < routes; ++i) {
+    const float x = static_cast<float>(maze.width()) - 0.5f, y = static_cast<float>(maze.height()) - 0.5f;
+    specs.push_back({{"start", {0.5, 0.5}}, {"goal", {x, y}}, {"instructed_route", i},
+                     {"instruction", "go through the " + maze.route_colors_text(i, " door, then the ") +
+                                         " door and on to the goal in the far corner"}});
+    methods.back()["results"].push_back(
+        {{"instructed_route", i}, {"route", i % 2 ? i : -1}, {"path", {{0.5, 0.5}, {x / 2, y / 2}, {x, y}}}});
+  }
+  return {{"methods", methods}, {"episode_specs", specs}};
+}
+
+app::reproduce::FigureInputs made_up_inputs(const maze::Maze& maze, Results results) {
+  app::reproduce::FigureInputs in;
+  in.report = made_up_report(results);
+  in.profile = app::reproduce::profile_named("quick");
+  in.maze = maze;
+  in.seed_name = "seed-1";
+  in.style = render::resolved({.font = test::shared_font()});
+  for (int seed = 0; seed < 2; ++seed) {
+    in.safemass.push_back(made_up_safemass(results));
+    in.routes.push_back(made_up_routes(maze));
+    std::map<std::string, ordered_json>& cells = in.ablations.emplace_back();
+    int k = 0;
+    for (const app::reproduce::AblationCell& cell : in.profile.figure7_cells()) {
+      if (k++ == 4) continue;  // a cell not run yet
+      const double accuracy = results == Results::kExtremes ? k % 2 : 0.111 * k;
+      cells[cell.key()] = {{"methods", {{{"method", app::reproduce::kAblationMethod},
+                                         {"route_accuracy", accuracy},
+                                         {"wall_contact", {{"mean", 1 - accuracy}}}}}}};
+    }
+  }
+  return in;
+}
+
+TEST(ReproduceFigures, EveryPaperFigureKeepsItsLabelsApartAndInside) {
+  for (const std::string& map : {std::string("colordoor"), std::string("three-walls")}) {
+    const maze::Maze maze = test::bundled_map(map);
+    for (const Results results : {Results::kLikeThePaper, Results::kSpread, Results::kExtremes}) {
+      const std::vector<app::reproduce::FigureScene> figures = app::reproduce::build_figures(made_up_inputs(maze, results));
+      ASSERT_EQ(figures.size(), app::reproduce::figure_files(maze).size());
+      for (const app::reproduce::FigureScene& figure : figures) {
+        SCOPED_TRACE(fmt::format("{}, results {}: {}", map, static_cast<int>(results), figure.file));
+        test::expect_text_layout_clean(figure.scene);
+      }
+    }
   }
 }
 
