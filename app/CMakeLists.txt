@@ -45,4 +45,11 @@ target_link_libraries(slgp_explorer PUBLIC slgp_engine slgp_render PRIVATE ${CUR
 target_sources(slgp PRIVATE explore_command.cpp)
 target_link_libraries(slgp PRIVATE slgp_explorer)
 # Reproduction pipeline (issue 9): reproduce, report.
-target_sources(slgp PRIVATE reproduce_command.cpp reproduce/profile.cpp reproduce/pipeline.cpp reproduce/report.cpp reproduce/report_data.cpp reproduce/report_tables.cpp reproduce/report_writer.cpp reproduce/figures.cpp reproduce/jobs.cpp reproduce/json_files.cpp)
+# The paper's figures from a reproduction's files, as a library the tests link.
+add_library(slgp_reproduce_figures STATIC reproduce/figures.cpp reproduce/json_files.cpp reproduce/profile.cpp
+            reproduce/seed_folder.cpp)
+target_include_directories(slgp_reproduce_figures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/reproduce)
+target_link_libraries(slgp_reproduce_figures PUBLIC slgp_engine slgp_render)
+target_sources(slgp PRIVATE reproduce_command.cpp reproduce/pipeline.cpp reproduce/report.cpp reproduce/report_data.cpp
+               reproduce/report_tables.cpp reproduce/report_writer.cpp reproduce/jobs.cpp)
+target_link_libraries(slgp PRIVATE slgp_reproduce_figures)

@@ -60,6 +60,7 @@ slgp_add_test(explorer_test explorer_test.cpp)
 target_link_libraries(explorer_test PRIVATE slgp_explorer)
 add_dependencies(explorer_test slgp)
 slgp_add_test(reproduce_test reproduce_test.cpp)
+target_link_libraries(reproduce_test PRIVATE slgp_reproduce_figures)
 add_dependencies(reproduce_test slgp)
 # Issue 15: every bad input of the hostile-user report through the real program.
 slgp_add_test(bad_input_test bad_input_test.cpp)

@@ -563,21 +563,6 @@ void check_phase_name(const std::string& name) {
   }
 }
 
-std::string seed_folder(const std::string& out, uint64_t seed) { return fmt::format("{}/seed-{}", out, seed); }
-std::string marker_path(const std::string& seed_dir, const std::string& phase) {
-  return seed_dir + "/phases/" + phase + ".json";
-}
-std::string seed_map_path(const std::string& seed_dir) { return seed_dir + "/map.map"; }
-
-maze::Maze seed_map(const std::string& seed_dir) {
-  const std::string path = seed_map_path(seed_dir);
-  return fs::exists(path) ? maze::Maze::load(path) : maze::bundled_colordoor();
-}
-
-std::string ablation_cell_path(const std::string& seed_dir, const std::string& key) {
-  return seed_dir + "/eval/ablations/" + key + ".json";
-}
-
 SeedRunSummary run_seed(const PipelineOptions& options, uint64_t seed, int seed_index, int seed_count) {
   const std::string dir = seed_folder(options.out, seed);
   const SeedContext c{options, options.profile, seed, dir, RunFolder{dir}, resolve_thread_count(options.threads)};

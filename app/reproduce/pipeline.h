@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "profile.h"
+#include "seed_folder.h"
 
 namespace slgp::app::reproduce {
 
@@ -32,19 +33,10 @@ struct PipelineOptions {
   std::string map;                  // --map FILE: the maze of every phase ("" = the bundled ColorDoor)
 };
 
-// A seed folder's map: DIR/seed-S/map.map (written by the first run, checked
-// by every later one), or the bundled ColorDoor for a folder from before maps.
-std::string seed_map_path(const std::string& seed_dir);
-maze::Maze seed_map(const std::string& seed_dir);
-
 // Phase names in pipeline order.
 const std::vector<std::string>& phase_names();
 // Throws slgp::Error naming the known phases when `name` is not one.
 void check_phase_name(const std::string& name);
-
-std::string seed_folder(const std::string& out, uint64_t seed);  // DIR/seed-S
-std::string marker_path(const std::string& seed_dir, const std::string& phase);
-std::string ablation_cell_path(const std::string& seed_dir, const std::string& key);
 
 struct SeedRunSummary {
   int phases_run = 0, phases_skipped = 0;

@@ -275,7 +275,7 @@ void draw_maze(Scene& scene, const Rect& panel, const MazeFigureData& data, cons
     const FontMetrics tick_metrics = scene.font()->metrics(style.tick_size);
     const float y = layout.maze.bottom() + 4 + tick_metrics.ascent + tick_metrics.descent + 6;
     const float room = panel.right() - style.padding - layout.maze.left();
-    scene.add_text(fit_text(scene, data.caption, style.label_size, room), {layout.maze.left(), y}, style.label_size, palette::kInk, HAlign::kLeft, VAlign::kTop);
+    scene.add_text(fit_text(scene, data.caption, style.label_size, style.label_size, room).text, {layout.maze.left(), y}, style.label_size, palette::kInk, HAlign::kLeft, VAlign::kTop);
   }
   if (data.show_legend) {
     draw_legend_at(scene, {layout.maze.right() + layout.wall_name_width + style.padding, layout.maze.top()}, legend,
