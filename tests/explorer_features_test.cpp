@@ -27,6 +27,7 @@
 #include "slgp/render/gl_renderer.h"
 #include "slgp/render/image.h"
 #include "explorer_test_util.h"
+#include "render_test_util.h"
 #include "test_util.h"
 #include "tmux_driver.h"
 
@@ -403,6 +404,26 @@ TEST_F(ExplorerFeatures, FilmFramesCaptionTheStepSafeMassAndMinC) {
   EXPECT_TRUE(caption);
   EXPECT_TRUE(title);
   EXPECT_THROW(film_frame(film, 3, {}), Error);
+  // Every frame size keeps its text apart and inside the image, a long instruction included.
+  EpisodeFilm wordy = film;
+  wordy.title = "slgp_lang: \"go through the red door and then through the green door and on to the goal please\"";
+  for (const auto& [w, h] : {std::pair{160, 160}, std::pair{320, 240}, std::pair{640, 480}, std::pair{1280, 720}}) {
+    AnimationOptions o;
+    o.width = w, o.height = h;
+    for (int frame = 0; frame < wordy.frames(); ++frame) {
+      SCOPED_TRACE(fmt::format("{}x{} frame {}", w, h, frame));
+      test::expect_text_layout_clean(film_frame(wordy, frame, o));
+    }
+  }
+}
+
+TEST_F(ExplorerFeatures, TheComparisonFigureKeepsItsTextApartAndInside) {
+  fast(*session);
+  ok("go through the red door then the green door");
+  ok("compare slgp_lang random cem_safety");
+  test::expect_text_layout_clean(session_figure(*session, "compare"));
+  ok("step");
+  test::expect_text_layout_clean(session_figure(*session, "rollouts"));
 }
 
 TEST(EvaluateAnimate, WritesAGifOfTheChosenEpisodeWithItsSteps) {

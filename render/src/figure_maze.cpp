@@ -4,6 +4,7 @@
 // goal and agent, and a legend on the right. Any map; ColorDoor by default.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "figure_scene.h"
 #include "slgp/engine/maze.h"
@@ -21,7 +22,8 @@ constexpr Rgba kEliteMeanColor = Rgba::hex(0xB35806);
 constexpr Rgba kExecutedColor = Rgba::hex(0x1A1A1A);
 constexpr Rgba kGoalColor = Rgba::hex(0xFFC20A);
 constexpr Rgba kStartColor = Rgba::hex(0xFFFFFF);
-constexpr int kTickStep = 3;  // cells between coordinate labels (a multiple of it when they would crowd)
+constexpr int kTickStep = 3;
+constexpr float kMaxLegendShare = 0.4f;  // of the panel's width; a wider legend is left out  // cells between coordinate labels (a multiple of it when they would crowd)
 
 const maze::Maze& maze_of(const MazeFigureData& data) {
   return data.maze ? *data.maze : maze::bundled_colordoor();
@@ -123,7 +125,7 @@ MazeLayout layout_of(const Scene& scene, const Rect& panel, const maze::Maze& ma
     layout.wall_name_width = std::max(layout.wall_name_width, font.measure(wall_label(w), style.tick_size));
   }
   layout.wall_name_width += 10;
-  const float right = style.padding + layout.wall_name_width + (data.show_legend ? legend_box.x + style.padding : 0);
+  const float right = style.padding + layout.wall_name_width + (legend_box.x > 0 ? legend_box.x + style.padding : 0);
   // `side` is the longer side of the maze; the factors are exactly 1 for a square maze.
   const float longest = static_cast<float>(std::max(maze.width(), maze.height()));
   const float width_share = static_cast<float>(maze.width()) / longest;
@@ -238,10 +240,13 @@ void draw_coordinates(Scene& scene, const MazeLayout& layout, const maze::Maze& 
                      HAlign::kCenter, VAlign::kTop);
     }
   }
+  // A wall's name where it keeps clear of the name below it (walls a few pixels apart in a tiny figure share one).
+  float last_y = std::numeric_limits<float>::infinity();
   for (size_t w = 0; w < maze.walls().size(); ++w) {
-    scene.add_text(wall_label(w),
-                   {box.right() + 8, t.y_pixel(maze.walls()[w].row + 0.5)}, style.tick_size, palette::kInk,
-                   HAlign::kLeft, VAlign::kMiddle);
+    const float y = t.y_pixel(maze.walls()[w].row + 0.5);
+    if (std::fabs(last_y - y) < room_y) continue;
+    scene.add_text(wall_label(w), {box.right() + 8, y}, style.tick_size, palette::kInk, HAlign::kLeft, VAlign::kMiddle);
+    last_y = y;
   }
 }
 
@@ -264,7 +269,11 @@ Rgba maze_door_color(const maze::Maze& maze, int color) {
 void draw_maze(Scene& scene, const Rect& panel, const MazeFigureData& data, const FigureStyle& style) {
   const maze::Maze& maze = maze_of(data);
   const std::vector<LegendEntry> legend = legend_of(maze, data);
-  const Point legend_box = data.show_legend ? legend_size(scene, legend, style) : Point{0, 0};
+  Point legend_box = data.show_legend ? legend_size(scene, legend, style) : Point{0, 0};
+  // A legend that would leave the maze too little room (a small figure) is left out.
+  if (legend_box.x > kMaxLegendShare * panel.width || legend_box.y > panel.height - 2 * style.padding) {
+    legend_box = {0, 0};
+  }
   const MazeLayout layout = layout_of(scene, panel, maze, data, legend_box, style);
   draw_cells(scene, layout, maze, data.show_regions);
   draw_paths_and_markers(scene, layout, maze, data);
@@ -274,10 +283,11 @@ void draw_maze(Scene& scene, const Rect& panel, const MazeFigureData& data, cons
   if (!data.caption.empty()) {
     const FontMetrics tick_metrics = scene.font()->metrics(style.tick_size);
     const float y = layout.maze.bottom() + 4 + tick_metrics.ascent + tick_metrics.descent + 6;
-    const float room = panel.right() - style.padding - layout.maze.left();
+    // Under the maze and the wall names, not under the legend.
+    const float room = layout.maze.width + layout.wall_name_width;
     scene.add_text(fit_text(scene, data.caption, style.label_size, style.label_size, room).text, {layout.maze.left(), y}, style.label_size, palette::kInk, HAlign::kLeft, VAlign::kTop);
   }
-  if (data.show_legend) {
+  if (legend_box.x > 0) {
     draw_legend_at(scene, {layout.maze.right() + layout.wall_name_width + style.padding, layout.maze.top()}, legend,
                    style);
   }
