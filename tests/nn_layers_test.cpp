@@ -165,6 +165,35 @@ TEST(Linear, SmallerBatchThroughLeftCols) {
   EXPECT_TRUE((buffer.rightCols(5).array() == 42.0f).all()) << "columns past the batch were written";
 }
 
+// Layers with few inputs take their own kernel; every shape gives Eigen's
+// GEMM bits (y = b, then y += W x): the kernel's (1 to 7 inputs, outputs in
+// whole register blocks) and the others, which stay with Eigen; batches of 1 to
+// 300 columns, blocks of a larger matrix as input and output.
+TEST(Linear, SmallInputKernelMatchesTheGemmBitForBit) {
+  Rng rng(17);
+  for (const int inputs : {1, 2, 5, 6, 7, 8, 12}) {
+    for (const int outputs : {1, 7, 16, 32, 128, 131}) {
+      for (const int n : {1, 3, 200, 300}) {
+        Linear linear(inputs, outputs);
+        linear.init(rng);
+        Matrix x_big = random_matrix(inputs + 3, n + 2, rng);
+        const auto x = x_big.block(1, 1, inputs, n);
+        // The reference in the same layout (Eigen's tiny products depend on the destination's).
+        Matrix expected_big(outputs + 2, n);
+        auto expected = expected_big.middleRows(1, outputs);
+        for (Eigen::Index j = 0; j < n; ++j) expected.col(j) = linear.bias.value.col(0);
+        expected.noalias() += linear.weight.value * x;
+        Matrix y_big = Matrix::Constant(outputs + 2, n, 7.0f);
+        linear.forward(y_big.middleRows(1, outputs), x);
+        EXPECT_TRUE((y_big.middleRows(1, outputs).array() == expected.array()).all())
+            << inputs << " inputs, " << outputs << " outputs, " << n << " columns: largest difference "
+            << (y_big.middleRows(1, outputs) - expected).cwiseAbs().maxCoeff();
+        EXPECT_TRUE((y_big.row(0).array() == 7.0f).all() && (y_big.row(outputs + 1).array() == 7.0f).all());
+      }
+    }
+  }
+}
+
 // ---- LayerNorm ----
 
 TEST(LayerNorm, ForwardOfOneTwoThree) {

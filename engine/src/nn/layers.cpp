@@ -207,8 +207,56 @@ void Linear::init(Rng& rng) {
   for (Eigen::Index i = 0; i < bias.value.size(); ++i) bias.value.data()[i] = rng.uniform(-bound, bound);
 }
 
+namespace {
+
+// Layers with fewer inputs than this (the first layer on [s; z]: 4 + latent)
+// and whole register blocks of outputs take small_input_forward instead of
+// Eigen's GEMM, whose blocking and packing are built for deep products and
+// cost more than the arithmetic at depth 6. (From depth 8 on Eigen's kernel
+// splits its sums, so its bits would differ.)
+constexpr Eigen::Index kSmallInputMax = 7;
+constexpr Eigen::Index kRowBlock = 2 * kPacket;  // rows a column step keeps in registers
+
+// y = W x + b for K ≤ kSmallInputMax inputs and a multiple of kRowBlock outputs. For each block of 2 packets of
+// rows, W's columns stay in registers; each output column accumulates
+// Σ_k W[:, k] x[k, j] from zero in k order with one FMA per k, then adds b —
+// the order of Eigen's GEMM kernel after `y = b; y += W x`, so the same bits
+// (test Linear.SmallInputKernelMatchesTheGemmBitForBit).
+void small_input_forward(MatrixRef y, const Matrix& w, const Matrix& b, const ConstMatrixRef& x) {
+  using namespace Eigen::internal;
+  const Eigen::Index rows = w.rows(), depth = w.cols(), n = x.cols();
+  const Packet zero = pset1<Packet>(0.0f);
+  Eigen::Index r = 0;
+  for (; r + kRowBlock <= rows; r += kRowBlock) {
+    Packet w0[kSmallInputMax], w1[kSmallInputMax];
+    for (Eigen::Index k = 0; k < depth; ++k) {
+      w0[k] = ploadu<Packet>(w.data() + k * rows + r);
+      w1[k] = ploadu<Packet>(w.data() + k * rows + r + kPacket);
+    }
+    const Packet b0 = ploadu<Packet>(b.data() + r), b1 = ploadu<Packet>(b.data() + r + kPacket);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const float* column = x.col(j).data();
+      Packet a0 = zero, a1 = zero;
+      for (Eigen::Index k = 0; k < depth; ++k) {
+        const Packet xk = pset1<Packet>(column[k]);
+        a0 = pmadd(w0[k], xk, a0);
+        a1 = pmadd(w1[k], xk, a1);
+      }
+      float* out = y.col(j).data() + r;
+      pstoreu(out, padd(a0, b0));
+      pstoreu(out + kPacket, padd(a1, b1));
+    }
+  }
+  assert(r == rows);  // the caller takes only whole blocks of rows
+}
+
+}  // namespace
+
 void Linear::forward(MatrixRef y, const ConstMatrixRef& x) const {
   assert(x.rows() == input() && y.rows() == output() && y.cols() == x.cols());
+  if (kPacket > 1 && input() <= kSmallInputMax && output() % kRowBlock == 0) {
+    return small_input_forward(y, weight.value, bias.value, x);
+  }
   // Eigen's `y = W x` zero-fills y before accumulating; filling it with b instead
   // saves a pass (packet stores: Eigen's colwise broadcast and a memmove per
   // column were both slower).
