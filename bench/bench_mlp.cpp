@@ -134,6 +134,33 @@ void BM_CopyBlock(benchmark::State& state) {
 }
 BENCHMARK(BM_CopyBlock)->Arg(200)->Arg(1024);
 
+// The first layer on [s; z] (6 inputs, 128 outputs) on n columns: Linear::forward
+// (its small-input kernel) beside the same product through Eigen's GEMM
+// (`y = b; y += W x`, what Linear::forward did before; the same bits). The
+// argument is n. Counter: FLOP/s of the product.
+void first_layer_benchmark(benchmark::State& state, bool eigen) {
+  const int n = static_cast<int>(state.range(0));
+  Rng rng(7);
+  Linear linear(6, 128);
+  linear.init(rng);
+  const Matrix x = random_matrix(6, n, rng);
+  Matrix y(128, n);
+  for (auto _ : state) {
+    if (eigen) {
+      y.colwise() = linear.bias.value.col(0);
+      y.noalias() += linear.weight.value * x;
+    } else {
+      linear.forward(y, x);
+    }
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.counters["FLOP/s"] = benchmark::Counter(2.0 * 6 * 128 * n, benchmark::Counter::kIsIterationInvariantRate);
+}
+void BM_FirstLayerKernel(benchmark::State& state) { first_layer_benchmark(state, false); }
+void BM_FirstLayerEigenGemm(benchmark::State& state) { first_layer_benchmark(state, true); }
+BENCHMARK(BM_FirstLayerKernel)->Arg(200)->Arg(1024);
+BENCHMARK(BM_FirstLayerEigenGemm)->Arg(200)->Arg(1024);
+
 // The same products as BM_MlpForwardBackward and nothing else.
 void BM_GemmChainForwardBackward(benchmark::State& state) {
   Rng rng(5);
