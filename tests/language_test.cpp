@@ -19,6 +19,7 @@
 #include "slgp/engine/planner/cem_planner.h"
 #include "slgp/engine/colordoor.h"
 #include "slgp/render/assets.h"
+#include "language_test_util.h"
 #include "test_util.h"
 
 namespace slgp::language {
@@ -411,14 +412,7 @@ TEST(Aligner, CheckpointRoundTrip) {
 
 TEST(Aligner, ShortTrainingIsDeterministicAndLearns) {
   TempDir dir;
-  AlignerTrainConfig train;
-  train.epochs = 8;
-  train.train_draws = 2;
-  train.validation_draws = 1;
-  train.heldout_draws = 1;
-  train.negatives_per_kind = 2;
-  train.demonstrations.per_route = 3;
-  train.seed = 5;
+  const AlignerTrainConfig train = test::small_aligner_training(8, 2, 3);
   const auto first = train_aligner(corpus(), lexicon(), {}, {}, train, dir.file("a.ckpt"), {}, {}, nullptr);
   const auto second = train_aligner(corpus(), lexicon(), {}, {}, train, dir.file("b.ckpt"), {}, {}, nullptr);
   ASSERT_EQ(first.history.completed_epochs(), 8);

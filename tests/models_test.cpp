@@ -36,12 +36,7 @@ const data::Dataset& small_dataset() {
   return dataset;
 }
 
-WorldModelTrainConfig fast_config() {
-  WorldModelTrainConfig c;
-  c.epochs = 6;
-  c.seed = 3;
-  return c;
-}
+WorldModelTrainConfig fast_config() { return {.epochs = 6, .seed = 3}; }
 
 WorldModel fresh_model(uint64_t seed = 3) {
   WorldModel model(WorldModelConfig{});

@@ -22,6 +22,7 @@
 #include "slgp/engine/planner/episode.h"
 #include "slgp/engine/planner/route_field.h"
 #include "slgp/render/assets.h"
+#include "language_test_util.h"
 #include "test_util.h"
 
 namespace slgp {
@@ -55,15 +56,7 @@ const language::Corpus& corpus() {
 language::Aligner& three_wall_aligner() {
   static language::Aligner aligner = [] {
     const test::TempDir dir;
-    language::AlignerTrainConfig train;
-    train.epochs = 60;
-    train.patience = 60;
-    train.train_draws = 4;
-    train.validation_draws = 1;
-    train.heldout_draws = 1;
-    train.negatives_per_kind = 2;
-    train.demonstrations.per_route = 4;
-    train.seed = 5;
+    const language::AlignerTrainConfig train = test::small_aligner_training(60, 4, 4);
     const std::string path = dir.file("aligner.ckpt");
     language::train_aligner(corpus(), base_lexicon(), {}, {}, train, path, {}, {}, nullptr, three_walls());
     return language::Aligner::load_file(path, three_walls());

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -47,12 +48,7 @@ class SyntheticPlanner : public CemPlanner {
   SafetyFn safety_;
 };
 
-CemParams synthetic_params() {
-  CemParams p;
-  p.horizon = 3;
-  p.tau = 0.5f;
-  return p;
-}
+CemParams synthetic_params() { return {.horizon = 3, .tau = 0.5f}; }
 
 // The safe-mass experiments: N samples, K elites, I iterations, no safety term in the cost.
 CemParams safe_mass_params(int samples, int elites, int iterations) {
@@ -77,6 +73,24 @@ std::vector<double> safe_mass_per_iteration(const CemParams& p, float radius, fl
   std::vector<double> mass;
   while (planner.iterations_done() < p.iterations) mass.push_back(planner.iterate(rng).safe_mass);
   return mass;
+}
+
+// A clone's parameter table is its own (the table points at its planner's
+// fields): setting a parameter on one never changes the other.
+TEST(ModelPlanner, ClonesHaveTablesOfTheirOwn) {
+  for (const auto& [method, key, value] : {std::tuple{"random", "prior_std", "2.5"}, std::tuple{"slgp", "samples", "77"},
+                                           std::tuple{"mpc_oracle", "samples", "77"}}) {
+    SCOPED_TRACE(method);
+    auto original = make_planner(method, tiny_models());
+    const std::string before = original->params().get(key);
+    auto clone = original->clone();
+    EXPECT_EQ(clone->name(), original->name());
+    EXPECT_EQ(clone->params().get(key), before);
+    clone->params().set(key, value);
+    EXPECT_EQ(original->params().get(key), before);
+    original->params().set(key, before);
+    EXPECT_EQ(clone->params().get(key), value);
+  }
 }
 
 TEST(MixtureMoments, MatchesTheMixtureDistribution) {

@@ -5,7 +5,13 @@
 
 namespace slgp::planner {
 
-RandomPlanner::RandomPlanner(PlanningModels models) : models_(std::move(models)) {
+RandomPlanner::RandomPlanner(PlanningModels models) : ModelPlanner("random", std::move(models)) { build_table(); }
+
+RandomPlanner::RandomPlanner(const RandomPlanner& other) : ModelPlanner(other), prior_std_(other.prior_std_) {
+  build_table();
+}
+
+void RandomPlanner::build_table() {
   table_.add("prior_std", &prior_std_, 1e-3, 100.0, "std of the latent action drawn each step");
 }
 

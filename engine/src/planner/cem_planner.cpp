@@ -29,16 +29,11 @@ Moments mixture_moments(double elite_mean, double elite_variance, double alpha, 
 }
 
 CemPlanner::CemPlanner(std::string name, const CemParams& params, PlanningModels models)
-    : name_(std::move(name)), params_(params), models_(std::move(models)) {
+    : ModelPlanner(std::move(name), std::move(models)), params_(params) {
   build_table();
 }
 
-CemPlanner::CemPlanner(const CemPlanner& other)
-    : Planner(),
-      name_(other.name_),
-      params_(other.params_),
-      models_(other.models_),
-      problem_(other.problem_) {
+CemPlanner::CemPlanner(const CemPlanner& other) : ModelPlanner(other), params_(other.params_), problem_(other.problem_) {
   build_table();
 }
 

@@ -5,34 +5,26 @@
 #pragma once
 
 #include "slgp/engine/planner/cem_planner.h"
+#include "slgp/engine/planner/model_planner.h"
 
 namespace slgp::planner {
 
-class RandomPlanner : public Planner {
+class RandomPlanner : public ModelPlanner {
  public:
   explicit RandomPlanner(PlanningModels models);
-  const std::string& name() const override { return name_; }
-  ParamTable& params() override { return table_; }
+  RandomPlanner(const RandomPlanner& other);
   void validate() const override {}
   void begin(const PlanningProblem& problem, Rng& rng) override;
   const IterationReport& iterate(Rng& rng) override;
   int iterations_per_plan() const override { return 1; }
-  int iterations_done() const override { return iteration_; }
-  const Plan& best() const override { return best_; }
-  const IterationReport& last_report() const override { return report_; }
   maze::Action first_action(const maze::State& state) override;
-  const maze::Maze& maze() const override { return models_.maze; }
   std::unique_ptr<Planner> clone() const override;
 
  private:
-  std::string name_ = "random";
+  void build_table();
+
   float prior_std_ = 1.0f;
-  ParamTable table_;
-  PlanningModels models_;
   maze::State state_;
-  int iteration_ = 0;
-  Plan best_;
-  IterationReport report_;
 };
 
 class OraclePlanner : public CemPlanner {

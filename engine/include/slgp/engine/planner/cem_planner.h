@@ -15,6 +15,7 @@
 
 #include <string>
 
+#include "slgp/engine/planner/model_planner.h"
 #include "slgp/engine/planner/planner.h"
 
 namespace slgp::planner {
@@ -63,27 +64,20 @@ struct Moments {
 };
 Moments mixture_moments(double elite_mean, double elite_variance, double alpha, double prior_variance);
 
-class CemPlanner : public Planner {
+class CemPlanner : public ModelPlanner {
  public:
   CemPlanner(std::string name, const CemParams& params, PlanningModels models);
 
-  const std::string& name() const override { return name_; }
-  ParamTable& params() override { return table_; }
   const CemParams& cem_params() const { return params_; }
   void validate() const override;
   void begin(const PlanningProblem& problem, Rng& rng) override;
   void reset_episode() override;
   const IterationReport& iterate(Rng& rng) override;
   int iterations_per_plan() const override { return params_.iterations; }
-  int iterations_done() const override { return iteration_; }
-  const Plan& best() const override { return best_; }
-  const IterationReport& last_report() const override { return report_; }
   maze::Action first_action(const maze::State& state) override;
-  const maze::Maze& maze() const override { return models_.maze; }
   std::unique_ptr<Planner> clone() const override;
   int64_t working_set_bytes() const override;
   std::optional<DoorChoice> route() const override { return route_; }
-  const PlanningModels& models() const { return models_; }
 
  protected:
   CemPlanner(const CemPlanner& other);
@@ -122,15 +116,9 @@ class CemPlanner : public Planner {
   // route_cost with a route: each wall's door centre (NaN: any door), for the crossing cost.
   std::optional<LateralTargets> route_door_targets() const;
 
-  std::string name_;
   CemParams params_;
-  ParamTable table_;
-  PlanningModels models_;
   PlanningProblem problem_;
-  int iteration_ = 0;
   int masks_ = 1;  // rollouts per sample
-  Plan best_;
-  IterationReport report_;
   // Work buffers, D = control_dim · H, C = N · masks.
   nn::Matrix mean_, std_;          // (D, 1) the sampling distribution (the mixture's moments)
   nn::Matrix fit_mean_, fit_std_;  // (D, 1) the elite component alone (exact_mixture)
