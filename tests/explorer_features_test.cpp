@@ -225,6 +225,10 @@ TEST_F(ExplorerFeatures, AnInteractiveCompareRunsInTheBackgroundAndAKeyStopsIt) 
   ASSERT_TRUE(r.ok) << joined(r);
   EXPECT_TRUE(r.start_play);
   EXPECT_TRUE(session->comparing());
+  std::string panel;
+  for (const std::string& l : cem_lines(*session, 80)) panel += l + "\n";
+  EXPECT_NE(panel.find("COMPARING ("), std::string::npos) << panel;
+  EXPECT_EQ(session->compare_progress().second, 2);
   int polls = 0;
   while (session->play_step() && polls < 100000) ++polls;
   EXPECT_FALSE(session->comparing());

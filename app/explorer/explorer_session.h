@@ -121,6 +121,10 @@ class ExplorerSession {
   // Whether `play` or a `compare` runs (interactive: the front end calls play_step()).
   bool playing() const { return job_ != Job::kNone; }
   bool comparing() const { return job_ == Job::kCompare; }
+  // A running `compare`: episodes finished and the total.
+  std::pair<int, int> compare_progress() const {
+    return {compare_runner_.episodes_done(), compare_runner_.episodes_total()};
+  }
   // An `export animation` running frame by frame on a terminal: frames written and the total (0, 0: none).
   std::pair<int, int> export_progress() const;
   // Loads a session file (`load FILE`, `slgp explore --session FILE`).

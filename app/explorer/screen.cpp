@@ -447,7 +447,8 @@ std::vector<std::string> cem_lines(const ExplorerSession& s, int width, bool uni
       doors.empty() ? "steering to the goal (no instruction)" : "shortest route: " + doors;
   const auto [written, frames] = s.export_progress();
   std::string status = frames > 0              ? fmt::format("EXPORTING frame {}/{} - any key stops", written, frames)
-                       : s.comparing()         ? "COMPARING - any key stops"
+                       : s.comparing()         ? fmt::format("COMPARING ({}/{} episodes done) - any key stops",
+                                                             s.compare_progress().first, s.compare_progress().second)
                        : s.playing()           ? "PLAYING - any key stops"
                        : s.reached_goal()      ? "goal reached - `reset` starts again"
                        : s.following_instruction() ? "following the instruction"
