@@ -105,7 +105,7 @@ void use_action_decoder(const std::string& path) {
 void use_aligner(const std::string& path) {
   language::Aligner aligner = language::Aligner::load_file(path);
   const language::Match match = aligner.match("go through the red door then the green door");
-  (void)language::to_json(match).dump();
+  (void)language::to_json(match, aligner.maze()).dump();
   // `evaluate --per-route`: the corpus saved in the checkpoint, realised and matched.
   (void)language::route_episodes(aligner, 1, 0);
 }

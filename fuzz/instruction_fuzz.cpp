@@ -140,8 +140,8 @@ void check_match(std::string_view text) {
   }
   fuzz::require(!reference_invalid_utf8(match.instruction), "the echoed instruction is valid UTF-8");
   // `slgp match --json`; throws nlohmann::json::type_error on invalid UTF-8 strings.
-  (void)language::to_json(match).dump();
-  (void)language::describe_matched_routes(match);
+  (void)language::to_json(match, matcher.maze()).dump();
+  (void)language::describe_matched_routes(match, matcher.maze());
 }
 
 }  // namespace

@@ -25,6 +25,7 @@
 #include "slgp/engine/models/action_decoder.h"
 #include "slgp/engine/models/safety_classifier.h"
 #include "slgp/engine/models/world_model.h"
+#include "slgp/engine/maze.h"
 #include "slgp/engine/rng.h"
 
 namespace fs = std::filesystem;
@@ -105,12 +106,14 @@ void make_checkpoints(const fs::path& dir, const fs::path& scratch) {
   const fs::path language = fs::path(SLGP_SOURCE_DIR) / "assets/language";
   const language::Lexicon lexicon = language::Lexicon::load_file(language / "lexicon.json");
   const language::Corpus corpus = language::load_corpus(language);
-  nn::Matrix centroids(2, colordoor::kNumRoutes);
-  for (int r = 0; r < colordoor::kNumRoutes; ++r) {
-    centroids(0, r) = 3.5f + 6.0f * static_cast<float>(r / 3);
-    centroids(1, r) = 3.5f + 6.0f * static_cast<float>(r % 3);
+  // Prototypes on the bundled map: each route's door centres, wall by wall.
+  const maze::Maze& maze = maze::bundled_colordoor();
+  nn::Matrix centroids(maze.wall_count(), maze.route_count());
+  for (int r = 0; r < maze.route_count(); ++r) {
+    const std::vector<int> slots = maze.route_slots(r);
+    for (int w = 0; w < maze.wall_count(); ++w) centroids(w, r) = maze.door(w, slots[static_cast<size_t>(w)]).x_center();
   }
-  language::Aligner aligner({.dimension = 16}, lexicon, {.hidden = 4, .hidden_layers = 1}, centroids);
+  language::Aligner aligner({.dimension = 16}, lexicon, {.hidden = 4, .hidden_layers = 1}, centroids, maze);
   aligner.init(rng);
   aligner.save_file(file, nlohmann::json::object());
   write_checkpoint_seeds(dir, "aligner", file, 3);
