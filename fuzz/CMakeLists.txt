@@ -1,6 +1,6 @@
 # libFuzzer targets for the readers of untrusted input (issue 15): the dataset
-# file, the model checkpoints, the instruction analyser and the calibration
-# threshold JSON. A separate CMake project, so the product's default build is
+# file, the model checkpoints, the instruction analyser, the calibration
+# threshold JSON, map files, animated GIFs and explorer session files. A separate CMake project, so the product's default build is
 # untouched; it adds the top-level project as a subdirectory and compiles the
 # libraries it needs with the fuzzing instrumentation. Use fuzz/run.sh:
 #   cmake -S fuzz -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++
@@ -52,6 +52,18 @@ slgp_add_fuzzer(fuzz_checkpoint checkpoint_fuzz.cpp)
 slgp_add_fuzzer(fuzz_instruction instruction_fuzz.cpp)
 slgp_add_fuzzer(fuzz_map map_fuzz.cpp)  # issue 18: map files
 
+# The GIF reader (render/gif.h). The render library links EGL/GLES and giflib;
+# the reader opens no display.
+slgp_add_fuzzer(fuzz_gif gif_fuzz.cpp)
+target_link_libraries(fuzz_gif PRIVATE slgp_render)
+
+# The explorer's session files (app/explorer/session_file.h). session_file.cpp
+# depends on the engine only, so it is compiled into the target instead of
+# linking the explorer library (planners, ncurses, the renderer).
+set(SLGP_SESSION_FILE_SOURCE "${SLGP_ROOT}/app/explorer/session_file.cpp")
+slgp_add_fuzzer(fuzz_session session_fuzz.cpp "${SLGP_SESSION_FILE_SOURCE}")
+target_include_directories(fuzz_session PRIVATE "${SLGP_ROOT}/app")
+
 # The threshold reader: the new parser when the engine has it (issue 15), else
 # the fields planning_models.cpp's read_threshold takes from the JSON.
 set(SLGP_THRESHOLD_HEADER "${SLGP_ROOT}/engine/include/slgp/engine/planner/threshold_file.h")
@@ -69,10 +81,11 @@ else()
 endif()
 
 # Writes the seed corpus (fuzz/corpus/) from the product's own writers.
-add_executable(fuzz_make_corpus make_corpus.cpp)
-target_link_libraries(fuzz_make_corpus PRIVATE slgp_engine slgp_data)
+add_executable(fuzz_make_corpus make_corpus.cpp "${SLGP_SESSION_FILE_SOURCE}")
+target_link_libraries(fuzz_make_corpus PRIVATE slgp_engine slgp_data slgp_render)
+target_include_directories(fuzz_make_corpus PRIVATE "${SLGP_ROOT}/app")
 target_compile_definitions(fuzz_make_corpus PRIVATE SLGP_SOURCE_DIR="${SLGP_ROOT}")
 set_target_properties(fuzz_make_corpus PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
 
 add_custom_target(fuzz_all DEPENDS fuzz_dataset fuzz_checkpoint fuzz_instruction fuzz_threshold fuzz_map
-                           fuzz_make_corpus)
+                           fuzz_gif fuzz_session fuzz_make_corpus)

@@ -1,9 +1,11 @@
 // Writes the seed corpus of the fuzz targets (fuzz/corpus/TARGET/) with the
 // product's own writers: small datasets from data::collect, tiny untrained
-// models of each checkpoint kind, the bundled threshold files and a few
-// instructions. Each seed is in its target's input format (a mode byte first
+// models of each checkpoint kind, the bundled threshold files, a few
+// instructions, small animated GIFs from render::GifWriter and explorer
+// session files from write_session_file (the map seeds are written by hand). Each seed is in its target's input format (a mode byte first
 // for the binary readers; see the targets' top comments).
 //   build-fuzz/fuzz_make_corpus fuzz/corpus
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -17,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "explorer/session_file.h"
 #include "slgp/data/collect.h"
 #include "slgp/data/dataset.h"
 #include "slgp/engine/language/aligner.h"
@@ -27,6 +30,8 @@
 #include "slgp/engine/models/world_model.h"
 #include "slgp/engine/maze.h"
 #include "slgp/engine/rng.h"
+#include "slgp/render/gif.h"
+#include "slgp/render/image.h"
 
 namespace fs = std::filesystem;
 using namespace slgp;
@@ -162,6 +167,95 @@ void make_thresholds(const fs::path& dir) {
   write_text(dir / "minimal", R"({"threshold": 1})");
 }
 
+void fill_rect(render::Image& image, int x0, int y0, int width, int height, render::Rgba color) {
+  for (int y = y0; y < y0 + height; ++y) {
+    for (int x = x0; x < x0 + width; ++x) image.set(x, y, color);
+  }
+}
+
+// A figure-like frame: white, an axis, a wall with a coloured door, a marker at `step`.
+render::Image figure_frame(int width, int height, int step) {
+  render::Image image(width, height, render::Rgba::hex(0xFFFFFF));
+  fill_rect(image, 1, height - 2, width - 2, 1, render::Rgba::hex(0x222222));
+  fill_rect(image, 1, height / 2, width - 2, 1, render::Rgba::hex(0x7F7F7F));
+  fill_rect(image, width / 3, height / 2, 3, 1, render::Rgba::hex(0xD62728));
+  fill_rect(image, 2 + (step * 3) % (width - 6), 2 + step % (height / 2 - 3), 2, 2, render::Rgba::hex(0x1F77B4));
+  return image;
+}
+
+void write_gif_seed(const fs::path& seed, const fs::path& scratch, const std::vector<render::Image>& frames,
+                    const render::GifOptions& options) {
+  const fs::path file = scratch / "animation.gif";
+  std::vector<const render::Image*> palette;
+  for (const render::Image& frame : frames) palette.push_back(&frame);
+  render::GifWriter writer(file.string(), frames.front().width, frames.front().height, palette, options);
+  for (const render::Image& frame : frames) writer.add_frame(frame);
+  writer.finish();
+  write_seed(seed, read_bytes(file));
+}
+
+void make_gifs(const fs::path& dir, const fs::path& scratch) {
+  fs::create_directories(dir);
+  write_gif_seed(dir / "one-frame", scratch, {figure_frame(16, 12, 0)}, {});
+  // Moving marker: every frame after the first is its delta rectangle; frame 4 repeats frame 3
+  // (a 1x1 transparent frame). Delay 7 cs, played 3 + 1 times.
+  std::vector<render::Image> moving;
+  for (const int step : {0, 1, 2, 3, 3, 5}) moving.push_back(figure_frame(32, 24, step));
+  write_gif_seed(dir / "delta-frames", scratch, moving, {.delay_cs = 7, .loop_count = 3});
+  // Exactly 256 colours (all kept exactly: an 8-bit colour map), then a frame changing one corner.
+  render::Image colours(16, 16);
+  for (int y = 0; y < 16; ++y) {
+    for (int x = 0; x < 16; ++x) {
+      colours.set(x, y, {static_cast<uint8_t>(16 * x), static_cast<uint8_t>(16 * y), static_cast<uint8_t>(x ^ y), 255});
+    }
+  }
+  render::Image changed = colours;
+  fill_rect(changed, 12, 12, 4, 4, colours.at(0, 0));
+  write_gif_seed(dir / "palette-256", scratch, {colours, changed}, {.delay_cs = 100});
+}
+
+// Snapshot on the bundled ColorDoor maze, from the start region's centre, with `actions` stepped
+// by the simulator.
+explorer::SessionSnapshot session(const std::string& instruction, const std::vector<maze::Action>& actions) {
+  const maze::Maze& maze = maze::bundled_colordoor();
+  explorer::SessionSnapshot s;
+  s.map_name = maze.name();
+  s.map_hash = maze.hash();
+  s.method = "slgp";
+  s.params = {{"samples", "300"}, {"elites", "30"}, {"horizon", "40"}, {"alpha", "0.1"},
+              {"tau", "0.8"},     {"elite_mode", "hybrid"}, {"warm_start", "true"}};
+  s.instruction = instruction;
+  s.start = {maze.start().x_center(), maze.start().y_center(), 0, 0};
+  s.goal_x = maze.goal().x_center();
+  s.goal_y = maze.goal().y_center();
+  s.seed = 7;
+  maze::State state = s.start;
+  for (size_t k = 0; k < actions.size(); ++k) {
+    state = maze.step(state, actions[k]).next;
+    s.steps.push_back({state, actions[k], 0.5 + 0.01 * static_cast<double>(k), 0.9f, k % 4 == 3});
+  }
+  return s;
+}
+
+void write_session_seed(const fs::path& seed, const fs::path& scratch, const explorer::SessionSnapshot& s) {
+  const fs::path file = scratch / "session.json";
+  explorer::write_session_file(file.string(), s);
+  write_seed(seed, read_bytes(file));
+}
+
+void make_sessions(const fs::path& dir, const fs::path& scratch) {
+  fs::create_directories(dir);
+  write_session_seed(dir / "no-steps", scratch, session("", {}));
+  std::vector<maze::Action> climbing;
+  for (int k = 0; k < 12; ++k) climbing.push_back({0.8f * std::sin(0.7f * static_cast<float>(k)), 1.0f});
+  write_session_seed(dir / "steps", scratch, session("go through the red door then the green door", climbing));
+  write_session_seed(dir / "unicode-instruction", scratch,
+                     session("passe par la porte \xC2\xAB rouge \xC2\xBB \xE2\x80\x94 puis la verte \xE2\x9C\x93",
+                             {{0.5f, 1.0f}, {-2.0f, 0.25f}, {0.0f, -1.0f}}));
+  // Into the left wall: the simulator's collision resolution holds x and zeroes vx.
+  write_session_seed(dir / "collision", scratch, session("", std::vector<maze::Action>(30, {-1.0f, 0.1f})));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -177,6 +271,8 @@ int main(int argc, char** argv) {
     make_checkpoints(out / "checkpoint", scratch);
     make_instructions(out / "instruction");
     make_thresholds(out / "threshold");
+    make_gifs(out / "gif", scratch);
+    make_sessions(out / "session", scratch);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "make_corpus: %s\n", e.what());
     fs::remove_all(scratch);

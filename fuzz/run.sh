@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds (if needed) and runs the libFuzzer targets for a fixed time against
 # the committed seed corpus (docs/FUZZING.md).
-#   fuzz/run.sh TARGET SECONDS     one target: dataset, checkpoint, instruction, threshold
+#   fuzz/run.sh TARGET SECONDS     one target: dataset, checkpoint, instruction, threshold, map, gif, session
 #   fuzz/run.sh all SECONDS        each target in turn, SECONDS each
 #   fuzz/run.sh corpus             rewrite the seed corpus fuzz/corpus/ with the product's writers
 #   fuzz/run.sh build              build the targets only
@@ -19,10 +19,10 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build_dir="${FUZZ_BUILD_DIR:-$root/build-fuzz}"
 jobs="${FUZZ_JOBS:-2}"
-targets=(dataset checkpoint instruction threshold map)
+targets=(dataset checkpoint instruction threshold map gif session)
 
 usage() {
-  echo "usage: fuzz/run.sh (dataset|checkpoint|instruction|threshold|map|all) SECONDS | corpus | build | triage TARGET" >&2
+  echo "usage: fuzz/run.sh (dataset|checkpoint|instruction|threshold|map|gif|session|all) SECONDS | corpus | build | triage TARGET" >&2
   exit 2
 }
 
@@ -33,6 +33,8 @@ max_len() {
     checkpoint) echo 32768 ;;
     instruction) echo 2048 ;;
     threshold) echo 4096 ;;
+    gif) echo 16384 ;;
+    session) echo 16384 ;;
   esac
 }
 
@@ -141,10 +143,10 @@ main() {
     corpus)
       build
       # The map seeds (fuzz/corpus/map/) are written by hand and kept.
-      for written in dataset checkpoint instruction threshold; do rm -rf "$root/fuzz/corpus/$written"; done
+      for written in dataset checkpoint instruction threshold gif session; do rm -rf "$root/fuzz/corpus/$written"; done
       "$build_dir/fuzz_make_corpus" "$root/fuzz/corpus"
       ;;
-    all | dataset | checkpoint | instruction | threshold | map)
+    all | dataset | checkpoint | instruction | threshold | map | gif | session)
       [[ $# -eq 2 && "$2" =~ ^[0-9]+$ && "$2" -gt 0 ]] || usage
       build
       selected=("$1")
