@@ -1,14 +1,18 @@
 // The animated-GIF writer and reader (render/gif.h): exact round trips of flat colours, frame
 // count, delays and loop count, delta rectangles, an unchanged frame, refused sizes and options,
-// an interrupted writer, damaged files refused with an Error, and the palette of many colours.
+// an interrupted writer, damaged files refused with an Error, files written byte by byte
+// (interlacing, local maps, disposal modes, damaged sizes), and the palette of many colours.
 // Images are built by hand: no EGL needed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "slgp/engine/error.h"
@@ -259,6 +263,94 @@ TEST(RenderGif, AnInterruptedWriterLeavesNoFileAndNoTemporary) {
   EXPECT_EQ(folder_entries(dir.path()), std::vector<std::string>{"interrupted.gif"});
 }
 
+// A GIF written byte by byte, for what GifWriter never writes: interlaced frames, the disposal
+// modes, local colour maps, damaged headers. Colour maps have a power-of-two size. The pixels are
+// LZW codes with a clear code before each, so every code keeps the minimum width: valid, not small.
+class GifBytes {
+ public:
+  GifBytes(int width, int height, const std::vector<Rgba>& global_map) {
+    append("GIF89a");
+    u16(width), u16(height);
+    bytes_.push_back(static_cast<char>(0x80 | map_bits(global_map)));  // a global map, no sort
+    bytes_.push_back(0), bytes_.push_back(0);                              // background index, aspect
+    colors(global_map);
+    global_size_ = global_map.size();
+  }
+  void loop_count(int count) {
+    append("\x21\xFF\x0B" "NETSCAPE2.0" "\x03\x01");
+    u16(count);
+    bytes_.push_back(0);
+  }
+  // A graphics control block for the next frame (disposal 1: keep, 2: clear to background, 3: restore).
+  void control(int disposal, int delay_cs, int transparent = -1) {
+    append("\x21\xF9\x04");
+    bytes_.push_back(static_cast<char>(disposal << 2 | (transparent >= 0 ? 1 : 0)));
+    u16(delay_cs);
+    bytes_.push_back(static_cast<char>(transparent >= 0 ? transparent : 0));
+    bytes_.push_back(0);
+  }
+  // `indices`: the rectangle's colour indices, row-major, top row first (stored in the four
+  // interlaced passes when `interlaced`).
+  void frame(GifFrameRect rect, const std::vector<uint8_t>& indices, bool interlaced = false,
+             const std::vector<Rgba>& local_map = {}) {
+    bytes_.push_back(0x2C);
+    u16(rect.left), u16(rect.top), u16(rect.width), u16(rect.height);
+    bytes_.push_back(static_cast<char>((local_map.empty() ? 0 : 0x80 | map_bits(local_map)) | (interlaced ? 0x40 : 0)));
+    colors(local_map);
+    std::vector<int> rows;
+    if (interlaced) {
+      for (const auto& [start, step] : {std::pair{0, 8}, {4, 8}, {2, 4}, {1, 2}}) {
+        for (int y = start; y < rect.height; y += step) rows.push_back(y);
+      }
+    } else {
+      for (int y = 0; y < rect.height; ++y) rows.push_back(y);
+    }
+    const size_t map_size = local_map.empty() ? global_size_ : local_map.size();
+    int min_code_size = 2;
+    while ((size_t{1} << min_code_size) < map_size) ++min_code_size;
+    bytes_.push_back(static_cast<char>(min_code_size));
+    const int clear = 1 << min_code_size, width = min_code_size + 1;
+    std::vector<char> lzw;
+    uint32_t bits = 0;
+    int count = 0;
+    const auto code = [&](int value) {
+      bits |= static_cast<uint32_t>(value) << count;
+      for (count += width; count >= 8; count -= 8, bits >>= 8) lzw.push_back(static_cast<char>(bits & 0xFF));
+    };
+    for (const int y : rows) {
+      for (int x = 0; x < rect.width; ++x) code(clear), code(indices[static_cast<size_t>(y) * rect.width + x]);
+    }
+    code(clear + 1);  // end of information
+    if (count > 0) lzw.push_back(static_cast<char>(bits & 0xFF));
+    for (size_t at = 0; at < lzw.size(); at += 255) {
+      const size_t block = std::min<size_t>(255, lzw.size() - at);
+      bytes_.push_back(static_cast<char>(block));
+      bytes_.insert(bytes_.end(), lzw.begin() + static_cast<std::ptrdiff_t>(at),
+                    lzw.begin() + static_cast<std::ptrdiff_t>(at + block));
+    }
+    bytes_.push_back(0);
+  }
+  std::vector<char> finish() {
+    bytes_.push_back(0x3B);
+    return bytes_;
+  }
+
+ private:
+  void append(std::string_view text) { bytes_.insert(bytes_.end(), text.begin(), text.end()); }
+  void u16(int value) { bytes_.push_back(static_cast<char>(value & 0xFF)), bytes_.push_back(static_cast<char>(value >> 8)); }
+  static int map_bits(const std::vector<Rgba>& map) {
+    int bits = 0;
+    while ((size_t{2} << bits) < map.size()) ++bits;
+    return bits;
+  }
+  void colors(const std::vector<Rgba>& map) {
+    for (const Rgba& c : map) bytes_.push_back(static_cast<char>(c.r)), bytes_.push_back(static_cast<char>(c.g)),
+        bytes_.push_back(static_cast<char>(c.b));
+  }
+  std::vector<char> bytes_;
+  size_t global_size_ = 0;
+};
+
 TEST(RenderGif, MissingTruncatedAndCorruptFilesAreRefused) {
   TempDir dir;
   const std::string path = dir.file("good.gif"), damaged = dir.file("damaged.gif");
@@ -291,6 +383,87 @@ TEST(RenderGif, MissingTruncatedAndCorruptFilesAreRefused) {
     } catch (const Error&) {
     }
   }
+}
+
+// Files GifWriter does not write, read as the format says: interlaced rows in their passes, a
+// local colour map, a transparent index, and each disposal mode (2 clears the frame's rectangle
+// to transparent, 3 restores the canvas from before the frame).
+TEST(RenderGif, InterlacingLocalMapsAndDisposalModesAreHonoured) {
+  TempDir dir;
+  const std::string path = dir.file("formats.gif");
+  std::vector<Rgba> map;
+  for (int i = 0; i < 8; ++i) map.push_back({static_cast<uint8_t>(30 * i), static_cast<uint8_t>(200 - 20 * i), 90, 255});
+  const std::vector<Rgba> local = {kWhite, kInk, kBlue, kRed, kGreen, kWhite, kInk, kBlue};
+  GifBytes gif(3, 8, map);
+  gif.loop_count(2);
+  std::vector<uint8_t> rows;  // row y in colour y
+  for (int y = 0; y < 8; ++y) rows.insert(rows.end(), 3, static_cast<uint8_t>(y));
+  gif.frame({0, 0, 3, 8}, rows, /*interlaced=*/true);
+  gif.control(3, 3);
+  gif.frame({1, 1, 2, 2}, {7, 7, 7, 7});
+  gif.control(2, 4, /*transparent=*/6);
+  gif.frame({0, 0, 1, 1}, {5});
+  gif.control(1, 5, /*transparent=*/6);
+  gif.frame({0, 0, 2, 1}, {6, 4}, false, local);
+  put_bytes(path, gif.finish());
+
+  const GifInfo info = slgp::render::read_gif_info(path);
+  EXPECT_EQ(info.width, 3);
+  EXPECT_EQ(info.height, 8);
+  EXPECT_EQ(info.frames, 4);
+  EXPECT_EQ(info.delays_cs, (std::vector<int>{0, 3, 4, 5}));
+  EXPECT_EQ(info.loop_count, 2);
+  EXPECT_EQ(info.palette_size, 8);
+  EXPECT_EQ(info.rects[1], (GifFrameRect{1, 1, 2, 2}));
+  const std::vector<Image> frames = slgp::render::read_gif_frames(path);
+  ASSERT_EQ(frames.size(), 4u);
+  for (int y = 0; y < 8; ++y) {
+    for (int x = 0; x < 3; ++x) ASSERT_EQ(frames[0].at(x, y), map[static_cast<size_t>(y)]) << x << "," << y;
+  }
+  EXPECT_EQ(frames[1].at(1, 1), map[7]);
+  EXPECT_EQ(frames[1].at(2, 2), map[7]);
+  EXPECT_EQ(frames[1].at(0, 1), map[1]);
+  EXPECT_EQ(frames[2].at(0, 0), map[5]);
+  EXPECT_EQ(frames[2].at(1, 1), map[1]) << "frame 1 restored the canvas from before it";
+  EXPECT_EQ(frames[3].at(0, 0), (Rgba{0, 0, 0, 0})) << "frame 2 cleared its pixel; frame 3's is transparent";
+  EXPECT_EQ(frames[3].at(1, 0), kGreen) << "frame 3's local map";
+  EXPECT_EQ(frames[3].at(2, 7), map[7]);
+}
+
+// A damaged screen size must not make read_gif_frames allocate gigabytes (fuzz finding 7): the
+// screen of a 16x16 animation of four frames (three unchanged: 1x1 delta frames) patched to
+// 16384x16384 would take 4 GiB composed. read_gif_info keeps no pixels and reads it.
+TEST(RenderGif, AHugeScreenOfTinyFramesIsRefusedBeforeItIsComposed) {
+  TempDir dir;
+  const std::string path = dir.file("huge.gif");
+  const Image frame = figure_frame(16, 16, 0);
+  write_gif(path, {frame, frame, frame, frame});
+  std::vector<char> bytes = file_bytes(path);
+  bytes[6] = 0x00, bytes[7] = 0x40, bytes[8] = 0x00, bytes[9] = 0x40;  // logical screen 16384 x 16384
+  put_bytes(path, bytes);
+  const GifInfo info = slgp::render::read_gif_info(path);
+  EXPECT_EQ(info.width, 16384);
+  EXPECT_EQ(info.frames, 4);
+  expect_error_naming([&] { slgp::render::read_gif_frames(path); }, path, "MiB of RGBA, past read_gif_frames' limit");
+  // A legitimate frame count at a size the writer produces is composed.
+  write_gif(path, {frame, frame, frame, frame});
+  EXPECT_EQ(slgp::render::read_gif_frames(path).size(), 4u);
+}
+
+// A frame descriptor far larger than the screen is refused from the descriptor, before giflib
+// decodes (and allocates) its 65535 x 32767 pixels.
+TEST(RenderGif, AFrameLargerThanTheScreenIsRefusedBeforeItsPixels) {
+  TempDir dir;
+  const std::string path = dir.file("descriptor.gif");
+  GifBytes gif(2, 2, {kWhite, kInk});
+  gif.frame({0, 0, 2, 2}, {0, 1, 1, 0});
+  std::vector<char> bytes = gif.finish();
+  bytes.pop_back();  // the trailer: a second frame's descriptor and the start of its pixels follow
+  for (const int byte : {0x2C, 0, 0, 0, 0, 0xFF, 0xFF, 0xFF, 0x7F, 0, 2, 255}) bytes.push_back(static_cast<char>(byte));
+  bytes.resize(bytes.size() + 255, '\x55');
+  put_bytes(path, bytes);
+  expect_error_naming([&] { slgp::render::read_gif_info(path); }, path, "frame 1 at (0, 0) size 65535x32767 is not inside the 2x2 screen");
+  expect_error_naming([&] { slgp::render::read_gif_frames(path); }, path, "is not inside the 2x2 screen");
 }
 
 // More than 256 colours: the median cut stays close, and the flat inks among them stay exact.

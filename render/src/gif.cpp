@@ -5,6 +5,11 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -15,7 +20,8 @@
 namespace slgp::render {
 namespace {
 
-// The reader refuses larger screens: a damaged header must not make it allocate gigabytes.
+// The reader refuses larger screens (it decodes a frame row by row, so this bounds its row buffer;
+// read_gif_frames' canvas is bounded by kGifMaxComposedBytes below).
 constexpr int kGifMaxReadSide = 4 * kGifMaxSide;
 
 const char* gif_error_text(int code) {
@@ -317,26 +323,82 @@ const std::string& GifWriter::path() const { return state_->path; }
 
 namespace {
 
+// read_gif_frames composes every frame as a whole screen of RGBA, so its output grows with
+// frames x screen, not with the file: 1x1 delta frames cost a few bytes each. It refuses files
+// whose frames would take more than this (a damaged header must not make it allocate gigabytes);
+// 436 frames of 640x480, 8 of 4096x4096. read_gif_info keeps no pixels and has no such limit.
+constexpr size_t kGifMaxComposedBytes = size_t{512} << 20;
+
 struct GifFileCloser {
   void operator()(GifFileType* gif) const { DGifCloseFile(gif, nullptr); }
 };
 using GifHandle = std::unique_ptr<GifFileType, GifFileCloser>;
 
-// The whole file decoded by DGifSlurp, its frames checked to lie inside the screen and to have a
-// colour map and raster.
-GifHandle read_whole_gif(const std::string& path) {
+// One frame as the decoder hands it over: its rectangle (inside the screen), its colour map (the
+// local one, else the global one) and the graphics control block before it (defaults if none).
+struct GifFrameHeader {
+  int index = 0;
+  GifFrameRect rect;
+  const ColorMapObject* map = nullptr;
+  GraphicsControlBlock control;
+};
+
+// What is done with the decoded frames: nothing (read_gif_info) or composing them (read_gif_frames).
+class GifFrameSink {
+ public:
+  virtual ~GifFrameSink() = default;
+  virtual void begin_screen(int /*width*/, int /*height*/) {}
+  virtual void begin_frame(const GifFrameHeader&) {}
+  // Row `y` of the frame (0 = its top row): rect.width colour indices.
+  virtual void frame_row(const GifFrameHeader&, int /*y*/, const GifPixelType* /*indices*/) {}
+  virtual void end_frame(const GifFrameHeader&) {}
+};
+
+GraphicsControlBlock default_control_block() {
+  GraphicsControlBlock control;
+  control.DisposalMode = DISPOSAL_UNSPECIFIED;
+  control.UserInputFlag = false;
+  control.DelayTime = 0;
+  control.TransparentColor = NO_TRANSPARENT_COLOR;
+  return control;
+}
+
+// Decodes the frame giflib has just read the descriptor of, row by row into `sink` (interlaced
+// frames in their four passes), so no frame is ever held whole.
+void decode_frame_rows(GifFileType* gif, const GifFrameHeader& frame, GifFrameSink& sink,
+                       std::vector<GifPixelType>& row, const std::function<void()>& giflib_failed) {
+  const int width = frame.rect.width, height = frame.rect.height;
+  const auto decode_row = [&](int y) {
+    if (DGifGetLine(gif, row.data(), width) == GIF_ERROR) giflib_failed();
+    sink.frame_row(frame, y, row.data());
+  };
+  if (gif->Image.Interlace) {
+    constexpr int kPassStart[] = {0, 4, 2, 1}, kPassStep[] = {8, 8, 4, 2};
+    for (int pass = 0; pass < 4; ++pass) {
+      for (int y = kPassStart[pass]; y < height; y += kPassStep[pass]) decode_row(y);
+    }
+  } else {
+    for (int y = 0; y < height; ++y) decode_row(y);
+  }
+}
+
+// Walks the whole file record by record (every frame is decoded, so a damaged file is refused).
+// The screen and each frame's descriptor are checked before any of its pixels are decoded: a
+// frame must lie inside the screen and have a colour map. Returns the file's GifInfo.
+GifInfo decode_gif(const std::string& path, GifFrameSink& sink) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw Error(fmt::format("cannot read GIF '{}': {}", path,
                             std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
   }
   int error = 0;
-  GifHandle gif(DGifOpenFileName(path.c_str(), &error));
-  if (!gif) throw Error(fmt::format("cannot read GIF '{}': {}", path, gif_error_text(error)));
-  if (DGifSlurp(gif.get()) != GIF_OK) {
+  GifHandle handle(DGifOpenFileName(path.c_str(), &error));
+  if (!handle) throw Error(fmt::format("cannot read GIF '{}': {}", path, gif_error_text(error)));
+  GifFileType* gif = handle.get();
+  const std::function<void()> giflib_failed = [&] {
     throw Error(fmt::format("cannot read GIF '{}': {} (the file is truncated or damaged)", path,
                             gif_error_text(gif->Error)));
-  }
+  };
   const auto corrupt = [&](const std::string& problem) {
     throw Error(fmt::format("cannot read GIF '{}': {} (the file is damaged)", path, problem));
   };
@@ -344,93 +406,128 @@ GifHandle read_whole_gif(const std::string& path) {
     corrupt(fmt::format("screen size {}x{} (this reader takes 1..{} a side)", gif->SWidth, gif->SHeight,
                         kGifMaxReadSide));
   }
-  if (gif->ImageCount < 1) corrupt("no frame");
-  for (int i = 0; i < gif->ImageCount; ++i) {
-    const GifImageDesc& desc = gif->SavedImages[i].ImageDesc;
-    if (desc.Left < 0 || desc.Top < 0 || desc.Width < 1 || desc.Height < 1 || desc.Left + desc.Width > gif->SWidth ||
-        desc.Top + desc.Height > gif->SHeight) {
-      corrupt(fmt::format("frame {} at ({}, {}) size {}x{} is not inside the {}x{} screen", i, desc.Left, desc.Top,
-                          desc.Width, desc.Height, gif->SWidth, gif->SHeight));
+  sink.begin_screen(gif->SWidth, gif->SHeight);
+  GifInfo info;
+  info.width = gif->SWidth, info.height = gif->SHeight;
+  info.palette_size = gif->SColorMap ? gif->SColorMap->ColorCount : 0;
+  std::vector<GifPixelType> row(static_cast<size_t>(gif->SWidth));  // a frame is at most the screen's width
+  GraphicsControlBlock control = default_control_block();
+  bool frame_has_control = false;  // the first graphics control block before a frame is its own
+  GifRecordType type = UNDEFINED_RECORD_TYPE;
+  do {
+    if (DGifGetRecordType(gif, &type) == GIF_ERROR) giflib_failed();
+    if (type == IMAGE_DESC_RECORD_TYPE) {
+      if (DGifGetImageDesc(gif) == GIF_ERROR) giflib_failed();
+      const GifImageDesc& desc = gif->Image;
+      const int index = info.frames;
+      if (desc.Left < 0 || desc.Top < 0 || desc.Width < 1 || desc.Height < 1 || desc.Left + desc.Width > gif->SWidth ||
+          desc.Top + desc.Height > gif->SHeight) {
+        corrupt(fmt::format("frame {} at ({}, {}) size {}x{} is not inside the {}x{} screen", index, desc.Left,
+                            desc.Top, desc.Width, desc.Height, gif->SWidth, gif->SHeight));
+      }
+      const ColorMapObject* map = desc.ColorMap ? desc.ColorMap : gif->SColorMap;
+      if (!map) corrupt(fmt::format("frame {} has no colour map", index));
+      const GifFrameHeader frame{index, {desc.Left, desc.Top, desc.Width, desc.Height}, map, control};
+      sink.begin_frame(frame);
+      decode_frame_rows(gif, frame, sink, row, giflib_failed);
+      sink.end_frame(frame);
+      ++info.frames;
+      info.delays_cs.push_back(control.DelayTime);
+      info.rects.push_back(frame.rect);
+      control = default_control_block();
+      frame_has_control = false;
+    } else if (type == EXTENSION_RECORD_TYPE) {
+      // data[0] is a sub-block's length, data + 1 its bytes; null after the last sub-block.
+      int function = 0;
+      GifByteType* data = nullptr;
+      if (DGifGetExtension(gif, &function, &data) == GIF_ERROR) giflib_failed();
+      if (data && function == GRAPHICS_EXT_FUNC_CODE && !frame_has_control) {
+        frame_has_control = true;
+        DGifExtensionToGCB(data[0], data + 1, &control);  // leaves the defaults when the block is malformed
+      }
+      const bool netscape = data && function == APPLICATION_EXT_FUNC_CODE && data[0] == 11 &&
+                            std::memcmp(data + 1, "NETSCAPE2.0", 11) == 0;
+      for (bool first = true; data; first = false) {
+        if (DGifGetExtensionNext(gif, &data) == GIF_ERROR) giflib_failed();
+        // The loop count: the first NETSCAPE2.0 block's first sub-block, id 1 and a 16-bit count.
+        if (netscape && first && data && data[0] >= 3 && data[1] == 1 && info.loop_count < 0) {
+          info.loop_count = data[2] | data[3] << 8;
+        }
+      }
     }
-    if (!desc.ColorMap && !gif->SColorMap) corrupt(fmt::format("frame {} has no colour map", i));
-    if (!gif->SavedImages[i].RasterBits) corrupt(fmt::format("frame {} has no pixels", i));
-  }
-  return gif;
+  } while (type != TERMINATE_RECORD_TYPE);
+  if (info.frames < 1) corrupt("no frame");
+  return info;
 }
 
-// The NETSCAPE2.0 loop count among `blocks`, or -1.
-int loop_count_in(const ExtensionBlock* blocks, int count) {
-  for (int i = 0; i + 1 < count; ++i) {
-    const ExtensionBlock& app = blocks[i];
-    const ExtensionBlock& data = blocks[i + 1];
-    if (app.Function == APPLICATION_EXT_FUNC_CODE && app.ByteCount == 11 &&
-        std::memcmp(app.Bytes, "NETSCAPE2.0", 11) == 0 && data.Function == CONTINUE_EXT_FUNC_CODE &&
-        data.ByteCount >= 3 && data.Bytes[0] == 1) {
-      return data.Bytes[1] | data.Bytes[2] << 8;
+// Composes each frame over the previous ones (disposal modes honoured), within kGifMaxComposedBytes.
+class GifComposer : public GifFrameSink {
+ public:
+  explicit GifComposer(const std::string& path) : path_(path) {}
+
+  void begin_screen(int width, int height) override { width_ = width, height_ = height; }
+  // Refuses the file before the frame that would pass the limit; the canvas is allocated on the
+  // first frame, and kept before a frame that restores it.
+  void begin_frame(const GifFrameHeader& frame) override {
+    const size_t frame_bytes = static_cast<size_t>(width_) * static_cast<size_t>(height_) * 4;
+    const size_t composed_bytes = (frames_.size() + 1) * frame_bytes;
+    if (composed_bytes > kGifMaxComposedBytes) {
+      throw Error(fmt::format("cannot read GIF '{}': frame {} of the {}x{} screen would take the frames composed to "
+                              "{} MiB of RGBA, past read_gif_frames' limit of {} MiB (read_gif_info reads any length)",
+                              path_, frame.index, width_, height_, composed_bytes >> 20, kGifMaxComposedBytes >> 20));
+    }
+    if (canvas_.empty()) {
+      // Transparent black is all zero bytes: one memset, not a loop over the pixels.
+      canvas_.width = width_, canvas_.height = height_;
+      canvas_.rgba.assign(frame_bytes, 0);
+    }
+    if (frame.control.DisposalMode == DISPOSE_PREVIOUS) before_ = canvas_;
+  }
+  void frame_row(const GifFrameHeader& frame, int y, const GifPixelType* indices) override {
+    const int transparent = frame.control.TransparentColor;
+    for (int x = 0; x < frame.rect.width; ++x) {
+      const int index = indices[x];
+      if (index == transparent) continue;
+      if (index >= frame.map->ColorCount) {
+        throw Error(fmt::format("cannot read GIF '{}': frame {} uses colour {} of a {}-colour map (the file is damaged)",
+                                path_, frame.index, index, frame.map->ColorCount));
+      }
+      const GifColorType& color = frame.map->Colors[index];
+      canvas_.set(frame.rect.left + x, frame.rect.top + y, {color.Red, color.Green, color.Blue, 255});
     }
   }
-  return -1;
-}
+  void end_frame(const GifFrameHeader& frame) override {
+    frames_.push_back(canvas_);
+    const GifFrameRect& r = frame.rect;
+    if (frame.control.DisposalMode == DISPOSE_BACKGROUND) {
+      for (int y = r.top; y < r.top + r.height; ++y) {
+        for (int x = r.left; x < r.left + r.width; ++x) canvas_.set(x, y, {0, 0, 0, 0});
+      }
+    } else if (frame.control.DisposalMode == DISPOSE_PREVIOUS) {
+      canvas_ = std::move(before_);
+    }
+  }
 
-GraphicsControlBlock control_block(GifFileType* gif, int frame) {
-  GraphicsControlBlock control;
-  control.DisposalMode = DISPOSAL_UNSPECIFIED;
-  control.UserInputFlag = false;
-  control.DelayTime = 0;
-  control.TransparentColor = NO_TRANSPARENT_COLOR;
-  DGifSavedExtensionToGCB(gif, frame, &control);  // leaves the defaults when the frame has none
-  return control;
-}
+  std::vector<Image> take_frames() { return std::move(frames_); }
+
+ private:
+  const std::string& path_;
+  int width_ = 0, height_ = 0;
+  Image canvas_, before_;
+  std::vector<Image> frames_;
+};
 
 }  // namespace
 
 GifInfo read_gif_info(const std::string& path) {
-  const GifHandle gif = read_whole_gif(path);
-  GifInfo info;
-  info.width = gif->SWidth, info.height = gif->SHeight, info.frames = gif->ImageCount;
-  info.palette_size = gif->SColorMap ? gif->SColorMap->ColorCount : 0;
-  for (int i = 0; i < gif->ImageCount; ++i) {
-    const SavedImage& image = gif->SavedImages[i];
-    info.delays_cs.push_back(control_block(gif.get(), i).DelayTime);
-    info.rects.push_back({image.ImageDesc.Left, image.ImageDesc.Top, image.ImageDesc.Width, image.ImageDesc.Height});
-    if (info.loop_count < 0) info.loop_count = loop_count_in(image.ExtensionBlocks, image.ExtensionBlockCount);
-  }
-  if (info.loop_count < 0) info.loop_count = loop_count_in(gif->ExtensionBlocks, gif->ExtensionBlockCount);
-  return info;
+  GifFrameSink nothing;
+  return decode_gif(path, nothing);
 }
 
 std::vector<Image> read_gif_frames(const std::string& path) {
-  const GifHandle gif = read_whole_gif(path);
-  std::vector<Image> frames;
-  Image canvas(gif->SWidth, gif->SHeight, {0, 0, 0, 0});
-  for (int i = 0; i < gif->ImageCount; ++i) {
-    const SavedImage& image = gif->SavedImages[i];
-    const GifImageDesc& desc = image.ImageDesc;
-    const ColorMapObject* map = desc.ColorMap ? desc.ColorMap : gif->SColorMap;
-    const GraphicsControlBlock control = control_block(gif.get(), i);
-    const Image before = control.DisposalMode == DISPOSE_PREVIOUS ? canvas : Image();
-    for (int y = 0; y < desc.Height; ++y) {
-      for (int x = 0; x < desc.Width; ++x) {
-        const int index = image.RasterBits[static_cast<size_t>(y) * desc.Width + x];
-        if (index == control.TransparentColor) continue;
-        if (index >= map->ColorCount) {
-          throw Error(fmt::format("cannot read GIF '{}': frame {} uses colour {} of a {}-colour map (the file is damaged)",
-                                  path, i, index, map->ColorCount));
-        }
-        const GifColorType& color = map->Colors[index];
-        canvas.set(desc.Left + x, desc.Top + y, {color.Red, color.Green, color.Blue, 255});
-      }
-    }
-    frames.push_back(canvas);
-    if (control.DisposalMode == DISPOSE_BACKGROUND) {
-      for (int y = 0; y < desc.Height; ++y) {
-        for (int x = 0; x < desc.Width; ++x) canvas.set(desc.Left + x, desc.Top + y, {0, 0, 0, 0});
-      }
-    } else if (control.DisposalMode == DISPOSE_PREVIOUS) {
-      canvas = before;
-    }
-  }
-  return frames;
+  GifComposer composer(path);
+  decode_gif(path, composer);
+  return composer.take_frames();
 }
 
 }  // namespace slgp::render
