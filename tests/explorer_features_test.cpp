@@ -128,6 +128,8 @@ TEST_F(ExplorerFeatures, DamagedOrForeignSessionFilesAreRefusedAndChangeNothing)
       {(dir.path() / "missing.json").string(), "cannot read session file"},
       {write("truncated.json", original.dump().substr(0, 40)), "is damaged (not JSON"},
       {write("array.json", "[1, 2]"), "is not a JSON object"},
+      // A number past a double: nlohmann's out_of_range, not a parse_error (fuzz finding 8).
+      {write("overflow.json", R"({"format": "slgp-explorer-session", "version": 1e309})"), "is damaged (not JSON"},
       {edited("format.json", [](auto& j) { j["format"] = "something-else"; }), "is not an explorer session"},
       {edited("version.json", [](auto& j) { j["version"] = 2; }), "format version 2; this build reads version 1"},
       {edited("map.json", [](auto& j) { j["map"]["hash"] = "0123456789abcdef"; }), "was saved on map"},
@@ -140,6 +142,18 @@ TEST_F(ExplorerFeatures, DamagedOrForeignSessionFilesAreRefusedAndChangeNothing)
       {edited("seed.json", [](auto& j) { j["seed"] = -3; }), "'seed' is not a non-negative whole number"},
       {edited("step.json", [](auto& j) { j["steps"][1]["state"][0] = 12.0; }), "does not follow from the step before"},
       {edited("nan.json", [](auto& j) { j["steps"][0]["action"] = {"x", 0}; }), "is not a finite number"},
+      // Each step within the replay tolerance (1e-4) of the one before, but drifting into the left wall
+      // (the disc's edge at x - 0.2 < 1): every state is checked against the maze (fuzz finding 9).
+      {edited("drift.json",
+              [](auto& j) {
+                j["start"] = {1.20009, 3.5, 0.0, 0.0};
+                j["steps"] = nlohmann::json::array();
+                for (const double x : {1.2, 1.19991, 1.19982}) {
+                  j["steps"].push_back({{"state", {x, 3.5, 0.0, 0.0}}, {"action", {0.0, 0.0}}, {"safe_mass", 0.5},
+                                        {"plan_safety", 0.9}, {"fell_back", false}});
+                }
+              }),
+       "state: is not free"},
   };
   for (const auto& c : cases) {
     const CommandResult r = target.execute("load " + c.path);

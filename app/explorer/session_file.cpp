@@ -98,7 +98,8 @@ json parse_file(const std::string& path) {
   buffer << in.rdbuf();
   try {
     return json::parse(buffer.str());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error for bad syntax; out_of_range (406) for a number past a double, such as 1e309.
     throw Error(fmt::format("session file {} is damaged (not JSON: {})", path, e.what()));
   }
 }
@@ -204,6 +205,9 @@ SessionSnapshot read_session_file(const std::string& path, const maze::Maze& maz
                          "({:.4f}, {:.4f})): the file is damaged or from another simulator",
                          replay.x, replay.y, step.state.x, step.state.y));
     }
+    // Within the tolerance a file could still drift a little each step, into a wall or past the top
+    // speed; every saved state is checked as the start is.
+    if (const auto problem = maze.state_problem(step.state)) f.fail(fmt::format("state: {}", *problem));
     s.steps.push_back(step);
     previous = step.state;
   }
