@@ -79,11 +79,14 @@ struct GifInfo {
   int palette_size = 0;             // entries of the global colour map (0: none)
 };
 
-// Reads a whole GIF (every frame is decoded, so a damaged file is refused). Throws slgp::Error with
-// the path and giflib's reason on a missing, truncated or corrupt file.
+// Reads a whole GIF (every frame is decoded, a row at a time, and no pixels are kept, so a damaged
+// file is refused and a small one cannot make it allocate much): the screen and each frame's size
+// and place are checked before the frame's pixels are read. Throws slgp::Error with the path and
+// the reason (giflib's, or ours) on a missing, truncated or corrupt file.
 GifInfo read_gif_info(const std::string& path);
 // Every frame composed over the previous ones (disposal modes honoured) as RGBA, row 0 at the top;
-// the canvas starts transparent black.
+// the canvas starts transparent black. Refuses a file whose composed frames would take more than
+// 512 MiB (e.g. 436 frames of 640 x 480), saying so, before composing any.
 std::vector<Image> read_gif_frames(const std::string& path);
 
 }  // namespace slgp::render
