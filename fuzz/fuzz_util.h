@@ -139,6 +139,16 @@ class MemoryFile {
   std::string path_;
 };
 
+// The body of a fuzz target whose reader takes a path to the input's bytes
+// as they are: `check(path)` may throw only the product's errors.
+template <typename Check>
+int check_file_input(const uint8_t* input, size_t size, Check&& check) {
+  static MemoryFile file;
+  const std::string& path = file.write(input, size);
+  expect_only_product_errors([&] { check(path); });
+  return 0;
+}
+
 template <typename T>
 T load_le(const std::vector<uint8_t>& bytes, size_t offset) {
   T value;

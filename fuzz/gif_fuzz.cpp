@@ -117,8 +117,5 @@ void check(const std::string& path) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* input, size_t size) {
-  static fuzz::MemoryFile file;
-  const std::string& path = file.write(input, size);
-  fuzz::expect_only_product_errors([&] { check(path); });
-  return 0;
+  return fuzz::check_file_input(input, size, check);
 }

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -204,12 +205,19 @@ TEST(RenderGif, DeltaFramesStoreOnlyTheChangedRectangle) {
   expect_same_frames(slgp::render::read_gif_frames(path), {first, second});
 }
 
+// A writer of `frame`'s size whose palette comes from `frame` and whose first frame it is.
+std::unique_ptr<GifWriter> writer_with_first_frame(const std::string& path, const Image& frame) {
+  auto writer = std::make_unique<GifWriter>(path, frame.width, frame.height, std::vector<const Image*>{&frame});
+  writer->add_frame(frame);
+  return writer;
+}
+
 TEST(RenderGif, AFrameOfAnotherSizeIsRefused) {
   TempDir dir;
   const std::string path = dir.file("size.gif");
   const Image frame = figure_frame(20, 20, 0);
-  GifWriter writer(path, 20, 20, {&frame});
-  writer.add_frame(frame);
+  const auto writer_owner = writer_with_first_frame(path, frame);
+  GifWriter& writer = *writer_owner;
   expect_error_naming([&] { writer.add_frame(figure_frame(21, 20, 0)); }, path, "21x20");
   writer.finish();
   EXPECT_EQ(slgp::render::read_gif_info(path).frames, 1);
@@ -244,21 +252,15 @@ TEST(RenderGif, AnInterruptedWriterLeavesNoFileAndNoTemporary) {
   TempDir dir;
   const std::string path = dir.file("interrupted.gif");
   {
-    const Image frame = figure_frame(40, 40, 0);
-    GifWriter writer(path, 40, 40, {&frame});
-    writer.add_frame(frame);
-    writer.add_frame(figure_frame(40, 40, 1));
-    EXPECT_GT(writer.bytes_written(), 0u);
+    const auto writer = writer_with_first_frame(path, figure_frame(40, 40, 0));
+    writer->add_frame(figure_frame(40, 40, 1));
+    EXPECT_GT(writer->bytes_written(), 0u);
   }
   EXPECT_TRUE(folder_entries(dir.path()).empty());
   // A finished file survives an interrupted rewrite.
   write_gif(path, {figure_frame(40, 40, 0), figure_frame(40, 40, 1)});
   const std::vector<char> before = file_bytes(path);
-  {
-    const Image frame = figure_frame(40, 40, 5);
-    GifWriter writer(path, 40, 40, {&frame});
-    writer.add_frame(frame);
-  }
+  writer_with_first_frame(path, figure_frame(40, 40, 5));  // destroyed unfinished at once
   EXPECT_EQ(file_bytes(path), before);
   EXPECT_EQ(folder_entries(dir.path()), std::vector<std::string>{"interrupted.gif"});
 }
