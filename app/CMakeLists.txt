@@ -27,6 +27,7 @@ set(CURSES_NEED_NCURSES TRUE)
 find_package(Curses REQUIRED)
 add_library(slgp_explorer STATIC
   explorer/explorer_session.cpp
+  explorer/explorer_session_output.cpp
   explorer/explorer_figures.cpp
   explorer/episode_animation.cpp
   explorer/comparison.cpp
