@@ -387,6 +387,24 @@ TEST(RenderGif, MissingTruncatedAndCorruptFilesAreRefused) {
   }
 }
 
+// A colour index past the frame's map is damage for both readers, not only
+// for the one that composes the frames; the transparent index may lie past it.
+TEST(RenderGif, AColourPastTheMapIsRefusedByBothReaders) {
+  TempDir dir;
+  const std::string bad = dir.file("past.gif"), ok = dir.file("transparent.gif");
+  GifBytes past(2, 1, {kWhite, kInk});
+  past.frame({0, 0, 2, 1}, {1, 3});  // a 2-colour map: colour 3 does not exist
+  put_bytes(bad, past.finish());
+  expect_error_naming([&] { slgp::render::read_gif_info(bad); }, bad, "uses colour 3 of a 2-colour map");
+  expect_error_naming([&] { slgp::render::read_gif_frames(bad); }, bad, "uses colour 3 of a 2-colour map");
+  GifBytes transparent(2, 1, {kWhite, kInk});
+  transparent.control(1, 2, /*transparent=*/3);
+  transparent.frame({0, 0, 2, 1}, {1, 3});
+  put_bytes(ok, transparent.finish());
+  EXPECT_EQ(slgp::render::read_gif_info(ok).frames, 1);
+  EXPECT_EQ(slgp::render::read_gif_frames(ok).at(0).at(1, 0).a, 0);
+}
+
 // Files GifWriter does not write, read as the format says: interlaced rows in their passes, a
 // local colour map, a transparent index, and each disposal mode (2 clears the frame's rectangle
 // to transparent, 3 restores the canvas from before the frame).

@@ -366,10 +366,19 @@ GraphicsControlBlock default_control_block() {
 // Decodes the frame giflib has just read the descriptor of, row by row into `sink` (interlaced
 // frames in their four passes), so no frame is ever held whole.
 void decode_frame_rows(GifFileType* gif, const GifFrameHeader& frame, GifFrameSink& sink,
-                       std::vector<GifPixelType>& row, const std::function<void()>& giflib_failed) {
+                       std::vector<GifPixelType>& row, const std::function<void()>& giflib_failed,
+                       const std::function<void(const std::string&)>& corrupt) {
   const int width = frame.rect.width, height = frame.rect.height;
+  const int transparent = frame.control.TransparentColor;
   const auto decode_row = [&](int y) {
     if (DGifGetLine(gif, row.data(), width) == GIF_ERROR) giflib_failed();
+    // A colour past the frame's map is damage, whether or not the frames are composed.
+    for (int x = 0; x < width; ++x) {
+      const int index = row[static_cast<size_t>(x)];
+      if (index != transparent && index >= frame.map->ColorCount) {
+        corrupt(fmt::format("frame {} uses colour {} of a {}-colour map", frame.index, index, frame.map->ColorCount));
+      }
+    }
     sink.frame_row(frame, y, row.data());
   };
   if (gif->Image.Interlace) {
@@ -429,7 +438,7 @@ GifInfo decode_gif(const std::string& path, GifFrameSink& sink) {
       if (!map) corrupt(fmt::format("frame {} has no colour map", index));
       const GifFrameHeader frame{index, {desc.Left, desc.Top, desc.Width, desc.Height}, map, control};
       sink.begin_frame(frame);
-      decode_frame_rows(gif, frame, sink, row, giflib_failed);
+      decode_frame_rows(gif, frame, sink, row, giflib_failed, corrupt);
       sink.end_frame(frame);
       ++info.frames;
       info.delays_cs.push_back(control.DelayTime);
@@ -487,11 +496,7 @@ class GifComposer : public GifFrameSink {
     const int transparent = frame.control.TransparentColor;
     for (int x = 0; x < frame.rect.width; ++x) {
       const int index = indices[x];
-      if (index == transparent) continue;
-      if (index >= frame.map->ColorCount) {
-        throw Error(fmt::format("cannot read GIF '{}': frame {} uses colour {} of a {}-colour map (the file is damaged)",
-                                path_, frame.index, index, frame.map->ColorCount));
-      }
+      if (index == transparent) continue;  // decode_frame_rows checked the index against the map
       const GifColorType& color = frame.map->Colors[index];
       canvas_.set(frame.rect.left + x, frame.rect.top + y, {color.Red, color.Green, color.Blue, 255});
     }
