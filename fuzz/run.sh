@@ -35,6 +35,7 @@ max_len() {
     threshold) echo 4096 ;;
     gif) echo 16384 ;;
     session) echo 16384 ;;
+    map) echo 4096 ;;  # a map file: the bundled ones are about 1 kB
   esac
 }
 
