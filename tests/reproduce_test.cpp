@@ -115,6 +115,29 @@ TEST(Reproduce, QuickRunProducesEveryTableAndFigureAndResumes) {
       EXPECT_EQ(row["eq9_printed"]["n"], 2) << row.dump();
       EXPECT_TRUE(row["empirical_mean"]["ours"]["mean"].is_number()) << row.dump();
     }
+    // The FSR ratio random / planner is undefined, never 0, where the planner's FSR is 0.
+    for (const auto& [table, calib] : {std::pair{"table1_selection_bias", "calib/report.json"},
+                                       std::pair{"table1_paper_objective", "calib/paper/report.json"}}) {
+      for (const auto& row : report["tables"][table]["rows"]) {
+        const std::string quantity = row["quantity"];
+        if (!quantity.starts_with("FSR ratio")) continue;
+        const char* level = quantity.find("τ*") != std::string::npos ? "/table_1" : "/at_paper_threshold";
+        int zero = 0;
+        for (const char* seed : {"seed-1", "seed-2"}) {
+          const auto c = nlohmann::json::parse(read_file(dir / seed / calib));
+          zero += c[nlohmann::json::json_pointer(std::string(level) + "/planner_holdout/false_safe_rate")] == 0.0;
+        }
+        SCOPED_TRACE(std::string(table) + ": " + quantity);
+        if (zero == 2) {
+          EXPECT_TRUE(row["ours"].is_null()) << row.dump();
+          EXPECT_TRUE(row["note"].get<std::string>().starts_with("undefined")) << row.dump();
+        } else {
+          ASSERT_TRUE(row["ours"].is_object()) << row.dump();
+          EXPECT_EQ(row["ours"]["n"], 2 - zero) << row.dump();
+          EXPECT_GT(row["ours"]["mean"].get<double>(), 0.0) << row.dump();
+        }
+      }
+    }
     const auto seed_profile = nlohmann::json::parse(read_file(dir / "seed-1" / "profile.json"));
     const auto command = run_slgp(
         fmt::format("samplecomplexity --seed 1 --json --trials {}", seed_profile["samplecomplexity_trials"].get<int>()));

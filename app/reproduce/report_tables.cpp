@@ -83,6 +83,22 @@ Section table1(const ReportContext& c, const Table1Variant& v) {
                         paper_tau())
           : "";
   const std::string at_paper = ", " + paper_tau();
+  // The FSR ratio random / planner is undefined where the planner's FSR is 0 (the
+  // calibration JSON stores 0 there): such seeds are left out of the mean, and a
+  // row whose every seed has it says so instead of showing 0.
+  const auto ratio = [&](const char* planner_fsr, const char* value) -> Getter {
+    const Getter planner = calib(planner_fsr), stored = calib(value);
+    return [planner, stored](const SeedData& s) { return planner(s) > 0 ? stored(s) : kNaN; };
+  };
+  const auto undefined_note = [&](const char* planner_fsr) {
+    const Stat fsr = c.over(calib(planner_fsr));
+    const bool every_seed = !fsr.empty() && std::all_of(fsr.values.begin(), fsr.values.end(), [](double f) { return f == 0; });
+    return every_seed ? std::string("undefined: no accepted planner step is unsafe on any seed (planner FSR 0), so the "
+                                    "ratio is infinite in the paper's direction")
+                      : std::string();
+  };
+  constexpr const char* kPaperPlannerFsr = "/at_paper_threshold/planner_holdout/false_safe_rate";
+  constexpr const char* kCalibratedPlannerFsr = "/table_1/planner_holdout/false_safe_rate";
   const std::vector<RowSpec> specs = {
       RowSpec("FSR, random policy" + at_paper, calib("/at_paper_threshold/random_policy/false_safe_rate"),
               paper::kTable1RandomFsr, Unit::kPercent, 2)
@@ -93,9 +109,11 @@ Section table1(const ReportContext& c, const Table1Variant& v) {
       RowSpec("acceptance, planner" + at_paper, calib("/at_paper_threshold/planner_holdout/acceptance_rate"),
               paper::kTable1Acceptance, Unit::kPercent, 1)
           .within(0.05, acceptance),
-      RowSpec("FSR ratio random / planner" + at_paper, calib("/at_paper_threshold/fsr_ratio_random_over_planner"),
-              paper::kTable1Ratio, Unit::kNumber, 2)
-          .within(0.3, bias),
+      RowSpec("FSR ratio random / planner" + at_paper,
+              ratio(kPaperPlannerFsr, "/at_paper_threshold/fsr_ratio_random_over_planner"), paper::kTable1Ratio,
+              Unit::kNumber, 2)
+          .within(0.3, bias)
+          .noted(undefined_note(kPaperPlannerFsr)),
       RowSpec("calibrated τ*", calib("/threshold"), paper::kThreshold, Unit::kNumber, 3)
           .within(0.05, fmt::format("τ* is certified by fixed-sequence testing on our planner's own data "
                                     "(CALIBRATION.md); the paper's {:g} came from its planner and classifier",
@@ -111,8 +129,9 @@ Section table1(const ReportContext& c, const Table1Variant& v) {
               2),
       RowSpec("acceptance, planner, τ*", calib("/table_1/planner_holdout/acceptance_rate"), std::nullopt,
               Unit::kPercent, 1),
-      RowSpec("FSR ratio random / planner, τ*", calib("/table_1/fsr_ratio_random_over_planner"), std::nullopt,
-              Unit::kNumber, 2),
+      RowSpec("FSR ratio random / planner, τ*",
+              ratio(kCalibratedPlannerFsr, "/table_1/fsr_ratio_random_over_planner"), std::nullopt, Unit::kNumber, 2)
+          .noted(undefined_note(kCalibratedPlannerFsr)),
   };
   const std::vector<Row> rows = evaluate_rows(c, specs);
   Section s{v.key, {{"rows", rows_json(rows)}, {"certified_fraction", to_json(certified)}, {"method", v.method}}, ""};
