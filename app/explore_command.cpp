@@ -16,6 +16,7 @@
 #include "commands.h"
 #include "explorer/explorer_session.h"
 #include "explorer/screen.h"
+#include "explorer/command_text.h"
 #include "explorer/screen_picture.h"
 #include "explorer/script_mode.h"
 #include "slgp/render/gl_renderer.h"
@@ -61,11 +62,10 @@ explorer::ExplorerConfig explorer_config(const ExploreOptions& o) {
 
 // "WIDTHxHEIGHT" of a screen, from the smallest the layout fits to the given maximum.
 std::pair<int, int> screen_size(const std::string& text, const char* flag, int max_width, int max_height) {
-  int width = 0, height = 0;
-  char x = 0;
-  std::istringstream in(text);
-  if (!(in >> width >> x >> height) || x != 'x' || !in.eof() || width < explorer::kMinScreenWidth ||
-      height < explorer::kMinScreenHeight || width > max_width || height > max_height) {
+  const auto size = explorer::parse_width_by_height(text);
+  const auto [width, height] = size.value_or(std::pair{0, 0});
+  if (width < explorer::kMinScreenWidth || height < explorer::kMinScreenHeight || width > max_width ||
+      height > max_height) {
     throw Error(fmt::format("{} must be WIDTHxHEIGHT, from {}x{} to {}x{} (got '{}')", flag, explorer::kMinScreenWidth,
                             explorer::kMinScreenHeight, max_width, max_height, text));
   }

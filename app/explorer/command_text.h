@@ -3,7 +3,10 @@
 #pragma once
 
 #include <cctype>
+#include <cstdio>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -33,6 +36,18 @@ inline int parse_int(const std::string& text, int lo, int hi, const std::string&
 // Whether `path` ends in `suffix` (any case), with something before it.
 inline bool ends_with(const std::string& path, const std::string& suffix) {
   return path.size() > suffix.size() && lower(path.substr(path.size() - suffix.size())) == suffix;
+}
+
+// "WIDTHxHEIGHT" (e.g. 640x480) as two whole numbers, nothing before or after;
+// nullopt when the text is not of that form (the caller checks the range).
+inline std::optional<std::pair<int, int>> parse_width_by_height(const std::string& text) {
+  int width = 0, height = 0;
+  char x = 0, extra = 0;
+  if (text.empty() || !std::isdigit(static_cast<unsigned char>(text[0])) ||
+      std::sscanf(text.c_str(), "%d%c%d%c", &width, &x, &height, &extra) != 3 || (x != 'x' && x != 'X')) {
+    return std::nullopt;
+  }
+  return std::pair{width, height};
 }
 
 }  // namespace slgp::explorer

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <tuple>
 
 #include <fmt/format.h>
 
+#include "explorer/command_text.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/rng.h"
 #include "slgp/render/figures.h"
@@ -106,13 +108,9 @@ EpisodeFilm film_episode(const planner::Planner& prototype, const planner::Episo
 }
 
 void parse_animation_size(const std::string& text, AnimationOptions& options) {
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X')) {
-    throw Error(fmt::format("an animation size is WIDTHxHEIGHT, e.g. 640x480 (got '{}')", text));
-  }
-  options.width = w;
-  options.height = h;
+  const auto size = parse_width_by_height(text);
+  if (!size) throw Error(fmt::format("an animation size is WIDTHxHEIGHT, e.g. 640x480 (got '{}')", text));
+  std::tie(options.width, options.height) = *size;
   check_animation_options(options);
 }
 
