@@ -4,12 +4,14 @@
 // the figures). The pipeline lives in app/reproduce/.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <memory>
 #include <sstream>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "command_flags.h"
 #include "cli_common.h"
@@ -20,6 +22,7 @@
 #include "reproduce/report.h"
 #include "reproduce/report_writer.h"
 #include "slgp/engine/error.h"
+#include "slgp/engine/planner/planner.h"
 
 namespace slgp::app {
 namespace {
@@ -53,8 +56,24 @@ std::string this_program() {
   return ec ? std::string("slgp") : self.string();
 }
 
+// A comma-separated list of planner methods from the registry, each once.
+std::vector<std::string> parse_methods(const std::string& text, const std::string& option) {
+  std::vector<std::string> methods;
+  const std::vector<std::string> known = planner::method_names();
+  for (const std::string& item : split_list(text, option)) {
+    if (std::find(known.begin(), known.end(), item) == known.end()) {
+      throw Error(fmt::format("{}: unknown method '{}' (known: {})", option, item, fmt::join(known, ", ")));
+    }
+    if (std::find(methods.begin(), methods.end(), item) != methods.end()) {
+      throw Error(fmt::format("{} lists {} twice", option, item));
+    }
+    methods.push_back(item);
+  }
+  return methods;
+}
+
 struct ReproduceOptions {
-  std::string out, seeds = "42,43,44", profile = "full", only, cells, map;
+  std::string out, seeds = "42,43,44", profile = "full", only, cells, map, table2_methods, route_methods;
   bool quick = false, emit_jobs = false, no_figures = false, dagger = false;
   int threads = 0;
 };
@@ -65,6 +84,8 @@ void run_reproduce(const ReproduceOptions& o, bool profile_given) {
   p.out = o.out;
   p.seeds = parse_seeds(o.seeds);
   p.profile = rp::profile_named(o.quick ? "quick" : o.profile);
+  if (!o.table2_methods.empty()) p.profile.table2_methods = parse_methods(o.table2_methods, "--table2-methods");
+  if (!o.route_methods.empty()) p.profile.route_methods = parse_methods(o.route_methods, "--route-methods");
   p.threads = o.threads;
   p.dagger = o.dagger;
   p.map = o.map;
@@ -143,6 +164,10 @@ void register_reproduce_commands(CLI::App& app) {
                     "Comma-separated phases to run (collect, wm, wm_dropout, clf, lang, calibrate, samplecomplexity, "
                     "evaluate, routes, safemass, ablations); no report is written");
     cmd->add_option("--cells", o->cells, "With --only ablations: comma-separated ablation cell keys");
+    cmd->add_option("--table2-methods", o->table2_methods,
+                    "Comma-separated methods of the evaluate phase (Table 2; default: the profile's eight)");
+    cmd->add_option("--route-methods", o->route_methods,
+                    "Comma-separated methods of the routes phase (route accuracy; default: the profile's eight)");
     add_threads_flag(cmd, o->threads);
     add_map_option(cmd, o->map);
     cmd->add_flag("--emit-jobs", o->emit_jobs,

@@ -353,7 +353,50 @@ TEST(ReproduceErrors, BadInputFailsWithAMessage) {
                          {"reproduce --quick --only teleport" + out, 1, "unknown phase"},
                          {"reproduce --profile huge" + out, 1, "unknown profile"},
                          {"report '" + dir.path().string() + "'", 1, "no seed folders"},
-                         {"reproduce --quick --cells x" + out, 1, ""}});
+                         {"reproduce --quick --cells x" + out, 1, ""},
+                         {"reproduce --quick --route-methods slgp_lang,teleport" + out, 1, "unknown method 'teleport'"},
+                         {"reproduce --quick --table2-methods slgp,slgp" + out, 1, "lists slgp twice"},
+                         {"reproduce --quick --route-methods ," + out, 1, "empty item"}});
+}
+
+// --route-methods / --table2-methods: the lists go into the seed's profile.json,
+// a resume with other lists is refused, the emitted jobs pass them on, and the
+// report's route table has the run's methods, not the profile's eight.
+TEST(ReproduceMethods, ChosenListsAreRecordedKeptAndReported) {
+  test::TempDir dir;
+  const std::string out = " --out '" + dir.file("run") + "'";
+  const std::string lists = " --route-methods slgp_lang,reference_lang --table2-methods slgp";
+  const auto first = run_slgp("reproduce --quick --seeds 1 --only collect" + lists + out);
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const fs::path seed = fs::path(dir.file("run")) / "seed-1";
+  const nlohmann::json profile = nlohmann::json::parse(read_file(seed / "profile.json"));
+  EXPECT_EQ(profile["route_methods"], nlohmann::json::array({"slgp_lang", "reference_lang"}));
+  EXPECT_EQ(profile["table2_methods"], nlohmann::json::array({"slgp"}));
+
+  const auto other = run_slgp("reproduce --quick --seeds 1 --only collect --table2-methods slgp --route-methods slgp_lang" + out);
+  EXPECT_EQ(other.exit_code, 1) << other.output;
+  EXPECT_NE(other.output.find("was started with route_methods"), std::string::npos) << other.output;
+  const auto defaults = run_slgp("reproduce --quick --seeds 1 --only collect" + out);
+  EXPECT_EQ(defaults.exit_code, 1) << defaults.output;
+
+  const auto jobs = run_slgp("reproduce --quick --seeds 1 --emit-jobs" + lists + out);
+  ASSERT_EQ(jobs.exit_code, 0) << jobs.output;
+  const std::string models = read_file(fs::path(dir.file("run")) / "jobs" / "stage1_models.txt");
+  EXPECT_NE(models.find("--table2-methods slgp --route-methods slgp_lang,reference_lang"), std::string::npos)
+      << models;
+
+  // The routes phase's output for the chosen methods (a stand-in: the report only reads it).
+  fs::create_directories(seed / "eval");
+  std::ofstream(seed / "eval" / "routes.json")
+      << R"({"methods": [{"method": "slgp_lang", "route_accuracy": 1.0, "success_rate": 1.0, "wall_contact": {"mean": 0.0}},
+                         {"method": "reference_lang", "route_accuracy": 0.5, "success_rate": 1.0, "wall_contact": {"mean": 0.0}}]})";
+  const auto report = run_slgp("report --no-figures '" + dir.file("run") + "'");
+  ASSERT_TRUE(fs::exists(fs::path(dir.file("run")) / "report.json")) << report.output;
+  const nlohmann::json json = nlohmann::json::parse(read_file(fs::path(dir.file("run")) / "report.json"));
+  std::vector<std::string> methods;
+  for (const auto& row : json["tables"]["route_accuracy"]["rows"]) methods.push_back(row["method"]);
+  EXPECT_EQ(methods, (std::vector<std::string>{"slgp_lang", "reference_lang"}));
+  EXPECT_DOUBLE_EQ(json["tables"]["route_accuracy"]["rows"][1]["route_accuracy"]["mean"].get<double>(), 0.5);
 }
 
 }  // namespace

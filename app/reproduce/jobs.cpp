@@ -20,13 +20,23 @@ std::string quoted(const std::string& text) {
   return out + "'";
 }
 
+// The --table2-methods / --route-methods a run chose, where they are not its profile's.
+std::string method_lists(const Profile& p) {
+  const Profile defaults = profile_named(p.name);
+  std::string flags;
+  if (p.table2_methods != defaults.table2_methods) flags += " --table2-methods " + fmt::format("{}", fmt::join(p.table2_methods, ","));
+  if (p.route_methods != defaults.route_methods) flags += " --route-methods " + fmt::format("{}", fmt::join(p.route_methods, ","));
+  return flags;
+}
+
 }  // namespace
 
 EmittedJobs emit_jobs(const PipelineOptions& o, const std::string& program) {
   const std::string out = fs::absolute(o.out).string();
   const std::string base = fmt::format("{} reproduce --out {} --profile {}{}", quoted(program), quoted(out),
                                        o.profile.name, o.threads > 0 ? fmt::format(" --threads {}", o.threads) : "")
-                           + (o.map.empty() ? std::string() : " --map " + quoted(fs::absolute(o.map).string()));
+                           + (o.map.empty() ? std::string() : " --map " + quoted(fs::absolute(o.map).string()))
+                           + method_lists(o.profile);
   const std::string jobs_dir = out + "/jobs";
   std::string models, evaluation;
   int count = 0;

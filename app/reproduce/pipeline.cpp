@@ -477,6 +477,15 @@ void check_profile(const SeedContext& c) {
       throw Error(fmt::format("{} was made with the {} profile, not {}: give another --out, or delete the folder",
                               c.dir, theirs.value("name", "?"), c.profile.name));
     }
+    // The methods are the run's choice (--table2-methods, --route-methods), not
+    // the build's: a seed's phases must all use the lists it started with.
+    for (const char* list : {"table2_methods", "route_methods"}) {
+      if (theirs.contains(list) && theirs[list] != mine[list]) {
+        throw Error(fmt::format("{} was started with {} {}, not {}: give the same list (--{}), or another --out",
+                                c.dir, list, theirs[list].dump(), mine[list].dump(),
+                                list == std::string("route_methods") ? "route-methods" : "table2-methods"));
+      }
+    }
     if (theirs != mine) {
       fmt::print("note: {} differs from this build's {} profile; finished phases are kept as they are\n", path,
                  c.profile.name);

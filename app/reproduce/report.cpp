@@ -34,6 +34,24 @@ std::vector<SeedData> load_seeds(const std::vector<std::string>& seed_dirs) {
   return seeds;
 }
 
+// The profile with the method lists the run chose (reproduce --table2-methods,
+// --route-methods; recorded in each seed's profile.json). A folder from before
+// the lists were recorded, or a malformed list, keeps the profile's own.
+Profile with_recorded_methods(Profile profile, const ordered_json& recorded) {
+  auto take = [&](const char* key, std::vector<std::string>& list) {
+    if (!recorded.is_object() || !recorded.contains(key) || !recorded[key].is_array()) return;
+    std::vector<std::string> methods;
+    for (const ordered_json& m : recorded[key]) {
+      if (!m.is_string()) return;
+      methods.push_back(m.get<std::string>());
+    }
+    list = methods;
+  };
+  take("table2_methods", profile.table2_methods);
+  take("route_methods", profile.route_methods);
+  return profile;
+}
+
 // The outputs every report needs, "DIR: FILE" for each seed that lacks one.
 std::vector<std::string> missing_outputs(const std::vector<SeedData>& seeds) {
   const std::pair<const char*, ordered_json SeedData::*> required[] = {
@@ -107,7 +125,7 @@ std::vector<std::string> find_seed_folders(const std::vector<std::string>& dirs)
 Report build_report(const std::vector<std::string>& seed_dirs) {
   const std::vector<SeedData> seeds = load_seeds(seed_dirs);
   const std::string profile_name = seeds.front().profile.value("name", "full");
-  const Profile profile = profile_named(profile_name);
+  const Profile profile = with_recorded_methods(profile_named(profile_name), seeds.front().profile);
   const ReportContext context{seeds, profile, profile_name == "quick"};
 
   Report report;
