@@ -479,11 +479,12 @@ void check_profile(const SeedContext& c) {
     }
     // The methods are the run's choice (--table2-methods, --route-methods), not
     // the build's: a seed's phases must all use the lists it started with.
-    for (const char* list : {"table2_methods", "route_methods"}) {
+    const std::pair<const char*, const char*> lists[] = {{"table2_methods", "--table2-methods"},
+                                                         {"route_methods", "--route-methods"}};
+    for (const auto& [list, flag] : lists) {
       if (theirs.contains(list) && theirs[list] != mine[list]) {
-        throw Error(fmt::format("{} was started with {} {}, not {}: give the same list (--{}), or another --out",
-                                c.dir, list, theirs[list].dump(), mine[list].dump(),
-                                list == std::string("route_methods") ? "route-methods" : "table2-methods"));
+        throw Error(fmt::format("{} was started with {} {}, not {}: give the same list ({}), or another --out", c.dir,
+                                list, theirs[list].dump(), mine[list].dump(), flag));
       }
     }
     if (theirs != mine) {
