@@ -22,6 +22,7 @@ namespace slgp::app {
 
 struct TrainWmOptions {
   std::string data, run, out;
+  std::string map;  // --map: checked against the data's map when given
   models::WorldModelConfig model;
   models::WorldModelTrainConfig train;
   models::ActionDecoderTrainConfig decoder;
@@ -35,6 +36,7 @@ void run_train_wm(const TrainWmOptions& options);
 
 struct TrainClfOptions {
   std::string data, run, wm, out;
+  std::string map;  // --map: checked against the data's map when given
   models::ClassifierTrainConfig train;
   int threads = 0;  // gradient-shard workers, 0: every core
   bool no_class_weighting = false, resume = false, json = false;

@@ -8,10 +8,10 @@
 #include <fmt/format.h>
 
 #include "command_flags.h"
-#include "slgp/engine/colordoor.h"
 #include "cli_common.h"
 #include "command_runs.h"
 #include "commands.h"
+#include "map_option.h"
 #include "slgp/engine/paper_numbers.h"
 #include "run_folder.h"
 #include "slgp/data/dataset.h"
@@ -41,6 +41,17 @@ models::EpochFn epoch_printer(const std::string& what, int max_epochs, bool quie
                format_duration(e.seconds), format_duration(left * mean_epoch));
     std::fflush(stdout);
   };
+}
+
+// Training needs no map beyond the one its data record; a given --map must be that one.
+void require_data_map(const data::Dataset& dataset, const std::string& data_path, const std::string& map_path) {
+  if (!map_path.empty()) require_same_map(dataset.map, load_map(map_path), "the dataset " + data_path, true);
+}
+
+// --map of the training commands.
+void add_data_map_option(CLI::App* command, std::string& path) {
+  command->add_option("--map", path,
+                      "Map file the data must have been collected on (default: the map the dataset records)");
 }
 
 json history_summary(const models::TrainingHistory& h) {
@@ -98,6 +109,7 @@ void run_train_wm(const TrainWmOptions& o) {
   if (o.horizon <= 0) throw Error(fmt::format("--horizon must be positive (got {})", o.horizon));
 
   const data::Dataset dataset = data::load_dataset(data_path);
+  require_data_map(dataset, data_path, o.map);
   const models::TransitionView view = data::view(dataset);
   const nlohmann::json provenance = data::provenance(dataset);
 
@@ -198,6 +210,7 @@ void run_train_clf(const TrainClfOptions& o) {
   config.threads = threads;
   config.class_weighting = !o.no_class_weighting;
   const data::Dataset dataset = data::load_dataset(data_path);
+  require_data_map(dataset, data_path, o.map);
   const models::TransitionView view = data::view(dataset);
   const std::string wm_path = wm_dir + "/world_model.ckpt";
   models::WorldModel world_model = models::WorldModel::load_file(wm_path);
@@ -254,6 +267,7 @@ void register_train_commands(CLI::App& app) {
     auto* cmd = app.add_subcommand("train-wm", "Train the latent action world model (VAE), then the action decoder");
     cmd->add_option("--data", o->data, "Dataset file (default: RUN/dataset.bin)");
     RunFlags::add_to(cmd, o->run, o->out, "wm");
+    add_data_map_option(cmd, o->map);
     TrainFlags::add_to(cmd, o->train, "Seed of initialisation, shuffling and noise");
     cmd->add_option("--kl-weight", o->train.kl_weight, "Weight of the KL term")->capture_default_str()
         ->check(CLI::Range(0.0, 1000.0));
@@ -282,6 +296,7 @@ void register_train_commands(CLI::App& app) {
     cmd->add_option("--data", o->data, "Dataset file (default: RUN/dataset.bin)");
     cmd->add_option("--wm", o->wm, "World-model folder (default: RUN/wm)");
     RunFlags::add_to(cmd, o->run, o->out, "clf");
+    add_data_map_option(cmd, o->map);
     TrainFlags::add_to(cmd, o->train, "Seed of initialisation and shuffling");
     cmd->add_option("--hidden", o->train.hidden, "Hidden units per layer")->capture_default_str()
         ->check(CLI::Range(1, 4096));

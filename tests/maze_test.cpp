@@ -316,12 +316,19 @@ TEST(Maze, DataAndModelsKeepTheirMap) {
       test::run_slgp("collect --transitions 4000 --seed 2 --map '" + three + "' --run " + run + " --json");
   ASSERT_EQ(collected.exit_code, 0) << collected.output;
   EXPECT_EQ(nlohmann::json::parse(collected.output)["map"]["name"], "three-walls");
+  // A --map given to training must be the data's map; nothing is written when it is not.
+  test::expect_commands({{"train-wm --run " + run + " --epochs 1 --decoder-epochs 1 --map '" +
+                              render::find_asset("maps/four-doors.map").string() + "'",
+                          1, "not 'four-doors'"}});
+  EXPECT_FALSE(std::filesystem::exists(dir.file("three/wm"))) << "nothing written for another map";
   test::expect_commands({
       {"data info --run " + run, 1, "belongs to the map 'three-walls'"},
       {"data info --run " + run + " --map '" + three + "'", 0, "room between walls A and B"},
       {"data info --run " + run + " --map '" + render::find_asset("maps/four-doors.map").string() + "'", 1,
        "not 'four-doors'"},
-      {"train-wm --run " + run + " --epochs 1 --decoder-epochs 1", 0, ""},
+      {"train-wm --run " + run + " --epochs 1 --decoder-epochs 1 --map '" + three + "'", 0, ""},
+      {"train-clf --run " + run + " --epochs 1 --map '" + render::find_asset("maps/colordoor.map").string() + "'", 1,
+       "not 'colordoor'"},
       // The bundled ColorDoor world model cannot encode three-walls data.
       {"train-clf --run " + run + " --wm '" + render::find_asset("models/wm/world_model.ckpt").parent_path().string() + "' --epochs 1", 1,
        "was trained on the map 'colordoor'"},

@@ -234,7 +234,7 @@ class ExplorerSession {
   const maze::Maze* maze_ = &maze::bundled_colordoor();
   maze::State start_;  // the start region's centre of the models' map (constructor)
   maze::State state_ = start_;
-  float goal_x_ = 9.5f, goal_y_ = 15.5f;
+  float goal_x_ = 0.0f, goal_y_ = 0.0f;  // the goal region's centre of the models' map (constructor)
   std::vector<maze::State> path_;
   maze::RouteTracker tracker_{maze::bundled_colordoor()};  // on models_.maze once loaded
   bool episode_recorded_ = false;
