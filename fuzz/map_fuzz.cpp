@@ -47,6 +47,7 @@ void check(std::string_view text) {
     }
   }
   fuzz::require(m.route_count() >= 1, "a map has a route");
+  fuzz::require(!maze::map_name_problem(m.name()), "a map's name is one datasets and JSON can hold (finding 10)");
   check_region(m, m.start());
   check_region(m, m.goal());
   fuzz::require(m.start().y_max <= m.walls().front().row && m.goal().y_min >= m.walls().back().row + 1,

@@ -83,13 +83,15 @@ known_exceptions() {
 triage() {
   local target="$1" findings="$build_dir/findings/$1"
   [[ -x "$build_dir/fuzz_$target" ]] || { echo "fuzz/run.sh: build first" >&2; exit 2; }
-  local file
+  local file output cause
   for file in "$findings"/*; do
     [[ -f "$file" ]] || continue
-    UBSAN_OPTIONS="$(ubsan_options)" SLGP_FUZZ_KNOWN_EXCEPTIONS="$(known_exceptions)" \
-      "$build_dir/fuzz_$target" "$file" 2>&1 |
-      grep -m1 -E '==FINDING==|runtime error:|ERROR: AddressSanitizer|ERROR: libFuzzer: (out-of-memory|timeout|fuzz target exited)|ERROR: LeakSanitizer' |
-      sed -E 's/^==[0-9]+==/==/; s/0x[0-9a-f]+/0x…/g' || echo "(no longer reproduces)"
+    # The target exits non-zero on a finding: keep its output, not its status.
+    output="$(UBSAN_OPTIONS="$(ubsan_options)" SLGP_FUZZ_KNOWN_EXCEPTIONS="$(known_exceptions)" \
+      "$build_dir/fuzz_$target" "$file" 2>&1 || true)"
+    cause="$(grep -m1 -E '==FINDING==|runtime error:|ERROR: AddressSanitizer|ERROR: libFuzzer: (out-of-memory|timeout|fuzz target exited)|ERROR: LeakSanitizer' <<<"$output" |
+      sed -E 's/^==[0-9]+==/==/; s/0x[0-9a-f]+/0x…/g' || true)"
+    echo "${cause:-(no longer reproduces)}"
   done | sort | uniq -c | sort -rn
 }
 

@@ -211,6 +211,23 @@ TEST_F(DamagedFile, TheMapIsRecordedAndVersionOneFilesAreColorDoor) {
   expect_same(old, v2);
 }
 
+// The header's map name goes into JSON (provenance, data info --json): bytes
+// that are no map name are a damaged file, even under a valid checksum
+// (fuzz finding 10: invalid UTF-8 there escaped as a JSON type error).
+TEST_F(DamagedFile, AMapNameThatIsNoneIsRefused) {
+  constexpr size_t kMapNameAt = 8 + 4 * 3 + 8 * 4 + 4 * 3 + 8;
+  for (const std::string& name : {std::string("bad\x95"), std::string("two words"), std::string()}) {
+    std::string damaged = bytes_;
+    std::fill_n(damaged.begin() + kMapNameAt, 32, '\0');
+    std::copy(name.begin(), name.end(), damaged.begin() + kMapNameAt);
+    damaged.resize(damaged.size() - sizeof(uint64_t));
+    const uint64_t checksum = checksum64(damaged.data(), damaged.size());
+    damaged.append(reinterpret_cast<const char*>(&checksum), sizeof(checksum));
+    write_bytes(path_, damaged);
+    EXPECT_NE(error_of(path_).find("the header's map name is not one"), std::string::npos) << error_of(path_);
+  }
+}
+
 TEST(Aggregate, PlannerStepsJoinTrainAndValidationInLayout) {
   Dataset base;
   base.resize(5);

@@ -135,6 +135,13 @@ TEST(Maze, EveryMalformedMapIsRefusedWithTheReason) {
   expect_refused("slgp-map 1\nname a\npalette red blue\nstart 1 6 1 2\ngoal 1 6 5 6\n", "no 'grid' line");
   expect_refused(small_map(kSmallGrid, "teleport 3\n"), "unknown line 'teleport'");
   expect_refused(small_map("#######\n#.....#\n#######\n#r###b#\n#.....#\n#.....#\n#######\n"), "has no door");
+  // The name is what datasets, checkpoints and run folders record (and JSON prints).
+  expect_refused("slgp-map 1\nname two words\n", "'name' takes one word");
+  expect_refused("slgp-map 1\nname caf\xc3\xa9\n", "ASCII letters, digits");
+  expect_refused("slgp-map 1\nname bad\x95\n", "ASCII letters, digits");
+  expect_refused("slgp-map 1\nname " + std::string(32, 'm') + "\n", "at most 31 characters (this one has 32)");
+  EXPECT_NO_THROW(Maze::parse(small_map(kSmallGrid).replace(small_map(kSmallGrid).find("name small"), 10,
+                                                            "name " + std::string(31, 'm')), "ok"));
 }
 
 TEST(Maze, RoomsMayHoldObstaclesButMustStayConnected) {

@@ -17,6 +17,7 @@ namespace {
 constexpr uint32_t kStateDim = colordoor::kStateDim;
 constexpr uint32_t kActionDim = colordoor::kActionDim;
 constexpr size_t kMapNameBytes = 32;
+static_assert(kMapNameBytes > maze::kMaxMapNameLength, "the header holds the longest map name and its NUL");
 constexpr size_t kHeaderBytesV1 = 8 + 4 * 3 + 8 * 4 + 4 * 3;
 constexpr size_t kHeaderBytes = kHeaderBytesV1 + 8 + kMapNameBytes;
 constexpr size_t kBytesPerTransition =
@@ -122,6 +123,10 @@ Dataset load_dataset(const std::string& path) {
     char name[kMapNameBytes];
     in.read_bytes(name, kMapNameBytes);
     d.map.name.assign(name, strnlen(name, kMapNameBytes));
+    if (const auto problem = maze::map_name_problem(d.map.name)) {
+      in.fail(fmt::format("damaged: the header's map name is not one ({}); re-collect it with `slgp collect`",
+                          *problem));
+    }
   }
 
   if (count > (in.size() / kBytesPerTransition) + 1) {

@@ -105,7 +105,27 @@ std::vector<std::string> parse_palette(const Problems& p, const Line& line, cons
   return palette;
 }
 
+// `name NAME`: one word that map_name_problem accepts.
+std::string parse_name(const Problems& p, const Line& line, const std::vector<std::string>& w) {
+  if (w.size() != 2) p.at(line.number, "'name' takes one word: name NAME");
+  if (const auto problem = map_name_problem(w[1])) p.at(line.number, *problem);
+  return w[1];
+}
+
 }  // namespace
+
+std::optional<std::string> map_name_problem(std::string_view name) {
+  if (name.empty()) return "a map name cannot be empty";
+  if (name.size() > kMaxMapNameLength) {
+    return fmt::format("a map name has at most {} characters (this one has {})", kMaxMapNameLength, name.size());
+  }
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' ||
+                    c == '_' || c == '.';
+    if (!ok) return "a map name is ASCII letters, digits, '-', '_' and '.' only";
+  }
+  return std::nullopt;
+}
 
 // The grid and its checks, once the header is read.
 class MapBuilder {
@@ -329,7 +349,7 @@ Maze Maze::parse(std::string_view text, const std::string& source) {
   for (size_t k = 1; k < header.size(); ++k) {
     const Line& line = header[k];
     const std::vector<std::string> w = words_of(line.text);
-    if (w[0] == "name" && w.size() == 2) m.name_ = w[1];
+    if (w[0] == "name") m.name_ = parse_name(p, line, w);
     else if (w[0] == "palette") m.palette_ = parse_palette(p, line, w), has_palette = true;
     else if (w[0] == "physics") parse_physics(p, line, w, m.physics_);
     else if (w[0] == "start") m.start_ = parse_region(p, line, w), has_start = true, start_line = line.number;

@@ -70,6 +70,12 @@ struct BatchState {
   std::span<float> x, y, vx, vy;
 };
 
+// The longest map name: datasets, checkpoints and run folders record it.
+inline constexpr size_t kMaxMapNameLength = 31;
+// Why `name` cannot name a map (it must be 1 to 31 ASCII letters, digits,
+// '-', '_' or '.'), or nothing when it can.
+std::optional<std::string> map_name_problem(std::string_view name);
+
 class Maze {
  public:
   // Parses a map; throws slgp::Error naming `source` and the line for every
