@@ -219,10 +219,12 @@ void run_evaluate(const EvaluateOptions& o) {
   if (o.episodes < 1) throw Error(fmt::format("--episodes must be at least 1 (got {})", o.episodes));
   if (o.per_route == 0 || o.per_route < -1) throw Error(fmt::format("--per-route must be at least 1 (got {})", o.per_route));
   const int threads = resolve_threads(o.threads);
-  const int max_steps = step_limit(o.max_steps, o.models.maze());
+  const maze::Maze maze = o.models.maze();
+  const int max_steps = step_limit(o.max_steps, maze);
   {
     // Per episode and method: its spec, its result and their JSON (~4 KiB), and with --paths the path twice.
-    const double episodes = o.per_route > 0 ? 27.0 * o.per_route : static_cast<double>(o.episodes);
+    const double episodes = o.per_route > 0 ? static_cast<double>(maze.route_count()) * o.per_route
+                                            : static_cast<double>(o.episodes);
     const double per_episode = 4096.0 + (o.paths ? 160.0 * max_steps : 0.0);
     check_memory(fmt::format("{} episodes of {} methods{}", episodes, methods.size(), o.paths ? " with --paths" : ""),
                  episodes * static_cast<double>(methods.size()) * per_episode);
