@@ -5,6 +5,7 @@ add_executable(slgp
   resource_budget.cpp
   run_folder.cpp
   env_command.cpp
+  maps_command.cpp
   collect_command.cpp
   data_command.cpp
   map_option.cpp

@@ -12,6 +12,7 @@
 #include "map_option.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/maze.h"
+#include "slgp/engine/maze_corridors.h"
 #include "slgp/render/ascii_map.h"
 
 namespace slgp::app {
@@ -161,6 +162,24 @@ void run_step(const StepOptions& o) {
   }
 }
 
+// Which routes an agent can take without entering a wall-adjacent cell, and what the others cost.
+std::string corridor_text(const maze::Maze& m, const maze::CorridorReport& c) {
+  if (c.safe_routes == m.route_count()) return fmt::format("  safe corridors: every route has one\n");
+  std::string unsafe;
+  for (int r = 0; r < m.route_count(); ++r) {
+    const int cells = c.unsafe_cells[static_cast<size_t>(r)];
+    if (cells != 0) unsafe += fmt::format("{}{} ({}): {}", unsafe.empty() ? "" : "; ", r, m.route_colors_text(r, " then "), cells);
+  }
+  if (c.safe_routes == 0) {
+    return fmt::format("  safe corridors: none. No route avoids the wall-adjacent cells; the planner takes the one with "
+                       "the fewest ({} cells) and its wall contact cannot be 0. Wall-adjacent cells per route: {}\n",
+                       c.fewest_unsafe, unsafe);
+  }
+  return fmt::format("  safe corridors: {} of {} routes have one (route choice prefers them); wall-adjacent cells "
+                     "on the others: {}\n",
+                     c.safe_routes, m.route_count(), unsafe);
+}
+
 // `slgp env check-map FILE`: a map file's checks (docs/MAPS.md) and what it describes.
 void run_check_map(const std::string& path, bool as_json) {
   const maze::Maze m = maze::Maze::load(path);
@@ -181,6 +200,7 @@ void run_check_map(const std::string& path, bool as_json) {
     return json{{"x_min", r.x_min}, {"x_max", r.x_max}, {"y_min", r.y_min}, {"y_max", r.y_max}};
   };
   const maze::Physics& ph = m.physics();
+  const maze::CorridorReport corridors = maze::corridor_report(m);
   const json j = {{"file", path},
                   {"name", m.name()},
                   {"hash", fmt::format("xxh3:{:016x}", m.hash())},
@@ -193,7 +213,10 @@ void run_check_map(const std::string& path, bool as_json) {
                   {"goal", region(m.goal())},
                   {"physics", {{"dt", ph.dt}, {"damping", ph.damping}, {"action_gain", ph.action_gain},
                                {"radius", ph.radius}, {"success_radius", ph.success_radius},
-                               {"max_steps", ph.max_steps}}}};
+                               {"max_steps", ph.max_steps}}},
+                  {"safe_corridors", {{"routes_with_one", corridors.safe_routes},
+                                      {"fewest_unsafe_cells", corridors.fewest_unsafe},
+                                      {"unsafe_cells_per_route", corridors.unsafe_cells}}}};
   if (as_json) {
     print_json(j);
     return;
@@ -205,6 +228,7 @@ void run_check_map(const std::string& path, bool as_json) {
              m.start().y_min, m.start().y_max, m.goal().x_min, m.goal().x_max, m.goal().y_min, m.goal().y_max);
   fmt::print("  physics: dt {}, damping {}, action gain {}, radius {}, success radius {}, at most {} steps\n", ph.dt,
              ph.damping, ph.action_gain, ph.radius, ph.success_radius, ph.max_steps);
+  fmt::print("{}", corridor_text(m, corridors));
 }
 
 }  // namespace

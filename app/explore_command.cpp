@@ -45,16 +45,16 @@ explorer::ExplorerConfig explorer_config(const ExploreOptions& o) {
   c.maze = o.models.maze();
   if (o.models.uncalibrated) c.calibration = planner::CalibrationUse::kUncalibrated;
   if (!o.language.lang.empty()) {
-    c.aligner_path = o.language.aligner_path(o.models.run);  // asked for: a wrong folder is an error
+    c.aligner_path = o.language.aligner_path(o.models.run, c.maze);  // asked for: a wrong folder is an error
   } else {
     try {
-      c.aligner_path = o.language.aligner_path(o.models.run);
+      c.aligner_path = o.language.aligner_path(o.models.run, c.maze);
     } catch (const Error&) {
       c.aligner_path = "";  // none found: the session says that instructions cannot be matched
     }
   }
   c.bundled = o.models.run.empty() && o.models.wm.empty() && o.models.clf.empty();
-  c.models_label = c.bundled ? "bundled models (assets/models)" : fmt::format("run {}", o.models.run.empty() ? c.wm_dir : o.models.run);
+  c.models_label = o.models.label();
   c.method = o.method;
   c.seed = o.seed;
   return c;

@@ -172,11 +172,12 @@ std::string read_instruction(const std::string& argument) {
 
 void run_match(const MatchOptions& o, bool given) {
   if (!given) throw Error("give an instruction, e.g. slgp match \"go through the red door then the green door\"");
-  const std::string path = o.language.aligner_path(o.run);
+  const maze::Maze maze = load_map(o.map);
+  const std::string path = o.language.aligner_path(o.run, maze);
   if (!o.run.empty() && o.language.lang.empty() && path != RunFolder{o.run}.language() + "/aligner.ckpt") {
     fmt::print(stderr, "note: {} has no aligner; using {}\n", RunFolder{o.run}.language(), path);
   }
-  language::Aligner aligner = language::Aligner::load_file(path, load_map(o.map));
+  language::Aligner aligner = language::Aligner::load_file(path, maze);
   const language::Match m = aligner.match(read_instruction(o.instruction));
   if (o.json) {
     json j = json(language::to_json(m, aligner.maze()));

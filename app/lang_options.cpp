@@ -24,7 +24,7 @@ void LanguageOptions::add_to(CLI::App* command) {
                       "the bundled assets/models/lang");
 }
 
-std::string LanguageOptions::aligner_path(const std::string& run) const {
+std::string LanguageOptions::aligner_path(const std::string& run, const maze::Maze& maze) const {
   if (!lang.empty()) {
     const std::string path = lang + "/" + kAlignerFile;
     if (!fs::exists(path)) {
@@ -36,7 +36,15 @@ std::string LanguageOptions::aligner_path(const std::string& run) const {
     const std::string path = RunFolder{run}.language() + "/" + kAlignerFile;
     if (fs::exists(path)) return path;
   }
-  return render::find_asset(std::string("models/lang/") + kAlignerFile).string();
+  const render::BundledModelsLookup bundle = render::find_bundled_models(maze.name(), maze.hash());
+  if (!bundle.models) {
+    throw Error(fmt::format("no language aligner for the map '{}': {}; train one with `slgp train-lang --map FILE "
+                            "--out DIR` (or `slgp prepare --map FILE --out DIR`) and pass --lang DIR or --run",
+                            maze.name(), bundle.why_not));
+  }
+  const fs::path path = bundle.models->root / "lang" / kAlignerFile;
+  if (!fs::exists(path)) throw Error(fmt::format("the bundled aligner {} is missing; restore assets/ from the repository", path.string()));
+  return path.string();
 }
 
 std::string format_match(const language::Match& m, bool explain, const language::Aligner& aligner) {

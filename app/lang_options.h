@@ -1,6 +1,7 @@
 // Where a command finds the language aligner: `--lang DIR` (DIR/aligner.ckpt),
-// else RUN/lang/aligner.ckpt when `--run RUN` has one, else the bundled
-// assets/models/lang/aligner.ckpt. Also the text form of a match printed by
+// else RUN/lang/aligner.ckpt when `--run RUN` has one, else the map's bundled
+// aligner (assets/models/lang/aligner.ckpt for ColorDoor,
+// assets/models/maps/NAME/lang/aligner.ckpt for another bundled map). Also the text form of a match printed by
 // `slgp match`.
 #pragma once
 
@@ -16,9 +17,10 @@ struct LanguageOptions {
   std::string lang;  // explicit folder with aligner.ckpt
 
   void add_to(CLI::App* command);
-  // The aligner file for a run folder (may be empty); throws slgp::Error when
-  // an explicit --lang folder has no aligner or nothing is found at all.
-  std::string aligner_path(const std::string& run) const;
+  // The aligner file for a run folder (may be empty) on `maze`; throws
+  // slgp::Error when an explicit --lang folder has no aligner or nothing is
+  // found at all.
+  std::string aligner_path(const std::string& run, const maze::Maze& maze) const;
 };
 
 // The human-readable report of `slgp match`.

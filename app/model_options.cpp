@@ -1,19 +1,26 @@
 #include "model_options.h"
 
+#include <algorithm>
 #include <filesystem>
 
 #include <fmt/format.h>
 
 #include "map_option.h"
 #include "run_folder.h"
+#include "slgp/engine/error.h"
+#include "slgp/engine/planner/planner.h"
 #include "slgp/render/assets.h"
 
 namespace slgp::app {
 namespace {
 
-// The bundled folder models/NAME, located through one file it must contain.
-std::string bundled(const std::string& name, const std::string& file) {
-  return render::find_asset("models/" + name + "/" + file).parent_path().string();
+// The bundled folder ROOT/NAME, which must contain `file`.
+std::string bundled_folder(const std::string& root, const std::string& name, const std::string& file) {
+  const std::filesystem::path folder = std::filesystem::path(root) / name;
+  if (!std::filesystem::exists(folder / file))
+    throw Error(fmt::format("the bundled models are incomplete: {} is missing; restore assets/ from the repository",
+                            (folder / file).string()));
+  return folder.string();
 }
 
 }  // namespace
@@ -28,23 +35,46 @@ void ModelOptions::add_to(CLI::App* command) {
                     "Plan at the paper's tau = 0.407 without a calibration of these models (every output says so)");
 }
 
+std::string no_models_message(const maze::Maze& maze, const std::string& map_path, const std::string& why) {
+  const std::string file = map_path.empty() ? "FILE" : map_path;
+  return fmt::format(
+      "{}. Make its own models with `slgp prepare --map {} --out runs/{}` ({}), then add `--run runs/{}`; "
+      "the simulator planners (--method reference or mpc_oracle) need no models",
+      why, file, maze.name(), kPrepareTimeNote, maze.name());
+}
+
+std::string ModelOptions::bundled_root() const {
+  const maze::Maze m = maze();
+  const render::BundledModelsLookup lookup = render::find_bundled_models(m.name(), m.hash());
+  if (!lookup.models) throw Error(no_models_message(m, map, lookup.why_not));
+  return lookup.models->root.string();
+}
+
+std::string ModelOptions::label() const {
+  if (!run.empty() && wm.empty() && clf.empty()) return fmt::format("run {}", run);
+  if (!bundled()) return fmt::format("models in {}", wm_dir());
+  const maze::Maze m = maze();
+  const render::BundledModelsLookup lookup = render::find_bundled_models(m.name(), m.hash());
+  return lookup.models ? lookup.models->label : fmt::format("no models for the map '{}'", m.name());
+}
+
 std::string ModelOptions::wm_dir() const {
   if (!wm.empty()) return wm;
   if (!run.empty()) return RunFolder{run}.world_model();
-  return bundled("wm", "world_model.ckpt");
+  return bundled_folder(bundled_root(), "wm", "world_model.ckpt");
 }
 
 std::string ModelOptions::clf_dir() const {
   if (!clf.empty()) return clf;
   if (!run.empty()) return RunFolder{run}.classifier();
-  return bundled("clf", "safety_classifier.ckpt");
+  return bundled_folder(bundled_root(), "clf", "safety_classifier.ckpt");
 }
 
 std::string ModelOptions::calib_dir() const {
   if (!calib.empty()) return calib;
   if (!run.empty()) return RunFolder{run}.calibration();
   try {
-    return bundled("calib", "threshold.json");
+    return bundled_folder(bundled_root(), "calib", "threshold.json");
   } catch (const std::exception&) {
     return "";  // no bundled calibration: an error unless --uncalibrated
   }
@@ -57,7 +87,21 @@ planner::PlanningModels ModelOptions::load(planner::CalibrationUse use) const {
   return planner::load_planning_models(wm_dir(), clf_dir(), calib_dir(), use, maze());
 }
 
+planner::PlanningModels ModelOptions::load_for(const std::vector<std::string>& methods,
+                                               planner::CalibrationUse use) const {
+  const bool simulator_only = !methods.empty() && std::all_of(methods.begin(), methods.end(), [](const std::string& m) {
+    return planner::method_traits(m).kind == planner::MethodKind::kSimulator;
+  });
+  if (simulator_only && bundled()) {
+    const maze::Maze m = maze();
+    if (!render::find_bundled_models(m.name(), m.hash()).models) return planner::simulator_planning_models(m);
+  }
+  return load(use);
+}
+
 std::string threshold_line(const planner::PlanningModels& models) {
+  if (models.description == planner::kSimulatorModelsDescription)
+    return fmt::format("models: none ({}; map '{}')", models.threshold_source, models.maze.name());
   if (!models.calibrated) return fmt::format("warning: {}", models.threshold_source);
   return fmt::format("τ = {} ({})", models.threshold, models.threshold_source);
 }

@@ -1,9 +1,13 @@
 // Where a command finds its models: `--run DIR` (DIR/wm, DIR/clf, DIR/calib),
-// explicit `--wm` / `--clf` / `--calib` folders, or the bundled models in
-// assets/models/ (same layout) when neither is given.
+// explicit `--wm` / `--clf` / `--calib` folders, or, when neither is given,
+// the bundled models of the --map's map (render/assets.h: assets/models/ for
+// ColorDoor, assets/models/maps/NAME/ for another bundled map). A map without
+// bundled models is an error naming `slgp prepare`, except for the simulator
+// planners, which need no learned model (load_for).
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -12,13 +16,24 @@
 
 namespace slgp::app {
 
+// How long `slgp prepare` takes, as measured (docs/MAPS.md); the message for a map without models quotes it.
+inline constexpr const char* kPrepareTimeNote = "not yet measured";
+
 struct ModelOptions {
   std::string run, wm, clf, calib;
   std::string map;            // --map FILE: the maze the models belong to (default: the bundled ColorDoor)
   bool uncalibrated = false;  // --uncalibrated: plan at the paper's τ and say so
 
   void add_to(CLI::App* command);
-  // Resolved folders (bundled assets when nothing was given).
+  // Whether the models are the bundled ones of the map (neither --run nor --wm/--clf given).
+  bool bundled() const { return run.empty() && wm.empty() && clf.empty(); }
+  // The map's bundled folder (wm/, clf/, calib/, lang/); throws slgp::Error
+  // saying how to make models when the map has none.
+  std::string bundled_root() const;
+  // What the models are, for every output: "bundled four-doors models
+  // (assets/models/maps/four-doors)", "run runs/x", "models in DIR".
+  std::string label() const;
+  // Resolved folders (the map's bundled models when nothing was given).
   std::string wm_dir() const;
   std::string clf_dir() const;
   std::string calib_dir() const;
@@ -27,7 +42,15 @@ struct ModelOptions {
   // `use` is the command's need; --uncalibrated turns it into kUncalibrated.
   // Models trained on another map than maze() are refused.
   planner::PlanningModels load(planner::CalibrationUse use = planner::CalibrationUse::kRequired) const;
+  // As load() for a command planning with `methods`: when every one is a
+  // simulator planner (reference, mpc_oracle) and no models were given, no
+  // model is read, so they plan on any map at once.
+  planner::PlanningModels load_for(const std::vector<std::string>& methods,
+                                   planner::CalibrationUse use = planner::CalibrationUse::kRequired) const;
 };
+
+// The message for a map without models: what to run, and how long it takes.
+std::string no_models_message(const maze::Maze& maze, const std::string& map_path, const std::string& why);
 
 // "τ = 0.001 (assets/models/calib/threshold.json)", or the uncalibrated warning.
 std::string threshold_line(const planner::PlanningModels& models);

@@ -76,7 +76,7 @@ struct PlanOptions {
 };
 
 void run_plan(const PlanOptions& o) {
-  const planner::PlanningModels models = o.models.load();
+  const planner::PlanningModels models = o.models.load_for({o.method});
   const maze::State state = parse_state(o.state, models.maze);
   const auto goal = parse_goal(o.goal, models.maze);
   auto planner = planner::make_planner(o.method, models);
@@ -229,7 +229,7 @@ void run_evaluate(const EvaluateOptions& o) {
     check_memory(fmt::format("{} episodes of {} methods{}", episodes, methods.size(), o.paths ? " with --paths" : ""),
                  episodes * static_cast<double>(methods.size()) * per_episode);
   }
-  const planner::PlanningModels models = o.models.load();
+  const planner::PlanningModels models = o.models.load_for(methods);
   // Build every planner first so a bad name or setting fails before any work.
   std::vector<std::unique_ptr<planner::Planner>> planners;
   for (const std::string& name : methods) {
@@ -245,7 +245,7 @@ void run_evaluate(const EvaluateOptions& o) {
   std::vector<language::RouteEpisode> route_episodes;
   std::string aligner_path;
   if (o.per_route > 0) {
-    aligner_path = o.language.aligner_path(o.models.run);
+    aligner_path = o.language.aligner_path(o.models.run, models.maze);
     language::Aligner aligner = language::Aligner::load_file(aligner_path, models.maze);
     route_episodes = language::route_episodes(aligner, o.per_route, o.seed);
     if (!o.json) {

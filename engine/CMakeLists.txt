@@ -5,6 +5,8 @@ add_library(slgp_engine
   src/text.cpp
   src/maze.cpp
   src/maze_simulator.cpp
+  src/maze_corridors.cpp
+  src/maze_generator.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/bundled_maps.cpp
   src/parallel.cpp
   src/binary_io.cpp

@@ -544,7 +544,8 @@ TEST(PlannerData, SoftElitesIgnoreTauHardElitesDoNot) {
   EXPECT_EQ(soft_low.state, soft_high.state);
   EXPECT_EQ(soft_low.latent_action, soft_high.latent_action);
   const PlannerSteps hard_low = collect_planner_steps(*tiny_planner(models, "hard", 0.05), models, tiny_collection(2));
-  const PlannerSteps hard_high = collect_planner_steps(*tiny_planner(models, "hard", 0.95), models, tiny_collection(2));
+  // τ near 1: most samples leave the safe set even where the route field keeps plans off the walls.
+  const PlannerSteps hard_high = collect_planner_steps(*tiny_planner(models, "hard", 0.9999), models, tiny_collection(2));
   EXPECT_NE(hard_low.latent_action, hard_high.latent_action);
 }
 

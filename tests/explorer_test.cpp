@@ -582,7 +582,7 @@ TEST(ExplorerScriptTest, BundledModelsInAnotherFormatSayHowToRetrain) {
   ::unsetenv("SLGP_ASSETS");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("bundled models do not load"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("slgp train-wm --run"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("slgp prepare --map"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("slgp --run"), std::string::npos) << r.output;
 }
 

@@ -278,13 +278,23 @@ TEST(MultiWallCommands, TheStepLimitIsTheMapsUnlessGiven) {
 
 TEST(MultiWallCommands, ModelsAndAlignersAreRefusedOnAnotherMap) {
   const std::string three = render::find_asset("maps/three-walls.map").string();
+  const std::string models = render::find_asset("models/wm/world_model.ckpt").parent_path().parent_path().string();
   const test::TempDir dir;
+  // A map with no bundled models: the message names `slgp prepare`; the simulator planners need none.
+  test::expect_commands({{"maps generate --seed 3 --count 1 --walls 2 --out '" + dir.file("maps") + "'", 0, "1 valid maps"}});
+  const std::string generated = dir.file("maps/gen-3-0.map");
   test::expect_commands({
-      // The bundled models and aligner are ColorDoor's.
-      {"plan --map '" + three + "' --set iterations=1", 1, "trained on the map 'colordoor'"},
-      {"evaluate --map '" + three + "' --episodes 1", 1, "trained on the map 'colordoor'"},
-      {"match --map '" + three + "' 'green then blue then red'", 1, "trained on the map 'colordoor'"},
-      {"explore --measure --repetitions 1 --map '" + three + "'", 1, "trained on the map 'colordoor'"},
+      {"plan --map '" + generated + "' --set iterations=1", 1, "has no bundled models"},
+      {"evaluate --map '" + generated + "' --episodes 1", 1, "slgp prepare --map"},
+      {"match --map '" + generated + "' 'green then blue'", 1, "no language aligner for the map 'gen-3-0'"},
+      {"explore --measure --repetitions 1 --map '" + generated + "'", 1, "has no bundled models"},
+      {"evaluate --map '" + generated + "' --episodes 1 --methods reference --max-steps 5", 0, "reference"},
+      {"evaluate --map '" + generated + "' --episodes 1 --methods reference,slgp", 1, "has no bundled models"},
+      // ColorDoor's models and aligner, given explicitly, are refused on another map.
+      {"plan --map '" + three + "' --set iterations=1 --wm '" + models + "/wm' --clf '" + models + "/clf' --uncalibrated", 1,
+       "trained on the map 'colordoor'"},
+      {"match --map '" + three + "' --lang '" + models + "/lang' 'green then blue then red'", 1,
+       "trained on the map 'colordoor'"},
       {"match --map /nonexistent.map 'green then blue'", 1, "cannot read the map"},
       {"evaluate --max-steps 0 --episodes 1", 1, "--max-steps: Value 0 not in range 1 to 1000000"},
       {"train-lang --map /nonexistent.map --out '" + dir.file("lang") + "'", 1, "cannot read the map"},

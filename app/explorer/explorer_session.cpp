@@ -117,11 +117,8 @@ ExplorerSession::ExplorerSession(const ExplorerConfig& config) : config_(config)
     if (config.bundled) {
       throw Error(fmt::format(
           "the bundled models do not load with this build: {}\n"
-          "Retrain them with the pipeline (about an hour on 8 cores):\n"
-          "  slgp collect --run runs/mine && slgp train-wm --run runs/mine && slgp train-wm --run runs/mine "
-          "--dropout 0.1 && slgp train-clf --run runs/mine && slgp train-lang --run runs/mine\n"
-          "then start the explorer on them with `slgp --run runs/mine` (or copy runs/mine/{{wm,clf,lang}} into "
-          "assets/models/)",
+          "Make models of the map with `slgp prepare --map FILE --out runs/mine` (collection, both trainings, the "
+          "calibration and the language), then start the explorer on them with `slgp --run runs/mine`",
           e.what()));
     }
     throw Error(fmt::format("the models of {} do not load: {}", config.models_label, e.what()));

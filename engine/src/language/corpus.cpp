@@ -56,7 +56,10 @@ std::string tidy(const std::string& text) {
   return trim(out);
 }
 
-// Fills the slots; `doors[w]` is the string of wall w's slot.
+// Fills the slots; `doors[w]` is the string of wall w's slot, one per wall of
+// the map. A vocabulary slot NAME may have a variant NAME@W for maps of W
+// walls, used there instead ("at the top wall" is wall C of three walls but
+// not of four).
 std::string expand(const Template& t, const std::vector<std::string>& doors, const Corpus& corpus, Rng& rng) {
   std::string out;
   for (size_t i = 0; i < t.text.size(); ++i) {
@@ -69,6 +72,8 @@ std::string expand(const Template& t, const std::vector<std::string>& doors, con
     const int wall = wall_of_slot(name);
     if (wall >= 0)
       out += static_cast<size_t>(wall) < doors.size() ? doors[static_cast<size_t>(wall)] : std::string();
+    else if (const auto variant = corpus.slots.find(fmt::format("{}@{}", name, doors.size())); variant != corpus.slots.end())
+      out += pick(variant->second, rng);
     else
       out += pick(corpus.slots.at(name), rng);
     i = close;
@@ -124,7 +129,12 @@ std::string apply_case(const std::string& text, Rng& rng) {
 
 std::string_view split_name(Split split) { return split == Split::kTrain ? "train" : "heldout"; }
 
-bool Template::whole_route(int wall_count) const { return static_cast<int>(walls.size()) == wall_count; }
+// `walls` is sorted and distinct, so naming as many walls as the map has and
+// its last one means naming every wall (a one-wall map's whole route is {A},
+// not a template for wall B or C alone).
+bool Template::whole_route(int wall_count) const {
+  return static_cast<int>(walls.size()) == wall_count && !walls.empty() && walls.back() == wall_count - 1;
+}
 
 bool Template::one_door(int wall_count) const {
   return wall_count > 1 && walls.size() == 1 && walls.front() < wall_count;
@@ -345,8 +355,8 @@ std::vector<NegativeInstruction> negative_instructions(const Corpus& corpus, con
   const int walls = maze.wall_count();
   std::vector<const Template*> whole, with_doors, partial;
   for (const Template& t : corpus.templates) {
-    // Two walls named on a maze of three or more: too few doors.
-    if (walls > 2 && t.walls.size() == 2) partial.push_back(&t);
+    // Two or more walls named, but fewer than the maze has: too few doors.
+    if (t.walls.size() >= 2 && static_cast<int>(t.walls.size()) < walls) partial.push_back(&t);
     if (!t.whole_route(walls)) continue;
     whole.push_back(&t);
     // Templates whose every colour is followed by a door noun, for "a door without a colour".
@@ -375,8 +385,9 @@ std::vector<NegativeInstruction> negative_instructions(const Corpus& corpus, con
                        pick(corpus.slots.at("go_through"), rng) + " the " + extra + " " +
                        pick(corpus.slots.at("door"), rng),
                    Rejection::kTooManyDoors});
-    // No colour at all.
-    out.push_back({expand(t, std::vector<std::string>(doors.size()), corpus, rng), Rejection::kNoDoor});
+    // No colour at all (a template that is nothing but its colours, "{A}" on one wall, leaves nothing to try).
+    if (std::string none = expand(t, std::vector<std::string>(doors.size()), corpus, rng); !none.empty())
+      out.push_back({std::move(none), Rejection::kNoDoor});
     // Doors, one without its colour.
     if (!with_doors.empty()) {
       const Template& w = *with_doors[rng.uniform_int(with_doors.size())];
@@ -384,7 +395,7 @@ std::vector<NegativeInstruction> negative_instructions(const Corpus& corpus, con
       missing[rng.uniform_int(missing.size())].clear();
       out.push_back({expand(w, missing, corpus, rng), Rejection::kColorlessDoor});
     }
-    // Two doors on a maze of three walls or more.
+    // Fewer doors than walls, on a maze of three walls or more.
     if (!partial.empty()) {
       const Template& p = *partial[rng.uniform_int(partial.size())];
       out.push_back({expand(p, doors, corpus, rng), Rejection::kTooFewDoors});

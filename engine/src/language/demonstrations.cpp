@@ -4,11 +4,13 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "slgp/engine/error.h"
+#include "slgp/engine/planner/route_field.h"
 #include "slgp/engine/rng.h"
 
 namespace slgp::language {
@@ -46,8 +48,50 @@ float room_center_below(const maze::Maze& maze, size_t w) {
   return 0.5f * static_cast<float>(floor + 1 + ceiling);
 }
 
+// Whether the agent's disc, widened by `margin`, overlaps no wall cell anywhere
+// on the segment from (x0, y0) to (x1, y1) (checked every 0.2 cells).
+bool segment_clear(const maze::Maze& maze, float x0, float y0, float x1, float y1, float margin) {
+  const float reach = maze.physics().radius + margin;
+  const int samples = 1 + static_cast<int>(std::hypot(x1 - x0, y1 - y0) / 0.2f);
+  for (int k = 0; k <= samples; ++k) {
+    const float t = static_cast<float>(k) / static_cast<float>(samples);
+    const float x = x0 + t * (x1 - x0), y = y0 + t * (y1 - y0);
+    for (int i = maze.cell_x(x - reach); i <= maze.cell_x(x + reach); ++i) {
+      for (int j = maze.cell_y(y - reach); j <= maze.cell_y(y + reach); ++j) {
+        if (!maze.is_wall_cell(i, j)) continue;
+        const float dx = std::max({static_cast<float>(i) - x, 0.0f, x - static_cast<float>(i + 1)});
+        const float dy = std::max({static_cast<float>(j) - y, 0.0f, y - static_cast<float>(j + 1)});
+        if (dx * dx + dy * dy < reach * reach) return false;
+      }
+    }
+  }
+  return true;
+}
+
+// Where the route field falls fastest within `radius` of (x, y): the point the
+// controller heads for when a straight line to the waypoint is blocked.
+std::array<float, 2> downhill(const planner::RouteField& field, float x, float y, float radius) {
+  std::array<float, 2> best{x, y};
+  float lowest = field(x, y);
+  constexpr int kDirections = 24;
+  for (int k = 0; k < kDirections; ++k) {
+    const float angle = 2.0f * static_cast<float>(M_PI) * static_cast<float>(k) / kDirections;
+    const float px = x + radius * std::cos(angle), py = y + radius * std::sin(angle);
+    const float value = field(px, py);
+    if (value < lowest) {
+      lowest = value;
+      best = {px, py};
+    }
+  }
+  return best;
+}
+
 // One demonstration of `route`: line up below each door, go up through it to
-// the middle of the next room, on to the next wall's door.
+// the middle of the next room, on to the next wall's door. Where a straight
+// line to the next waypoint would touch a wall or a pillar, the controller
+// follows the route field (the map's path through the route's doors, away from
+// wall-adjacent cells) until the line is clear; a waypoint inside or beside an
+// obstacle is passed over.
 Demonstration demonstrate(const DemonstrationConfig& config, const maze::Maze& maze, int route, Rng& rng) {
   const std::vector<int> slots = maze.route_slots(route);
   const float j = config.waypoint_jitter;
@@ -65,11 +109,22 @@ Demonstration demonstrate(const DemonstrationConfig& config, const maze::Maze& m
   d.route = route;
   d.path.push_back(s);
   maze::RouteTracker tracker(maze);
-  for (const auto& [wx, wy] : waypoints) {
+  constexpr float kMargin = 0.3f;  // cells of room kept between the disc and a wall on a straight leg
+  std::optional<planner::RouteField> field;  // made on the first blocked leg: to the last waypoint, through the route's doors
+  for (size_t k = 0; k < waypoints.size(); ++k) {
+    const auto [wx, wy] = waypoints[k];
+    if (k + 1 < waypoints.size() && !segment_clear(maze, wx, wy, wx, wy, kMargin)) continue;
     while (d.steps < config.max_steps && std::hypot(s.x - wx, s.y - wy) >= 0.25f) {
+      float tx = wx, ty = wy;
+      if (!segment_clear(maze, s.x, s.y, wx, wy, kMargin)) {
+        if (!field) field.emplace(maze, waypoints.back()[0], waypoints.back()[1], slots);
+        const std::array<float, 2> next = downhill(*field, s.x, s.y, 0.75f);
+        tx = next[0];
+        ty = next[1];
+      }
       const maze::Action a{
-          std::clamp(1.5f * (wx - s.x) - 3.0f * s.vx + config.action_noise * rng.normal(), -1.0f, 1.0f),
-          std::clamp(1.5f * (wy - s.y) - 3.0f * s.vy + config.action_noise * rng.normal(), -1.0f, 1.0f)};
+          std::clamp(1.5f * (tx - s.x) - 3.0f * s.vx + config.action_noise * rng.normal(), -1.0f, 1.0f),
+          std::clamp(1.5f * (ty - s.y) - 3.0f * s.vy + config.action_noise * rng.normal(), -1.0f, 1.0f)};
       const maze::State next = maze.step(s, a).next;
       tracker.observe(s, next);
       s = next;

@@ -68,6 +68,8 @@ void CemPlanner::build_table() {
   table_.add("route_weight", &p.route_weight, 0.0, 1000.0, "w_r: weight of the route field (cells of travel)");
   table_.add("clearance_weight", &p.clearance_weight, 0.0, 100.0,
              "route field: extra cost per cell travelled next to a wall");
+  table_.add("unsafe_weight", &p.unsafe_weight, 0.0, 1000.0,
+             "route field: extra cost per cell travelled in a wall-adjacent cell (prefers fully safe corridors)");
   table_.add("auto_route", &p.auto_route, "without an instruction, follow the doors of the shortest route");
   table_.add("safety_sum", &p.safety_sum,
              "safety term c_w * sum_t gamma^t (1 - c_t) (expected unsafe steps) instead of c_w (1 - min_t c)");
@@ -222,6 +224,7 @@ void CemPlanner::update_route() {
   const maze::Maze& maze = models_.maze;
   FieldParams fp;
   fp.clearance_weight = params_.clearance_weight;
+  fp.unsafe_weight = params_.unsafe_weight;
   if (problem_.lateral_targets) {
     route_ = doors_from_targets(maze, *problem_.lateral_targets);
     route_from_.reset();

@@ -142,6 +142,11 @@ std::string threshold_source_for(const std::string& method, const PlanningModels
 std::unique_ptr<Planner> make_planner(const std::string& name, const PlanningModels& models) {
   const MethodTraits& traits = method_traits(name);  // throws for an unknown name
   const Method& method = *find_method(name);
+  if (traits.kind != MethodKind::kSimulator && models.description == kSimulatorModelsDescription) {
+    throw Error(fmt::format("{} plans with learned models, and none were loaded for the map '{}' (only the simulator "
+                            "planners reference and mpc_oracle plan without them)",
+                            name, models.maze.name()));
+  }
   if (traits.kind == MethodKind::kRandom) return std::make_unique<RandomPlanner>(models);
   CemParams p;
   p.tau = threshold_for(name, models);

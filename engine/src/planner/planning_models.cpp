@@ -117,4 +117,12 @@ PlanningModels load_planning_models(const std::string& wm_dir, const std::string
   return m;
 }
 
+PlanningModels simulator_planning_models(const maze::Maze& maze) {
+  PlanningModels m;
+  m.maze = maze;
+  m.threshold_source = "none needed: the simulator planners use the true safety labels";
+  m.description = kSimulatorModelsDescription;
+  return m;
+}
+
 }  // namespace slgp::planner

@@ -54,8 +54,9 @@ RouteField::RouteField(const maze::Maze& maze, float goal_x, float goal_y, DoorC
   const auto n = static_cast<size_t>(columns_) * static_cast<size_t>(rows_);
   const float spacing = 1.0f / static_cast<float>(r);
   const int reach = static_cast<int>(std::ceil(params.clearance)) + 1;
-  // Cost per cell travelled at each node.
+  // Cost per cell travelled at each node, and whether its cell is wall-adjacent.
   std::vector<float> weight(n);
+  std::vector<uint8_t> unsafe(n, 0);
   for (int v = 0; v < rows_; ++v) {
     for (int u = 0; u < columns_; ++u) {
       const int i = u / r, j = v / r;
@@ -68,6 +69,7 @@ RouteField::RouteField(const maze::Maze& maze, float goal_x, float goal_y, DoorC
         w += params.clearance_weight * std::max(0.0f, 1.0f - d / params.clearance);
       }
       weight[static_cast<size_t>(v) * columns_ + u] = w;
+      unsafe[static_cast<size_t>(v) * columns_ + u] = maze.is_wall_adjacent_cell(i, j) ? 1 : 0;
     }
   }
   // Dijkstra from the nodes around the goal, seeded with their straight-line distance.
@@ -97,7 +99,15 @@ RouteField::RouteField(const maze::Maze& maze, float goal_x, float goal_y, DoorC
       if (nu < 0 || nv < 0 || nu >= columns_ || nv >= rows_) continue;
       const int next = nv * columns_ + nu;
       const float length = (k < 4 ? 1.0f : std::sqrt(2.0f)) * spacing;
-      const float step = length * 0.5f * (weight[static_cast<size_t>(node)] + weight[static_cast<size_t>(next)]);
+      // A diagonal step between two safe nodes whose side nodes are both unsafe
+      // slips through a corner of two wall-adjacent cells: it counts as unsafe.
+      float unsafe_share = 0.5f * static_cast<float>(unsafe[static_cast<size_t>(node)] + unsafe[static_cast<size_t>(next)]);
+      if (k >= 4) {
+        const uint8_t side_a = unsafe[static_cast<size_t>(v) * columns_ + nu], side_b = unsafe[static_cast<size_t>(nv) * columns_ + u];
+        unsafe_share = std::max(unsafe_share, static_cast<float>(std::min(side_a, side_b)));
+      }
+      const float step = length * (0.5f * (weight[static_cast<size_t>(node)] + weight[static_cast<size_t>(next)]) +
+                                   params.unsafe_weight * unsafe_share);
       if (d + step < value_[static_cast<size_t>(next)]) {
         value_[static_cast<size_t>(next)] = d + step;
         open.emplace(d + step, next);
@@ -121,7 +131,8 @@ float RouteField::operator()(float x, float y) const {
 bool RouteField::matches(const maze::Maze& maze, float goal_x, float goal_y, const DoorChoice& doors,
                          const FieldParams& params) const {
   return maze.hash() == maze_hash_ && goal_x == goal_x_ && goal_y == goal_y_ && doors == doors_ && params.resolution == params_.resolution &&
-         params.clearance == params_.clearance && params.clearance_weight == params_.clearance_weight;
+         params.clearance == params_.clearance && params.clearance_weight == params_.clearance_weight &&
+         params.unsafe_weight == params_.unsafe_weight;
 }
 
 DoorChoice choose_route(const maze::Maze& maze, float x, float y, float goal_x, float goal_y,

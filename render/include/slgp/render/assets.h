@@ -1,7 +1,10 @@
 // Finding bundled files (fonts, models) independently of the working directory.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -16,5 +19,25 @@ std::vector<std::filesystem::path> asset_search_path();
 // asset search path. Throws slgp::Error listing the folders tried and saying
 // how to point SLGP_ASSETS at the assets/ folder.
 std::filesystem::path find_asset(std::string_view relative);
+
+}  // namespace slgp::render
+
+namespace slgp::render {
+
+// The bundled models of a map (issue 30), each folder in the run-folder
+// layout (wm/, clf/, calib/, lang/) with a MANIFEST.json: assets/models/ holds
+// ColorDoor's (the paper's maze; its manifest names no map), and
+// assets/models/maps/NAME/ another map's, its manifest's "map" entry
+// ({"name", "hash": "xxh3:..."}) naming the map file they were trained on.
+struct BundledModels {
+  std::filesystem::path root;  // the folder with wm/, clf/, calib/, lang/
+  std::string label;           // "bundled four-doors models (assets/models/maps/four-doors)"
+};
+struct BundledModelsLookup {
+  std::optional<BundledModels> models;
+  std::string why_not;  // when there are none: why (no folder, or trained on another version of the map)
+};
+// The bundled models of the map `name` whose file hashes to `hash`.
+BundledModelsLookup find_bundled_models(std::string_view name, uint64_t hash);
 
 }  // namespace slgp::render

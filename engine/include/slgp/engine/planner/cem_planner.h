@@ -47,6 +47,7 @@ struct CemParams {
                                   // route's doors), instead of (ŷ_H − y*)² + λ (x̂_H − x_target)²
   float route_weight = 1.0f;      // w_r: weight of the route field (cells of travel)
   float clearance_weight = 3.0f;  // the route field's extra cost per cell travelled next to a wall
+  float unsafe_weight = 100.0f;   // the route field's extra cost per cell travelled in a wall-adjacent cell
   bool auto_route = false;        // without an instruction, follow the doors of the shortest route
   bool safety_sum = false;        // safety term c_w Σ_t γ^t (1 − c_t) (expected unsafe steps)
                                   // instead of c_w (1 − min_t c)

@@ -70,4 +70,10 @@ PlanningModels load_planning_models(const std::string& wm_dir, const std::string
                                     const std::string& calib_dir, CalibrationUse use = CalibrationUse::kRequired,
                                     const maze::Maze& maze = maze::bundled_colordoor());
 
+// For the simulator planners (reference, mpc_oracle), which plan with the
+// true dynamics and labels: no learned model, no threshold, the given map.
+// Any other method built on these refuses to plan (make_planner).
+PlanningModels simulator_planning_models(const maze::Maze& maze);
+inline constexpr const char* kSimulatorModelsDescription = "no learned models (simulator planners)";
+
 }  // namespace slgp::planner

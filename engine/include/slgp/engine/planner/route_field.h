@@ -3,7 +3,8 @@
 // a grid of nodes finer than the cells (Dijkstra, 8-connected), with travel
 // near a wall made dearer (a clearance "inflation" from the wall geometry, as
 // in robot costmaps) so the field's valleys run down door centres, not along
-// walls. It is what `slgp`'s terminal cost reads instead of the paper's
+// walls, and travel through wall-adjacent cells dearer still (`unsafe_weight`),
+// so it runs through fully safe corridors where the map has them. It is what `slgp`'s terminal cost reads instead of the paper's
 // squared distance to y*, which has a local minimum under every wall segment.
 // The field knows only the map (walls, doors, goal); safety still comes from
 // the learned classifier. `choose_route` picks the doors of the shortest such
@@ -26,6 +27,16 @@ struct FieldParams {
   int resolution = 4;             // nodes per cell along each axis
   float clearance = 1.0f;         // cells: distance from a wall below which travel costs more
   float clearance_weight = 3.0f;  // extra cost per cell travelled at zero clearance (linear to 0 at `clearance`)
+  // Extra cost per cell travelled in a wall-adjacent cell (an unsafe step's
+  // cell). Route choice then prefers a fully safe corridor, and where a route
+  // has none the field falls along the path with the fewest unsafe cells. It
+  // must exceed what the plan's safety term charges for crossing a cell
+  // (c_w = 3 an unsafe step, 5 to 15 steps a cell at the planner's pace), or
+  // waiting beside an unavoidable unsafe stretch costs less than crossing it
+  // and the planner freezes: measured on a map whose doors are all two cells
+  // wide, 15 and 30 freeze, 60 crosses in half the episodes, 100 in all
+  // (docs/PLANNER.md).
+  float unsafe_weight = 100.0f;
 };
 
 class RouteField {

@@ -1,0 +1,225 @@
+// Issue 30: every valid map works end to end. The map generator's maps are
+// valid and within their bounds; the corridor analysis finds the routes an
+// agent can take without a wall-adjacent cell; the route field prefers them
+// and the privileged planner crosses where a map has none instead of
+// freezing; demonstrations go around pillars; the corpus covers one to four
+// walls.
+#include <set>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "language_test_util.h"
+#include "slgp/engine/error.h"
+#include "slgp/engine/language/aligner.h"
+#include "slgp/engine/language/corpus.h"
+#include "slgp/engine/language/demonstrations.h"
+#include "slgp/engine/maze.h"
+#include "slgp/engine/maze_corridors.h"
+#include "slgp/engine/maze_generator.h"
+#include "slgp/engine/planner/episode.h"
+#include "slgp/engine/planner/planner.h"
+#include "slgp/engine/planner/route_field.h"
+#include "slgp/render/assets.h"
+#include "test_util.h"
+
+namespace slgp {
+namespace {
+
+// ColorDoor's rooms and doors with `edit` applied to the rows (rows[y], y = 0 at the bottom).
+maze::Maze colordoor_like(const std::string& name, const std::string& wall_b,
+                          const std::vector<std::pair<int, int>>& pillars) {
+  std::vector<std::string> rows(19, "#" + std::string(17, '.') + "#");
+  rows[0] = rows[18] = std::string(19, '#');
+  rows[6] = "##ggg###bbb###rrr##";
+  rows[12] = wall_b;
+  for (const auto& [x, y] : pillars) rows[static_cast<size_t>(y)][static_cast<size_t>(x)] = '#';
+  std::string text = "slgp-map 1\nname " + name + "\npalette green blue red\nstart 2 17 2 5\ngoal 2 17 14 17\ngrid\n";
+  for (int y = 18; y >= 0; --y) text += rows[static_cast<size_t>(y)] + "\n";
+  return maze::Maze::parse(text, name);
+}
+
+// The exit of wall A's green door (x = 3) is a pocket: a pillar at (2, 9) leaves
+// the cell above the door only a diagonal safe neighbour (the issue's stuck map).
+const maze::Maze& pocket() {
+  static const maze::Maze m = colordoor_like("pocket", "##rrr###ggg###bbb##", {{2, 9}});
+  return m;
+}
+// Every door of wall B two cells wide: no route has a fully safe corridor.
+const maze::Maze& narrow() {
+  static const maze::Maze m = colordoor_like("narrow", "##rr####gg####bb###", {});
+  return m;
+}
+
+TEST(MapGenerator, MapsAreValidWithinTheirBoundsAndReproducible) {
+  const maze::GeneratorConfig config;
+  std::set<int> walls, doors, widths;
+  int with_pillars = 0;
+  for (int index = 0; index < 150; ++index) {
+    const maze::GeneratedMap map = maze::generate_map(config, 11, index);
+    const maze::Maze m = maze::Maze::parse(map.text, map.name);  // the text alone parses
+    EXPECT_EQ(m.hash(), map.maze.hash());
+    EXPECT_EQ(m.name(), map.name);
+    EXPECT_GE(m.width(), 13);
+    EXPECT_LE(m.width(), 31);
+    EXPECT_GE(m.height(), 13);
+    EXPECT_LE(m.height(), 31);
+    walls.insert(m.wall_count());
+    for (const maze::Wall& w : m.walls()) {
+      doors.insert(static_cast<int>(w.doors.size()));
+      bool wide = false;
+      for (const maze::Door& d : w.doors) {
+        widths.insert(d.width);
+        wide = wide || d.width >= 3;
+      }
+      EXPECT_TRUE(wide) << map.name << ": a wall without a door of width 3 or more";
+    }
+    for (const std::string& color : m.palette()) {
+      EXPECT_NE(std::find(maze::generator_colors().begin(), maze::generator_colors().end(), color),
+                maze::generator_colors().end());
+    }
+    const maze::CorridorReport corridors = maze::corridor_report(m);
+    EXPECT_GT(corridors.safe_routes, 0) << map.name;
+    EXPECT_GE(m.physics().max_steps, 800);
+    with_pillars += map.text.find("pillars, ") != std::string::npos && map.text.find(" 0 pillars") == std::string::npos;
+  }
+  EXPECT_EQ(walls, (std::set<int>{1, 2, 3, 4}));
+  EXPECT_EQ(doors, (std::set<int>{2, 3, 4}));
+  EXPECT_EQ(widths, (std::set<int>{2, 3, 4}));
+  EXPECT_GT(with_pillars, 50);
+  // Map I of a seed does not depend on the others; another seed gives other maps.
+  EXPECT_EQ(maze::generate_map(config, 11, 37).text, maze::generate_map(config, 11, 37).text);
+  EXPECT_NE(maze::generate_map(config, 12, 37).text, maze::generate_map(config, 11, 37).text);
+}
+
+TEST(MapGenerator, ImpossibleConfigsAreRefused) {
+  maze::GeneratorConfig c;
+  c.min_walls = 3;
+  c.max_walls = 2;
+  EXPECT_THROW(maze::generate_map(c, 1, 0), Error);
+  c = {};
+  c.min_walls = c.max_walls = 5;
+  c.max_size = 20;  // five walls need 25 rows
+  EXPECT_THROW(maze::generate_map(c, 1, 0), Error);
+  c = {};
+  c.pillar_density = -1;
+  EXPECT_TRUE(maze::generator_config_problem(c).has_value());
+}
+
+TEST(MapCorridors, ThePocketAndTheNarrowDoorsAreFound) {
+  const maze::CorridorReport p = maze::corridor_report(pocket());
+  EXPECT_EQ(p.safe_routes, 4);
+  // Routes through wall A's green door (ids 0-2) pass the pocket.
+  for (int route = 0; route < 3; ++route) EXPECT_GT(p.unsafe_cells[static_cast<size_t>(route)], 0) << route;
+  const std::vector<bool> fast = maze::routes_with_safe_corridor(pocket());
+  for (int route = 0; route < pocket().route_count(); ++route)
+    EXPECT_EQ(fast[static_cast<size_t>(route)], p.unsafe_cells[static_cast<size_t>(route)] == 0) << route;
+  const maze::CorridorReport n = maze::corridor_report(narrow());
+  EXPECT_EQ(n.safe_routes, 0);
+  EXPECT_EQ(n.fewest_unsafe, 3);  // the row below, the door, the row above
+  EXPECT_EQ(maze::corridor_report(maze::bundled_colordoor()).safe_routes, 9);
+}
+
+TEST(RouteChoice, PrefersAFullySafeCorridor) {
+  // From under the green door to a goal above wall B's red door, the shortest route is green then red,
+  // through the pocket; with the unsafe cells priced in, a route with a safe corridor is chosen.
+  planner::FieldParams blind;
+  blind.unsafe_weight = 0.0f;
+  const planner::DoorChoice shortest = planner::choose_route(pocket(), 3.5f, 3.5f, 3.5f, 15.5f, blind);
+  EXPECT_EQ(shortest, (planner::DoorChoice{0, 0}));
+  const planner::DoorChoice chosen = planner::choose_route(pocket(), 3.5f, 3.5f, 3.5f, 15.5f);
+  EXPECT_EQ(maze::corridor_report(pocket()).unsafe_cells[static_cast<size_t>(pocket().route_id(chosen))], 0);
+}
+
+// The privileged planner on a map: `episodes` random-goal episodes from the map's regions.
+int reference_successes(const maze::Maze& m, int episodes, float unsafe_weight) {
+  const planner::PlanningModels models = planner::simulator_planning_models(m);
+  auto reference = planner::make_planner("reference", models);
+  reference->params().set("unsafe_weight", std::to_string(unsafe_weight));
+  int successes = 0;
+  for (int e = 0; e < episodes; ++e) {
+    Rng rng = Rng::stream(3, static_cast<uint64_t>(e));
+    planner::EpisodeSpec spec;
+    spec.start = {rng.uniform(m.start().x_min, m.start().x_max), rng.uniform(m.start().y_min, m.start().y_max), 0, 0};
+    spec.goal_x = rng.uniform(m.goal().x_min, m.goal().x_max);
+    spec.goal_y = rng.uniform(m.goal().y_min, m.goal().y_max);
+    successes += planner::run_episode(*reference, spec, rng, 500).success;
+  }
+  return successes;
+}
+
+TEST(NeverStuck, TheReferenceCrossesWhereNoRouteIsSafe) {
+  // Doors two cells wide: waiting beside them is safe, crossing is not. The field's
+  // price on unsafe cells outbids the plan's safety term, so the agent crosses.
+  EXPECT_EQ(reference_successes(narrow(), 3, 100.0f), 3);
+  EXPECT_EQ(reference_successes(narrow(), 3, 15.0f), 0) << "the freeze the default weight removes";
+}
+
+TEST(NeverStuck, SimulatorModelsServeOnlyTheSimulatorPlanners) {
+  const planner::PlanningModels models = planner::simulator_planning_models(pocket());
+  EXPECT_NO_THROW(planner::make_planner("mpc_oracle", models));
+  EXPECT_THROW(planner::make_planner("slgp", models), Error);
+}
+
+TEST(Demonstrations, GoAroundPillars) {
+  // Pillars on the straight legs between wall A's doors and wall B's at the middle room's centre row.
+  const maze::Maze m = colordoor_like("pillars", "##rrr###ggg###bbb##", {{6, 9}, {7, 9}, {12, 9}, {12, 10}});
+  language::DemonstrationConfig config;
+  config.per_route = 4;
+  const auto demos = language::make_demonstrations(config, 5, m);
+  const language::Prototypes p = language::route_prototypes(demos, m);  // throws when a route has none
+  EXPECT_LE(p.discarded, 2);
+  for (int route = 0; route < m.route_count(); ++route) EXPECT_GE(p.count[static_cast<size_t>(route)], 3) << route;
+}
+
+const language::Corpus& corpus() {
+  static const language::Corpus c =
+      language::load_corpus(render::find_asset("language/templates.txt").parent_path().string());
+  return c;
+}
+
+TEST(CorpusWalls, OneToFourWallsHaveWholeRoutesAndNegatives) {
+  const language::Lexicon base =
+      language::Lexicon::load_file(render::find_asset("language/lexicon.json").string());
+  for (int walls = 1; walls <= 4; ++walls) {
+    maze::GeneratorConfig c;
+    c.min_walls = c.max_walls = walls;
+    const maze::Maze m = maze::generate_map(c, 21, walls).maze;
+    const language::Lexicon lexicon = base.for_maze(m);
+    const auto instructions =
+        language::generate_instructions(corpus(), language::Split::kHeldOut, 1, {}, lexicon, 3, m);
+    std::set<int> routes;
+    for (const auto& in : instructions) {
+      if (!in.one_door) routes.insert(in.route);
+      EXPECT_LT(in.route, m.route_count());
+    }
+    EXPECT_EQ(static_cast<int>(routes.size()), m.route_count()) << walls << " walls: every route in the held-out set";
+    const auto negatives = language::negative_instructions(corpus(), lexicon, 5, 3, m);
+    for (const auto& n : negatives) {
+      if (n.expected == language::Rejection::kNoDoor) EXPECT_FALSE(n.text.empty()) << walls << " walls: nothing to try";
+    }
+  }
+}
+
+TEST(CorpusWalls, AOneWallAlignerMatchesItsDoors) {
+  maze::GeneratorConfig c;
+  c.min_walls = c.max_walls = 1;
+  c.min_doors = c.max_doors = 3;
+  const maze::Maze m = maze::generate_map(c, 4, 0).maze;
+  const test::TempDir dir;
+  const std::string path = dir.file("aligner.ckpt");
+  const language::Lexicon base =
+      language::Lexicon::load_file(render::find_asset("language/lexicon.json").string());
+  language::train_aligner(corpus(), base, {}, {}, test::small_aligner_training(60, 4, 4), path, {}, {}, nullptr, m);
+  language::Aligner aligner = language::Aligner::load_file(path, m);
+  for (int route = 0; route < m.route_count(); ++route) {
+    const std::string color = m.palette()[static_cast<size_t>(m.route_colors(route)[0])];
+    const language::Match match = aligner.match("go through the " + color + " door");
+    EXPECT_TRUE(match.accepted) << color;
+    EXPECT_EQ(match.routes, std::vector<int>{route}) << color;
+  }
+  EXPECT_FALSE(aligner.match("go through the " + m.palette()[0] + " door then the " + m.palette()[1] + " door").accepted);
+}
+
+}  // namespace
+}  // namespace slgp
