@@ -80,7 +80,12 @@ std::string ModelOptions::calib_dir() const {
   }
 }
 
-maze::Maze ModelOptions::maze() const { return load_map(map); }
+maze::Maze ModelOptions::maze() const {
+  // A run folder of the pipeline (reproduce, prepare) keeps its map: --run alone plans on it.
+  if (map.empty() && !run.empty() && std::filesystem::exists(RunFolder{run}.root + "/map.map"))
+    return maze::Maze::load(RunFolder{run}.root + "/map.map");
+  return load_map(map);
+}
 
 planner::PlanningModels ModelOptions::load(planner::CalibrationUse use) const {
   if (uncalibrated) use = planner::CalibrationUse::kUncalibrated;
