@@ -19,7 +19,9 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr size_t kFailuresKept = 20;
 constexpr int kPredictBatch = 256;  // columns per Mlp::predict chunk
-// The match radius is kMatchRadiusCells / kMatchRadiusSpacing of the door spacing (ColorDoor: 2.5 cells of 6).
+// The match radius is kMatchRadiusCells / kMatchRadiusSpacing of the door spacing (ColorDoor: 2.5 cells of 6)
+// on a map of two walls, and grows with the square root of the walls: a signature has one coordinate a
+// wall, so the same error at each wall lies sqrt(walls / 2) times as far from the prototype in L2.
 constexpr float kMatchRadiusCells = 2.5f, kMatchRadiusSpacing = 6.0f;
 // Weight of the wall head's cross-entropy (one-door instructions) in the training loss.
 constexpr float kWallHeadWeight = 1.0f;
@@ -292,7 +294,10 @@ AlignerConfig fit_to_maze(AlignerConfig config, const maze::Maze& maze) {
   if (!std::isfinite(spacing)) spacing = 0.5f * static_cast<float>(maze.width());
   if (config.signature_center == 0) config.signature_center = static_cast<float>(center / std::max(1, doors));
   if (config.signature_scale == 0) config.signature_scale = spacing;
-  if (config.match_radius == 0) config.match_radius = spacing * kMatchRadiusCells / kMatchRadiusSpacing;
+  if (config.match_radius == 0) {
+    config.match_radius = spacing * kMatchRadiusCells / kMatchRadiusSpacing *
+                          std::sqrt(static_cast<float>(std::max(1, maze.wall_count())) / 2.0f);
+  }
   return config;
 }
 
@@ -712,8 +717,15 @@ AlignerTrainingResult train_aligner(const Corpus& corpus, const Lexicon& base_le
 
   const NoiseConfig noise{.typo_probability = train.typo_probability};
   const NoiseConfig typos{.typo_probability = 1.0};
+  // Instructions are drawn per template and route: past kReferenceRoutes routes the
+  // draws a pair shrink, so a map of many routes (192 on four walls of 4, 4, 4, 3
+  // doors) trains on about as many instructions as four-doors (16 routes) and
+  // every route is still drawn from every template at least once.
+  constexpr int kReferenceRoutes = 16;
+  const int routes = std::max(maze.route_count(), kReferenceRoutes);
   auto draw = [&](Split split, int draws, const NoiseConfig& n, uint64_t salt) {
-    return generate_instructions(corpus, split, draws, n, lexicon, train.seed ^ salt, maze);
+    const int scaled = std::max(1, static_cast<int>(std::lround(static_cast<double>(draws) * kReferenceRoutes / routes)));
+    return generate_instructions(corpus, split, scaled, n, lexicon, train.seed ^ salt, maze);
   };
   const auto train_set = draw(Split::kTrain, train.train_draws, noise, kTrainDrawSalt);
   const auto validation_set = draw(Split::kTrain, train.validation_draws, noise, kValidationDrawSalt);
