@@ -548,9 +548,15 @@ const Phase& phase_named(const std::string& name) {
   throw Error(fmt::format("unknown phase '{}'", name));
 }
 
-double phase_weight(const std::string& profile, const std::string& name) {
+// The full weights of the calibrations are for the full profile's planner steps; a
+// profile of fewer (prepare: 20,000) scales them.
+double phase_weight(const Profile& profile, const std::string& name) {
   const Phase& p = phase_named(name);
-  return profile == "quick" ? p.quick_weight : p.full_weight;
+  if (profile.name == "quick") return p.quick_weight;
+  const bool calibration = name == "calibrate" || name == "calibrate_paper";
+  return calibration ? p.full_weight * static_cast<double>(profile.calibration_samples) /
+                           static_cast<double>(full_profile().calibration_samples)
+                     : p.full_weight;
 }
 
 }  // namespace
@@ -589,7 +595,7 @@ SeedRunSummary run_seed(const PipelineOptions& options, uint64_t seed, int seed_
   }
   double weight_total = 0, weight_done = 0;
   for (const auto& n : selected) {
-    if (!fs::exists(marker_path(dir, n))) weight_total += phase_weight(options.profile.name, n);
+    if (!fs::exists(marker_path(dir, n))) weight_total += phase_weight(options.profile, n);
   }
   SeedRunSummary summary;
   const auto seed_start = Clock::now();
@@ -621,7 +627,7 @@ SeedRunSummary run_seed(const PipelineOptions& options, uint64_t seed, int seed_
     const double cpu_seconds = process_cpu_seconds() - cpu_start;
     const double cpu_share = seconds > 0 ? cpu_seconds / seconds : 0.0;
     measured += seconds;
-    weight_done += phase_weight(options.profile.name, phase);
+    weight_done += phase_weight(options.profile, phase);
     ++summary.phases_run;
     if (complete) {
       write_json_file(marker_path(dir, phase), {{"phase", phase},
