@@ -54,6 +54,7 @@ add_dependencies(language_test slgp)
 slgp_add_test(multi_wall_test multi_wall_test.cpp)
 # Issue 30: generated maps, safe corridors, never stuck, demonstrations around pillars, one to four walls.
 slgp_add_test(map_generator_test map_generator_test.cpp)
+add_dependencies(map_generator_test slgp)
 add_dependencies(multi_wall_test slgp)
 slgp_add_test(calibration_test calibration_test.cpp)
 add_dependencies(calibration_test slgp)

@@ -4,9 +4,11 @@
 // and the privileged planner crosses where a map has none instead of
 // freezing; demonstrations go around pillars; the corpus covers one to four
 // walls.
+#include <fstream>
 #include <set>
 #include <string>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "language_test_util.h"
@@ -219,6 +221,42 @@ TEST(CorpusWalls, AOneWallAlignerMatchesItsDoors) {
     EXPECT_EQ(match.routes, std::vector<int>{route}) << color;
   }
   EXPECT_FALSE(aligner.match("go through the " + m.palette()[0] + " door then the " + m.palette()[1] + " door").accepted);
+}
+
+}  // namespace
+}  // namespace slgp
+
+namespace slgp {
+namespace {
+
+// Every phase on generated maps of one, three and four walls with pillars, at
+// the quick sizes, through the real program: prepare (collect, both trainings,
+// the language, the calibration), then planning, random goals and route
+// episodes on the run, and the explorer; none may end in an internal error.
+TEST(EveryPhase, RunsOnGeneratedMapsOfOneToFourWalls) {
+  const test::TempDir dir;
+  for (const int walls : {1, 3, 4}) {
+    SCOPED_TRACE(fmt::format("{} walls", walls));
+    maze::GeneratorConfig c;
+    c.min_walls = c.max_walls = walls;
+    c.max_doors = 3;
+    c.pillar_density = 2.0f;
+    const maze::GeneratedMap map = maze::generate_map(c, 30, walls);
+    const std::string file = dir.file(map.name + ".map");
+    std::ofstream(file) << map.text;
+    const std::string run = dir.file("run-" + std::to_string(walls));
+    const std::string seed = run + "/seed-0";
+    test::expect_commands({
+        {"env check-map '" + file + "'", 0, "safe corridors"},
+        {"prepare --quick --threads 2 --map '" + file + "' --out '" + run + "'", 0, "ready in"},
+        {"plan --run '" + seed + "' --uncalibrated --set iterations=1", 0, "best plan"},
+        {"evaluate --run '" + seed + "' --uncalibrated --methods slgp,reference --episodes 1 --max-steps 20", 0,
+         "reference"},
+        {"evaluate --run '" + seed + "' --uncalibrated --methods slgp_lang --per-route 1 --max-steps 10", 0,
+         "slgp_lang"},
+        {"explore --run '" + seed + "' --uncalibrated --script /dev/null", 0, "method slgp_lang"},
+    });
+  }
 }
 
 }  // namespace
