@@ -23,6 +23,9 @@
 #include "explorer/tui.h"
 #include "lang_options.h"
 #include "model_options.h"
+#include "run_folder.h"
+#include "slgp/engine/planner/planner.h"
+#include "slgp/render/assets.h"
 #include "slgp/engine/error.h"
 
 namespace slgp::app {
@@ -37,12 +40,27 @@ struct ExploreOptions {
   int measure_repetitions = 200;
 };
 
+// The map's file: --map, else a pipeline run folder's map.map (what ModelOptions::maze() reads), else none
+// (the built-in ColorDoor).
+std::string map_file(const ModelOptions& models) {
+  if (!models.map.empty()) return models.map;
+  const std::string run_map = RunFolder{models.run}.root + "/map.map";
+  return !models.run.empty() && std::filesystem::exists(run_map) ? run_map : "";
+}
+
 explorer::ExplorerConfig explorer_config(const ExploreOptions& o) {
   explorer::ExplorerConfig c;
-  c.wm_dir = o.models.wm_dir();
-  c.clf_dir = o.models.clf_dir();
-  c.calib_dir = o.models.calib_dir();
   c.maze = o.models.maze();
+  c.map_file = map_file(o.models);
+  // A simulator planner on a map without bundled models plans without any (ModelOptions::load_for).
+  const bool simulator_method = planner::method_traits(o.method).kind == planner::MethodKind::kSimulator;
+  c.simulator_models =
+      simulator_method && o.models.bundled() && !render::find_bundled_models(c.maze.name(), c.maze.hash()).models;
+  if (!c.simulator_models) {
+    c.wm_dir = o.models.wm_dir();
+    c.clf_dir = o.models.clf_dir();
+    c.calib_dir = o.models.calib_dir();
+  }
   if (o.models.uncalibrated) c.calibration = planner::CalibrationUse::kUncalibrated;
   if (!o.language.lang.empty()) {
     c.aligner_path = o.language.aligner_path(o.models.run, c.maze);  // asked for: a wrong folder is an error
@@ -53,8 +71,8 @@ explorer::ExplorerConfig explorer_config(const ExploreOptions& o) {
       c.aligner_path = "";  // none found: the session says that instructions cannot be matched
     }
   }
-  c.bundled = o.models.run.empty() && o.models.wm.empty() && o.models.clf.empty();
-  c.models_label = o.models.label();
+  c.bundled = o.models.bundled() && !c.simulator_models;
+  c.models_label = c.simulator_models ? planner::kSimulatorModelsDescription : o.models.label();
   c.method = o.method;
   c.seed = o.seed;
   return c;

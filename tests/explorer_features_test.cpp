@@ -192,6 +192,182 @@ TEST(ExplorerSessionCli, ExploreStartsFromASessionFileAndRefusesABadOne) {
                         "no such file"});
 }
 
+// ---- Maps (`map`) ----------------------------------------------------------------------
+
+// A map file of `maze_name` (four-doors' layout): no models are bundled for it.
+std::string map_without_models(const TempDir& dir, const std::string& maze_name) {
+  std::string text = test::bundled_map_text("four-doors");
+  text.replace(text.find("name four-doors"), std::string("name four-doors").size(), "name " + maze_name);
+  const std::string path = (dir.path() / (maze_name + ".map")).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST_F(ExplorerFeatures, MapAlonePrintsTheMapItsModelsAndTheMaze) {
+  const CommandResult r = ok("map");
+  const std::string text = joined(r);
+  EXPECT_NE(text.find("map colordoor: 19 x 19 cells, 2 walls, 9 routes; file built in"), std::string::npos) << text;
+  EXPECT_NE(text.find("models: bundled models"), std::string::npos) << text;  // bundled_config()'s label
+  EXPECT_NE(text.find("instructions: matched by"), std::string::npos) << text;
+  EXPECT_NE(text.find('@'), std::string::npos) << "and the maze" << text;
+  EXPECT_EQ(session->map_file(), "");
+}
+
+TEST_F(ExplorerFeatures, AMapWithoutModelsIsRefusedWithWhatToRunAndChangesNothing) {
+  TempDir dir;
+  fast(*session);
+  ok("go through the red door then the green door");
+  ok("goal 3.5,15.5");
+  ok("exec 2");
+  const std::string path = map_without_models(dir, "untrained");
+  const CommandResult r = fails("map " + path, "the map 'untrained' has no bundled models");
+  for (const std::string& expected :
+       {"slgp prepare --map " + path + " --out runs/untrained", std::string("slgp explore --run runs/untrained/seed-0"),
+        std::string("simulator planners need no models (`method reference`")}) {
+    EXPECT_NE(joined(r).find(expected), std::string::npos) << expected << "\n" << joined(r);
+  }
+  EXPECT_EQ(session->maze().name(), "colordoor");
+  EXPECT_EQ(session->method(), "slgp_lang");
+  EXPECT_EQ(session->params().get("samples"), "60");
+  EXPECT_EQ(session->steps_executed(), 2);
+  EXPECT_EQ(session->goal_x(), 3.5f);
+  EXPECT_TRUE(session->following_instruction());
+  EXPECT_TRUE(session->execute("exec").ok) << "the session still plans";
+}
+
+TEST_F(ExplorerFeatures, AMalformedOrMissingMapIsRefusedWithTheReason) {
+  TempDir dir;
+  const std::string broken = (dir.path() / "broken.map").string();
+  std::ofstream(broken) << "slgp-map 1\nname broken\npalette green\ngrid\n#####\n#.x.#\n#####\n";
+  std::string parser_message;
+  try {
+    maze::Maze::load(broken);
+  } catch (const Error& e) {
+    parser_message = e.what();
+  }
+  ASSERT_FALSE(parser_message.empty()) << "the file must be malformed";
+  fails("map " + broken, parser_message);
+  fails("map nowhere", "no map file 'nowhere' and no bundled map of that name; the bundled maps: colordoor");
+  fails("map " + dir.path().string(), "is not a map file");
+  fails("map colordoor three-walls", "usage: map [FILE|NAME]");
+  EXPECT_EQ(session->maze().name(), "colordoor");
+  EXPECT_TRUE(session->execute("step").ok);
+}
+
+TEST_F(ExplorerFeatures, SwitchingMapsStartsAfreshAndBackWorks) {
+  fast(*session);
+  ok("go through the red door then the green door");
+  ok("exec 2");
+  ok("reset");  // one finished episode on ColorDoor
+  ASSERT_EQ(session->episodes().size(), 1u);
+  ok("goal 3.5,15.5");
+  fails("map three-walls", "has no bundled models");
+  // The simulator planners plan on a map without models.
+  ok("method reference");
+  const CommandResult r = ok("map three-walls");
+  EXPECT_NE(joined(r).find("map three-walls: 19 x 21 cells, 3 walls, 27 routes; file "), std::string::npos) << joined(r);
+  EXPECT_NE(joined(r).find("instruction was dropped"), std::string::npos) << joined(r);
+  EXPECT_EQ(session->maze().name(), "three-walls");
+  EXPECT_NE(session->map_file().find("three-walls.map"), std::string::npos) << session->map_file();
+  EXPECT_EQ(session->models_label(), planner::kSimulatorModelsDescription);
+  EXPECT_EQ(session->method(), "reference");
+  EXPECT_EQ(session->instruction(), "");
+  EXPECT_TRUE(session->episodes().empty());
+  EXPECT_EQ(session->steps_executed(), 0);
+  EXPECT_EQ(session->goal_x(), session->maze().goal().x_center());
+  EXPECT_EQ(session->goal_y(), session->maze().goal().y_center());
+  EXPECT_EQ(session->start().y, session->maze().start().y_center());
+  fails("method slgp_lang", "plans with learned models");
+  fails("go through the red door", "instructions cannot be matched");
+  ok("exec 2");
+  EXPECT_EQ(session->steps_executed(), 2);
+  // The screen names the map and the models.
+  const std::string screen = compose_screen(*session, {}, {120, 40, true}).text();
+  EXPECT_NE(screen.find("maze: three-walls"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("CEM - no learned models"), std::string::npos) << screen;
+  // Back on ColorDoor: its models, and every method again.
+  ok("map colordoor");
+  EXPECT_EQ(session->maze().name(), "colordoor");
+  EXPECT_EQ(session->models_label(), "bundled models") << "the models the session started with";
+  EXPECT_TRUE(session->calibrated());
+  ok("method slgp_lang");
+  fast(*session);
+  ok("go through the red door then the green door");
+  EXPECT_TRUE(session->following_instruction());
+  ok("step");
+  EXPECT_NE(compose_screen(*session, {}, {120, 40, true}).text().find("CEM - bundled models"), std::string::npos);
+}
+
+TEST_F(ExplorerFeatures, TheMapOfARunFolderKeepsTheRunsModels) {
+  ExplorerConfig config = bundled_config();
+  config.models_label = "run runs/mine/seed-0";  // the bundled folders, named as --run names them
+  config.bundled = false;
+  config.map_file = "runs/mine/seed-0/map.map";
+  ExplorerSession run(config);
+  ASSERT_TRUE(run.execute("method mpc_oracle").ok);
+  ASSERT_TRUE(run.execute("map three-walls").ok);
+  ASSERT_TRUE(run.execute("map " + render::find_asset("maps/colordoor.map").string()).ok);
+  EXPECT_EQ(run.models_label(), "run runs/mine/seed-0");
+  EXPECT_NE(run.log().back().text.find("mpc_oracle rebuilt"), std::string::npos) << run.log().back().text;
+}
+
+TEST_F(ExplorerFeatures, ASessionSavedOnAnotherMapIsRefusedUntilTheMapIsSwitched) {
+  TempDir dir;
+  ok("method reference");
+  ok("map three-walls");
+  ok("exec 2");
+  const std::string on_three_walls = (dir.path() / "three.json").string();
+  ok("save " + on_three_walls);
+  ok("map colordoor");
+  ok("goal 3.5,15.5");
+  const CommandResult refused = fails("load " + on_three_walls, "was saved on map 'three-walls'");
+  EXPECT_NE(joined(refused).find("`map three-walls`"), std::string::npos) << joined(refused);
+  EXPECT_EQ(session->maze().name(), "colordoor");
+  EXPECT_EQ(session->goal_x(), 3.5f);
+  EXPECT_EQ(session->steps_executed(), 0);
+  const std::string on_colordoor = (dir.path() / "colordoor.json").string();
+  ok("save " + on_colordoor);
+  ok("map three-walls");
+  fails("load " + on_colordoor, "was saved on map 'colordoor'");
+  ok("load " + on_three_walls);
+  EXPECT_EQ(session->steps_executed(), 2);
+  EXPECT_EQ(session->method(), "reference");
+}
+
+// The bundled models of four-doors, once assets/models/maps/four-doors/ holds them (issue 30).
+TEST_F(ExplorerFeatures, TheBundledFourDoorsModelsPlan) {
+  const maze::Maze four_doors = maze::Maze::load(render::find_asset("maps/four-doors.map").string());
+  const render::BundledModelsLookup bundle = render::find_bundled_models(four_doors.name(), four_doors.hash());
+  if (!bundle.models) GTEST_SKIP() << "no bundled four-doors models yet: " << bundle.why_not;
+  ok("map four-doors");
+  EXPECT_EQ(session->maze().name(), "four-doors");
+  EXPECT_EQ(session->models_label(), bundle.models->label);
+  fast(*session);
+  const CommandResult r = ok("step");
+  EXPECT_NE(joined(r).find("iter 1/3"), std::string::npos) << joined(r);
+}
+
+TEST(ExplorerMapScript, TheMapCommandInATranscriptAndExploreOnAMapWithoutModels) {
+  TempDir dir;
+  const std::string script = (dir.path() / "maps.txt").string();
+  std::ofstream(script) << "map three-walls\nmethod reference\nmap three-walls\nexec 2\nmap\nmap colordoor\n";
+  const auto r = test::run_slgp(fmt::format("explore --script '{}'", script));
+  EXPECT_EQ(r.exit_code, 1) << "the first `map` failed\n" << r.output;
+  for (const char* expected : {"has no bundled models", "map three-walls: 19 x 21 cells, 3 walls, 27 routes",
+                               "executed 2 steps", "models: none on the map 'three-walls'",
+                               "map colordoor: 19 x 19 cells, 2 walls, 9 routes"}) {
+    EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+  }
+  // `slgp explore --map FILE --method reference` on a map without models plans with the simulator.
+  const std::string exec = (dir.path() / "exec.txt").string();
+  std::ofstream(exec) << "exec 1\nmap\n";
+  const std::string map = render::find_asset("maps/three-walls.map").string();
+  const auto sim = test::run_slgp(fmt::format("explore --map '{}' --method reference --script '{}'", map, exec));
+  EXPECT_EQ(sim.exit_code, 0) << sim.output;
+  EXPECT_NE(sim.output.find("file " + map), std::string::npos) << sim.output;
+  EXPECT_NE(sim.output.find("executed 1 step"), std::string::npos) << sim.output;
+}
+
 // ---- Compare ----------------------------------------------------------------------
 
 TEST_F(ExplorerFeatures, CompareRunsTheMethodsOnOneEpisodeAndTabulatesThem) {
@@ -289,7 +465,8 @@ TEST_F(ExplorerFeatures, ClicksSetTheGoalOrTheStartAndAWallIsALogLine) {
 }
 
 TEST_F(ExplorerFeatures, ScreenPositionsMapBackToTheCellsTheyShow) {
-  for (const ScreenOptions o : {ScreenOptions{120, 40, true}, ScreenOptions{80, 26, true}, ScreenOptions{200, 60, true}}) {
+  for (const ScreenOptions o : {ScreenOptions{120, 40, true}, ScreenOptions{80, 26, true}, ScreenOptions{80, 24, true},
+                                ScreenOptions{200, 60, true}}) {
     const CellGrid grid = compose_screen(*session, {}, o);
     // The agent '@' is drawn in the cell of the state: clicking it maps back there.
     int found = 0;
@@ -307,6 +484,49 @@ TEST_F(ExplorerFeatures, ScreenPositionsMapBackToTheCellsTheyShow) {
     EXPECT_FALSE(maze_cell_at(*session, o, 0, 0)) << "the border is not a cell";
     EXPECT_FALSE(maze_cell_at(*session, o, o.width - 1, o.height - 1));
   }
+}
+
+// At 80 x 24, three-walls' 21 rows share the screen rows two by two (from the
+// bottom): a click picks the cell its character shows, or, where that is a
+// wall, the free cell of the pair.
+TEST_F(ExplorerFeatures, AClickOnAMergedMazePicksTheCellItShowsOrTheFreeOne) {
+  ok("method reference");  // the simulator planners need no models: three-walls has none bundled
+  ok("map three-walls");
+  ASSERT_EQ(session->maze().name(), "three-walls");
+  const ScreenOptions o{80, 24, true};
+  const CellGrid grid = compose_screen(*session, {}, o);
+  ASSERT_EQ(grid.at(0, 12).glyph, U'└') << "11 lines for 21 rows\n" << grid.text();
+  // Two columns per cell (19 cells leave the right column its 40): cell i is at column 1 + 2i.
+  auto at = [&](int i, int line) { return maze_cell_at(*session, o, 1 + 2 * i, 1 + line); };
+  auto cell = [](int i, int j) { return std::optional<std::array<int, 2>>(std::array<int, 2>{i, j}); };
+  // The last line holds y = 0 (the border) and y = 1 (room): it shows the wall, a click picks the room.
+  EXPECT_EQ(grid.at(1 + 2 * 6, 11).glyph, U'#');
+  EXPECT_EQ(at(6, 10), cell(6, 1));
+  // y = 4 (room) and y = 5 (wall A, "##rrr###ggg###bbb##" from x = 0): a wall over the room picks the room,
+  // a door over the room picks the door.
+  EXPECT_EQ(grid.at(1 + 2 * 6, 9).glyph, U'#');
+  EXPECT_EQ(at(6, 8), cell(6, 4));
+  EXPECT_EQ(grid.at(1 + 2 * 3, 9).glyph, U'R');
+  EXPECT_EQ(at(3, 8), cell(3, 5));
+  // The top line holds the top border alone.
+  EXPECT_EQ(at(6, 0), cell(6, 20));
+  // The agent's '@' maps back to the agent's cell, whichever row of its line it is on.
+  int agents = 0;
+  for (int row = 1; row < 12; ++row) {
+    for (int col = 1; col < 39; ++col) {
+      if (grid.at(col, row).ink != Ink::kAgent) continue;
+      ++agents;
+      EXPECT_EQ(maze_cell_at(*session, o, col, row),
+                cell(static_cast<int>(session->state().x), static_cast<int>(session->state().y)));
+    }
+  }
+  EXPECT_EQ(agents, 1);
+  // The click goes where it says: a goal at the picked cell's centre.
+  const auto picked = at(6, 10);
+  ASSERT_TRUE(picked);
+  EXPECT_TRUE(session->click_cell((*picked)[0], (*picked)[1], false).ok);
+  EXPECT_EQ(session->goal_x(), 6.5f);
+  EXPECT_EQ(session->goal_y(), 1.5f);
 }
 
 TEST_F(ExplorerFeatures, TheLogScrollsBackAndSaysSo) {
@@ -468,7 +688,7 @@ TEST(ExplorerScreenshot, TheScreenAfterAScriptIsDrawnAsAPicture) {
   test::expect_command({"explore --screenshot x.png", 1, "give --script FILE too"});
   test::expect_command({fmt::format("explore --script '{}' --screenshot x.jpg", script), 1, "should end in .png"});
   test::expect_command(
-      {fmt::format("explore --script '{}' --screenshot x.png --screenshot-size 20x5", script), 1, "from 80x26"});
+      {fmt::format("explore --script '{}' --screenshot x.png --screenshot-size 20x5", script), 1, "from 80x24"});
   if (!can_render()) GTEST_SKIP() << "no EGL display here";
   const std::string png = (dir.path() / "screen.png").string();
   const auto r = test::run_slgp(fmt::format("explore --script '{}' --screenshot '{}'", script, png));

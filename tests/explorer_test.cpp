@@ -22,6 +22,7 @@
 #include "render_test_util.h"
 #include "slgp/engine/colordoor.h"
 #include "slgp/engine/maze.h"
+#include "slgp/engine/maze_generator.h"
 #include "slgp/render/assets.h"
 #include "slgp/render/ascii_map.h"
 #include "slgp/render/gl_renderer.h"
@@ -242,7 +243,7 @@ TEST_F(ExplorerSessionTest, EveryCommandOfTheTableIsDispatchedHelpedAndCompleted
     e.complete(*session);
     EXPECT_EQ(e.text(), std::string(c.name) + " ") << "the name completes: " << c.name;
   }
-  for (const char* no_args : {"plan", "map", "status", "clear", "quit"}) {
+  for (const char* no_args : {"plan", "status", "clear", "quit"}) {
     const CommandResult r = session->execute(std::string(no_args) + " extra");
     EXPECT_FALSE(r.ok) << no_args;
     EXPECT_TRUE(mentions(r, "takes no arguments")) << no_args;
@@ -277,6 +278,18 @@ TEST_F(ExplorerSessionTest, TabCompletesCommandsAndParameters) {
   e.insert("export ro");
   e.complete(*session);
   EXPECT_EQ(e.text(), "export rollouts ");
+  // `map` completes the bundled maps' names (assets/maps/*.map).
+  e.kill_line();
+  e.insert("map ");
+  const auto maps = e.complete(*session);
+  for (const std::string& name : test::kBundledMaps) {
+    EXPECT_NE(std::find(maps.begin(), maps.end(), name), maps.end()) << name;
+  }
+  EXPECT_EQ(maps, bundled_map_names());
+  e.kill_line();
+  e.insert("map fo");
+  e.complete(*session);
+  EXPECT_EQ(e.text(), "map four-doors ");
 }
 
 TEST_F(ExplorerSessionTest, WithoutAnInstructionTheShortestRouteIsFollowedAndShown) {
@@ -367,14 +380,14 @@ TEST_F(ExplorerSessionTest, StepsAreRecordedShownAndFillTheWideLayout) {
 }
 
 TEST_F(ExplorerSessionTest, ScreenFitsEverySizeAndAscii) {
-  for (auto [w, h] : {std::pair{80, 26}, {100, 30}, {124, 40}, {200, 60}}) {
+  for (auto [w, h] : {std::pair{80, 24}, {80, 26}, {100, 30}, {124, 40}, {200, 60}}) {
     const CellGrid grid = compose_screen(*session, {"", 0, ""}, {w, h, false});
     EXPECT_EQ(grid.width(), w);
     const std::string text = grid.text();
     EXPECT_NE(text.find("instruction"), std::string::npos) << w << "x" << h;
     for (char c : text) EXPECT_TRUE(static_cast<unsigned char>(c) < 0x80) << "non-ASCII in ASCII mode";
   }
-  for (auto [w, h] : {std::pair{79, 40}, {120, 25}, {20, 5}, {0, 0}}) {
+  for (auto [w, h] : {std::pair{79, 40}, {120, 23}, {20, 5}, {0, 0}}) {
     const CellGrid grid = compose_screen(*session, {"", 0, ""}, {w, h, true});
     if (w >= 30) {
       EXPECT_NE(grid.text().find("too small"), std::string::npos) << w << "x" << h;
@@ -390,11 +403,14 @@ bool is_door_ink(Ink ink) {
 }
 
 // Checks that `screen` shows `maze` whole in its maze panel at `cell_width`
-// columns per cell: every wall and door cell's glyph, one door ink per door
-// cell and column, and the panel's right and bottom borders after the last
-// cell. The cells of the session's start, goal and agent marks are not checked
+// columns per cell and `rows_per_line` maze rows per screen row (merged from
+// the bottom: y = 0 and 1 share the last line; a door's initial shows over a
+// wall's '#', and a wall over free cells): every wall and door, one door ink
+// per door column, and the panel's right and bottom borders after the last
+// line. Lines with the session's start, goal or agent marks are not checked
 // (the session runs on ColorDoor: on another maze they may fall on a wall).
-void expect_maze_panel(const CellGrid& screen, const ExplorerSession& session, int cell_width) {
+// Returns the panel's right border column.
+int expect_maze_panel(const CellGrid& screen, const ExplorerSession& session, int cell_width, int rows_per_line = 1) {
   const maze::Maze& maze = session.maze();
   const auto marked = [&](int i, int j) {
     for (const auto& [x, y] : {std::pair{session.start().x, session.start().y}, {session.goal_x(), session.goal_y()},
@@ -403,30 +419,64 @@ void expect_maze_panel(const CellGrid& screen, const ExplorerSession& session, i
     }
     return false;
   };
-  int door_inks = 0, door_cells = 0;
+  const int lines = (maze.height() + rows_per_line - 1) / rows_per_line;
+  int door_inks = 0, door_columns = 0;
   const int right = 1 + maze.width() * cell_width;
-  for (int j = 0; j < maze.height(); ++j) {
-    const int row = maze.height() - j;  // under the box's top border
+  for (int line = 0; line < lines; ++line) {
+    const int row = 1 + line;  // under the box's top border
+    const int lowest = (lines - 1 - line) * rows_per_line, highest = std::min(lowest + rows_per_line, maze.height());
     for (int i = 0; i < maze.width(); ++i) {
-      if (marked(i, j)) continue;
-      const int color = maze.door_color_at(i, j);
-      door_cells += color >= 0;
-      const char expected = maze.is_wall_cell(i, j) ? '#'
-                            : color >= 0        ? render::door_glyph(maze.palette()[static_cast<size_t>(color)])
-                                                : '\0';
+      bool skip = false;
+      char expected = '\0';
+      for (int j = lowest; j < highest; ++j) {
+        skip = skip || marked(i, j);
+        const int color = maze.door_color_at(i, j);
+        if (color >= 0) expected = render::door_glyph(maze.palette()[static_cast<size_t>(color)]);
+        else if (maze.is_wall_cell(i, j) && expected == '\0') expected = '#';
+      }
+      if (skip) continue;
+      const bool door = expected != '\0' && expected != '#';
+      door_columns += door ? cell_width : 0;
       for (int k = 0; k < cell_width; ++k) {
         const Cell& cell = screen.at(1 + i * cell_width + k, row);
         if (expected) {
-          EXPECT_EQ(cell.glyph, static_cast<char32_t>(expected)) << "cell " << i << "," << j;
+          EXPECT_EQ(cell.glyph, static_cast<char32_t>(expected)) << "cell " << i << ", rows " << lowest << ".." << highest - 1;
         }
         door_inks += is_door_ink(cell.ink);
       }
     }
     EXPECT_EQ(screen.at(right, row).glyph, U'│') << "row " << row;
   }
-  EXPECT_EQ(door_inks, door_cells * cell_width);
-  EXPECT_EQ(screen.at(0, maze.height() + 1).glyph, U'└');
-  EXPECT_EQ(screen.at(right, maze.height() + 1).glyph, U'┘');
+  EXPECT_EQ(door_inks, door_columns);
+  EXPECT_EQ(screen.at(0, lines + 1).glyph, U'└');
+  EXPECT_EQ(screen.at(right, lines + 1).glyph, U'┘');
+  return right;
+}
+
+// The maze, instruction and CEM panels tile the top without overlapping (each
+// corner where it belongs, none drawn over), above the command line; the
+// maze panel's right border is column `maze_right`.
+void expect_panels_apart(const CellGrid& screen, int maze_right, int maze_lines) {
+  EXPECT_EQ(screen.at(0, 0).glyph, U'┌');
+  EXPECT_EQ(screen.at(maze_right, 0).glyph, U'┐');
+  const int x = maze_right + 1;  // the instruction and CEM panels' left border
+  ASSERT_EQ(screen.at(x, 0).glyph, U'┌') << screen.text();
+  int instruction_bottom = 1;
+  while (instruction_bottom < screen.height() && screen.at(x, instruction_bottom).glyph == U'│') ++instruction_bottom;
+  EXPECT_EQ(screen.at(x, instruction_bottom).glyph, U'└') << screen.text();
+  EXPECT_EQ(screen.at(x, instruction_bottom + 1).glyph, U'┌') << "the CEM panel right under it\n" << screen.text();
+  int cem_bottom = instruction_bottom + 2;
+  while (cem_bottom < screen.height() && screen.at(x, cem_bottom).glyph == U'│') ++cem_bottom;
+  EXPECT_EQ(screen.at(x, cem_bottom).glyph, U'└') << screen.text();
+  EXPECT_LE(maze_lines + 1, cem_bottom) << "the maze panel ends beside the right column";
+  EXPECT_LT(cem_bottom, screen.height() - 2) << "a row of log (or steps) above the command line";
+  int right = x + 1;  // the right column's right border on its top row
+  while (right < screen.width() && screen.at(right, 0).glyph != U'┐') ++right;
+  ASSERT_LT(right, screen.width());
+  for (int r = 1; r < cem_bottom; ++r) {
+    if (r == instruction_bottom || r == instruction_bottom + 1) continue;
+    EXPECT_EQ(screen.at(right, r).glyph, U'│') << "row " << r << "\n" << screen.text();
+  }
 }
 
 // The instruction panel's route rows (id, door initials) and the count it says are not shown.
@@ -458,25 +508,47 @@ ListedRoutes listed_routes(const CellGrid& screen, int panel_x) {
   return listed;
 }
 
-// Every bundled map (and one with a colour without an ink) on the screen at
-// the smallest and larger sizes: the maze whole, every route listed or
-// counted as not shown, the newest log line still visible.
+// Every bundled map (and one with a colour without an ink), and generated
+// maps of 1 to 4 walls up to 31 x 31 cells, on the screen at the smallest
+// (80 x 24) and larger sizes: the maze whole (two maze rows a screen row where
+// the rows are too few), the panels apart, every route listed or counted as
+// not shown, the newest log line still visible.
 TEST_F(ExplorerSessionTest, ScreenDrawsEveryMapWhole) {
   std::vector<maze::Maze> mazes;
   for (const std::string& name : test::kBundledMaps) mazes.push_back(test::bundled_map(name));
   mazes.push_back(test::map_with_a_purple_door());
+  for (int walls = 1; walls <= 4; ++walls) {
+    maze::GeneratorConfig config;
+    config.min_walls = config.max_walls = walls;
+    config.min_size = config.max_size = 31;
+    mazes.push_back(maze::generate_map(config, 30 + static_cast<uint64_t>(walls), 0).maze);
+    config.min_size = 13, config.max_size = 31;
+    mazes.push_back(maze::generate_map(config, 7, walls).maze);
+  }
   ASSERT_FALSE(session->execute("set samples 0").ok);  // the newest log line, an error
   for (const maze::Maze& m : mazes) {
     session->set_maze(m);
-    for (auto [width, height] : {std::pair{80, 26}, {100, 30}, {124, 40}, {200, 60}}) {
-      SCOPED_TRACE(fmt::format("{} {} at {}x{}", m.name(), m.palette().back(), width, height));
+    for (auto [width, height] : {std::pair{80, 24}, {80, 26}, {100, 30}, {124, 40}, {200, 60}}) {
+      SCOPED_TRACE(fmt::format("{} ({}x{}, {} walls, {}) at {}x{}", m.name(), m.width(), m.height(), m.wall_count(),
+                               m.palette().back(), width, height));
       const CellGrid screen = compose_screen(*session, {"", 0, ""}, {width, height, true});
-      // Two columns per cell, except four-doors' 22 cells at 80 columns: two would squeeze the CEM panel.
-      const int cell_width = width == 80 && m.width() > 19 ? 1 : 2;
-      expect_maze_panel(screen, *session, cell_width);
+      // Two columns per cell where they leave the right column (and, from 124 columns, the log) its width:
+      // not four-doors' 22 cells at 80 columns, nor 31 cells below 200.
+      const int right_column = width >= 124 ? 44 + 30 : 40;
+      const int cell_width = 2 * m.width() + 2 + right_column <= width ? 2 : 1;
+      // Rows inside the maze panel: the screen less the command line, the key hints, a log row (below 124
+      // columns) and the panel's border; a maze taller than that shares each screen row between two.
+      const int maze_rows = height - 2 - (width >= 124 ? 0 : 1) - 2;
+      const int rows_per_line = m.height() <= maze_rows ? 1 : 2;
+      ASSERT_LE(m.height(), 2 * maze_rows);
+      if (m.height() == 31 && height <= 30) {
+        EXPECT_EQ(rows_per_line, 2);
+      }
+      const int maze_right = expect_maze_panel(screen, *session, cell_width, rows_per_line);
+      expect_panels_apart(screen, maze_right, (m.height() + rows_per_line - 1) / rows_per_line);
       const ListedRoutes listed = listed_routes(screen, 2 + m.width() * cell_width);
       EXPECT_EQ(static_cast<int>(listed.rows.size()) + listed.hidden, m.route_count());
-      EXPECT_GE(listed.rows.size(), 8u);
+      EXPECT_GE(listed.rows.size(), std::min<size_t>(8u, static_cast<size_t>(m.route_count())));
       for (size_t k = 0; k < listed.rows.size(); ++k) {
         const auto& [route, initials] = listed.rows[k];
         if (listed.hidden == 0) {
@@ -492,8 +564,10 @@ TEST_F(ExplorerSessionTest, ScreenDrawsEveryMapWhole) {
         }
         EXPECT_EQ(initials, expected) << "route " << route;
       }
-      int error_glyphs = 0;  // the newest log line ends just above the command line (and the log box's border)
-      for (int row = height - 4; row <= height - 3; ++row) {
+      // The newest log line ends just above the command line (and the log box's border), wrapped in a
+      // narrow log column.
+      int error_glyphs = 0;
+      for (int row = height - 5; row <= height - 3; ++row) {
         for (int c = 0; c < width; ++c) {
           error_glyphs += screen.at(c, row).ink == Ink::kError && screen.at(c, row).glyph != U' ';
         }
@@ -501,9 +575,59 @@ TEST_F(ExplorerSessionTest, ScreenDrawsEveryMapWhole) {
       EXPECT_GT(error_glyphs, 10) << "the log's newest line:\n" << screen.text();
       EXPECT_NE(screen.text().find("steering to the goal"), std::string::npos) << "the CEM panel's last line";
     }
-    EXPECT_EQ(session->map_lines().size(), static_cast<size_t>(m.height()));
+    EXPECT_EQ(session->map_lines().size(), static_cast<size_t>(m.height())) << "`map` prints every row";
   }
   session->set_maze(maze::bundled_colordoor());
+}
+
+// Where two maze rows share a screen row, the character shows the more
+// important cell: the agent over a plan or a path, marks over walls, a door
+// over a wall, a wall over samples and free cells.
+TEST_F(ExplorerSessionTest, MergedMazeRowsShowTheMoreImportantCell) {
+  fast();
+  ASSERT_TRUE(session->execute("step").ok);
+  const CellGrid rows = maze_cells(*session, false, 1);
+  const CellGrid merged = maze_cells(*session, false, 1, 2);
+  const int height = session->maze().height();
+  ASSERT_EQ(merged.height(), (height + 1) / 2);
+  ASSERT_EQ(merged.width(), rows.width());
+  auto rank = [](const Cell& c) {
+    if (c.ink == Ink::kAgent) return 20;
+    if (c.ink == Ink::kGoal) return 19;
+    if (c.ink == Ink::kStartRegion && c.glyph == U'S') return 18;  // the start's mark (its region: a tint)
+    if (c.ink == Ink::kPlan) return 17;
+    if (c.ink == Ink::kPath) return 16;
+    if (is_door_ink(c.ink)) return 10;
+    if (c.ink == Ink::kWall) return 9;
+    if (c.ink == Ink::kElite) return 8;
+    if (c.ink == Ink::kEliteMean) return 7;
+    if (c.ink == Ink::kSample) return 6;
+    if (c.ink == Ink::kStartRegion || c.ink == Ink::kGoalRegion) return 2;
+    return c.ink == Ink::kWallAdjacent ? 1 : 0;
+  };
+  int from_the_upper_row = 0;
+  for (int line = 0; line < merged.height(); ++line) {
+    const int lower = height - 1 - 2 * (merged.height() - 1 - line), upper = lower - 1;  // top-down rows
+    for (int col = 0; col < merged.width(); ++col) {
+      const Cell& shown = merged.at(col, line);
+      const Cell& low = rows.at(col, lower);
+      if (upper < 0) {
+        EXPECT_EQ(shown, low) << "the top line holds one row";
+        continue;
+      }
+      const Cell& high = rows.at(col, upper);
+      const Cell& expected = rank(high) > rank(low) ? high : low;
+      EXPECT_EQ(shown, expected) << "line " << line << " column " << col << ": '" << static_cast<char>(low.glyph)
+                                 << "' below, '" << static_cast<char>(high.glyph) << "' above";
+      from_the_upper_row += !(shown == low);
+    }
+  }
+  EXPECT_GT(from_the_upper_row, 10) << "both rows of a line show";
+  int agents = 0;
+  for (int line = 0; line < merged.height(); ++line) {
+    for (int col = 0; col < merged.width(); ++col) agents += merged.at(col, line).ink == Ink::kAgent;
+  }
+  EXPECT_EQ(agents, 1) << "the agent is never hidden";
 }
 
 // With more routes than rows, the matched ones come first.
@@ -631,6 +755,13 @@ TEST(ExplorerTuiTest, TypesAnInstructionStepsAndHandlesResize) {
   ASSERT_TRUE(tmux.wait_for("too small")) << tmux.screen();
   tmux.run("resize-window -t explorer -x 90 -y 30");
   ASSERT_TRUE(tmux.wait_for("F2 step")) << tmux.screen();
+  EXPECT_EQ(tmux.screen().find("too small"), std::string::npos);
+  // The classic 80 x 24 terminal shows every panel: the map and the models are named in their titles.
+  tmux.run("resize-window -t explorer -x 80 -y 24");
+  ASSERT_TRUE(tmux.wait_for("F2 step")) << tmux.screen();
+  for (const char* shown : {"maze: colordoor", "instruction", "CEM - bundled colordoor models"}) {
+    EXPECT_NE(tmux.screen().find(shown), std::string::npos) << shown << "\n" << tmux.screen();
+  }
   EXPECT_EQ(tmux.screen().find("too small"), std::string::npos);
   tmux.type("quit");
   tmux.key("Enter");

@@ -23,6 +23,7 @@
 #include "slgp/engine/error.h"
 #include "slgp/engine/planner/episode.h"
 #include "slgp/engine/text.h"
+#include "slgp/render/assets.h"
 
 namespace slgp::explorer {
 namespace {
@@ -107,51 +108,197 @@ std::vector<std::string> command_names() {
   return names;
 }
 
-ExplorerSession::ExplorerSession(const ExplorerConfig& config) : config_(config), rng_(config.seed), seed_(config.seed) {
-  try {
-    models_ = planner::load_planning_models(config.wm_dir, config.clf_dir, config.calib_dir, config.calibration,
-                                            config.maze);
-  } catch (const planner::CalibrationError&) {
-    throw;  // the models load; the message says how to calibrate them (or --uncalibrated)
-  } catch (const Error& e) {
-    if (config.bundled) {
-      throw Error(fmt::format(
-          "the bundled models do not load with this build: {}\n"
-          "Make models of the map with `slgp prepare --map FILE --out runs/mine` (collection, both trainings, the "
-          "calibration and the language), then start the explorer on them with `slgp --run runs/mine`",
-          e.what()));
-    }
-    throw Error(fmt::format("the models of {} do not load: {}", config.models_label, e.what()));
-  }
-  if (config.aligner_path.empty()) {
-    aligner_error_ = "no language aligner was found (neither RUN/lang/aligner.ckpt nor the bundled one); instructions "
-                     "cannot be matched: train one with `slgp train-lang --run DIR`";
+namespace {
+
+// Where one set of models is read from.
+struct ModelSource {
+  std::string wm_dir, clf_dir, calib_dir, aligner_path, label;
+  bool bundled = true;     // a model that does not load: the message says how to make new ones
+  bool simulator = false;  // no learned models: the simulator planners' stand-in
+};
+
+ModelSource source_of(const ExplorerConfig& c) {
+  return {c.wm_dir, c.clf_dir, c.calib_dir, c.aligner_path, c.models_label, c.bundled, c.simulator_models};
+}
+
+SessionModels load_session_models(const ModelSource& source, planner::CalibrationUse use, const maze::Maze& maze) {
+  SessionModels s;
+  s.label = source.label;
+  if (source.simulator) {
+    s.models = planner::simulator_planning_models(maze);
   } else {
     try {
-      aligner_ = language::Aligner::load_file(config.aligner_path, models_.maze);
+      s.models = planner::load_planning_models(source.wm_dir, source.clf_dir, source.calib_dir, use, maze);
+    } catch (const planner::CalibrationError&) {
+      throw;  // the models load; the message says how to calibrate them (or --uncalibrated)
     } catch (const Error& e) {
-      aligner_error_ = fmt::format(
-          "no language aligner ({}); instructions cannot be matched: train one with `slgp train-lang --run DIR`",
-          e.what());
+      if (source.bundled) {
+        throw Error(fmt::format(
+            "the bundled models do not load with this build: {}\n"
+            "Make models of the map with `slgp prepare --map FILE --out runs/mine` (collection, both trainings, the "
+            "calibration and the language), then start the explorer on them with `slgp --run runs/mine/seed-0`",
+            e.what()));
+      }
+      throw Error(fmt::format("the models of {} do not load: {}", source.label, e.what()));
     }
   }
-  start_ = {models_.maze.start().x_center(), models_.maze.start().y_center(), 0.0f, 0.0f};
-  state_ = start_;
-  goal_x_ = models_.maze.goal().x_center();
-  goal_y_ = models_.maze.goal().y_center();
-  tracker_ = maze::RouteTracker(models_.maze);
-  maze_ = &models_.maze;
-  method_ = config.method;
-  planner_ = planner::make_planner(method_, models_);
-  planner_->validate();
-  path_.push_back(state_);
-  push_log({LogKind::kInfo, fmt::format("models: {} ({}); tau {:.3f} ({})", config.models_label,
-                                        models_.description.empty() ? config.wm_dir : models_.description,
-                                        models_.threshold, models_.threshold_source)});
+  if (source.aligner_path.empty()) {
+    s.aligner_error = fmt::format("no language aligner was found for the map '{}' (neither RUN/lang/aligner.ckpt "
+                                  "nor a bundled one); instructions cannot be matched: train one with `slgp "
+                                  "train-lang --run DIR`",
+                                  maze.name());
+    return s;
+  }
+  try {
+    s.aligner = language::Aligner::load_file(source.aligner_path, s.models.maze);
+    s.aligner_path = source.aligner_path;
+  } catch (const Error& e) {
+    s.aligner_error = fmt::format(
+        "no language aligner ({}); instructions cannot be matched: train one with `slgp train-lang --run DIR`",
+        e.what());
+  }
+  return s;
+}
+
+// `map ARG`: a map file, or the name of a bundled map. Throws the parser's message for a malformed file.
+std::pair<maze::Maze, std::string> resolve_map(const std::string& arg) {
+  std::error_code error;
+  if (std::filesystem::is_regular_file(arg, error)) return {maze::Maze::load(arg), arg};
+  const std::vector<std::string> names = bundled_map_names();
+  if (std::find(names.begin(), names.end(), arg) != names.end()) {
+    const std::string path = render::find_asset("maps/" + arg + ".map").string();
+    return {maze::Maze::load(path), path};
+  }
+  if (std::filesystem::exists(arg, error)) {
+    throw Error(fmt::format("map: {} is not a map file (docs/MAPS.md); the bundled maps: {}", arg, fmt::join(names, ", ")));
+  }
+  throw Error(fmt::format("no map file '{}' and no bundled map of that name; the bundled maps: {}", arg,
+                          fmt::join(names, ", ")));
+}
+
+}  // namespace
+
+std::vector<std::string> bundled_map_names() {
+  std::vector<std::string> names;
+  for (const std::filesystem::path& folder : render::asset_search_path()) {
+    std::error_code error;
+    for (std::filesystem::directory_iterator it(folder / "maps", error), end; !error && it != end; it.increment(error)) {
+      if (it->path().extension() == ".map") names.push_back(it->path().stem().string());
+    }
+  }
+  std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
+  return names;
+}
+
+ExplorerSession::ExplorerSession(const ExplorerConfig& config)
+    : config_(config), method_(config.method), rng_(config.seed), seed_(config.seed) {
+  SessionModels loaded = load_session_models(source_of(config), config.calibration, config.maze);
+  auto planner = planner::make_planner(method_, loaded.models);
+  planner->validate();
+  adopt_models(std::move(loaded), std::move(planner), config.map_file);
+  push_log({LogKind::kInfo, models_line()});
   if (!aligner_error_.empty()) push_log({LogKind::kError, aligner_error_});
   push_log({LogKind::kInfo, fmt::format("method {}: {}", method_, planner::method_description(method_))});
   push_log({LogKind::kInfo, "type an instruction (e.g. \"go through the red door, then the green door\"), "
                             "`step`, `exec`, `play`, or `help`"});
+}
+
+std::string ExplorerSession::models_line() const {
+  if (!learned_models()) {
+    return fmt::format("models: none on the map '{}' (the simulator planners reference and mpc_oracle plan with the "
+                       "true dynamics and safety labels)",
+                       models_.maze.name());
+  }
+  return fmt::format("models: {} ({}); tau {:.3f} ({})", models_label_,
+                     models_.description.empty() ? config_.wm_dir : models_.description, models_.threshold,
+                     models_.threshold_source);
+}
+
+SessionModels ExplorerSession::models_for_map(const maze::Maze& maze, const std::string& file,
+                                              const std::string& requested) const {
+  // The map the session started on keeps the models it started with (--run, --wm, or the bundled ones).
+  if (maze.hash() == config_.maze.hash() && !config_.simulator_models) {
+    return load_session_models(source_of(config_), config_.calibration, maze);
+  }
+  const render::BundledModelsLookup lookup = render::find_bundled_models(maze.name(), maze.hash());
+  if (lookup.models) {
+    const std::filesystem::path& root = lookup.models->root;
+    std::error_code error;
+    const std::filesystem::path aligner = root / "lang" / "aligner.ckpt";
+    return load_session_models({(root / "wm").string(), (root / "clf").string(), (root / "calib").string(),
+                                std::filesystem::exists(aligner, error) ? aligner.string() : "",
+                                lookup.models->label, true, false},
+                               config_.calibration, maze);
+  }
+  if (planner::method_traits(method_).kind == planner::MethodKind::kSimulator) {
+    ModelSource none;
+    none.label = planner::kSimulatorModelsDescription;
+    none.simulator = true;
+    return load_session_models(none, config_.calibration, maze);
+  }
+  throw Error(fmt::format(
+      "{}. Make the map's models with `slgp prepare --map {} --out runs/{}`, then explore them with `slgp explore "
+      "--run runs/{}/seed-0`; the simulator planners need no models (`method reference`, then `map {}`)",
+      lookup.why_not, file, maze.name(), maze.name(), requested));
+}
+
+void ExplorerSession::adopt_models(SessionModels loaded, std::unique_ptr<planner::Planner> planner,
+                                   std::string map_file) {
+  models_ = std::move(loaded.models);
+  aligner_ = std::move(loaded.aligner);
+  aligner_error_ = std::move(loaded.aligner_error);
+  aligner_path_ = std::move(loaded.aligner_path);
+  models_label_ = std::move(loaded.label);
+  map_file_ = std::move(map_file);
+  planner_ = std::move(planner);
+  maze_ = &models_.maze;
+  tracker_ = maze::RouteTracker(models_.maze);
+  start_ = {models_.maze.start().x_center(), models_.maze.start().y_center(), 0.0f, 0.0f};
+  goal_x_ = models_.maze.goal().x_center();
+  goal_y_ = models_.maze.goal().y_center();
+  instruction_.clear();
+  match_.reset();
+  comparison_.reset();
+  animation_.reset();
+  path_.assign(1, start_);  // nothing of the old map's episode is recorded
+  restart_episode();
+  episodes_.clear();
+}
+
+void ExplorerSession::cmd_map(const std::vector<std::string>& args, CommandResult& result) {
+  if (args.empty()) {
+    for (const std::string& l : map_summary()) add(result, LogKind::kResult, l);
+    for (const std::string& l : map_lines()) add(result, LogKind::kResult, l);
+    return;
+  }
+  if (args.size() > 1) throw Error("usage: map [FILE|NAME] (a map file, or a bundled map: " +
+                                   fmt::format("{})", fmt::join(bundled_map_names(), ", ")));
+  // Everything is loaded and built before anything changes: a refusal leaves the session as it was.
+  const auto [next_maze, file] = resolve_map(args[0]);
+  SessionModels loaded = models_for_map(next_maze, file, args[0]);
+  auto planner = planner::make_planner(method_, loaded.models);
+  planner->validate();
+  const bool had_instruction = !instruction_.empty();
+  adopt_models(std::move(loaded), std::move(planner), file);
+  add(result, LogKind::kResult, map_summary().front());
+  add(result, LogKind::kInfo, models_line());
+  if (!aligner_error_.empty()) add(result, LogKind::kError, aligner_error_);
+  add(result, LogKind::kInfo,
+      fmt::format("method {} rebuilt with its preset parameters; start ({:.2f}, {:.2f}), goal ({:.2f}, {:.2f}){}",
+                  method_, start_.x, start_.y, goal_x_, goal_y_, had_instruction ? "; the instruction was dropped" : ""));
+  result.changed |= kChangedEverything;
+}
+
+std::vector<std::string> ExplorerSession::map_summary() const {
+  const maze::Maze& m = models_.maze;
+  std::vector<std::string> lines;
+  lines.push_back(fmt::format("map {}: {} x {} cells, {} wall{}, {} routes; file {}", m.name(), m.width(), m.height(),
+                              m.wall_count(), m.wall_count() == 1 ? "" : "s", m.route_count(),
+                              map_file_.empty() ? "built in (assets/maps/colordoor.map)" : map_file_));
+  lines.push_back(models_line());
+  lines.push_back(aligner_ ? fmt::format("instructions: matched by {}", aligner_path_) : aligner_error_);
+  return lines;
 }
 
 ExplorerSession::~ExplorerSession() = default;
@@ -419,11 +566,11 @@ const std::vector<ExplorerCommand>& ExplorerSession::commands() {
        nullptr, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_save(a, r); }},
       {"load", "load FILE.json", "load a saved session (refused with the reason when it is damaged or from elsewhere)",
        nullptr, [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_load(a, r); }},
-      {"map", "map", "print the maze with the samples, the plan and the path as text", nullptr,
-       [](S& s, const CommandArgs& a, bool, R& r) {
-         require_no_args("map", a);
-         for (const std::string& l : s.map_lines()) s.add(r, LogKind::kResult, l);
-       }},
+      {"map", "map [FILE|NAME]",
+       "switch to a map file or a bundled map, with its models (no argument: the map, its models, and the maze "
+       "with the samples, the plan and the path as text)",
+       [](const S&) { return bundled_map_names(); },
+       [](S& s, const CommandArgs& a, bool, R& r) { s.cmd_map(a, r); }},
       {"status", "status", "print the CEM state", nullptr,
        [](S& s, const CommandArgs& a, bool, R& r) { require_no_args("status", a), s.cmd_status(r); }},
       {"clear", "clear", "drop the instruction (plan to the goal only)", nullptr,

@@ -27,6 +27,8 @@ namespace slgp::explorer {
 struct ExplorerConfig {
   std::string wm_dir, clf_dir, calib_dir, aligner_path;
   maze::Maze maze = maze::bundled_colordoor();  // the map the models must belong to (--map)
+  std::string map_file;                         // the map's file when known (`map` prints it); empty: built in
+  bool simulator_models = false;  // no learned models (a map without any, a simulator method): wm/clf/calib unused
   planner::CalibrationUse calibration = planner::CalibrationUse::kRequired;  // kUncalibrated: --uncalibrated
   std::string models_label = "bundled models";  // shown in the log ("bundled models", "run runs/full")
   bool bundled = true;                           // the error on a model that does not load says how to retrain
@@ -85,6 +87,20 @@ class FigureExporter;
 struct SessionSnapshot;
 using CommandArgs = std::vector<std::string>;
 
+// What a session plans with on one map, loaded whole before it replaces
+// anything (the constructor, `map FILE`): the models (their maze is the
+// map), the aligner or why there is none, and what the models are.
+struct SessionModels {
+  planner::PlanningModels models;
+  std::optional<language::Aligner> aligner;
+  std::string aligner_path;   // the aligner's file
+  std::string aligner_error;  // no aligner: why, and that instructions cannot be matched
+  std::string label;          // "bundled colordoor models (assets/models)", "run runs/x", ...
+};
+
+// The bundled maps (assets/maps/NAME.map of every asset folder), by name: `map NAME` and its Tab completion.
+std::vector<std::string> bundled_map_names();
+
 // One command of the explorer, everything about it in one entry of one table
 // (ExplorerSession::commands): name, usage, help, the completions of its
 // first argument, and the handler.
@@ -137,6 +153,8 @@ class ExplorerSession {
   const planner::Planner& planner() const { return *planner_; }
   // Whether τ was certified for these models (false: --uncalibrated, the paper's τ).
   bool calibrated() const { return models_.calibrated; }
+  // False on a map without models, where only the simulator planners (true dynamics and labels) plan.
+  bool learned_models() const { return models_.description != planner::kSimulatorModelsDescription; }
   // The planner's parameters, read-only (Planner::params() has no const overload).
   const planner::ParamTable& params() const { return const_cast<planner::Planner&>(*planner_).params(); }
   const std::string& method() const { return method_; }
@@ -167,15 +185,21 @@ class ExplorerSession {
   const std::vector<StepRecord>& step_records() const { return steps_; }
   const ExplorerConfig& config() const { return config_; }
   float threshold() const { return models_.threshold; }
+  // What the models in use are ("bundled colordoor models (assets/models)", "run runs/x"), and the map's
+  // file ("" when built in): both change with `map FILE`.
+  const std::string& models_label() const { return models_label_; }
+  const std::string& map_file() const { return map_file_; }
 
   // The maze the session plans on, and the screen and the exported figures
   // draw: its models' map. set_maze() draws another (tests of the screen); it
-  // must outlive the session.
+  // must outlive the session, or the next `map FILE`, which draws the new map.
   const maze::Maze& maze() const { return *maze_; }
   void set_maze(const maze::Maze& maze) { maze_ = &maze; }
 
   // The maze panel as text (one line per row, no colours), as `map` prints it.
   std::vector<std::string> map_lines() const;
+  // What `map` prints above the maze: the map (name, size, walls, routes, file) and the models in use.
+  std::vector<std::string> map_summary() const;
 
   // The command table (command_table() returns it); its handlers call the members below.
   static const std::vector<ExplorerCommand>& commands();
@@ -206,6 +230,16 @@ class ExplorerSession {
   void restore(const SessionSnapshot& snapshot, CommandResult& result);
   void cmd_help(const std::vector<std::string>& args, CommandResult& result);
   void cmd_status(CommandResult& result);
+  void cmd_map(const std::vector<std::string>& args, CommandResult& result);
+  // The models for `maze` (read from `file`; `requested`: what the user typed): the session's own when it
+  // started on that map (--run, --wm), else the map's bundled ones, else none for a simulator method;
+  // throws slgp::Error saying how to make them.
+  SessionModels models_for_map(const maze::Maze& maze, const std::string& file, const std::string& requested) const;
+  // "models: LABEL (what they are); tau … (its source)".
+  std::string models_line() const;
+  // Replaces the models, the aligner and the planner (already built on them), and starts on the map afresh:
+  // start and goal at its regions' centres, no instruction, episode or iteration.
+  void adopt_models(SessionModels loaded, std::unique_ptr<planner::Planner> planner, std::string map_file);
 
   planner::PlanningProblem problem() const;
   void begin_planning();
@@ -226,6 +260,9 @@ class ExplorerSession {
   planner::PlanningModels models_;
   std::optional<language::Aligner> aligner_;
   std::string aligner_error_;
+  std::string aligner_path_;
+  std::string models_label_;
+  std::string map_file_;
   std::unique_ptr<planner::Planner> planner_;
   std::string method_;
   Rng rng_;

@@ -76,6 +76,74 @@ struct Box {
   int x = 0, y = 0, width = 0, height = 0;
 };
 
+// How much a maze cell's character matters when two maze rows share a screen
+// row (higher wins): agent > goal > start > plan > path > compared paths >
+// doors > walls > elites > elite mean > samples > start/goal region > wall-
+// adjacent > free. Doors and walls rank above the samples, as the samples
+// never cover them on a row of their own (the maze stays readable).
+int merge_rank(const Cell& c) {
+  switch (c.ink) {
+    case Ink::kAgent: return 13;
+    case Ink::kGoal: return 12;
+    case Ink::kStartRegion: return c.glyph == U'S' ? 11 : 2;  // the start's mark, or the region's tint
+    case Ink::kPlan: return 10;
+    case Ink::kPath: return 9;
+    case Ink::kCompared1: case Ink::kCompared2: case Ink::kCompared3: case Ink::kCompared4: return 8;
+    case Ink::kGreen: case Ink::kBlue: case Ink::kRed: case Ink::kYellow: case Ink::kOtherDoor: return 7;
+    case Ink::kWall: return 6;
+    case Ink::kElite: return 5;
+    case Ink::kEliteMean: return 4;
+    case Ink::kSample: return 3;
+    case Ink::kGoalRegion: return 2;
+    case Ink::kWallAdjacent: return 1;
+    default: return 0;
+  }
+}
+
+// A maze grid of one row per maze row (row 0 at the top) with every
+// `rows_per_line` rows merged into one, counted from the bottom (y = 0 and 1
+// share the bottom line; an odd height leaves the top row alone on the top
+// line). Each character is the highest-ranked of its rows (merge_rank), the
+// lowest on a tie.
+int merged_lines(int rows, int rows_per_line) { return (rows + rows_per_line - 1) / rows_per_line; }
+
+// The bottom row (top-down index) of merged line `line` (0 at the top).
+int lowest_row_of_line(int rows, int rows_per_line, int line) {
+  return rows - 1 - (merged_lines(rows, rows_per_line) - 1 - line) * rows_per_line;
+}
+
+// The row (top-down index) whose character merged line `line` shows in column `col`.
+int shown_row(const CellGrid& rows, int rows_per_line, int line, int col) {
+  const int lowest = lowest_row_of_line(rows.height(), rows_per_line, line);
+  int best = lowest;
+  for (int row = lowest - 1; row > lowest - rows_per_line && row >= 0; --row) {
+    if (merge_rank(rows.at(col, row)) > merge_rank(rows.at(col, best))) best = row;
+  }
+  return best;
+}
+
+CellGrid merge_rows(const CellGrid& rows, int rows_per_line) {
+  CellGrid merged(rows.width(), merged_lines(rows.height(), rows_per_line));
+  for (int line = 0; line < merged.height(); ++line) {
+    for (int col = 0; col < rows.width(); ++col) merged.at(col, line) = rows.at(col, shown_row(rows, rows_per_line, line, col));
+  }
+  return merged;
+}
+
+int code_points(std::string_view text) {
+  int n = 0;
+  for (size_t i = 0; i < text.size(); ++n) decode(text, i);
+  return n;
+}
+
+// The first of `titles` that fits a box of `width` columns (draw_box clips the last one).
+std::string fitting_title(const std::vector<std::string>& titles, int width) {
+  for (const std::string& t : titles) {
+    if (code_points(t) + 2 <= width - 4) return t;
+  }
+  return titles.back();
+}
+
 void draw_box(CellGrid& grid, const Box& box, std::string_view title, bool unicode) {
   const char32_t h = unicode ? U'─' : U'-', v = unicode ? U'│' : U'|';
   const char32_t tl = unicode ? U'┌' : U'+', tr = unicode ? U'┐' : U'+', bl = unicode ? U'└' : U'+',
@@ -346,7 +414,7 @@ std::string scaled_sparkline(const std::vector<double>& values, int width, bool 
   return sparkline(scaled, width, unicode);
 }
 
-CellGrid maze_cells(const ExplorerSession& s, bool unicode, int cell_width) {
+CellGrid maze_cells(const ExplorerSession& s, bool unicode, int cell_width, int rows_per_line) {
   (void)unicode;
   const maze::Maze& maze = s.maze();
   const render::MapGrid map = render::maze_grid(maze, cell_width, true);
@@ -414,7 +482,7 @@ CellGrid maze_cells(const ExplorerSession& s, bool unicode, int cell_width) {
   mark(s.start().x, s.start().y, U'S', Ink::kStartRegion);
   mark(s.goal_x(), s.goal_y(), U'G', Ink::kGoal);
   mark(s.state().x, s.state().y, U'@', Ink::kAgent);
-  return grid;
+  return rows_per_line > 1 ? merge_rows(grid, rows_per_line) : grid;
 }
 
 std::vector<std::string> cem_lines(const ExplorerSession& s, int width, bool unicode) {
@@ -425,7 +493,8 @@ std::vector<std::string> cem_lines(const ExplorerSession& s, int width, bool uni
   lines.push_back(fmt::format("method {}  iter {}/{}  mode {}", s.method(), r ? r->iteration : 0,
                               s.planner().iterations_per_plan(), param("elite_mode")));
   lines.push_back(fmt::format("{} {}  {} {}{}  N {}  K {}  H {}", unicode ? "α" : "alpha", param("alpha"),
-                              unicode ? "τ" : "tau", param("tau"), s.calibrated() ? "" : " UNCALIBRATED",
+                              unicode ? "τ" : "tau", param("tau"),
+                              s.calibrated() || !s.learned_models() ? "" : " UNCALIBRATED",
                               param("samples"), param("elites"), param("horizon")));
   if (r) {
     lines.push_back(fmt::format("safe mass {} {:.3f}  feasible {}/{}", sparkline(s.safe_mass_history(), 12, unicode),
@@ -529,11 +598,16 @@ namespace {
 
 // Where the panels go: the maze panel top left (two characters per cell,
 // one when two would squeeze the right column; clipped when even one does
-// not fit), the instruction and CEM panels beside it, and below them the
-// log (or, wide, the executed steps, the log taking a column of its own).
+// not fit; two maze rows a screen row when the rows are too few), the
+// instruction and CEM panels beside it, and below them the log (or, wide,
+// the executed steps, the log taking a column of its own). A merged maze
+// leaves rows: the right column runs down to the command line and the log
+// fills the maze's column under it (in the wide layout the steps panel keeps
+// the width of both, under the taller of the two).
 struct ScreenLayout {
   bool wide = false;
-  int cell_width = 2;  // characters per maze cell
+  int cell_width = 2;     // characters per maze cell
+  int rows_per_line = 1;  // maze rows per screen row: 2 (or more) when the maze is taller than the rows there are
   Box maze, instruction, cem, below, log;
 };
 
@@ -543,14 +617,23 @@ ScreenLayout screen_layout(const maze::Maze& maze, const ScreenOptions& o) {
   const int right_min = l.wide ? kWideRightColumnWidth + kMinLogColumnWidth : kMinRightColumnWidth;
   l.cell_width = maze.width() * 2 + 2 + right_min <= o.width ? 2 : 1;
   const int input_row = o.height - 2;
-  l.maze = {0, 0, std::min(maze.width() * l.cell_width + 2, o.width - right_min),
-            std::min(maze.height() + 2, input_row - (l.wide ? 0 : kMinLogRows))};
-  const int top_height = std::max(l.maze.height, kMinInstructionPanelHeight + kCemPanelHeight);
+  const int maze_rows = std::max(1, input_row - (l.wide ? 0 : kMinLogRows) - 2);  // inside the box's border
+  l.rows_per_line = (maze.height() + maze_rows - 1) / maze_rows;
+  const int lines = (maze.height() + l.rows_per_line - 1) / l.rows_per_line;
+  l.maze = {0, 0, std::min(maze.width() * l.cell_width + 2, o.width - right_min), lines + 2};
+  // A merged maze is shorter than the rows there are: the right column runs down to the command line and
+  // the log takes the rows under the maze (wide, the steps keep their width under both).
+  const bool merged = l.rows_per_line > 1 && !l.wide;
+  const int top_height = merged ? input_row : std::max(l.maze.height, kMinInstructionPanelHeight + kCemPanelHeight);
   const int right_x = l.maze.width;
   const int right_width = l.wide ? kWideRightColumnWidth : o.width - right_x;
   l.instruction = {right_x, 0, right_width, top_height - kCemPanelHeight};
   l.cem = {right_x, l.instruction.height, right_width, kCemPanelHeight};
-  l.below = {0, top_height, l.wide ? right_x + right_width : o.width, input_row - top_height};
+  if (merged) {
+    l.below = {0, l.maze.height, right_x, input_row - l.maze.height};
+  } else {
+    l.below = {0, top_height, l.wide ? right_x + right_width : o.width, input_row - top_height};
+  }
   l.log = {right_x + right_width, 0, o.width - right_x - right_width, input_row};
   return l;
 }
@@ -559,8 +642,11 @@ ScreenLayout screen_layout(const maze::Maze& maze, const ScreenOptions& o) {
 // the marks on its bottom border (without the words when they do not fit).
 void draw_maze_panel(CellGrid& grid, const ScreenLayout& layout, const ExplorerSession& s, bool unicode) {
   const Box& box = layout.maze;
-  draw_box(grid, box, "maze", unicode);
-  const CellGrid maze = maze_cells(s, unicode, layout.cell_width);
+  const std::string& name = s.maze().name();
+  std::vector<std::string> titles = {"maze: " + name, name, "maze"};
+  if (layout.rows_per_line > 1) titles.insert(titles.begin(), fmt::format("maze: {}, {} rows a line", name, layout.rows_per_line));
+  draw_box(grid, box, fitting_title(titles, box.width), unicode);
+  const CellGrid maze = maze_cells(s, unicode, layout.cell_width, layout.rows_per_line);
   for (int row = 0; row < std::min(maze.height(), box.height - 2); ++row) {
     for (int col = 0; col < std::min(maze.width(), box.width - 2); ++col) grid.at(1 + col, 1 + row) = maze.at(col, row);
   }
@@ -579,9 +665,20 @@ std::optional<std::array<int, 2>> maze_cell_at(const ExplorerSession& s, const S
   const Box& box = layout.maze;
   // The cells fill the box inside its border from (1, 1), clipped to it.
   if (column < 1 || row < 1 || column >= box.width - 1 || row >= box.height - 1) return std::nullopt;
-  const int i = (column - 1) / layout.cell_width, r = row - 1;
-  if (i >= s.maze().width() || r >= s.maze().height()) return std::nullopt;
-  return std::array<int, 2>{i, s.maze().height() - 1 - r};
+  const maze::Maze& maze = s.maze();
+  const int k = layout.rows_per_line;
+  const int i = (column - 1) / layout.cell_width, line = row - 1;
+  if (i >= maze.width() || line >= merged_lines(maze.height(), k)) return std::nullopt;
+  if (k == 1) return std::array<int, 2>{i, maze.height() - 1 - line};
+  // The cell the character shows (merge_rows), or, when that is a wall, the line's lowest free cell.
+  const CellGrid rows = maze_cells(s, o.unicode, layout.cell_width);
+  const int shown = maze.height() - 1 - shown_row(rows, k, line, column - 1);
+  if (!maze.is_wall_cell(i, shown)) return std::array<int, 2>{i, shown};
+  const int lowest = maze.height() - 1 - lowest_row_of_line(maze.height(), k, line);
+  for (int j = lowest; j < std::min(lowest + k, maze.height()); ++j) {
+    if (!maze.is_wall_cell(i, j)) return std::array<int, 2>{i, j};
+  }
+  return std::array<int, 2>{i, lowest};
 }
 
 CellGrid compose_screen(const ExplorerSession& s, const InputView& input, const ScreenOptions& o) {
@@ -595,7 +692,9 @@ CellGrid compose_screen(const ExplorerSession& s, const InputView& input, const 
   // Instruction and CEM state.
   draw_instruction_panel(grid, layout.instruction, s, o.unicode);
   const Box& cem = layout.cem;
-  draw_box(grid, cem, "CEM", o.unicode);
+  const std::string& models = s.models_label();
+  draw_box(grid, cem, fitting_title({"CEM - " + models, "CEM - " + models.substr(0, models.find(" (")), "CEM"}, cem.width),
+           o.unicode);
   const auto lines = cem_lines(s, cem.width - 4, o.unicode);
   for (size_t k = 0; k < lines.size() && static_cast<int>(k) < cem.height - 2; ++k) {
     const bool status = k + 1 == lines.size();
@@ -607,7 +706,9 @@ CellGrid compose_screen(const ExplorerSession& s, const InputView& input, const 
     draw_log(grid, layout.log, s, true, o.unicode, input.log_scroll);
     draw_steps(grid, layout.below, s, o.unicode);
   } else {
-    draw_log(grid, layout.below, s, false, o.unicode, input.log_scroll);
+    // Under a merged maze the log is a box of its own (when it has the rows for one).
+    const bool boxed = layout.rows_per_line > 1 && layout.below.height >= 3;
+    draw_log(grid, layout.below, s, boxed, o.unicode, input.log_scroll);
   }
   // Command line, scrolled so that the cursor stays visible.
   const std::string prompt = s.export_progress().second > 0 ? "(exporting) "

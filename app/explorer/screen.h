@@ -93,15 +93,21 @@ struct ScreenOptions {
   bool unicode = true;  // box drawing, bars and sparklines; ASCII otherwise
 };
 
-// The smallest terminal the layout fits.
-inline constexpr int kMinScreenWidth = 80, kMinScreenHeight = 26;
+// The smallest terminal the layout fits: the classic 80 x 24.
+inline constexpr int kMinScreenWidth = 80, kMinScreenHeight = 24;
 
 // The session's maze (`cell_width` columns per maze cell, row 0 at the top:
 // 38 x 19 for ColorDoor) with the doors, regions, this iteration's samples
 // and elites, the best plan, the executed path, the start, the goal and the
 // agent. The screen takes one column per cell when two would not leave the
-// instruction and CEM panels their width.
-CellGrid maze_cells(const ExplorerSession& session, bool unicode, int cell_width = 2);
+// instruction and CEM panels their width, and `rows_per_line` maze rows per
+// screen row when the maze is taller than the rows there are (2 for a
+// 31-row map at 80 x 24): the rows pair from the bottom (y = 0 and 1 share a
+// line), each character showing the more important of its cells: agent >
+// goal > start > plan > path > compared paths > doors > walls > elites >
+// elite mean > samples > start/goal region > wall-adjacent > free (the
+// lower cell on a tie).
+CellGrid maze_cells(const ExplorerSession& session, bool unicode, int cell_width = 2, int rows_per_line = 1);
 // The CEM state panel's lines (method, iteration, mode, α, τ, N, K, safe
 // mass sparkline, costs, feasible count, fallback, ms per iteration).
 std::vector<std::string> cem_lines(const ExplorerSession& session, int width, bool unicode = false);
@@ -118,6 +124,10 @@ std::string scaled_sparkline(const std::vector<double>& values, int width, bool 
 
 // The maze cell (i, j), maze coordinates, y up) under a screen position of
 // compose_screen's layout, or nullopt when it is not on the maze panel's cells.
+// On a line of merged rows it is the cell whose character the line shows
+// (the agent's cell under '@'), or, when that is a wall, the lowest cell of
+// the line that is not (a click sets a goal or a start on a free cell; the
+// lowest when all are walls).
 std::optional<std::array<int, 2>> maze_cell_at(const ExplorerSession& session, const ScreenOptions& options,
                                                int column, int row);
 

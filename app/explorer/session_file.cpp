@@ -119,9 +119,10 @@ void check_header(const Fields& top, const std::string& path, const maze::Maze& 
   const Fields map(top.at("map"), "map", path);
   const std::string hash = map.text("hash");
   if (hash != fmt::format("{:016x}", maze.hash())) {
-    throw Error(fmt::format("session file {} was saved on map '{}' (hash {}); this session's models are on map '{}' "
-                            "(hash {:016x}): start the explorer with --map for that map",
-                            path, map.text("name"), hash, maze.name(), maze.hash()));
+    throw Error(fmt::format("session file {} was saved on map '{}' (hash {}); this session is on map '{}' "
+                            "(hash {:016x}): switch to that map with `map FILE` (or `map {}` if it is a bundled "
+                            "map), then load the file again, or start the explorer with --map FILE",
+                            path, map.text("name"), hash, maze.name(), maze.hash(), map.text("name")));
   }
 }
 

@@ -1,7 +1,8 @@
 // An explorer session as a JSON file (`save FILE`, `load FILE`,
 // `slgp explore --session FILE`): the method and every parameter, the
 // instruction, start, goal, seed and the executed steps. A file of another
-// format version, of another map, or damaged (bad JSON, a missing field, a
+// format version, of another map (the file records the map's name and hash;
+// `map FILE` switches the session to it first), or damaged (bad JSON, a missing field, a
 // state off the map, a step the simulator does not reproduce) is refused
 // with the reason; files are written atomically.
 #pragma once
