@@ -38,7 +38,7 @@ void ModelOptions::add_to(CLI::App* command) {
 std::string no_models_message(const maze::Maze& maze, const std::string& map_path, const std::string& why) {
   const std::string file = map_path.empty() ? "FILE" : map_path;
   return fmt::format(
-      "{}. Make its own models with `slgp prepare --map {} --out runs/{}` ({}), then add `--run runs/{}`; "
+      "{}. Make its own models with `slgp prepare --map {} --out runs/{}` ({}), then add `--run runs/{}/seed-0`; "
       "the simulator planners (--method reference or mpc_oracle) need no models",
       why, file, maze.name(), kPrepareTimeNote, maze.name());
 }

@@ -39,6 +39,17 @@ using test::TempDir;
 using test_support::bundled_config;
 using test_support::kFastSettings;
 
+// A copy of three-walls under another name: a valid map without bundled models.
+std::string unbundled_map(const TempDir& dir) {
+  std::ifstream in(render::find_asset("maps/three-walls.map"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("name three-walls");
+  text.replace(at, std::string("name three-walls").size(), "name unbundled");
+  const std::string path = (dir.path() / "unbundled.map").string();
+  std::ofstream(path) << text;
+  return path;
+}
+
 std::string joined(const CommandResult& r) {
   std::string out;
   for (const auto& l : r.lines) out += l.text + "\n";
@@ -255,20 +266,22 @@ TEST_F(ExplorerFeatures, AMalformedOrMissingMapIsRefusedWithTheReason) {
 }
 
 TEST_F(ExplorerFeatures, SwitchingMapsStartsAfreshAndBackWorks) {
+  const TempDir dir;
+  const std::string unbundled = unbundled_map(dir);
   fast(*session);
   ok("go through the red door then the green door");
   ok("exec 2");
   ok("reset");  // one finished episode on ColorDoor
   ASSERT_EQ(session->episodes().size(), 1u);
   ok("goal 3.5,15.5");
-  fails("map three-walls", "has no bundled models");
+  fails("map " + unbundled, "has no bundled models");
   // The simulator planners plan on a map without models.
   ok("method reference");
-  const CommandResult r = ok("map three-walls");
-  EXPECT_NE(joined(r).find("map three-walls: 19 x 21 cells, 3 walls, 27 routes; file "), std::string::npos) << joined(r);
+  const CommandResult r = ok("map " + unbundled);
+  EXPECT_NE(joined(r).find("map unbundled: 19 x 21 cells, 3 walls, 27 routes; file "), std::string::npos) << joined(r);
   EXPECT_NE(joined(r).find("instruction was dropped"), std::string::npos) << joined(r);
-  EXPECT_EQ(session->maze().name(), "three-walls");
-  EXPECT_NE(session->map_file().find("three-walls.map"), std::string::npos) << session->map_file();
+  EXPECT_EQ(session->maze().name(), "unbundled");
+  EXPECT_NE(session->map_file().find("unbundled.map"), std::string::npos) << session->map_file();
   EXPECT_EQ(session->models_label(), planner::kSimulatorModelsDescription);
   EXPECT_EQ(session->method(), "reference");
   EXPECT_EQ(session->instruction(), "");
@@ -283,7 +296,7 @@ TEST_F(ExplorerFeatures, SwitchingMapsStartsAfreshAndBackWorks) {
   EXPECT_EQ(session->steps_executed(), 2);
   // The screen names the map and the models.
   const std::string screen = compose_screen(*session, {}, {120, 40, true}).text();
-  EXPECT_NE(screen.find("maze: three-walls"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("maze: unbundled"), std::string::npos) << screen;
   EXPECT_NE(screen.find("CEM - no learned models"), std::string::npos) << screen;
   // Back on ColorDoor: its models, and every method again.
   ok("map colordoor");
@@ -350,18 +363,19 @@ TEST_F(ExplorerFeatures, TheBundledFourDoorsModelsPlan) {
 TEST(ExplorerMapScript, TheMapCommandInATranscriptAndExploreOnAMapWithoutModels) {
   TempDir dir;
   const std::string script = (dir.path() / "maps.txt").string();
-  std::ofstream(script) << "map three-walls\nmethod reference\nmap three-walls\nexec 2\nmap\nmap colordoor\n";
+  const std::string unbundled = unbundled_map(dir);
+  std::ofstream(script) << "map " << unbundled << "\nmethod reference\nmap " << unbundled << "\nexec 2\nmap\nmap colordoor\n";
   const auto r = test::run_slgp(fmt::format("explore --script '{}'", script));
   EXPECT_EQ(r.exit_code, 1) << "the first `map` failed\n" << r.output;
-  for (const char* expected : {"has no bundled models", "map three-walls: 19 x 21 cells, 3 walls, 27 routes",
-                               "executed 2 steps", "models: none on the map 'three-walls'",
+  for (const char* expected : {"has no bundled models", "map unbundled: 19 x 21 cells, 3 walls, 27 routes",
+                               "executed 2 steps", "models: none on the map 'unbundled'",
                                "map colordoor: 19 x 19 cells, 2 walls, 9 routes"}) {
     EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
   }
   // `slgp explore --map FILE --method reference` on a map without models plans with the simulator.
   const std::string exec = (dir.path() / "exec.txt").string();
   std::ofstream(exec) << "exec 1\nmap\n";
-  const std::string map = render::find_asset("maps/three-walls.map").string();
+  const std::string& map = unbundled;
   const auto sim = test::run_slgp(fmt::format("explore --map '{}' --method reference --script '{}'", map, exec));
   EXPECT_EQ(sim.exit_code, 0) << sim.output;
   EXPECT_NE(sim.output.find("file " + map), std::string::npos) << sim.output;
