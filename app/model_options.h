@@ -17,7 +17,8 @@
 namespace slgp::app {
 
 // How long `slgp prepare` takes, as measured (docs/MAPS.md); the message for a map without models quotes it.
-inline constexpr const char* kPrepareTimeNote = "not yet measured";
+inline constexpr const char* kPrepareTimeNote =
+    "about 9 minutes on 2 cores for a map of ColorDoor's size: three-walls took 8 min 45 s, four-doors 10 min 09 s";
 
 struct ModelOptions {
   std::string run, wm, clf, calib;
