@@ -174,6 +174,17 @@ TEST(Demonstrations, GoAroundPillars) {
   for (int route = 0; route < m.route_count(); ++route) EXPECT_GE(p.count[static_cast<size_t>(route)], 3) << route;
 }
 
+TEST(Demonstrations, TakeTheirOwnDoorWhenAStraightLegCrossesAnother) {
+  // Generated map 10 of seed 9: a pillar under wall B's blue door hides the waypoint below it, and the
+  // straight leg on from wall A would cross wall B through the yellow door (every demonstration of
+  // route 1 took yellow until the other doors counted as closed).
+  const maze::Maze m = maze::generate_map({}, 9, 10).maze;
+  language::DemonstrationConfig config;
+  config.per_route = 4;
+  const language::Prototypes p = language::route_prototypes(language::make_demonstrations(config, 1, m), m);
+  for (int route = 0; route < m.route_count(); ++route) EXPECT_GE(p.count[static_cast<size_t>(route)], 3) << route;
+}
+
 const language::Corpus& corpus() {
   static const language::Corpus c =
       language::load_corpus(render::find_asset("language/templates.txt").parent_path().string());

@@ -48,9 +48,22 @@ float room_center_below(const maze::Maze& maze, size_t w) {
   return 0.5f * static_cast<float>(floor + 1 + ceiling);
 }
 
-// Whether the agent's disc, widened by `margin`, overlaps no wall cell anywhere
-// on the segment from (x0, y0) to (x1, y1) (checked every 0.2 cells).
-bool segment_clear(const maze::Maze& maze, float x0, float y0, float x1, float y1, float margin) {
+// Whether cell (i, j) stops a demonstration of the route whose door slots are
+// `slots`: a wall cell, or a door cell of another door than the route's.
+bool closed_for(const maze::Maze& maze, const std::vector<int>& slots, int i, int j) {
+  if (maze.is_wall_cell(i, j)) return true;
+  if (maze.door_color_at(i, j) < 0) return false;
+  for (int w = 0; w < maze.wall_count(); ++w) {
+    if (maze.walls()[static_cast<size_t>(w)].row == j)
+      return maze.door_slot_at_x(w, static_cast<float>(i) + 0.5f) != slots[static_cast<size_t>(w)];
+  }
+  return false;
+}
+
+// Whether the agent's disc, widened by `margin`, overlaps no cell closed to the
+// route anywhere on the segment from (x0, y0) to (x1, y1) (checked every 0.2 cells).
+bool segment_clear(const maze::Maze& maze, const std::vector<int>& slots, float x0, float y0, float x1, float y1,
+                   float margin) {
   const float reach = maze.physics().radius + margin;
   const int samples = 1 + static_cast<int>(std::hypot(x1 - x0, y1 - y0) / 0.2f);
   for (int k = 0; k <= samples; ++k) {
@@ -58,7 +71,7 @@ bool segment_clear(const maze::Maze& maze, float x0, float y0, float x1, float y
     const float x = x0 + t * (x1 - x0), y = y0 + t * (y1 - y0);
     for (int i = maze.cell_x(x - reach); i <= maze.cell_x(x + reach); ++i) {
       for (int j = maze.cell_y(y - reach); j <= maze.cell_y(y + reach); ++j) {
-        if (!maze.is_wall_cell(i, j)) continue;
+        if (!closed_for(maze, slots, i, j)) continue;
         const float dx = std::max({static_cast<float>(i) - x, 0.0f, x - static_cast<float>(i + 1)});
         const float dy = std::max({static_cast<float>(j) - y, 0.0f, y - static_cast<float>(j + 1)});
         if (dx * dx + dy * dy < reach * reach) return false;
@@ -113,10 +126,10 @@ Demonstration demonstrate(const DemonstrationConfig& config, const maze::Maze& m
   std::optional<planner::RouteField> field;  // made on the first blocked leg: to the last waypoint, through the route's doors
   for (size_t k = 0; k < waypoints.size(); ++k) {
     const auto [wx, wy] = waypoints[k];
-    if (k + 1 < waypoints.size() && !segment_clear(maze, wx, wy, wx, wy, kMargin)) continue;
+    if (k + 1 < waypoints.size() && !segment_clear(maze, slots, wx, wy, wx, wy, kMargin)) continue;
     while (d.steps < config.max_steps && std::hypot(s.x - wx, s.y - wy) >= 0.25f) {
       float tx = wx, ty = wy;
-      if (!segment_clear(maze, s.x, s.y, wx, wy, kMargin)) {
+      if (!segment_clear(maze, slots, s.x, s.y, wx, wy, kMargin)) {
         if (!field) field.emplace(maze, waypoints.back()[0], waypoints.back()[1], slots);
         const std::array<float, 2> next = downhill(*field, s.x, s.y, 0.75f);
         tx = next[0];
