@@ -174,6 +174,17 @@ TEST(Demonstrations, GoAroundPillars) {
   for (int route = 0; route < m.route_count(); ++route) EXPECT_GE(p.count[static_cast<size_t>(route)], 3) << route;
 }
 
+TEST(Demonstrations, NeverSlipThroughTheCornerOfTwoPillars) {
+  // Generated map 3 of seed 9: the way to wall B's yellow door turns around pillars that touch the wall
+  // and each other at corners. The field once ran diagonally between two blocked cells and the
+  // demonstrations of route 1 stuck in that corner for their 2,000 steps.
+  const maze::Maze m = maze::generate_map({}, 9, 3).maze;
+  language::DemonstrationConfig config;
+  config.per_route = 4;
+  const language::Prototypes p = language::route_prototypes(language::make_demonstrations(config, 5, m), m);
+  for (int route = 0; route < m.route_count(); ++route) EXPECT_GE(p.count[static_cast<size_t>(route)], 3) << route;
+}
+
 TEST(Demonstrations, TakeTheirOwnDoorWhenAStraightLegCrossesAnother) {
   // Generated map 10 of seed 9: a pillar under wall B's blue door hides the waypoint below it, and the
   // straight leg on from wall A would cross wall B through the yellow door (every demonstration of

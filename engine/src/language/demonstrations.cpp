@@ -81,9 +81,11 @@ bool segment_clear(const maze::Maze& maze, const std::vector<int>& slots, float 
   return true;
 }
 
-// Where the route field falls fastest within `radius` of (x, y): the point the
-// controller heads for when a straight line to the waypoint is blocked.
-std::array<float, 2> downhill(const planner::RouteField& field, float x, float y, float radius) {
+// Where the route field falls fastest within `radius` of (x, y), among the points
+// the disc reaches on a straight line: the point the controller heads for when a
+// straight line to the waypoint is blocked.
+std::array<float, 2> downhill(const maze::Maze& maze, const std::vector<int>& slots, const planner::RouteField& field,
+                              float x, float y, float radius) {
   std::array<float, 2> best{x, y};
   float lowest = field(x, y);
   constexpr int kDirections = 24;
@@ -91,7 +93,7 @@ std::array<float, 2> downhill(const planner::RouteField& field, float x, float y
     const float angle = 2.0f * static_cast<float>(M_PI) * static_cast<float>(k) / kDirections;
     const float px = x + radius * std::cos(angle), py = y + radius * std::sin(angle);
     const float value = field(px, py);
-    if (value < lowest) {
+    if (value < lowest && segment_clear(maze, slots, x, y, px, py, 0.02f)) {
       lowest = value;
       best = {px, py};
     }
@@ -131,7 +133,7 @@ Demonstration demonstrate(const DemonstrationConfig& config, const maze::Maze& m
       float tx = wx, ty = wy;
       if (!segment_clear(maze, slots, s.x, s.y, wx, wy, kMargin)) {
         if (!field) field.emplace(maze, waypoints.back()[0], waypoints.back()[1], slots);
-        const std::array<float, 2> next = downhill(*field, s.x, s.y, 0.75f);
+        const std::array<float, 2> next = downhill(maze, slots, *field, s.x, s.y, 0.75f);
         tx = next[0];
         ty = next[1];
       }

@@ -99,12 +99,15 @@ RouteField::RouteField(const maze::Maze& maze, float goal_x, float goal_y, DoorC
       if (nu < 0 || nv < 0 || nu >= columns_ || nv >= rows_) continue;
       const int next = nv * columns_ + nu;
       const float length = (k < 4 ? 1.0f : std::sqrt(2.0f)) * spacing;
-      // A diagonal step between two safe nodes whose side nodes are both unsafe
-      // slips through a corner of two wall-adjacent cells: it counts as unsafe.
+      // A diagonal step between two nodes whose side nodes are both blocked
+      // passes through the point where two wall cells touch: no disc fits, so it
+      // is no move at all. One whose side nodes are both unsafe slips through a
+      // corner of two wall-adjacent cells: it counts as unsafe.
       float unsafe_share = 0.5f * static_cast<float>(unsafe[static_cast<size_t>(node)] + unsafe[static_cast<size_t>(next)]);
       if (k >= 4) {
-        const uint8_t side_a = unsafe[static_cast<size_t>(v) * columns_ + nu], side_b = unsafe[static_cast<size_t>(nv) * columns_ + u];
-        unsafe_share = std::max(unsafe_share, static_cast<float>(std::min(side_a, side_b)));
+        const size_t a = static_cast<size_t>(v) * columns_ + nu, b = static_cast<size_t>(nv) * columns_ + u;
+        if (weight[a] >= kBlockedCost && weight[b] >= kBlockedCost) continue;
+        unsafe_share = std::max(unsafe_share, static_cast<float>(std::min(unsafe[a], unsafe[b])));
       }
       const float step = length * (0.5f * (weight[static_cast<size_t>(node)] + weight[static_cast<size_t>(next)]) +
                                    params.unsafe_weight * unsafe_share);
