@@ -251,6 +251,13 @@ void run_evaluate(const EvaluateOptions& o) {
     if (!o.json) {
       fmt::print("{} route-specific episodes ({} per route), instructions from the held-out templates, aligner {}\n",
                  route_episodes.size(), o.per_route, aligner_path);
+      for (const auto& e : route_episodes) {
+        if (e.spec.instruction_refused) {
+          fmt::print("  instruction for route {} refused ({}), a failed episode for the instruction-following "
+                     "methods: '{}'\n",
+                     e.spec.instructed_route, e.refusal, e.instruction);
+        }
+      }
     }
   } else {
     for (const std::string& name : methods) {
@@ -273,6 +280,12 @@ void run_evaluate(const EvaluateOptions& o) {
     report["aligner"] = aligner_path;
     report["instructions"] = json::array();
     for (const auto& e : route_episodes) report["instructions"].push_back(e.instruction);
+    report["instructions_refused"] = json::array();
+    for (const auto& e : route_episodes) {
+      if (e.spec.instruction_refused)
+        report["instructions_refused"].push_back(
+            {{"route", e.spec.instructed_route}, {"instruction", e.instruction}, {"why", e.refusal}});
+    }
   }
   const std::optional<AnimateRequest> animate = animate_request(o, static_cast<int>(specs.size()));
   std::unique_ptr<render::Renderer> renderer;

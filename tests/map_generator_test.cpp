@@ -16,6 +16,7 @@
 #include "slgp/engine/language/aligner.h"
 #include "slgp/engine/language/corpus.h"
 #include "slgp/engine/language/demonstrations.h"
+#include "slgp/engine/language/route_episodes.h"
 #include "slgp/engine/maze.h"
 #include "slgp/engine/maze_corridors.h"
 #include "slgp/engine/maze_generator.h"
@@ -279,6 +280,37 @@ TEST(EveryPhase, RunsOnGeneratedMapsOfOneToFourWalls) {
         {"explore --run '" + seed + "' --uncalibrated --script /dev/null", 0, "method slgp_lang"},
     });
   }
+}
+
+}  // namespace
+}  // namespace slgp
+
+namespace slgp {
+namespace {
+
+// A route episode whose instruction the aligner refused fails for the
+// instruction-following methods without a step, and runs for the others.
+TEST(RouteEpisodes, ARefusedInstructionIsAFailedEpisodeNotAnError) {
+  language::RouteEpisode e;
+  e.spec.start = {9.5f, 3.5f, 0, 0};
+  e.spec.goal_x = 9.5f;
+  e.spec.goal_y = 15.5f;
+  e.spec.instructed_route = 4;
+  e.spec.instruction_refused = true;
+  const auto followers = language::specs_for_method({e}, true);
+  const auto others = language::specs_for_method({e}, false);
+  EXPECT_TRUE(followers.front().instruction_refused);
+  EXPECT_FALSE(others.front().instruction_refused);
+  const planner::PlanningModels models = planner::simulator_planning_models(maze::bundled_colordoor());
+  auto reference = planner::make_planner("reference_lang", models);
+  Rng rng(1);
+  const planner::EpisodeResult refused = planner::run_episode(*reference, followers.front(), rng, 50);
+  EXPECT_TRUE(refused.instruction_refused);
+  EXPECT_FALSE(refused.success);
+  EXPECT_EQ(refused.steps, 0);
+  EXPECT_EQ(refused.route, -1);
+  EXPECT_EQ(planner::to_json(refused, false)["instruction_refused"], true);
+  EXPECT_GT(planner::run_episode(*reference, others.front(), rng, 50).steps, 0);
 }
 
 }  // namespace

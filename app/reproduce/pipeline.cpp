@@ -92,11 +92,11 @@ std::pair<std::vector<language::RouteEpisode>, uint64_t> draw_route_episodes(con
       language::Aligner::load_file(RunFolder{seed_dir}.language() + "/aligner.ckpt", seed_map(seed_dir));
   std::string last_error;
   for (uint64_t attempt = 0; attempt < 20; ++attempt) {
-    try {
-      return {language::route_episodes(aligner, per_route, seed + 1000 * attempt), seed + 1000 * attempt};
-    } catch (const Error& e) {
-      last_error = e.what();
-    }
+    auto episodes = language::route_episodes(aligner, per_route, seed + 1000 * attempt);
+    const auto refused = std::find_if(episodes.begin(), episodes.end(),
+                                      [](const language::RouteEpisode& e) { return e.spec.instruction_refused; });
+    if (refused == episodes.end()) return {std::move(episodes), seed + 1000 * attempt};
+    last_error = fmt::format("'{}': {}", refused->instruction, refused->refusal);
   }
   throw Error(fmt::format("the aligner in {}/lang does not match held-out instructions to their routes ({}); "
                           "delete that folder and {} to retrain it",

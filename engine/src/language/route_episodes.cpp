@@ -47,10 +47,11 @@ std::vector<RouteEpisode> route_episodes(Aligner& aligner, int per_route, uint64
       e.template_id = t.id;
       const Match m = aligner.match(in.text);
       if (!m.accepted || m.routes.size() != 1 || m.routes.front() != route) {
-        throw Error(
-            fmt::format("the aligner does not match the held-out instruction '{}' to route {} ({}); "
-                        "retrain it with `slgp train-lang`",
-                        in.text, route, m.accepted ? fmt::format("got route {}", m.routes.front()) : m.reason));
+        // Counted, not hidden: the episode fails for a planner that follows instructions.
+        e.spec.instruction_refused = true;
+        e.refusal = m.accepted ? fmt::format("read as route {}", m.routes.front()) : m.reason;
+        episodes.push_back(std::move(e));
+        continue;
       }
       e.spec.lateral_targets = m.lateral_targets;
       episodes.push_back(std::move(e));
@@ -63,7 +64,10 @@ std::vector<planner::EpisodeSpec> specs_for_method(const std::vector<RouteEpisod
   std::vector<planner::EpisodeSpec> specs;
   for (const RouteEpisode& e : episodes) {
     planner::EpisodeSpec s = e.spec;
-    if (!uses_language) s.lateral_targets.reset();
+    if (!uses_language) {
+      s.lateral_targets.reset();
+      s.instruction_refused = false;  // a planner that reads no instruction cannot be refused one
+    }
     specs.push_back(s);
   }
   return specs;

@@ -17,6 +17,11 @@ EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, i
   if (max_steps < 0) max_steps = maze.physics().max_steps;
   maze::State state = spec.start;
   result.path.push_back(state);
+  if (spec.instruction_refused) {
+    result.instruction_refused = true;
+    result.goal_distance = maze::Maze::goal_distance(state, spec.goal_x, spec.goal_y);
+    return result;
+  }
   planner.reset_episode();
   planner.set_cancel_token(cancel);
   maze::RouteTracker tracker(maze);
@@ -181,6 +186,7 @@ nlohmann::json to_json(const EpisodeResult& r, bool with_path) {
                       {"route", r.route},
                       {"instructed_route", r.instructed_route},
                       {"steps", r.steps},
+                      {"instruction_refused", r.instruction_refused},
                       {"action_smoothness", r.action_smoothness},
                       {"planning_ms_per_step", r.planning_ms_per_step}};
   if (with_path) {

@@ -21,14 +21,16 @@ struct RouteEpisode {
   planner::EpisodeSpec spec;  // with lateral_targets and instructed_route set
   std::string instruction;
   int template_id = -1;
+  std::string refusal;  // why the aligner did not match the instruction to its route (spec.instruction_refused)
 };
 
 // per_route episodes for each route of the aligner's maze, route-major
 // (episode i = route i / per_route). Episode i draws its start, goal and
-// instruction from Rng::stream(seed, i), the same for every method. Throws
-// slgp::Error when the aligner has no corpus, the corpus has no held-out
-// whole-route template for the maze, or an instruction is not matched to its
-// route (the aligner must be retrained).
+// instruction from Rng::stream(seed, i), the same for every method. An
+// instruction the aligner refuses or reads as another route marks the episode
+// (spec.instruction_refused, `refusal`): it fails for the instruction-following
+// methods and runs as usual for the others. Throws slgp::Error when the aligner
+// has no corpus or the corpus has no held-out whole-route template for the maze.
 std::vector<RouteEpisode> route_episodes(Aligner& aligner, int per_route, uint64_t seed);
 
 // The specs as a method sees them: with lateral targets when it follows

@@ -23,6 +23,10 @@ struct EpisodeSpec {
   float goal_x = 0, goal_y = 0;
   std::optional<LateralTargets> lateral_targets;  // from an instruction, one per wall
   int instructed_route = -1;                            // -1: none
+  // The aligner refused the episode's instruction or read another route: an
+  // instruction-following planner has nothing to follow, so the episode counts
+  // as failed (not reached, no route) without a step (language/route_episodes.h).
+  bool instruction_refused = false;
 };
 
 struct EpisodeResult {
@@ -34,6 +38,7 @@ struct EpisodeResult {
   int route = -1;               // route taken (−1: a wall not crossed upward)
   int instructed_route = -1;
   int steps = 0;
+  bool instruction_refused = false;  // not run: the spec's instruction was refused
   double action_smoothness = 0; // mean ‖a_t − a_{t−1}‖
   double planning_ms_per_step = 0;
   double seconds = 0;           // wall time of the episode on its thread
