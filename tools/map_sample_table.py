@@ -53,7 +53,10 @@ def main():
         threshold = load(os.path.join(seed_dir, "calib", "threshold.json"))
         lang = load(os.path.join(seed_dir, "lang", "metrics.json"))
         heldout = next(s for s in lang["metrics"] if s["set"] == "heldout")
-        row = {"map": name, "walls": len(info["walls"]), "routes": info["routes"], "safe": len(safe_routes),
+        markers = {os.path.basename(f)[:-5]: load(f) for f in glob.glob(os.path.join(seed_dir, "phases", "*.json"))}
+        prepare_seconds = sum(m["seconds"] for m in markers.values())
+        lang_seconds = markers["lang"]["seconds"] if "lang" in markers else float("nan")
+        row = {"prepare": prepare_seconds / 60.0, "lang_s": lang_seconds, "map": name, "walls": len(info["walls"]), "routes": info["routes"], "safe": len(safe_routes),
                "size": f'{info["width"]}x{info["height"]}', "tau": threshold["threshold"],
                "bound": 100.0 * threshold["false_safe_upper"], "lang": 100.0 * heldout["accuracy"],
                "wrong": heldout["wrong"]}
@@ -65,18 +68,18 @@ def main():
                           "wall": contact(m), "wall_safe": contact(m, safe_routes) if label == "routes" else None,
                           "episodes": m["episodes"]}
         rows.append(row)
-    print("| map | walls | size | routes (safe corridor) | τ* (held-out bound) | held-out instr. (wrong) | slgp goals: success / wall | reference goals | slgp_lang routes: success / route acc. / wall (safe routes) | reference_lang routes |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| map | walls | size | prepare (lang) | routes (safe corridor) | τ* (held-out bound) | held-out instr. (wrong) | slgp goals: success / wall | reference goals | slgp_lang routes: success / route acc. / wall (safe routes) | reference_lang routes |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         s, ref, sl, rl = r["slgp"], r["reference"], r["slgp_lang"], r["reference_lang"]
-        print(f'| {r["map"]} | {r["walls"]} | {r["size"]} | {r["routes"]} ({r["safe"]}) | {r["tau"]:.3f} ({r["bound"]:.3f}%) | '
+        print(f'| {r["map"]} | {r["walls"]} | {r["size"]} | {r["prepare"]:.1f} min ({r["lang_s"]:.0f} s) | {r["routes"]} ({r["safe"]}) | {r["tau"]:.3f} ({r["bound"]:.3f}%) | '
               f'{r["lang"]:.1f}% ({r["wrong"]}) | {s["success"]:.0f}% / {s["wall"]:.2f}% | {ref["success"]:.0f}% / {ref["wall"]:.2f}% | '
               f'{sl["success"]:.0f}% / {sl["route"]:.0f}% / {sl["wall"]:.2f}% ({sl["wall_safe"]:.2f}%) | '
               f'{rl["success"]:.0f}% / {rl["route"]:.0f}% / {rl["wall"]:.2f}% ({rl["wall_safe"]:.2f}%) |')
     if rows:
         def mean(key, sub):
             return sum(r[key][sub] for r in rows) / len(rows)
-        print(f'| **mean of {len(rows)}** | | | | | {sum(r["lang"] for r in rows) / len(rows):.1f}% ({sum(r["wrong"] for r in rows)}) | '
+        print(f'| **mean of {len(rows)}** | | | | | | {sum(r["lang"] for r in rows) / len(rows):.1f}% ({sum(r["wrong"] for r in rows)}) | '
               f'{mean("slgp", "success"):.1f}% / {mean("slgp", "wall"):.2f}% | {mean("reference", "success"):.1f}% / {mean("reference", "wall"):.2f}% | '
               f'{mean("slgp_lang", "success"):.1f}% / {mean("slgp_lang", "route"):.1f}% / {mean("slgp_lang", "wall"):.2f}% ({mean("slgp_lang", "wall_safe"):.2f}%) | '
               f'{mean("reference_lang", "success"):.1f}% / {mean("reference_lang", "route"):.1f}% / {mean("reference_lang", "wall"):.2f}% ({mean("reference_lang", "wall_safe"):.2f}%) |')
