@@ -735,7 +735,7 @@ TEST(ExplorerTuiTest, TypesAnInstructionStepsAndHandlesResize) {
   ASSERT_TRUE(tmux.wait_for("> show")) << tmux.screen();  // capture-pane drops the trailing space
   tmux.type("params");
   tmux.key("Enter");
-  ASSERT_TRUE(tmux.wait_for("noise_correlation")) << tmux.screen();  // the last of `show params`
+  ASSERT_TRUE(tmux.wait_for("latent_prior_weight")) << tmux.screen();  // the last of `show params`
   tmux.key("Up");
   ASSERT_TRUE(tmux.wait_for("> show params")) << tmux.screen();
   tmux.key("C-u");

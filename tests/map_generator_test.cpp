@@ -135,10 +135,11 @@ TEST(RouteChoice, PrefersAFullySafeCorridor) {
 }
 
 // The privileged planner on a map: `episodes` random-goal episodes from the map's regions.
-int reference_successes(const maze::Maze& m, int episodes, float unsafe_weight) {
+int reference_successes(const maze::Maze& m, int episodes, float unsafe_weight, int stall_steps = 0) {
   const planner::PlanningModels models = planner::simulator_planning_models(m);
   auto reference = planner::make_planner("reference", models);
   reference->params().set("unsafe_weight", std::to_string(unsafe_weight));
+  reference->params().set("stall_steps", std::to_string(stall_steps));
   int successes = 0;
   for (int e = 0; e < episodes; ++e) {
     Rng rng = Rng::stream(3, static_cast<uint64_t>(e));
@@ -156,6 +157,14 @@ TEST(NeverStuck, TheReferenceCrossesWhereNoRouteIsSafe) {
   // price on unsafe cells outbids the plan's safety term, so the agent crosses.
   EXPECT_EQ(reference_successes(narrow(), 3, 100.0f), 3);
   EXPECT_EQ(reference_successes(narrow(), 3, 15.0f), 0) << "the freeze the default weight removes";
+}
+
+TEST(NeverStuck, TheStallRuleUnfreezesAPlannerWhoseSafetyTermOutbidsTheField) {
+  // The same freeze at unsafe_weight 15, undone by halving the safety weight after 40
+  // planning calls without a cell of progress (the default of our objective).
+  EXPECT_EQ(reference_successes(narrow(), 3, 15.0f, 40), 3);
+  const planner::PlanningModels models = planner::simulator_planning_models(narrow());
+  EXPECT_EQ(planner::make_planner("reference", models)->params().get("stall_steps"), "40");
 }
 
 TEST(NeverStuck, SimulatorModelsServeOnlyTheSimulatorPlanners) {

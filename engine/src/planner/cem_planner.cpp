@@ -77,6 +77,11 @@ void CemPlanner::build_table() {
   table_.add("action_rate_weight", &p.action_rate_weight, 0.0, 1000.0,
              "w_a: weight of sum_t |z_t - z_{t-1}|^2 (z_{-1}: the previous plan's first control)");
   table_.add("execute_mean", &p.execute_mean, "execute the elite mean's first control instead of the best sample's");
+  table_.add("stall_steps", &p.stall_steps, 0, 100000,
+             "never stuck: planning calls without stall_progress cells of route-field progress before the "
+             "safety weight is halved (0: off)");
+  table_.add("stall_progress", &p.stall_progress, 0.0, 100.0,
+             "never stuck: route-field cells the agent must descend over stall_steps planning calls");
   table_.add("latent_prior_weight", &p.latent_prior_weight, 0.0, 1000.0,
              "w_z: weight of sum_t |z_t|^2 / 2 (the VAE prior), keeps plans where the world model was trained");
 }
@@ -161,6 +166,35 @@ void CemPlanner::reset_episode() {
   route_.reset();
   route_from_.reset();
   previous_control_.resize(0);
+  field_history_.clear();
+  history_route_.reset();
+  safety_scale_ = 1.0f;
+}
+
+void CemPlanner::update_stall() {
+  if (!params_.route_cost || params_.stall_steps <= 0 || !field_) {
+    safety_scale_ = 1.0f;
+    return;
+  }
+  // Another goal or route starts the count again.
+  if (history_route_ != route_ || history_goal_x_ != problem_.goal_x || history_goal_y_ != problem_.goal_y) {
+    field_history_.clear();
+    history_route_ = route_;
+    history_goal_x_ = problem_.goal_x;
+    history_goal_y_ = problem_.goal_y;
+    safety_scale_ = 1.0f;
+  }
+  field_history_.push_back((*field_)(problem_.state.x, problem_.state.y));
+  const size_t window = static_cast<size_t>(params_.stall_steps) + 1;
+  if (field_history_.size() < window) return;
+  const float progress = field_history_.front() - field_history_.back();
+  if (progress < params_.stall_progress) {
+    safety_scale_ = std::max(0.125f, 0.5f * safety_scale_);
+    field_history_.clear();  // the next halving waits for another window
+  } else {
+    safety_scale_ = 1.0f;
+    field_history_.erase(field_history_.begin());
+  }
 }
 
 void CemPlanner::begin(const PlanningProblem& problem, Rng&) {
@@ -185,6 +219,7 @@ void CemPlanner::begin(const PlanningProblem& problem, Rng&) {
   fit_std_ = std_;
   const int d = control_dim();
   update_route();
+  update_stall();
   if (params_.warm_start && previous.valid && previous.controls.rows() == d &&
       previous.controls.cols() == params_.horizon) {
     for (int t = 0; t + 1 < params_.horizon; ++t) mean_.middleRows(t * d, d) = previous.controls.col(t + 1);
@@ -425,7 +460,8 @@ void CemPlanner::score_samples() {
         if (problem_.lateral_targets) l += weight * crossing_cost(col, *problem_.lateral_targets);
       }
       const float ms = min_safety_[static_cast<size_t>(col)];
-      const double s = p.safety_weight * (p.safety_sum ? unsafe_sum_[static_cast<size_t>(col)] : 1.0 - ms);
+      const double s =
+          p.safety_weight * safety_scale_ * (p.safety_sum ? unsafe_sum_[static_cast<size_t>(col)] : 1.0 - ms);
       const double j = g + l + s + smooth;
       sum += j;
       sum2 += j * j;

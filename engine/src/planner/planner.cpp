@@ -26,6 +26,7 @@ void use_our_objective(CemParams& p) {
   p.safety_weight = 3.0f;
   p.execute_mean = true;
   p.action_rate_weight = 0.1f;
+  p.stall_steps = 40;  // never stuck (docs/PLANNER.md)
 }
 
 void no_preset(CemParams&) {}

@@ -56,6 +56,11 @@ struct CemParams {
   bool execute_mean = false;      // execute the elite mean's first control, not the best sample's
   float latent_prior_weight = 0.0f;  // w_z Σ_t ‖z_t‖² / 2: −log of the VAE prior N(0, I), keeps plans
                                      // where the world model was trained
+  // Never stuck (route_cost): when the route field at the agent fell by less than
+  // stall_progress cells over the last stall_steps planning calls, the safety
+  // weight is halved (down to 1/8), until the agent progresses again; 0 disables.
+  int stall_steps = 0;
+  float stall_progress = 1.0f;
 };
 
 // Moments of the mixture (1 − α)·N(elite_mean, elite_variance) + α·N(0, prior_variance)
@@ -138,6 +143,13 @@ class CemPlanner : public ModelPlanner {
   Eigen::VectorXf previous_control_;        // z_{−1} for the action-rate term (empty: none)
   std::vector<float> task_cost_;   // (N): J without the safety term
   std::vector<int> order_, safe_, unsafe_;
+  // The stall rule: the field at the agent over the last planning calls of this
+  // route and goal, and the factor on the safety weight it leaves.
+  std::vector<float> field_history_;
+  std::optional<DoorChoice> history_route_;
+  float history_goal_x_ = 0, history_goal_y_ = 0;
+  float safety_scale_ = 1.0f;
+  void update_stall();
 };
 
 }  // namespace slgp::planner
