@@ -324,3 +324,27 @@ TEST(RouteEpisodes, ARefusedInstructionIsAFailedEpisodeNotAnError) {
 
 }  // namespace
 }  // namespace slgp
+
+namespace slgp {
+namespace {
+
+TEST(MapsCommand, BadRangesAndCountsAreRefusedAndNothingIsWritten) {
+  const test::TempDir dir;
+  const std::string out = dir.file("maps");
+  test::expect_commands({
+      {"maps generate --seed 1 --count 0 --out '" + out + "'", 1, "--count must be 1 to 100000"},
+      {"maps generate --seed 1 --walls 4-2 --out '" + out + "'", 1, "walls must be a range"},
+      {"maps generate --seed 1 --walls x --out '" + out + "'", 1, "--walls must be a range LO-HI"},
+      {"maps generate --seed 1 --sizes 13-15 --walls 4 --out '" + out + "'", 1, "4 walls need a map of 21 rows"},
+      {"maps generate --seed 1 --pillars nan --out '" + out + "'", 1, "nan"},
+      {"prepare --map /nonexistent.map --out '" + dir.file("run") + "'", 1, "cannot read the map"},
+      {"prepare --map '" + render::find_asset("maps/colordoor.map").string() + "' --calibration-samples 5 --out '" +
+           dir.file("run") + "'",
+       1, "--calibration-samples must be 1000"},
+  });
+  EXPECT_FALSE(std::filesystem::exists(dir.file("maps/gen-1-0.map")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("run/seed-0/wm")));
+}
+
+}  // namespace
+}  // namespace slgp
