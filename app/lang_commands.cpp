@@ -220,6 +220,13 @@ void register_lang_commands(CLI::App& app) {
     cmd->add_option("--binding-weight", o->encoder.binding_weight,
                     "Weight of the colour-marker binding features (cl:, cr:, cd:; skeleton: 1)")
         ->capture_default_str();
+    cmd->add_option("--phrase-weight", o->encoder.phrase_weight,
+                    "Weight of a colour and the wall marker of its phrase (cw:, features version 3)")
+        ->capture_default_str();
+    cmd->add_option("--features-version", o->encoder.features_version,
+                    "Encoder feature strings (2: before wall phrases, 3: with them; docs/LANGUAGE.md)")
+        ->capture_default_str()
+        ->check(CLI::Range(2, 3));
     cmd->add_option("--hidden", o->aligner.hidden, "Hidden units of the aligner")->capture_default_str()
         ->check(CLI::Range(1, 4096));
     cmd->add_option("--temperature", o->aligner.temperature, "InfoNCE temperature tau_c (cells^2)")

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -18,6 +19,7 @@
 #include "slgp/engine/language/corpus.h"
 #include "slgp/engine/language/route_episodes.h"
 #include "slgp/engine/maze.h"
+#include "slgp/engine/nn/checkpoint.h"
 #include "slgp/engine/planner/cem_planner.h"
 #include "slgp/engine/planner/episode.h"
 #include "slgp/engine/planner/route_field.h"
@@ -198,6 +200,80 @@ TEST(MultiWallAligner, RefusesToLoadOnAnotherMap) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("three-walls"), std::string::npos) << e.what();
   }
+}
+
+TEST(MultiWallAligner, NoWallNamedMeansWallAAndAnUnsureHeadIsRefused) {
+  language::Aligner& a = three_wall_aligner();
+  // No word names a wall: the first door, whatever the head would say.
+  for (const char* text : {"at first cross the red gap", "take the red door", "to start go through the red door"}) {
+    const language::Match m = a.match(text);
+    EXPECT_TRUE(m.one_door) << text;
+    EXPECT_FALSE(m.names_wall) << text;
+    EXPECT_EQ(m.wall, 0) << text;
+  }
+  const language::Match named = a.match("take the red door at the third wall");
+  EXPECT_TRUE(named.names_wall);
+  EXPECT_EQ(named.wall, 2);
+  // The same aligner asking for more confidence than any head can give refuses
+  // a wall-naming one-door instruction, with the wall shares and a way out.
+  const test::TempDir dir;
+  a.save_file(dir.file("a.ckpt"), {});
+  nn::Checkpoint checkpoint = nn::load_checkpoint(dir.file("a.ckpt"), language::kAlignerKind, "test");
+  checkpoint.metadata["aligner"]["min_wall_probability"] = 1.5;
+  nn::save_checkpoint(dir.file("strict.ckpt"), checkpoint);
+  language::Aligner strict = language::Aligner::load_file(dir.file("strict.ckpt"), three_walls());
+  const language::Match refused = strict.match("take the red door at the third wall");
+  EXPECT_FALSE(refused.accepted);
+  EXPECT_EQ(refused.rejection, Rejection::kAmbiguousWall);
+  EXPECT_NE(refused.reason.find("name the wall"), std::string::npos) << refused.reason;
+  EXPECT_NE(refused.reason.find("shares: A "), std::string::npos) << refused.reason;
+  EXPECT_TRUE(strict.match("take the red door").accepted) << "no wall named: wall A, no head consulted";
+  EXPECT_TRUE(strict.match("take the blue door, then the red door, then the green door").accepted);
+}
+
+TEST(MultiWallEncoder, AColourIsBoundToTheWallMarkerOfItsPhrase) {
+  const language::Lexicon lexicon = base_lexicon().for_maze(three_walls());
+  auto features = [&](int version, const char* text) {
+    language::EncoderConfig config;
+    config.features_version = version;
+    const language::HashedEncoder encoder(config, lexicon);
+    const std::vector<std::string> f = encoder.feature_strings(encoder.analyze(text));
+    return std::set<std::string>(f.begin(), f.end());
+  };
+  const char* text = "the red door at the third wall, the blue door at the first wall and the green door in wall b";
+  const std::set<std::string> v3 = features(3, text);
+  EXPECT_TRUE(v3.contains("cw:red<third_wall"));
+  EXPECT_TRUE(v3.contains("cw:blue<first_wall"));
+  EXPECT_TRUE(v3.contains("cw:green<wall_b"));
+  // The clause before is not blue's: no neighbour binding for a colour bound in its phrase.
+  EXPECT_FALSE(v3.contains("cl:third_wall>blue"));
+  EXPECT_FALSE(v3.contains("cl:and>green"));
+  // Version 2 (aligners trained before) keeps its strings.
+  const std::set<std::string> v2 = features(2, text);
+  EXPECT_TRUE(v2.contains("cd:red<third_wall"));
+  EXPECT_TRUE(v2.contains("cl:third_wall>blue"));
+  EXPECT_FALSE(v2.contains("cw:red<third_wall"));
+  // A connector across a door noun stays a cd: binding, and the colour keeps its neighbours.
+  const std::set<std::string> connector = features(3, "the red door and the blue door, then the green door");
+  EXPECT_TRUE(connector.contains("cd:red<and"));
+  EXPECT_TRUE(connector.contains("cl:and>blue"));
+  // Prefix ordinals bind the same way: "the third door is red".
+  EXPECT_TRUE(features(3, "the third door is red").contains("cw:third>red"));
+}
+
+TEST(MultiWallLexicon, AWallMarkerMustBeAMarker) {
+  nlohmann::json json = base_lexicon().to_json();
+  EXPECT_TRUE(base_lexicon().is_wall_marker("third"));
+  EXPECT_FALSE(base_lexicon().is_wall_marker("then"));
+  json["wall_markers"].push_back("gate");
+  try {
+    language::Lexicon::from_json(json);
+    FAIL() << "a wall marker that is not a marker was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'gate'"), std::string::npos) << e.what();
+  }
+  json.erase("wall_markers");
+  EXPECT_FALSE(language::Lexicon::from_json(json).has_wall_markers()) << "lexicons from before wall markers";
 }
 
 // ---------------------------------------------------------------- planning

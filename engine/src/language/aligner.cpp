@@ -25,6 +25,8 @@ constexpr int kPredictBatch = 256;  // columns per Mlp::predict chunk
 constexpr float kMatchRadiusCells = 2.5f, kMatchRadiusSpacing = 6.0f;
 // Weight of the wall head's cross-entropy (one-door instructions) in the training loss.
 constexpr float kWallHeadWeight = 1.0f;
+// Train and validation draws of a one-door template's door, in draws of a whole-route one.
+constexpr int kOneDoorDrawFactor = 4;
 
 // Seeds of the separate random streams of one training run.
 constexpr uint64_t kTrainDrawSalt = 0x7261696E, kValidationDrawSalt = 0x76616C69, kHeldOutDrawSalt = 0x68656C64,
@@ -261,7 +263,8 @@ nlohmann::json to_json(const AlignerConfig& c) {
           {"temperature", c.temperature},
           {"match_radius", c.match_radius},
           {"signature_center", c.signature_center},
-          {"signature_scale", c.signature_scale}};
+          {"signature_scale", c.signature_scale},
+          {"min_wall_probability", c.min_wall_probability}};
 }
 
 AlignerConfig aligner_config_from_json(const nlohmann::json& json) {
@@ -273,6 +276,7 @@ AlignerConfig aligner_config_from_json(const nlohmann::json& json) {
     c.match_radius = json.at("match_radius").get<float>();
     c.signature_center = json.at("signature_center").get<float>();
     c.signature_scale = json.at("signature_scale").get<float>();
+    c.min_wall_probability = json.value("min_wall_probability", 0.0f);
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("aligner configuration: {}", e.what()));
   }
@@ -369,6 +373,7 @@ nlohmann::ordered_json to_json(const Match& m, const maze::Maze& maze) {
                {"corrections", corrections}};
   j["wall"] = m.wall >= 0 ? ordered(maze::Maze::wall_name(m.wall)) : ordered(nullptr);
   j["signature"] = m.has_signature ? ordered(m.signature) : ordered(nullptr);
+  if (m.one_door) j["names_wall"] = m.names_wall;
   if (!m.wall_probability.empty()) j["wall_probability"] = m.wall_probability;
   j["scores"] = scores;
   j["routes"] = m.routes;
@@ -456,7 +461,14 @@ Match Aligner::match(std::string_view instruction) {
       m.signature[static_cast<size_t>(w)] = config_.signature_scale * output_(w, 0) + config_.signature_center;
     }
     if (m.one_door) {
-      m.wall = 0;  // aligners without a wall head: one door names wall A
+      // One door names wall A for aligners without a wall head, and for any
+      // aligner when no word names a wall ("take the red door", "at first
+      // cross the red gap"): the head decides only which wall a marker names.
+      m.wall = 0;
+      const Lexicon& lexicon = encoder_.lexicon();
+      m.names_wall = !lexicon.has_wall_markers() ||
+                     std::any_of(a.tokens.begin(), a.tokens.end(),
+                                 [&](const Token& t) { return lexicon.is_wall_marker(t.text); });
       if (wall_head_) {
         const Eigen::VectorXf logits = output_.col(0).segment(walls, walls);
         const Eigen::VectorXf e = (logits.array() - logits.maxCoeff()).exp().matrix();
@@ -464,7 +476,7 @@ Match Aligner::match(std::string_view instruction) {
         for (float& p : m.wall_probability) p /= e.sum();
         Eigen::Index wall = 0;
         logits.maxCoeff(&wall);
-        m.wall = static_cast<int>(wall);
+        if (m.names_wall) m.wall = static_cast<int>(wall);
       }
     }
     std::vector<double> logits;
@@ -497,6 +509,23 @@ Match Aligner::match(std::string_view instruction) {
         signature_text(m.signature), best.distance, best.route, maze_.route_colors_text(best.route),
         config_.match_radius);
     return m;
+  }
+  if (m.one_door && m.names_wall && !m.wall_probability.empty()) {
+    const float p = m.wall_probability[static_cast<size_t>(m.wall)];
+    if (p < config_.min_wall_probability) {
+      std::string shares;
+      for (size_t w = 0; w < m.wall_probability.size(); ++w) {
+        shares += fmt::format("{}{} {:.0f}%", w ? ", " : "", maze::Maze::wall_name(static_cast<int>(w)),
+                              100 * m.wall_probability[w]);
+      }
+      m.rejection = Rejection::kAmbiguousWall;
+      m.reason = fmt::format(
+          "the instruction names one door but not clearly at which wall (the aligner's shares: {}; one "
+          "needs at least {:.0f}%); "
+          "name the wall, e.g. \"the {} door at the first wall\"",
+          shares, 100 * config_.min_wall_probability, maze_.palette()[static_cast<size_t>(m.analysis.colors[0])]);
+      return m;
+    }
   }
   if (m.one_door)
     match_one_door(m, best);
@@ -721,16 +750,20 @@ AlignerTrainingResult train_aligner(const Corpus& corpus, const Lexicon& base_le
   // draws a pair shrink, so a map of many routes (192 on four walls of 4, 4, 4, 3
   // doors) trains on about as many instructions as four-doors (16 routes) and
   // every route is still drawn from every template at least once.
+  // One-door templates are few and their doors fewer than routes: a door gets
+  // kOneDoorDrawFactor times the draws, unshrunk, so the wall head sees every
+  // filler of a slot ("at first", "firstly", ...) with every door (a head that
+  // saw "firstly" twice read "firstly get through the green opening" at wall D).
   constexpr int kReferenceRoutes = 16;
   const int routes = std::max(maze.route_count(), kReferenceRoutes);
-  auto draw = [&](Split split, int draws, const NoiseConfig& n, uint64_t salt) {
+  auto draw = [&](Split split, int draws, const NoiseConfig& n, uint64_t salt, int one_door_factor) {
     const int scaled = std::max(1, static_cast<int>(std::lround(static_cast<double>(draws) * kReferenceRoutes / routes)));
-    return generate_instructions(corpus, split, scaled, n, lexicon, train.seed ^ salt, maze);
+    return generate_instructions(corpus, split, scaled, n, lexicon, train.seed ^ salt, maze, draws * one_door_factor);
   };
-  const auto train_set = draw(Split::kTrain, train.train_draws, noise, kTrainDrawSalt);
-  const auto validation_set = draw(Split::kTrain, train.validation_draws, noise, kValidationDrawSalt);
-  const auto heldout_set = draw(Split::kHeldOut, train.heldout_draws, noise, kHeldOutDrawSalt);
-  const auto heldout_typo_set = draw(Split::kHeldOut, train.heldout_draws, typos, kTypoDrawSalt);
+  const auto train_set = draw(Split::kTrain, train.train_draws, noise, kTrainDrawSalt, kOneDoorDrawFactor);
+  const auto validation_set = draw(Split::kTrain, train.validation_draws, noise, kValidationDrawSalt, kOneDoorDrawFactor);
+  const auto heldout_set = draw(Split::kHeldOut, train.heldout_draws, noise, kHeldOutDrawSalt, 1);
+  const auto heldout_typo_set = draw(Split::kHeldOut, train.heldout_draws, typos, kTypoDrawSalt, 1);
   if (heldout_set.empty()) {
     throw Error(fmt::format("the corpus has no held-out template for the map '{}' ({} walls): add templates naming "
                             "{{A}} to {{{}}}",

@@ -319,12 +319,15 @@ Instruction realize(const Template& t, const std::vector<int>& colors, const maz
 }
 
 std::vector<Instruction> generate_instructions(const Corpus& corpus, Split split, int draws, const NoiseConfig& noise,
-                                               const Lexicon& lexicon, uint64_t seed, const maze::Maze& maze) {
+                                               const Lexicon& lexicon, uint64_t seed, const maze::Maze& maze,
+                                               int one_door_draws) {
   std::vector<Instruction> out;
   uint64_t item = 0;
   const int walls = maze.wall_count();
+  if (one_door_draws < 0) one_door_draws = draws;
   auto realize_draws = [&](const Template& t, const std::vector<int>& colors) {
-    for (int d = 0; d < draws; ++d) {
+    const int n = t.walls.size() == 1 ? one_door_draws : draws;  // one door: one-door or a one-wall map's route
+    for (int d = 0; d < n; ++d) {
       Rng rng = Rng::stream(seed, item++);
       out.push_back(realize(t, colors, maze, corpus, noise, lexicon, rng));
     }

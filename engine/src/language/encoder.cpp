@@ -15,6 +15,7 @@ namespace {
 constexpr int kSkeletonPositions = 8;  // positions beyond this share the last position tag
 constexpr const char* kBegin = "^";
 constexpr const char* kEnd = "$";
+constexpr int kOldestFeaturesVersion = 2;  // the oldest feature strings this build still computes
 
 }  // namespace
 
@@ -23,7 +24,8 @@ nlohmann::json to_json(const EncoderConfig& c) {
           {"hash_seed", c.hash_seed},
           {"features_version", c.features_version},
           {"word_weight", c.word_weight},
-          {"binding_weight", c.binding_weight}};
+          {"binding_weight", c.binding_weight},
+          {"phrase_weight", c.phrase_weight}};
 }
 
 EncoderConfig encoder_config_from_json(const nlohmann::json& json) {
@@ -34,14 +36,15 @@ EncoderConfig encoder_config_from_json(const nlohmann::json& json) {
     c.features_version = json_count(json.at("features_version"), "features_version");
     c.word_weight = json.at("word_weight").get<float>();
     c.binding_weight = json.value("binding_weight", EncoderConfig{}.binding_weight);
+    c.phrase_weight = json.value("phrase_weight", EncoderConfig{}.phrase_weight);
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("encoder configuration: {}", e.what()));
   }
-  if (c.features_version != EncoderConfig{}.features_version) {
+  if (c.features_version < kOldestFeaturesVersion || c.features_version > EncoderConfig{}.features_version) {
     throw Error(
-        fmt::format("the encoder features are version {}, this build computes version {}; retrain the "
+        fmt::format("the encoder features are version {}, this build computes versions {} to {}; retrain the "
                     "aligner with `slgp train-lang`",
-                    c.features_version, EncoderConfig{}.features_version));
+                    c.features_version, kOldestFeaturesVersion, EncoderConfig{}.features_version));
   }
   return c;
 }
@@ -78,10 +81,45 @@ std::vector<std::string> HashedEncoder::feature_strings(const Analysis& analysis
   // The skeleton: colours and markers in the order typed.
   std::vector<std::string> skeleton;
   std::vector<bool> is_color;
-  for (const Token& t : tokens) {
+  std::vector<size_t> token_of;  // the token of each skeleton entry
+  for (size_t i = 0; i < tokens.size(); ++i) {
+    const Token& t = tokens[i];
     if (t.word_class == WordClass::kColor || t.word_class == WordClass::kMarker) {
       skeleton.push_back(t.text);
       is_color.push_back(t.word_class == WordClass::kColor);
+      token_of.push_back(i);
+    }
+  }
+  // A colour and the marker across a door noun, within one phrase: "the
+  // second door is blue" (second>blue), "take the blue door at the third
+  // wall" (blue<third). Scanning from the colour, other words are skipped; a
+  // colour or a second door noun ends the phrase. Version 2 calls every such
+  // pair cd:; version 3 calls a wall marker's pair cw: (weight phrase_weight)
+  // and gives that colour no neighbour binding below: in "the red door at the
+  // third wall, the blue door at the first wall" blue's left neighbour is the
+  // first clause's "third", which "the third door is blue" binds the other way.
+  const bool wall_phrases = config_.features_version >= 3;
+  std::vector<std::string> phrase_bindings;
+  std::vector<bool> bound_to_wall(tokens.size(), false);
+  for (size_t i = 0; i < tokens.size(); ++i) {
+    if (tokens[i].word_class != WordClass::kColor) continue;
+    for (const int step : {-1, 1}) {
+      bool door = false;
+      for (auto k = static_cast<std::ptrdiff_t>(i) + step; k >= 0 && k < static_cast<std::ptrdiff_t>(tokens.size());
+           k += step) {
+        const Token& t = tokens[static_cast<size_t>(k)];
+        if (t.word_class == WordClass::kColor || (door && t.word_class == WordClass::kDoor)) break;
+        if (t.word_class == WordClass::kDoor) door = true;
+        if (t.word_class != WordClass::kMarker) continue;
+        if (door) {
+          const bool wall = wall_phrases && lexicon_.is_wall_marker(t.text);
+          const std::string kind = wall ? "cw:" : "cd:";
+          phrase_bindings.push_back(step < 0 ? kind + t.text + ">" + tokens[i].text
+                                             : kind + tokens[i].text + "<" + t.text);
+          bound_to_wall[i] = bound_to_wall[i] || wall;
+        }
+        break;
+      }
     }
   }
   const int n = static_cast<int>(skeleton.size());
@@ -108,29 +146,13 @@ std::vector<std::string> HashedEncoder::feature_strings(const Analysis& analysis
     if (i + 1 < n) f.push_back("ca:" + c + "~" + at(i + 1));
     // ... and on each side, whatever the colour's rank ("the second door is
     // blue" and "take the blue door second" in any clause of any order).
-    if (i > 0) f.push_back("cl:" + at(i - 1) + ">" + c);
-    if (i + 1 < n) f.push_back("cr:" + c + "<" + at(i + 1));
+    if (!bound_to_wall[token_of[static_cast<size_t>(i)]]) {
+      if (i > 0) f.push_back("cl:" + at(i - 1) + ">" + c);
+      if (i + 1 < n) f.push_back("cr:" + c + "<" + at(i + 1));
+    }
     colors.push_back(c);
   }
-  // A colour and the marker across a door noun, within one phrase: "the
-  // second door is blue" (cd:second>blue), "take the blue door second"
-  // (cd:blue<second). Scanning from the colour, other words are skipped; a
-  // colour or a second door noun ends the phrase.
-  for (size_t i = 0; i < tokens.size(); ++i) {
-    if (tokens[i].word_class != WordClass::kColor) continue;
-    for (const int step : {-1, 1}) {
-      bool door = false;
-      for (auto k = static_cast<std::ptrdiff_t>(i) + step; k >= 0 && k < static_cast<std::ptrdiff_t>(tokens.size());
-           k += step) {
-        const Token& t = tokens[static_cast<size_t>(k)];
-        if (t.word_class == WordClass::kColor || (door && t.word_class == WordClass::kDoor)) break;
-        if (t.word_class == WordClass::kDoor) door = true;
-        if (t.word_class != WordClass::kMarker) continue;
-        if (door) f.push_back(step < 0 ? "cd:" + t.text + ">" + tokens[i].text : "cd:" + tokens[i].text + "<" + t.text);
-        break;
-      }
-    }
-  }
+  f.insert(f.end(), phrase_bindings.begin(), phrase_bindings.end());
   f.push_back(fmt::format("cn:{}", colors.size()));
   if (colors.size() >= 2) {
     std::string sequence = "cp:" + colors[0];
@@ -146,7 +168,11 @@ void HashedEncoder::encode(Eigen::Ref<Eigen::VectorXf> features, const Analysis&
     const HashedFeature h = hash_feature(s, config_);
     const bool lexical = s.starts_with("w:") || s.starts_with("b:");
     const bool binding = s.starts_with("cl:") || s.starts_with("cr:") || s.starts_with("cd:");
-    features(h.index) += h.sign * (lexical ? config_.word_weight : binding ? config_.binding_weight : 1.0f);
+    const bool wall_phrase = s.starts_with("cw:");
+    features(h.index) += h.sign * (lexical        ? config_.word_weight
+                                   : binding     ? config_.binding_weight
+                                   : wall_phrase ? config_.phrase_weight
+                                                 : 1.0f);
   }
   const float norm = features.norm();
   if (norm > 0) features /= norm;

@@ -71,6 +71,8 @@ std::string_view rejection_code(Rejection rejection) {
       return "no_match";
     case Rejection::kInconsistent:
       return "inconsistent";
+    case Rejection::kAmbiguousWall:
+      return "ambiguous_wall";
   }
   return "unknown";
 }

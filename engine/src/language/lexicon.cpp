@@ -46,6 +46,14 @@ Lexicon Lexicon::from_json(const nlohmann::json& json) {
   lexicon.door_words_ = string_list(json, "door_words");
   lexicon.markers_ = string_list(json, "markers");
   lexicon.negations_ = string_list(json, "negations");
+  if (json.contains("wall_markers")) {
+    lexicon.wall_markers_ = string_list(json, "wall_markers");
+    for (const std::string& w : lexicon.wall_markers_) {
+      if (std::find(lexicon.markers_.begin(), lexicon.markers_.end(), w) == lexicon.markers_.end()) {
+        throw Error(fmt::format("lexicon: wall marker '{}' is not listed under 'markers'", w));
+      }
+    }
+  }
   lexicon.words_ = string_list(json, "words");
   if (lexicon.colors_.empty()) throw Error("lexicon: 'colors' must list the maze's door colours");
   for (size_t i = 0; i < lexicon.colors_.size(); ++i) {
@@ -88,7 +96,8 @@ nlohmann::json Lexicon::to_json() const {
   }
   return {{"version", version_},       {"colors", colors_},  {"unknown_colors", unknown_colors_},
           {"door_words", door_words_}, {"phrases", phrases}, {"markers", markers_},
-          {"negations", negations_},   {"words", words_},    {"walls", walls_}};
+          {"negations", negations_},   {"words", words_},    {"walls", walls_},
+          {"wall_markers", wall_markers_}};
 }
 
 Lexicon Lexicon::for_maze(const maze::Maze& maze) const {
@@ -105,6 +114,10 @@ Lexicon Lexicon::for_maze(const maze::Maze& maze) const {
   lexicon.walls_ = maze.wall_count();
   lexicon.index();
   return lexicon;
+}
+
+bool Lexicon::is_wall_marker(std::string_view token) const {
+  return std::find(wall_markers_.begin(), wall_markers_.end(), token) != wall_markers_.end();
 }
 
 std::string Lexicon::colors_text(std::string_view last) const {

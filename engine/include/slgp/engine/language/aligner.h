@@ -40,6 +40,9 @@ struct AlignerConfig {
                                // so every other prototype is at least 7/12 of the spacing away
   float signature_center = 0;  // g_ψ outputs (μ − center) / scale: the mean door centre ...
   float signature_scale = 0;   // ... and the smallest spacing between neighbouring doors of a wall
+  // A one-door instruction is refused (ambiguous_wall) when the wall head gives
+  // no wall at least this probability; 0 in checkpoints from before the rule.
+  float min_wall_probability = 0.8f;
 
   bool operator==(const AlignerConfig&) const = default;
 };
@@ -77,7 +80,8 @@ struct Match {
   Rejection rejection = Rejection::kNone;
   std::string reason;  // why it was rejected (empty when accepted)
   bool one_door = false;
-  int wall = -1;                    // one-door: the wall it names (the wall head's choice)
+  int wall = -1;                    // one-door: the wall it names (the wall head's choice, or A)
+  bool names_wall = false;          // one-door: a wall marker is typed, so the wall head picks the wall
   bool has_signature = false;       // false when the text had no words to encode
   std::vector<float> signature;     // μ_ℓ = g_ψ(e_ℓ), one coordinate per wall
   std::vector<float> wall_probability;  // one-door: the wall head's softmax (empty without a head)

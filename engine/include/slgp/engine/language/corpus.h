@@ -83,9 +83,12 @@ Instruction realize(const Template& t, const std::vector<int>& colors, const maz
 
 // Every template of `split` usable on the maze, every target (each route for
 // a whole-route template, each door of its wall for a one-door one), `draws`
-// realisations each; item k draws from Rng::stream(seed, k).
+// realisations each (`one_door_draws` for a template naming one wall: a
+// one-door instruction, or a route of a one-wall map; -1: `draws`); item k
+// draws from Rng::stream(seed, k).
 std::vector<Instruction> generate_instructions(const Corpus& corpus, Split split, int draws, const NoiseConfig& noise,
-                                               const Lexicon& lexicon, uint64_t seed, const maze::Maze& maze);
+                                               const Lexicon& lexicon, uint64_t seed, const maze::Maze& maze,
+                                               int one_door_draws = -1);
 
 // A typo in `word` (transposition, deletion, duplication or a neighbouring
 // key) that is not a known word and that correct_spelling() maps back to

@@ -25,9 +25,12 @@ namespace slgp::language {
 struct EncoderConfig {
   int dimension = 2048;             // hashed feature buckets
   uint64_t hash_seed = 0x534C4750;  // XXH3 seed of the feature hash ("SLGP")
-  int features_version = 2;         // bumped whenever the feature strings change (2: the binding features)
+  // Bumped whenever the feature strings change (2: the binding features; 3: a colour and the
+  // wall marker of its phrase, cw:). Both versions are computed: older aligners still load.
+  int features_version = 3;
   float word_weight = 0.5f;         // weight of word unigrams and bigrams; skeleton features weigh 1
   float binding_weight = 4.0f;      // weight of the binding features (cl:, cr:, cd:): a colour and its marker
+  float phrase_weight = 16.0f;      // weight of cw: (version 3), a colour and its phrase's wall marker
 
   bool operator==(const EncoderConfig&) const = default;
 };

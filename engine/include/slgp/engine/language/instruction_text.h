@@ -32,6 +32,7 @@ enum class Rejection {
   kTooFewDoors,       // more than one colour but fewer than walls: name every wall's door, or one door
   kNoMatch,           // the aligner's signature is too far from every prototype
   kInconsistent,      // the nearest prototype's doors are not the colours named
+  kAmbiguousWall,     // one door named, but the wall head is not sure at which wall
 };
 // Stable lower-case names for JSON and tests ("unknown_color", ...).
 std::string_view rejection_code(Rejection rejection);

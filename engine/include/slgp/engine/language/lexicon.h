@@ -39,6 +39,12 @@ class Lexicon {
   int walls() const { return walls_; }
 
   WordClass classify(std::string_view word) const;
+  // A marker that names a wall rather than joining clauses: an ordinal or a
+  // wall's name ("third", "wall_c", "top"), listed under "wall_markers". Which
+  // wall it names is learned by the aligner, not looked up.
+  bool is_wall_marker(std::string_view token) const;
+  // False for lexicons from before wall markers.
+  bool has_wall_markers() const { return !wall_markers_.empty(); }
   bool known(std::string_view word) const { return classify(word) != WordClass::kUnknown; }
   // The palette index of a maze colour (ColorDoor: 0, 1, 2 for green, blue, red); -1 otherwise.
   int color_index(std::string_view word) const;
@@ -54,7 +60,7 @@ class Lexicon {
  private:
   void index();
 
-  std::vector<std::string> colors_, unknown_colors_, door_words_, markers_, negations_, words_;
+  std::vector<std::string> colors_, unknown_colors_, door_words_, markers_, wall_markers_, negations_, words_;
   std::vector<std::pair<std::vector<std::string>, std::string>> phrases_;  // longest first
   std::unordered_map<std::string, WordClass> classes_;
   std::vector<std::string> dictionary_;
