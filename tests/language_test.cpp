@@ -608,6 +608,34 @@ TEST(Planner, EnteringAnotherDoorsRowCosts) {
   EXPECT_LT(plan.states(0, plan.states.cols() - 1), 9.5f - 1.0f) << "the plan heads for the instructed door";
 }
 
+TEST(Planner, APlanThroughAWallCellPaysTheWallWeight) {
+  // A point mass that passes through walls, just below wall A and left of the
+  // green door's right post (x = 5), instructed through the green door: the
+  // route field alone lets the plan cut the post's corner; wall_weight prices
+  // every predicted step whose disc overlaps a wall cell, so the plan does not.
+  auto overlaps = [](float weight) {
+    planner::CemParams params;
+    params.horizon = 10;
+    params.samples = 400;
+    params.elites = 40;
+    params.iterations = 8;
+    params.safety_weight = 0;
+    params.prior_std = 0.5f;
+    params.route_cost = true;
+    params.wall_weight = weight;
+    PointMassPlanner p(params);
+    Rng rng(3);
+    const planner::Plan& plan = p.plan({{5.3f, 5.2f, 0, 0}, 3.5f, 15.5f, planner::LateralTargets{3.5f, 9.5f}}, rng);
+    int n = 0;
+    for (Eigen::Index t = 1; t < plan.states.cols(); ++t) {
+      n += kColorDoor.disc_overlaps_wall(plan.states(0, t), plan.states(1, t)) ? 1 : 0;
+    }
+    return n;
+  };
+  EXPECT_GT(overlaps(0.0f), 0) << "the setup must tempt the plan through the corner";
+  EXPECT_EQ(overlaps(100.0f), 0);
+}
+
 // ---------------------------------------------------------------- the `slgp match` command
 
 TEST(MatchCommand, PrintsAllRoutesAndTheMatch) {

@@ -82,6 +82,8 @@ void CemPlanner::build_table() {
              "safety weight is halved (0: off)");
   table_.add("stall_progress", &p.stall_progress, 0.0, 100.0,
              "never stuck: route-field cells the agent must descend over stall_steps planning calls");
+  table_.add("wall_weight", &p.wall_weight, 0.0, 1000.0,
+             "route field: cost per predicted step whose disc overlaps a wall cell of the map (0: off)");
   table_.add("latent_prior_weight", &p.latent_prior_weight, 0.0, 1000.0,
              "w_z: weight of sum_t |z_t|^2 / 2 (the VAE prior), keeps plans where the world model was trained");
 }
@@ -311,6 +313,14 @@ double CemPlanner::crossing_cost(Eigen::Index col, const LateralTargets& targets
   return cost;
 }
 
+int CemPlanner::wall_steps(Eigen::Index col) const {
+  int steps = 0;
+  for (int t = 1; t <= params_.horizon; ++t) {
+    steps += models_.maze.disc_overlaps_wall(rollouts_(kState * t, col), rollouts_(kState * t + 1, col)) ? 1 : 0;
+  }
+  return steps;
+}
+
 void CemPlanner::rollout(Rng& rng) {
   const int h = params_.horizon;
   const int latent = control_dim();
@@ -453,6 +463,7 @@ void CemPlanner::score_samples() {
       if (p.route_cost) {
         g = p.route_weight * (*field_)(x, y);
         if (door_targets) l = p.language_weight * crossing_cost(col, *door_targets);
+        if (p.wall_weight > 0.0f) l += p.wall_weight * wall_steps(col);
       } else {
         const float weight = problem_.lateral_targets ? p.language_weight : p.lateral_weight;
         g = (y - problem_.goal_y) * (y - problem_.goal_y);

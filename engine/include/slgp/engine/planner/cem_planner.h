@@ -61,6 +61,10 @@ struct CemParams {
   // weight is halved (down to 1/8), until the agent progresses again; 0 disables.
   int stall_steps = 0;
   float stall_progress = 1.0f;
+  // route_cost: w_g Σ_t [the agent's disc at the predicted position t overlaps a
+  // wall cell of the map]: a plan the world model walks through a door's corner
+  // pays for it (0: off).
+  float wall_weight = 0.0f;
 };
 
 // Moments of the mixture (1 − α)·N(elite_mean, elite_variance) + α·N(0, prior_variance)
@@ -103,6 +107,8 @@ class CemPlanner : public ModelPlanner {
   // (x_entry − that wall's target)², so that a plan into another door pays
   // for it even when its end state is on target.
   double crossing_cost(Eigen::Index col, const LateralTargets& targets) const;
+  // Predicted steps of sample column `col` whose disc overlaps a wall cell.
+  int wall_steps(Eigen::Index col) const;
   // The doors this planning call follows (route_cost): from the instruction,
   // else chosen once per goal and episode (auto_route), else none.
   void update_route();
