@@ -18,6 +18,7 @@ add_library(slgp_engine
   src/nn/data_parallel.cpp
   src/nn/checkpoint.cpp
   src/models/normalizer.cpp
+  src/models/state_features.cpp
   src/models/model_map.cpp
   src/models/world_model.cpp
   src/models/training_loop.cpp

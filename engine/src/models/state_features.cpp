@@ -1,0 +1,116 @@
+#include "slgp/engine/models/state_features.h"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "slgp/engine/error.h"
+
+namespace slgp::models {
+namespace {
+
+constexpr int kMaxRays = 64;
+constexpr float kMaxRange = 64.0f;
+
+void validate(const FeatureConfig& c) {
+  if (c.kind == FeatureKind::kAbsolute) return;
+  if (c.rays < 1 || c.rays > kMaxRays) throw Error(fmt::format("features: rays must be 1 to {}, not {}", kMaxRays, c.rays));
+  if (!(c.max_range > 0 && c.max_range <= kMaxRange)) {
+    throw Error(fmt::format("features: max_range must be in (0, {}] cells, not {}", kMaxRange, c.max_range));
+  }
+}
+
+}  // namespace
+
+std::string_view feature_kind_name(FeatureKind kind) {
+  return kind == FeatureKind::kAbsolute ? "absolute" : "egocentric";
+}
+
+FeatureKind parse_feature_kind(std::string_view name) {
+  if (name == "absolute") return FeatureKind::kAbsolute;
+  if (name == "egocentric") return FeatureKind::kEgocentric;
+  throw Error(fmt::format("unknown feature kind '{}': use absolute or egocentric", name));
+}
+
+nlohmann::json to_json(const FeatureConfig& c) {
+  return {{"kind", feature_kind_name(c.kind)}, {"rays", c.rays}, {"max_range", c.max_range}};
+}
+
+FeatureConfig feature_config_from_json(const nlohmann::json& json) {
+  FeatureConfig c;
+  try {
+    c.kind = parse_feature_kind(json.at("kind").get<std::string>());
+    c.rays = json.at("rays").get<int>();
+    c.max_range = json.at("max_range").get<float>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("feature configuration: {}", e.what()));
+  }
+  validate(c);
+  return c;
+}
+
+int feature_count(const FeatureConfig& c) { return c.kind == FeatureKind::kAbsolute ? 4 : 4 + c.rays; }
+
+float ray_distance(const maze::Maze& maze, float x, float y, float dx, float dy, float max_range) {
+  // Amanatides–Woo traversal of the cells the ray passes, in order.
+  int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
+  if (maze.is_wall_cell(i, j)) return 0.0f;
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  const int step_i = dx > 0 ? 1 : -1, step_j = dy > 0 ? 1 : -1;
+  const float delta_i = dx != 0 ? std::abs(1.0f / dx) : kInf, delta_j = dy != 0 ? std::abs(1.0f / dy) : kInf;
+  float next_i = dx > 0 ? (static_cast<float>(i + 1) - x) * delta_i
+                 : dx < 0 ? (x - static_cast<float>(i)) * delta_i
+                          : kInf;
+  float next_j = dy > 0 ? (static_cast<float>(j + 1) - y) * delta_j
+                 : dy < 0 ? (y - static_cast<float>(j)) * delta_j
+                          : kInf;
+  while (true) {
+    const float t = std::min(next_i, next_j);
+    if (t >= max_range) return max_range;
+    if (next_i < next_j) {
+      i += step_i;
+      next_i += delta_i;
+    } else if (next_j < next_i) {
+      j += step_j;
+      next_j += delta_j;
+    } else {  // through a cell corner: the diagonal neighbour, or either side blocks it
+      if (maze.is_wall_cell(i + step_i, j) || maze.is_wall_cell(i, j + step_j)) return t;
+      i += step_i;
+      j += step_j;
+      next_i += delta_i;
+      next_j += delta_j;
+    }
+    if (maze.is_wall_cell(i, j)) return t;
+  }
+}
+
+void compute_features(const FeatureConfig& config, const maze::Maze& maze, const nn::ConstMatrixRef& states,
+                      nn::MatrixRef features) {
+  validate(config);
+  const int k = feature_count(config);
+  if (states.rows() != 4 || features.rows() != k || features.cols() != states.cols()) {
+    throw Error(fmt::format("features: states are ({}, {}) and features ({}, {}); expected (4, n) and ({}, n)",
+                            states.rows(), states.cols(), features.rows(), features.cols(), k));
+  }
+  if (config.kind == FeatureKind::kAbsolute) {
+    features = states;
+    return;
+  }
+  for (Eigen::Index c = 0; c < states.cols(); ++c) {
+    const float x = states(0, c), y = states(1, c);
+    features(0, c) = states(2, c);
+    features(1, c) = states(3, c);
+    features(2, c) = x - std::floor(x) - 0.5f;
+    features(3, c) = y - std::floor(y) - 0.5f;
+    for (int r = 0; r < config.rays; ++r) {
+      const double angle = 2.0 * std::numbers::pi * r / config.rays;
+      features(4 + r, c) = ray_distance(maze, x, y, static_cast<float>(std::cos(angle)),
+                                        static_cast<float>(std::sin(angle)), config.max_range);
+    }
+  }
+}
+
+}  // namespace slgp::models
