@@ -6,6 +6,7 @@
 // Models are randomly initialised: speed does not depend on the weights.
 #include <benchmark/benchmark.h>
 
+#include "slgp/engine/models/state_features.h"
 #include "slgp/engine/planner/cem_planner.h"
 #include "slgp/engine/planner/episode.h"
 
@@ -89,6 +90,28 @@ void BM_GemmOnlyIteration(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()) * flops * 1e-9, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_GemmOnlyIteration)->Unit(benchmark::kMillisecond);
+
+// Egocentric features (issue 31) of one iteration's predicted states, N · H =
+// 200 · 30, on ColorDoor: what a map-general model adds to every CEM
+// iteration before its networks run (compare with BM_CemIteration's time).
+void BM_EgocentricFeaturesOfAnIteration(benchmark::State& state) {
+  const models::FeatureConfig config{models::FeatureKind::kEgocentric, static_cast<int>(state.range(0)), 4.0f};
+  const int n = 200 * 30;
+  nn::Matrix states(4, n), features(models::feature_count(config), n);
+  Rng rng(3);
+  for (int c = 0; c < n; ++c) {  // spread over the three rooms, inside free cells
+    states(0, c) = 1.3f + 16.4f * static_cast<float>(rng.uniform());
+    states(1, c) = 1.3f + 16.4f * static_cast<float>(rng.uniform());
+    states(2, c) = states(3, c) = 0.5f;
+  }
+  for (auto _ : state) {
+    models::compute_features(config, maze::bundled_colordoor(), states, features);
+    benchmark::DoNotOptimize(features.data());
+  }
+  state.counters["states/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_EgocentricFeaturesOfAnIteration)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond);
 
 // MPC steps per second: 5 iterations a step, 100 steps of an episode, for a
 // preset of the registry: the paper's objective (slgp_paper) and ours (slgp:

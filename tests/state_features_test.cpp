@@ -4,6 +4,7 @@
 // different maps.
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 #include "slgp/engine/error.h"
 #include "slgp/engine/maze.h"
 #include "slgp/engine/models/state_features.h"
+#include "slgp/render/assets.h"
 
 namespace slgp::models {
 namespace {
@@ -68,6 +70,32 @@ TEST(StateFeatures, SameSurroundingsSameFeaturesOnAnotherMap) {
   compute_features(config, b, sb, fb);
   for (int r : {3, 4, 5}) EXPECT_FLOAT_EQ(fa(4 + r, 0), fb(4 + r, 0)) << "ray " << r << " towards the corner";
   EXPECT_FLOAT_EQ(fa(4 + 4, 0), 0.5f) << "-x ray to the border column";
+}
+
+TEST(StateFeatures, TheAxisTableGivesTheTraversalsDistances) {
+  // compute_features reads axis-aligned rays from a table of free runs; every
+  // ray must equal the grid traversal, over many points of a three-wall map.
+  const maze::Maze m = maze::Maze::load(render::find_asset("maps/three-walls.map").string());
+  const FeatureConfig config{FeatureKind::kEgocentric, 8, 6.0f};
+  const int n = 2000;
+  nn::Matrix states(4, n), features(12, n);
+  for (int c = 0; c < n; ++c) {
+    states(0, c) = 0.05f + static_cast<float>(m.width() - 0.1) * static_cast<float>((c * 37) % 1000) / 1000.0f;
+    states(1, c) = 0.05f + static_cast<float>(m.height() - 0.1) * static_cast<float>((c * 91) % 997) / 997.0f;
+    states(2, c) = states(3, c) = 0;
+  }
+  compute_features(config, m, states, features);
+  int checked = 0;
+  for (int c = 0; c < n; ++c) {
+    for (int r = 0; r < 8; ++r) {
+      const double angle = 2.0 * std::numbers::pi * r / 8;
+      const float expected = ray_distance(m, states(0, c), states(1, c), static_cast<float>(std::cos(angle)),
+                                          static_cast<float>(std::sin(angle)), 6.0f);
+      ASSERT_NEAR(features(4 + r, c), expected, 1e-4f) << "ray " << r << " at " << states(0, c) << ", " << states(1, c);
+      checked += expected > 0 && expected < 6.0f;
+    }
+  }
+  EXPECT_GT(checked, n) << "most rays end at a wall inside the range";
 }
 
 TEST(StateFeatures, BadConfigurationsAndShapesAreClearErrors) {

@@ -1,8 +1,10 @@
 #include "slgp/engine/models/state_features.h"
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -22,6 +24,45 @@ void validate(const FeatureConfig& c) {
     throw Error(fmt::format("features: max_range must be in (0, {}] cells, not {}", kMaxRange, c.max_range));
   }
 }
+
+// For every cell, how many free cells (itself included) run from it towards
+// +x, +y, -x and -y before a wall cell; 0 for a wall cell.
+class AxisRuns {
+ public:
+  explicit AxisRuns(const maze::Maze& maze) : maze_(maze), w_(maze.width()), h_(maze.height()) {
+    for (auto& run : runs_) run.assign(static_cast<size_t>(w_) * static_cast<size_t>(h_), 0);
+    for (int j = 0; j < h_; ++j) {
+      for (int i = w_ - 1; i >= 0; --i) at(0, i, j) = free(i, j) ? 1 + (i + 1 < w_ ? at(0, i + 1, j) : 0) : 0;
+      for (int i = 0; i < w_; ++i) at(2, i, j) = free(i, j) ? 1 + (i > 0 ? at(2, i - 1, j) : 0) : 0;
+    }
+    for (int i = 0; i < w_; ++i) {
+      for (int j = h_ - 1; j >= 0; --j) at(1, i, j) = free(i, j) ? 1 + (j + 1 < h_ ? at(1, i, j + 1) : 0) : 0;
+      for (int j = 0; j < h_; ++j) at(3, i, j) = free(i, j) ? 1 + (j > 0 ? at(3, i, j - 1) : 0) : 0;
+    }
+  }
+  // Distance from (x, y) along axis direction d (0 +x, 1 +y, 2 -x, 3 -y) to the first wall cell, capped.
+  float distance(int d, float x, float y, float max_range) const {
+    const int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
+    if (i < 0 || j < 0 || i >= w_ || j >= h_ || !free(i, j)) return 0.0f;
+    const float run = static_cast<float>(at(d, i, j));
+    const float to_edge = d == 0 ? static_cast<float>(i + 1) - x
+                          : d == 1 ? static_cast<float>(j + 1) - y
+                          : d == 2 ? x - static_cast<float>(i)
+                                   : y - static_cast<float>(j);
+    return std::min(max_range, run - 1.0f + to_edge);
+  }
+
+ private:
+  bool free(int i, int j) const { return !maze_.is_wall_cell(i, j); }
+  int& at(int d, int i, int j) { return runs_[static_cast<size_t>(d)][static_cast<size_t>(j) * static_cast<size_t>(w_) + static_cast<size_t>(i)]; }
+  int at(int d, int i, int j) const {
+    return runs_[static_cast<size_t>(d)][static_cast<size_t>(j) * static_cast<size_t>(w_) + static_cast<size_t>(i)];
+  }
+
+  const maze::Maze& maze_;
+  int w_, h_;
+  std::array<std::vector<int>, 4> runs_;
+};
 
 }  // namespace
 
@@ -99,6 +140,18 @@ void compute_features(const FeatureConfig& config, const maze::Maze& maze, const
     features = states;
     return;
   }
+  // Axis-aligned rays (+x, +y, -x, -y when rays is a multiple of 4) read the
+  // free run of the agent's row or column from a table of the map: O(1) each,
+  // the same distance the traversal gives. The others traverse the grid.
+  const AxisRuns runs(maze);
+  std::vector<float> dx(static_cast<size_t>(config.rays)), dy(static_cast<size_t>(config.rays));
+  std::vector<int> axis(static_cast<size_t>(config.rays), -1);
+  for (int r = 0; r < config.rays; ++r) {
+    const double angle = 2.0 * std::numbers::pi * r / config.rays;
+    dx[static_cast<size_t>(r)] = static_cast<float>(std::cos(angle));
+    dy[static_cast<size_t>(r)] = static_cast<float>(std::sin(angle));
+    if ((4 * r) % config.rays == 0) axis[static_cast<size_t>(r)] = 4 * r / config.rays;
+  }
   for (Eigen::Index c = 0; c < states.cols(); ++c) {
     const float x = states(0, c), y = states(1, c);
     features(0, c) = states(2, c);
@@ -106,9 +159,9 @@ void compute_features(const FeatureConfig& config, const maze::Maze& maze, const
     features(2, c) = x - std::floor(x) - 0.5f;
     features(3, c) = y - std::floor(y) - 0.5f;
     for (int r = 0; r < config.rays; ++r) {
-      const double angle = 2.0 * std::numbers::pi * r / config.rays;
-      features(4 + r, c) = ray_distance(maze, x, y, static_cast<float>(std::cos(angle)),
-                                        static_cast<float>(std::sin(angle)), config.max_range);
+      const size_t k = static_cast<size_t>(r);
+      features(4 + r, c) = axis[k] >= 0 ? runs.distance(axis[k], x, y, config.max_range)
+                                        : ray_distance(maze, x, y, dx[k], dy[k], config.max_range);
     }
   }
 }
