@@ -31,6 +31,15 @@ TEST(StateFeatures, RayDistancesByHand) {
   // Exactly through a corner: the corner between the post (5, 6) and free cells counts as blocked.
   EXPECT_NEAR(ray_distance(m, 4.5f, 5.5f, s, s, 10), 0.5f * std::sqrt(2.0f), 1e-5f);
   EXPECT_EQ(ray_distance(m, 0.5f, 0.5f, 1, 0, 10), 0.0f) << "inside a wall cell";
+  // A world model's prediction may leave the grid or be NaN: no distance, and no undefined cast.
+  for (const float bad : {std::nanf(""), -3.0f, 1e30f, -1e30f}) {
+    EXPECT_EQ(ray_distance(m, bad, 5.5f, 1, 0, 10), 0.0f) << bad;
+    EXPECT_EQ(ray_distance(m, 5.5f, bad, 0, 1, 10), 0.0f) << bad;
+    nn::Matrix states(4, 1), features(12, 1);
+    states << bad, 5.5f, 0, 0;
+    compute_features(FeatureConfig{FeatureKind::kEgocentric, 8, 4.0f}, m, states, features);
+    for (int r = 0; r < 8; ++r) EXPECT_EQ(features(4 + r, 0), 0.0f) << bad << " ray " << r;
+  }
 }
 
 TEST(StateFeatures, EgocentricLayoutAndCellPosition) {

@@ -25,6 +25,12 @@ void validate(const FeatureConfig& c) {
   }
 }
 
+// Whether (x, y) lies on the grid (false for NaN): outside it is all wall,
+// and only then is the cell index a safe cast.
+bool inside(const maze::Maze& maze, float x, float y) {
+  return x >= 0 && y >= 0 && x < static_cast<float>(maze.width()) && y < static_cast<float>(maze.height());
+}
+
 // For every cell, how many free cells (itself included) run from it towards
 // +x, +y, -x and -y before a wall cell; 0 for a wall cell.
 class AxisRuns {
@@ -42,8 +48,9 @@ class AxisRuns {
   }
   // Distance from (x, y) along axis direction d (0 +x, 1 +y, 2 -x, 3 -y) to the first wall cell, capped.
   float distance(int d, float x, float y, float max_range) const {
+    if (!inside(maze_, x, y)) return 0.0f;
     const int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
-    if (i < 0 || j < 0 || i >= w_ || j >= h_ || !free(i, j)) return 0.0f;
+    if (!free(i, j)) return 0.0f;
     const float run = static_cast<float>(at(d, i, j));
     const float to_edge = d == 0 ? static_cast<float>(i + 1) - x
                           : d == 1 ? static_cast<float>(j + 1) - y
@@ -96,6 +103,7 @@ FeatureConfig feature_config_from_json(const nlohmann::json& json) {
 int feature_count(const FeatureConfig& c) { return c.kind == FeatureKind::kAbsolute ? 4 : 4 + c.rays; }
 
 float ray_distance(const maze::Maze& maze, float x, float y, float dx, float dy, float max_range) {
+  if (!inside(maze, x, y)) return 0.0f;
   // Amanatides–Woo traversal of the cells the ray passes, in order.
   int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
   if (maze.is_wall_cell(i, j)) return 0.0f;

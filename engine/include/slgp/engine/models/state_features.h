@@ -46,7 +46,7 @@ void compute_features(const FeatureConfig& config, const maze::Maze& maze, const
 
 // Distance from (x, y) along the unit direction (dx, dy) to the first wall
 // cell the point enters (grid traversal, exact at cell boundaries), capped at
-// max_range; 0 when (x, y) is inside a wall cell.
+// max_range; 0 when (x, y) is inside a wall cell, off the grid or not finite.
 float ray_distance(const maze::Maze& maze, float x, float y, float dx, float dy, float max_range);
 
 }  // namespace slgp::models
