@@ -584,14 +584,19 @@ class PointMassPlanner : public planner::CemPlanner {
   }
 };
 
-TEST(Planner, EnteringAnotherDoorsRowCosts) {
+// The point-mass tests' planner: 400 samples, 40 elites, 8 iterations, no safety term.
+planner::CemParams point_mass_params(int horizon) {
   planner::CemParams params;
-  params.horizon = 4;
+  params.horizon = horizon;
   params.samples = 400;
   params.elites = 40;
   params.iterations = 8;
   params.safety_weight = 0;
-  PointMassPlanner p(params);
+  return params;
+}
+
+TEST(Planner, EnteringAnotherDoorsRowCosts) {
+  PointMassPlanner p(point_mass_params(4));
   Rng rng(1);
   // Below wall A at x = 9.5, instructed to use the door at x = 3.5: without
   // the entry term the best plan goes straight up (the end-state lateral
@@ -609,17 +614,12 @@ TEST(Planner, EnteringAnotherDoorsRowCosts) {
 }
 
 TEST(Planner, APlanThroughAWallCellPaysTheWallWeight) {
-  // A point mass that passes through walls, just below wall A and left of the
-  // green door's right post (x = 5), instructed through the green door: the
-  // route field alone lets the plan cut the post's corner; wall_weight prices
-  // every predicted step whose disc overlaps a wall cell, so the plan does not.
+  // A point mass that passes through walls, just below wall A's post right of
+  // the green door (column 5), instructed through the green door: the route
+  // field alone lets the plan cut the post's corner; wall_weight prices every
+  // predicted step whose disc overlaps a wall cell, so the plan does not.
   auto overlaps = [](float weight) {
-    planner::CemParams params;
-    params.horizon = 10;
-    params.samples = 400;
-    params.elites = 40;
-    params.iterations = 8;
-    params.safety_weight = 0;
+    planner::CemParams params = point_mass_params(10);
     params.prior_std = 0.5f;
     params.route_cost = true;
     params.wall_weight = weight;

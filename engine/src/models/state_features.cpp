@@ -1,6 +1,7 @@
 #include "slgp/engine/models/state_features.h"
 
 #include <array>
+#include <memory>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -30,46 +31,6 @@ void validate(const FeatureConfig& c) {
 bool inside(const maze::Maze& maze, float x, float y) {
   return x >= 0 && y >= 0 && x < static_cast<float>(maze.width()) && y < static_cast<float>(maze.height());
 }
-
-// For every cell, how many free cells (itself included) run from it towards
-// +x, +y, -x and -y before a wall cell; 0 for a wall cell.
-class AxisRuns {
- public:
-  explicit AxisRuns(const maze::Maze& maze) : maze_(maze), w_(maze.width()), h_(maze.height()) {
-    for (auto& run : runs_) run.assign(static_cast<size_t>(w_) * static_cast<size_t>(h_), 0);
-    for (int j = 0; j < h_; ++j) {
-      for (int i = w_ - 1; i >= 0; --i) at(0, i, j) = free(i, j) ? 1 + (i + 1 < w_ ? at(0, i + 1, j) : 0) : 0;
-      for (int i = 0; i < w_; ++i) at(2, i, j) = free(i, j) ? 1 + (i > 0 ? at(2, i - 1, j) : 0) : 0;
-    }
-    for (int i = 0; i < w_; ++i) {
-      for (int j = h_ - 1; j >= 0; --j) at(1, i, j) = free(i, j) ? 1 + (j + 1 < h_ ? at(1, i, j + 1) : 0) : 0;
-      for (int j = 0; j < h_; ++j) at(3, i, j) = free(i, j) ? 1 + (j > 0 ? at(3, i, j - 1) : 0) : 0;
-    }
-  }
-  // Distance from (x, y) along axis direction d (0 +x, 1 +y, 2 -x, 3 -y) to the first wall cell, capped.
-  float distance(int d, float x, float y, float max_range) const {
-    if (!inside(maze_, x, y)) return 0.0f;
-    const int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
-    if (!free(i, j)) return 0.0f;
-    const float run = static_cast<float>(at(d, i, j));
-    const float to_edge = d == 0 ? static_cast<float>(i + 1) - x
-                          : d == 1 ? static_cast<float>(j + 1) - y
-                          : d == 2 ? x - static_cast<float>(i)
-                                   : y - static_cast<float>(j);
-    return std::min(max_range, run - 1.0f + to_edge);
-  }
-
- private:
-  bool free(int i, int j) const { return !maze_.is_wall_cell(i, j); }
-  int& at(int d, int i, int j) { return runs_[static_cast<size_t>(d)][static_cast<size_t>(j) * static_cast<size_t>(w_) + static_cast<size_t>(i)]; }
-  int at(int d, int i, int j) const {
-    return runs_[static_cast<size_t>(d)][static_cast<size_t>(j) * static_cast<size_t>(w_) + static_cast<size_t>(i)];
-  }
-
-  const maze::Maze& maze_;
-  int w_, h_;
-  std::array<std::vector<int>, 4> runs_;
-};
 
 }  // namespace
 
@@ -136,42 +97,95 @@ float ray_distance(const maze::Maze& maze, float x, float y, float dx, float dy,
   }
 }
 
-void compute_features(const FeatureConfig& config, const maze::Maze& maze, const nn::ConstMatrixRef& states,
-                      nn::MatrixRef features) {
+// For every cell, how many free cells (itself included) run from it towards
+// +x, +y, -x and -y before a wall cell (0 for a wall cell), and the rays' directions.
+struct StateFeatures::Tables {
+  explicit Tables(const maze::Maze& maze) : maze_(maze), w_(maze.width()), h_(maze.height()) {
+    for (auto& run : runs_) run.assign(static_cast<size_t>(w_) * static_cast<size_t>(h_), 0);
+    for (int j = 0; j < h_; ++j) {
+      for (int i = w_ - 1; i >= 0; --i) at(0, i, j) = free(i, j) ? 1 + (i + 1 < w_ ? at(0, i + 1, j) : 0) : 0;
+      for (int i = 0; i < w_; ++i) at(2, i, j) = free(i, j) ? 1 + (i > 0 ? at(2, i - 1, j) : 0) : 0;
+    }
+    for (int i = 0; i < w_; ++i) {
+      for (int j = h_ - 1; j >= 0; --j) at(1, i, j) = free(i, j) ? 1 + (j + 1 < h_ ? at(1, i, j + 1) : 0) : 0;
+      for (int j = 0; j < h_; ++j) at(3, i, j) = free(i, j) ? 1 + (j > 0 ? at(3, i, j - 1) : 0) : 0;
+    }
+  }
+  // Distance from (x, y) along axis direction d (0 +x, 1 +y, 2 -x, 3 -y) to the first wall cell, capped.
+  float distance(int d, float x, float y, float max_range) const {
+    if (!inside(maze_, x, y)) return 0.0f;
+    const int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
+    if (!free(i, j)) return 0.0f;
+    const float run = static_cast<float>(at(d, i, j));
+    const float to_edge = d == 0 ? static_cast<float>(i + 1) - x
+                          : d == 1 ? static_cast<float>(j + 1) - y
+                          : d == 2 ? x - static_cast<float>(i)
+                                   : y - static_cast<float>(j);
+    return std::min(max_range, run - 1.0f + to_edge);
+  }
+
+  bool free(int i, int j) const { return !maze_.is_wall_cell(i, j); }
+  int& at(int d, int i, int j) { return runs_[static_cast<size_t>(d)][static_cast<size_t>(j) * static_cast<size_t>(w_) + static_cast<size_t>(i)]; }
+  int at(int d, int i, int j) const {
+    return runs_[static_cast<size_t>(d)][static_cast<size_t>(j) * static_cast<size_t>(w_) + static_cast<size_t>(i)];
+  }
+
+  const maze::Maze& maze_;
+  int w_, h_;
+  std::array<std::vector<int>, 4> runs_;
+  std::vector<float> dx, dy;  // each ray's unit direction
+  std::vector<int> axis;      // the axis direction (0 +x, 1 +y, 2 -x, 3 -y) of an axis-aligned ray, or -1
+};
+
+
+StateFeatures::StateFeatures(const FeatureConfig& config, const maze::Maze& maze) : config_(config), maze_(&maze) {
   validate(config);
-  const int k = feature_count(config);
+  if (config.kind == FeatureKind::kAbsolute) return;
+  // Axis-aligned rays (+x, +y, -x, -y when rays is a multiple of 4) read the
+  // free run of the agent's row or column from the table: O(1) each, the same
+  // distance the traversal gives. The others traverse the grid.
+  auto tables = std::make_shared<Tables>(maze);
+  const size_t rays = static_cast<size_t>(config.rays);
+  tables->dx.resize(rays);
+  tables->dy.resize(rays);
+  tables->axis.assign(rays, -1);
+  for (int r = 0; r < config.rays; ++r) {
+    const double angle = 2.0 * std::numbers::pi * r / config.rays;
+    tables->dx[static_cast<size_t>(r)] = static_cast<float>(std::cos(angle));
+    tables->dy[static_cast<size_t>(r)] = static_cast<float>(std::sin(angle));
+    if ((4 * r) % config.rays == 0) tables->axis[static_cast<size_t>(r)] = 4 * r / config.rays;
+  }
+  tables_ = std::move(tables);
+}
+
+void StateFeatures::compute(const nn::ConstMatrixRef& states, nn::MatrixRef features) const {
+  const int k = count();
   if (states.rows() != 4 || features.rows() != k || features.cols() != states.cols()) {
     throw Error(fmt::format("features: states are ({}, {}) and features ({}, {}); expected (4, n) and ({}, n)",
                             states.rows(), states.cols(), features.rows(), features.cols(), k));
   }
-  if (config.kind == FeatureKind::kAbsolute) {
+  if (config_.kind == FeatureKind::kAbsolute) {
     features = states;
     return;
   }
-  // Axis-aligned rays (+x, +y, -x, -y when rays is a multiple of 4) read the
-  // free run of the agent's row or column from a table of the map: O(1) each,
-  // the same distance the traversal gives. The others traverse the grid.
-  const AxisRuns runs(maze);
-  std::vector<float> dx(static_cast<size_t>(config.rays)), dy(static_cast<size_t>(config.rays));
-  std::vector<int> axis(static_cast<size_t>(config.rays), -1);
-  for (int r = 0; r < config.rays; ++r) {
-    const double angle = 2.0 * std::numbers::pi * r / config.rays;
-    dx[static_cast<size_t>(r)] = static_cast<float>(std::cos(angle));
-    dy[static_cast<size_t>(r)] = static_cast<float>(std::sin(angle));
-    if ((4 * r) % config.rays == 0) axis[static_cast<size_t>(r)] = 4 * r / config.rays;
-  }
+  const Tables& t = *tables_;
   for (Eigen::Index c = 0; c < states.cols(); ++c) {
     const float x = states(0, c), y = states(1, c);
     features(0, c) = states(2, c);
     features(1, c) = states(3, c);
     features(2, c) = x - std::floor(x) - 0.5f;
     features(3, c) = y - std::floor(y) - 0.5f;
-    for (int r = 0; r < config.rays; ++r) {
-      const size_t k = static_cast<size_t>(r);
-      features(4 + r, c) = axis[k] >= 0 ? runs.distance(axis[k], x, y, config.max_range)
-                                        : ray_distance(maze, x, y, dx[k], dy[k], config.max_range);
+    for (int r = 0; r < config_.rays; ++r) {
+      const size_t i = static_cast<size_t>(r);
+      features(4 + r, c) = t.axis[i] >= 0 ? t.distance(t.axis[i], x, y, config_.max_range)
+                                          : ray_distance(*maze_, x, y, t.dx[i], t.dy[i], config_.max_range);
     }
   }
+}
+
+void compute_features(const FeatureConfig& config, const maze::Maze& maze, const nn::ConstMatrixRef& states,
+                      nn::MatrixRef features) {
+  StateFeatures(config, maze).compute(states, features);
 }
 
 }  // namespace slgp::models

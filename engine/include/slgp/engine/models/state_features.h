@@ -7,6 +7,7 @@
 // predicted state.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -39,8 +40,26 @@ FeatureConfig feature_config_from_json(const nlohmann::json& json);
 // position inside the cell minus 0.5 on each axis, then one distance a ray).
 int feature_count(const FeatureConfig& config);
 
-// features (feature_count, n) of states (4, n) on `maze`. Throws slgp::Error
-// on a bad configuration or mismatched shapes.
+// The features of one configuration on one map, the map's tables built once:
+// keep one for repeated calls (every predicted step of a rollout). Keeps a
+// reference to `maze`; copies share the tables.
+class StateFeatures {
+ public:
+  // Throws slgp::Error on a bad configuration.
+  StateFeatures(const FeatureConfig& config, const maze::Maze& maze);
+  const FeatureConfig& config() const { return config_; }
+  int count() const { return feature_count(config_); }
+  // features (count, n) of states (4, n). Throws slgp::Error on mismatched shapes.
+  void compute(const nn::ConstMatrixRef& states, nn::MatrixRef features) const;
+
+ private:
+  struct Tables;
+  FeatureConfig config_;
+  const maze::Maze* maze_;
+  std::shared_ptr<const Tables> tables_;
+};
+
+// StateFeatures(config, maze).compute(states, features), the tables built for this call.
 void compute_features(const FeatureConfig& config, const maze::Maze& maze, const nn::ConstMatrixRef& states,
                       nn::MatrixRef features);
 
