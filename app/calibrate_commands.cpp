@@ -17,6 +17,7 @@
 #include "cli_common.h"
 #include "command_runs.h"
 #include "commands.h"
+#include "map_option.h"
 #include "model_options.h"
 #include "resource_budget.h"
 #include "slgp/engine/paper_numbers.h"
@@ -113,8 +114,8 @@ struct RandomReference {
 
 RandomReference random_reference(const CalibrateOptions& o, const planner::PlanningModels& models,
                                  const std::string& data_path, int horizon) {
-  const data::Dataset dataset = data::load_dataset(data_path);
-  const models::TransitionView view = data::view(dataset);
+  const MappedDataset data(data_path, models.maze);
+  const models::TransitionView& view = data.view();
   if (view.validation_count() <= 0) throw Error(fmt::format("{} has no validation split", data_path));
   if (!o.json) {
     fmt::print("random-policy reference: {} validation transitions of {}; world-model errors over {} steps\n",
@@ -126,9 +127,19 @@ RandomReference random_reference(const CalibrateOptions& o, const planner::Plann
   models::SafetyClassifier classifier = models.classifier;
   r.world_model = models::evaluate_world_model(world_model, view, horizon);
   r.scored = cal::score_random_policy(world_model, classifier, view);
-  std::vector<float> position;
-  r.lipschitz = cal::summarize_norms(cal::classifier_state_gradient_norms(
-      classifier, r.scored.state.data(), r.scored.latent_action.data(), r.scored.size(), &position));
+  // ‖∇_s c‖ at every scored transition, each part of the data on its own map.
+  std::vector<float> norms, position;
+  const int64_t first = view.train_count;
+  models::for_each_map_range(view, first, view.count, [&](int64_t begin, int64_t end, const maze::Maze* maze) {
+    if (maze != nullptr) classifier.network().bind(*maze);
+    std::vector<float> part_position;
+    const std::vector<float> part = cal::classifier_state_gradient_norms(
+        classifier, r.scored.state.data() + 4 * (begin - first),
+        r.scored.latent_action.data() + r.scored.latent * (begin - first), end - begin, &part_position);
+    norms.insert(norms.end(), part.begin(), part.end());
+    position.insert(position.end(), part_position.begin(), part_position.end());
+  });
+  r.lipschitz = cal::summarize_norms(std::move(norms));
   r.lipschitz_position = cal::summarize_norms(std::move(position));
   return r;
 }

@@ -1,6 +1,9 @@
 // `slgp collect`: random-policy transitions into a dataset file.
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <memory>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -11,17 +14,81 @@
 #include "run_folder.h"
 #include "slgp/data/collect.h"
 #include "slgp/data/dataset_info.h"
+#include "slgp/engine/error.h"
 
 namespace slgp::app {
 namespace {
 
 struct CollectOptions {
   data::CollectConfig config;
-  std::string out, run, map;
+  std::string out, run, map, maps;
   bool json = false;
 };
 
+// Every *.map file of `folder`, by file name (as `slgp maps generate` writes them).
+std::vector<maze::Maze> load_map_folder(const std::string& folder) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(folder)) {
+    throw Error(fmt::format("--maps {}: not a folder of map files (make one with `slgp maps generate --out {}`)",
+                            folder, folder));
+  }
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".map") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw Error(fmt::format("--maps {}: the folder holds no .map files", folder));
+  std::vector<maze::Maze> maps;
+  for (const fs::path& f : files) maps.push_back(maze::Maze::load(f.string()));
+  return maps;
+}
+
+void run_collect_many(const CollectOptions& o) {
+  const std::string out = resolve_path(o.out, o.run, &RunFolder::dataset, "--out");
+  check_memory(fmt::format("--transitions {}", o.config.transitions), 100.0 * static_cast<double>(o.config.transitions));
+  const std::vector<maze::Maze> maps = load_map_folder(o.maps);
+  const auto start = std::chrono::steady_clock::now();
+  ProgressBar bar("collect", "transitions");
+  const data::Dataset dataset = data::collect_many(maps, o.config, bar.callback(), &interrupt_token());
+  bar.finish();
+  data::save_dataset(out, dataset);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  int64_t unsafe = 0;
+  for (const uint8_t safe : dataset.safe) unsafe += safe == 0;
+  const double unsafe_share = static_cast<double>(unsafe) / static_cast<double>(dataset.size());
+  if (o.json) {
+    nlohmann::ordered_json maps_json = nlohmann::ordered_json::array();
+    for (const data::DatasetMap& m : dataset.maps) {
+      maps_json.push_back({{"name", m.id.name},
+                           {"hash", fmt::format("xxh3:{:016x}", m.id.hash)},
+                           {"train", m.train},
+                           {"validation", m.validation}});
+    }
+    print_json({{"file", out},
+                {"transitions", dataset.size()},
+                {"train", dataset.train_count},
+                {"validation", dataset.validation_count()},
+                {"episodes", dataset.episode_count},
+                {"unsafe_fraction", unsafe_share},
+                {"map_set", {{"name", dataset.map.name}, {"hash", fmt::format("xxh3:{:016x}", dataset.map.hash)}}},
+                {"maps", maps_json},
+                {"seconds", seconds}});
+    return;
+  }
+  fmt::print("collected {} transitions ({} episodes; {} train, {} validation) over {} maps of {} in {:.2f} s, wrote "
+             "{}\n",
+             dataset.size(), dataset.episode_count, dataset.train_count, dataset.validation_count(), maps.size(),
+             o.maps, seconds, out);
+  fmt::print("unsafe {:.2f}%; the dataset records every map's text ({})\n", 100 * unsafe_share,
+             data::describe(dataset.map));
+}
+
 void run_collect(const CollectOptions& o) {
+  if (!o.maps.empty()) {
+    if (!o.map.empty()) throw Error("--map and --maps exclude each other: one map, or a folder of maps");
+    run_collect_many(o);
+    return;
+  }
   const std::string out = resolve_path(o.out, o.run, &RunFolder::dataset, "--out");
   // The transitions in memory, then the file buffer (state, action, next state, labels, episode: 50 bytes each).
   check_memory(fmt::format("--transitions {}", o.config.transitions), 50.0 * static_cast<double>(o.config.transitions));
@@ -72,6 +139,9 @@ void register_collect_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads", c.threads, "Worker threads (the data do not depend on it)")->capture_default_str();
   add_map_option(cmd, o->map);
+  cmd->add_option("--maps", o->maps,
+                  "Folder of map files (`slgp maps generate --out DIR`): data over all of them, for models that "
+                  "read any map (`slgp train-wm --features egocentric`)");
   cmd->add_flag("--json", o->json, "Machine-readable summary");
   add_max_memory_option(cmd);
   cmd->callback([o] { run_collect(*o); });

@@ -24,6 +24,7 @@ struct TrainWmOptions {
   std::string data, run, out;
   std::string map;  // --map: checked against the data's map when given
   models::WorldModelConfig model;
+  std::string features = "absolute";  // --features, into model.features.kind
   models::WorldModelTrainConfig train;
   models::ActionDecoderTrainConfig decoder;
   int horizon = 30;

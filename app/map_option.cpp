@@ -20,4 +20,41 @@ void require_same_map(const data::MapId& recorded, const maze::Maze& maze, const
                                      : "pass that map with --map FILE (the default is the bundled ColorDoor)"));
 }
 
+MappedDataset::MappedDataset(const std::string& path, const std::string& map_path)
+    : path_(path), dataset_(data::load_dataset(path)) {
+  if (dataset_.many_maps()) {
+    if (!map_path.empty()) {
+      throw Error(fmt::format("{} holds data over {} maps, each recorded in it: drop --map", path,
+                              dataset_.maps.size()));
+    }
+    mazes_ = data::dataset_mazes(dataset_);
+    view_ = data::view(dataset_, mazes_);
+    return;
+  }
+  if (!map_path.empty()) {
+    mazes_.push_back(load_map(map_path));
+    require_same_map(dataset_.map, mazes_.back(), "the dataset " + path, true);
+  } else if (dataset_.map.hash == maze::bundled_colordoor().hash()) {
+    mazes_.push_back(maze::bundled_colordoor());
+  }
+  view_ = mazes_.empty() ? data::view(dataset_) : data::view(dataset_, mazes_.back());
+}
+
+MappedDataset::MappedDataset(const std::string& path, const maze::Maze& maze)
+    : path_(path), dataset_(data::load_dataset(path)) {
+  if (dataset_.many_maps()) {
+    mazes_ = data::dataset_mazes(dataset_);
+    view_ = data::view(dataset_, mazes_);
+    return;
+  }
+  require_same_map(dataset_.map, maze, "the dataset " + path, true);
+  mazes_.push_back(maze);
+  view_ = data::view(dataset_, mazes_.back());
+}
+
+std::string MappedDataset::missing_maps_hint() const {
+  return fmt::format("{} was collected on the map {}: pass that map file with --map FILE", path_,
+                     data::describe(dataset_.map));
+}
+
 }  // namespace slgp::app

@@ -43,9 +43,12 @@ models::EpochFn epoch_printer(const std::string& what, int max_epochs, bool quie
   };
 }
 
-// Training needs no map beyond the one its data record; a given --map must be that one.
-void require_data_map(const data::Dataset& dataset, const std::string& data_path, const std::string& map_path) {
-  if (!map_path.empty()) require_same_map(dataset.map, load_map(map_path), "the dataset " + data_path, true);
+// Map-general models compute their features on each transition's map: the data must say which.
+void require_maps_for(const models::StateInput& input, const MappedDataset& data) {
+  if (input.map_general() && !data.maps_known()) {
+    throw Error(fmt::format("{} features are computed from each transition's map; {}",
+                            models::feature_kind_name(input.features().kind), data.missing_maps_hint()));
+  }
 }
 
 // --map of the training commands.
@@ -108,12 +111,13 @@ void run_train_wm(const TrainWmOptions& o) {
   }
   if (o.horizon <= 0) throw Error(fmt::format("--horizon must be positive (got {})", o.horizon));
 
-  const data::Dataset dataset = data::load_dataset(data_path);
-  require_data_map(dataset, data_path, o.map);
-  const models::TransitionView view = data::view(dataset);
+  const MappedDataset data(data_path, o.map);
+  const data::Dataset& dataset = data.dataset();
+  const models::TransitionView& view = data.view();
   const nlohmann::json provenance = data::provenance(dataset);
 
   models::WorldModel model(o.model);
+  require_maps_for(model.state_input(), data);
   Rng init_rng = Rng::stream(o.train.seed, 0);
   model.init(init_rng);
   model.fit_normalizers(view);
@@ -127,9 +131,11 @@ void run_train_wm(const TrainWmOptions& o) {
                             history.best_validation_loss, history.best_epoch);
   }
   if (!o.json) {
-    fmt::print("training the world model{} on {} ({} train / {} validation transitions) into {}\n",
-               dropout_variant ? fmt::format(" (MC-dropout p = {})", o.model.dropout) : "", data_path,
-               view.train_count, view.validation_count(), out);
+    fmt::print("training the world model{} on {} features of {} ({} train / {} validation transitions{}) into {}\n",
+               dropout_variant ? fmt::format(" (MC-dropout p = {})", o.model.dropout) : "",
+               models::feature_kind_name(o.model.features.kind), data_path, view.train_count,
+               view.validation_count(),
+               dataset.many_maps() ? fmt::format(" over {} maps", dataset.maps.size()) : "", out);
   }
   ProgressBar bar("epoch", "samples");
   auto printer = epoch_printer("wm", o.train.epochs, o.json);
@@ -209,11 +215,12 @@ void run_train_clf(const TrainClfOptions& o) {
   models::ClassifierTrainConfig config = o.train;
   config.threads = threads;
   config.class_weighting = !o.no_class_weighting;
-  const data::Dataset dataset = data::load_dataset(data_path);
-  require_data_map(dataset, data_path, o.map);
-  const models::TransitionView view = data::view(dataset);
+  const MappedDataset data(data_path, o.map);
+  const data::Dataset& dataset = data.dataset();
+  const models::TransitionView& view = data.view();
   const std::string wm_path = wm_dir + "/world_model.ckpt";
   models::WorldModel world_model = models::WorldModel::load_file(wm_path);
+  require_maps_for(world_model.state_input(), data);
   // The world model encodes these data: both must come from one map.
   if (const auto problem = models::model_map_problem(nn::load_checkpoint(wm_path, models::kWorldModelKind), wm_path,
                                                      dataset.map.name, dataset.map.hash)) {
@@ -275,6 +282,15 @@ void register_train_commands(CLI::App& app) {
         ->check(CLI::Range(1, 4096));
     cmd->add_option("--latent", o->model.latent, "Latent action dimension")->capture_default_str()
         ->check(CLI::Range(1, 64));
+    cmd->add_option("--features", o->features,
+                    "What the networks read of the state: absolute (x, y, vx, vy of one map, the paper's) or "
+                    "egocentric (velocity, position in the cell, ray distances to walls: the same weights on any map)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"absolute", "egocentric"}));
+    cmd->add_option("--rays", o->model.features.rays, "Egocentric features: ray directions")->capture_default_str()
+        ->check(CLI::Range(1, 64));
+    cmd->add_option("--max-range", o->model.features.max_range, "Egocentric features: ray distances cap (cells)")
+        ->capture_default_str()->check(CLI::Range(0.01, 64.0));
     cmd->add_option("--dropout", o->model.dropout,
                     "Dropout after hidden layers: > 0 trains the MC-dropout variant (RCE) into world_model_dropout.ckpt")
         ->capture_default_str();
@@ -288,7 +304,10 @@ void register_train_commands(CLI::App& app) {
     add_gradient_threads_flag(cmd, o->threads);
     cmd->add_flag("--resume", o->resume, "Continue from the saved training state");
     cmd->add_flag("--json", o->json, "Print the metrics as JSON (no per-epoch lines)");
-    cmd->callback([o] { run_train_wm(*o); });
+    cmd->callback([o] {
+      o->model.features.kind = models::parse_feature_kind(o->features);
+      run_train_wm(*o);
+    });
   }
   {
     auto o = std::make_shared<TrainClfOptions>();

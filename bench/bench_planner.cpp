@@ -19,11 +19,11 @@ planner::PlanningModels random_models() {
   m.world_model = models::WorldModel(models::WorldModelConfig{});
   Rng rng(1);
   m.world_model.init(rng);
-  models::Normalizer norm{nn::Matrix::Zero(4, 1), nn::Matrix::Ones(4, 1)};
-  models::StateLatentNetwork clf(2, 128, 1, norm);
+  const models::StateInput input;  // the absolute state, not normalised
+  models::StateLatentNetwork clf(2, 128, 1, input);
   clf.net().init(rng);
   m.classifier = models::SafetyClassifier(clf);
-  models::StateLatentNetwork decoder(2, 128, 2, norm);
+  models::StateLatentNetwork decoder(2, 128, 2, input);
   decoder.net().init(rng);
   m.action_decoder = models::ActionDecoder(decoder);
   // rce's MC-dropout world model (p = 0.1, as `slgp train-wm --dropout 0.1`).

@@ -19,6 +19,7 @@ add_library(slgp_engine
   src/nn/checkpoint.cpp
   src/models/normalizer.cpp
   src/models/state_features.cpp
+  src/models/state_input.cpp
   src/models/model_map.cpp
   src/models/world_model.cpp
   src/models/training_loop.cpp

@@ -325,7 +325,9 @@ models::SafetyClassifier random_classifier(uint64_t seed) {
   nn::Matrix mean(4, 1), scale(4, 1);
   mean << 9.5f, 9.5f, 0.0f, 0.0f;
   scale << 5.0f, 4.0f, 1.2f, 0.8f;
-  models::StateLatentNetwork network(2, 16, 1, models::Normalizer{mean, scale});
+  models::StateInput input;
+  input.set_normalizer({mean, scale});
+  models::StateLatentNetwork network(2, 16, 1, input);
   Rng rng(seed);
   network.net().init(rng);
   return models::SafetyClassifier(std::move(network));

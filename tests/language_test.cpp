@@ -510,9 +510,9 @@ TEST(RouteEpisodes, ConfusionMatrix) {
 planner::PlanningModels tiny_models() {
   planner::PlanningModels m;
   m.world_model = models::WorldModel({.hidden = 8, .latent = 2, .dropout = 0.0f});
-  models::Normalizer norm{nn::Matrix::Zero(4, 1), nn::Matrix::Ones(4, 1)};
-  m.classifier = models::SafetyClassifier(models::StateLatentNetwork(2, 8, 1, norm));
-  m.action_decoder = models::ActionDecoder(models::StateLatentNetwork(2, 8, 2, norm));
+  const models::StateInput input;  // the absolute state, not normalised
+  m.classifier = models::SafetyClassifier(models::StateLatentNetwork(2, 8, 1, input));
+  m.action_decoder = models::ActionDecoder(models::StateLatentNetwork(2, 8, 2, input));
   return m;
 }
 

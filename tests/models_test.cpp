@@ -112,7 +112,7 @@ TEST(WorldModel, ShapeMismatchOnLoadIsAClearError) {
         << message;
   }
   // A classifier file is not a world model.
-  SafetyClassifier(StateLatentNetwork(2, 16, 1, model.state_normalizer())).save_file(dir.file("clf.ckpt"), {});
+  SafetyClassifier(StateLatentNetwork(2, 16, 1, model.state_input())).save_file(dir.file("clf.ckpt"), {});
   EXPECT_THROW(WorldModel::load_file(dir.file("clf.ckpt")), Error);
 }
 

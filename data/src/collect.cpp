@@ -114,4 +114,64 @@ Dataset collect(const maze::Maze& maze, const CollectConfig& config, const Progr
   return d;
 }
 
+Dataset collect_many(const std::vector<maze::Maze>& maps, const CollectConfig& config, const ProgressFn& progress,
+                     const CancelToken* cancel) {
+  validate(config);
+  if (maps.empty()) throw Error("data over many maps needs at least one map");
+  const auto count = static_cast<int64_t>(maps.size());
+  if (config.transitions < 2 * config.episode_length * count) {
+    throw Error(fmt::format("--transitions {} is too few for {} maps: each needs at least two episodes ({} transitions)",
+                            config.transitions, count, 2 * config.episode_length));
+  }
+  std::vector<Dataset> parts;
+  parts.reserve(maps.size());
+  int64_t done = 0;
+  for (int64_t k = 0; k < count; ++k) {
+    CollectConfig c = config;
+    c.transitions = config.transitions / count + (k < config.transitions % count ? 1 : 0);
+    Rng seeds = Rng::stream(config.seed, static_cast<uint64_t>(k));
+    c.seed = seeds.next_u64();
+    const int64_t before = done;
+    parts.push_back(collect(maps[static_cast<size_t>(k)], c,
+                            progress ? ProgressFn([&](int64_t n, int64_t) { progress(before + n, config.transitions); })
+                                     : ProgressFn(),
+                            cancel));
+    done += c.transitions;
+  }
+  // Every map's training part in map order, then every map's validation part;
+  // episode ids renumbered so that no two maps share one.
+  Dataset d;
+  d.config = config;
+  d.resize(config.transitions);
+  int64_t at = 0;
+  uint32_t episode_offset = 0;
+  std::vector<uint32_t> offsets;
+  for (const Dataset& p : parts) {
+    offsets.push_back(episode_offset);
+    episode_offset += static_cast<uint32_t>(p.episode_count);
+  }
+  auto copy = [&](const Dataset& p, size_t k, int64_t begin, int64_t n) {
+    std::copy_n(p.state.begin() + begin * 4, n * 4, d.state.begin() + at * 4);
+    std::copy_n(p.next_state.begin() + begin * 4, n * 4, d.next_state.begin() + at * 4);
+    std::copy_n(p.action.begin() + begin * 2, n * 2, d.action.begin() + at * 2);
+    std::copy_n(p.safe.begin() + begin, n, d.safe.begin() + at);
+    std::copy_n(p.collision.begin() + begin, n, d.collision.begin() + at);
+    for (int64_t t = 0; t < n; ++t) d.episode[static_cast<size_t>(at + t)] = p.episode[static_cast<size_t>(begin + t)] + offsets[k];
+    at += n;
+  };
+  for (size_t k = 0; k < parts.size(); ++k) copy(parts[k], k, 0, parts[k].train_count);
+  d.train_count = at;
+  for (size_t k = 0; k < parts.size(); ++k) copy(parts[k], k, parts[k].train_count, parts[k].validation_count());
+  d.episode_count = episode_offset;
+  for (size_t k = 0; k < parts.size(); ++k) {
+    const maze::Maze& m = maps[k];
+    d.maps.push_back({.id = {m.name(), m.hash()},
+                      .text = m.text(),
+                      .train = parts[k].train_count,
+                      .validation = parts[k].validation_count()});
+  }
+  d.map = map_set_id(d.maps);
+  return d;
+}
+
 }  // namespace slgp::data

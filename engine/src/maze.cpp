@@ -319,6 +319,7 @@ Maze Maze::parse(std::string_view text, const std::string& source) {
   const Problems p{source};
   Maze m;
   m.hash_ = checksum64(text.data(), text.size());
+  m.text_ = std::string(text);
   std::vector<Line> header, grid;
   int grid_line = 0;
   {

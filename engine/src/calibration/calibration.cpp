@@ -206,8 +206,15 @@ ScoredTransitions score_random_policy(models::WorldModel& world_model, models::S
   out.score.resize(static_cast<size_t>(n));
   Eigen::Map<nn::Matrix> z(out.latent_action.data(), out.latent, n);
   Eigen::Map<nn::Matrix> p(out.score.data(), 1, n);
-  world_model.encode_mean(z, s, s_next);
-  classifier.probability_safe(p, s, z);
+  models::for_each_map_range(data, first, data.count, [&](int64_t begin, int64_t end, const maze::Maze* maze) {
+    if (maze != nullptr) {
+      world_model.bind(*maze);
+      classifier.network().bind(*maze);
+    }
+    const Eigen::Index b = begin - first, m = end - begin;
+    world_model.encode_mean(z.middleCols(b, m), s.middleCols(b, m), s_next.middleCols(b, m));
+    classifier.probability_safe(p.middleCols(b, m), s.middleCols(b, m), z.middleCols(b, m));
+  });
   out.safe.assign(data.safe + first, data.safe + data.count);
   return out;
 }

@@ -1,6 +1,7 @@
 #include "slgp/engine/calibration/lipschitz.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace slgp::calibration {
@@ -8,18 +9,63 @@ namespace {
 constexpr int kChunk = 1024;
 }  // namespace
 
+namespace {
+
+// ‖∂c/∂s‖ (and its position part) by central differences: for networks on
+// map-general features, which are piecewise linear in the state (ray
+// distances change slope where a ray meets another wall face), so a
+// difference over a small step is the derivative away from those seams.
+std::vector<float> difference_norms(models::StateLatentNetwork& network, const float* state, const float* latent,
+                                    int64_t n, std::vector<float>* position_norms) {
+  constexpr float kStep = 1e-3f;
+  const int d = network.latent();
+  std::vector<float> norms(static_cast<size_t>(n));
+  if (position_norms) position_norms->assign(static_cast<size_t>(n), 0.0f);
+  nn::Matrix s(4, 2 * kChunk), z(d, 2 * kChunk), logit(1, 2 * kChunk);
+  for (int64_t start = 0; start < n; start += kChunk) {
+    const auto m = static_cast<Eigen::Index>(std::min<int64_t>(kChunk, n - start));
+    const Eigen::Map<const nn::Matrix> s0(state + 4 * start, 4, m);
+    const Eigen::Map<const nn::Matrix> z0(latent + d * start, d, m);
+    std::vector<std::array<double, 4>> grad(static_cast<size_t>(m));
+    for (int k = 0; k < models::kStateDim; ++k) {
+      s.leftCols(m) = s0;
+      s.middleCols(m, m) = s0;
+      s.row(k).head(m).array() += kStep;
+      s.row(k).segment(m, m).array() -= kStep;
+      z.leftCols(m) = z0;
+      z.middleCols(m, m) = z0;
+      network.forward(logit.leftCols(2 * m), s.leftCols(2 * m), z.leftCols(2 * m));
+      for (Eigen::Index j = 0; j < m; ++j) {
+        const double up = 1.0 / (1.0 + std::exp(-static_cast<double>(logit(0, j))));
+        const double down = 1.0 / (1.0 + std::exp(-static_cast<double>(logit(0, m + j))));
+        grad[static_cast<size_t>(j)][static_cast<size_t>(k)] = (up - down) / (2.0 * kStep);
+      }
+    }
+    for (Eigen::Index j = 0; j < m; ++j) {
+      const auto& v = grad[static_cast<size_t>(j)];
+      const double position = v[0] * v[0] + v[1] * v[1];
+      norms[static_cast<size_t>(start + j)] = static_cast<float>(std::sqrt(position + v[2] * v[2] + v[3] * v[3]));
+      if (position_norms) (*position_norms)[static_cast<size_t>(start + j)] = static_cast<float>(std::sqrt(position));
+    }
+  }
+  return norms;
+}
+
+}  // namespace
+
 std::vector<float> classifier_state_gradient_norms(const models::SafetyClassifier& classifier, const float* state,
                                                    const float* latent, int64_t n,
                                                    std::vector<float>* position_norms) {
   models::SafetyClassifier copy = classifier;
   models::StateLatentNetwork& network = copy.network();
+  if (network.state_input().map_general()) return difference_norms(network, state, latent, n, position_norms);
   nn::Mlp& net = network.net();
   const int d = network.latent();
   const int inputs = models::kStateDim + d;
   net.set_training(true);  // forward() keeps what backward() needs; the classifier has no dropout
   net.reserve(kChunk);
   nn::Matrix x(inputs, kChunk), dx(inputs, kChunk), dy(1, kChunk);
-  const nn::Matrix& scale = network.state_normalizer().std;  // (4, 1): ∂x_norm/∂s = 1 / std
+  const nn::Matrix& scale = network.state_input().normalizer().std;  // (4, 1): ∂x_norm/∂s = 1 / std
   std::vector<float> norms(static_cast<size_t>(n));
   if (position_norms) position_norms->assign(static_cast<size_t>(n), 0.0f);
   for (int64_t start = 0; start < n; start += kChunk) {

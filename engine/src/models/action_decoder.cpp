@@ -5,7 +5,6 @@
 
 #include <fmt/format.h>
 
-#include "slgp/engine/colordoor.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/models/supervised_trainer.h"
 #include "slgp/engine/models/train_world_model.h"
@@ -73,22 +72,35 @@ ActionDecoderTrainingResult train_action_decoder(WorldModel& world_model, const 
       labelled_subset(data.train_count, data.count, config.labelled_fraction, subset_rng);
   const int latent = world_model.latent();
 
-  StateLatentNetwork network(latent, config.hidden, kActionDim, world_model.state_normalizer());
+  StateLatentNetwork network(latent, config.hidden, kActionDim, world_model.state_input());
   Rng init_rng = Rng::stream(config.seed, 1001);
   network.net().init(init_rng);
 
+  // Inputs of the transitions `ids` (ascending), each part on its own map.
   auto gather = [&](const std::vector<int64_t>& ids, nn::Matrix& inputs, nn::Matrix& targets) {
     const auto m = static_cast<Eigen::Index>(ids.size());
-    nn::Matrix s(kStateDim, m), s_next(kStateDim, m), z(latent, m);
     targets.resize(kActionDim, m);
-    for (Eigen::Index k = 0; k < m; ++k) {
-      s.col(k) = data.states().col(ids[k]);
-      s_next.col(k) = data.next_states().col(ids[k]);
-      targets.col(k) = data.actions().col(ids[k]);
-    }
-    world_model.encode_mean(z, s, s_next);
-    inputs.resize(kStateDim + latent, m);
-    network.make_input(inputs, s, z);
+    inputs.resize(network.input_dim(), m);
+    if (ids.empty()) return;
+    for_each_map_range(data, ids.front(), ids.back() + 1, [&](int64_t begin, int64_t end, const maze::Maze* maze) {
+      const auto first = std::lower_bound(ids.begin(), ids.end(), begin);
+      const auto last = std::lower_bound(first, ids.end(), end);
+      const Eigen::Index offset = first - ids.begin(), k_count = last - first;
+      if (k_count == 0) return;
+      if (maze != nullptr) {
+        world_model.bind(*maze);
+        network.bind(*maze);
+      }
+      nn::Matrix s(kStateDim, k_count), s_next(kStateDim, k_count), z(latent, k_count);
+      for (Eigen::Index k = 0; k < k_count; ++k) {
+        const int64_t id = ids[static_cast<size_t>(offset + k)];
+        s.col(k) = data.states().col(id);
+        s_next.col(k) = data.next_states().col(id);
+        targets.col(offset + k) = data.actions().col(id);
+      }
+      world_model.encode_mean(z, s, s_next);
+      network.make_input(inputs.middleCols(offset, k_count), s, z);
+    });
   };
   nn::Matrix train_inputs, train_targets, val_inputs, val_targets;
   gather(train_ids, train_inputs, train_targets);
@@ -122,41 +134,60 @@ ActionDecoderTrainingResult train_action_decoder(WorldModel& world_model, const 
 
 ActionDecoderMetrics evaluate_action_decoder(ActionDecoder& decoder, WorldModel& world_model,
                                              const TransitionView& data, int horizon) {
-  namespace cd = colordoor;
   ActionDecoderMetrics m;
   const int latent = world_model.latent();
-  const int64_t begin = data.train_count;
-  const Eigen::Index n = data.count - begin;
-  const auto s = data.states().middleCols(begin, n);
-  nn::Matrix z(latent, n), a(kActionDim, n);
-  world_model.encode_mean(z, s, data.next_states().middleCols(begin, n));
-  decoder.act(a, s, z);
-  const Eigen::ArrayXXd error = (a - data.actions().middleCols(begin, n)).cast<double>().array();
-  m.action_rmse = std::sqrt(error.square().mean());
-  m.action_mae = error.abs().mean();
-
   const std::vector<int64_t> windows = validation_windows(data, horizon);
   m.horizon = horizon;
   m.windows = static_cast<int>(windows.size());
-  if (windows.empty()) return m;
-  const auto w = static_cast<Eigen::Index>(windows.size());
-  nn::Matrix sim(kStateDim, w), recorded(kStateDim, w), recorded_next(kStateDim, w), zw(latent, w),
-      actions(kActionDim, w);
-  for (Eigen::Index k = 0; k < w; ++k) sim.col(k) = data.states().col(windows[k]);
-  for (int step = 0; step < horizon; ++step) {
-    for (Eigen::Index k = 0; k < w; ++k) {
-      recorded.col(k) = data.states().col(windows[k] + step);
-      recorded_next.col(k) = data.next_states().col(windows[k] + step);
+  // Sums over the validation split, each part on its own map (the bundled
+  // ColorDoor where the data record none, as before maps); then means.
+  double squared = 0, absolute = 0;
+  std::vector<double> loop_squared(windows.empty() ? 0 : static_cast<size_t>(horizon), 0.0);
+  std::vector<double> loop_position(loop_squared.size(), 0.0);
+  for_each_map_range(data, data.train_count, data.count, [&](int64_t begin, int64_t end, const maze::Maze* maze) {
+    const maze::Maze& map = maze != nullptr ? *maze : maze::bundled_colordoor();
+    world_model.bind(map);
+    decoder.network().bind(map);
+    const Eigen::Index n = end - begin;
+    const auto s = data.states().middleCols(begin, n);
+    nn::Matrix z(latent, n), a(kActionDim, n);
+    world_model.encode_mean(z, s, data.next_states().middleCols(begin, n));
+    decoder.act(a, s, z);
+    const Eigen::ArrayXXd error = (a - data.actions().middleCols(begin, n)).cast<double>().array();
+    squared += error.square().sum();
+    absolute += error.abs().sum();
+
+    std::vector<int64_t> here;  // the windows that start in this part (one episode, one map)
+    for (const int64_t w : windows) {
+      if (w >= begin && w < end) here.push_back(w);
     }
-    world_model.encode_mean(zw, recorded, recorded_next);
-    decoder.act(actions, sim, zw);
-    for (Eigen::Index k = 0; k < w; ++k) {
-      const cd::StepResult r = cd::step({sim(0, k), sim(1, k), sim(2, k), sim(3, k)}, {actions(0, k), actions(1, k)});
-      sim.col(k) << r.next.x, r.next.y, r.next.vx, r.next.vy;
+    if (here.empty()) return;
+    const auto w = static_cast<Eigen::Index>(here.size());
+    nn::Matrix sim(kStateDim, w), recorded(kStateDim, w), recorded_next(kStateDim, w), zw(latent, w),
+        actions(kActionDim, w);
+    for (Eigen::Index k = 0; k < w; ++k) sim.col(k) = data.states().col(here[k]);
+    for (int step = 0; step < horizon; ++step) {
+      for (Eigen::Index k = 0; k < w; ++k) {
+        recorded.col(k) = data.states().col(here[k] + step);
+        recorded_next.col(k) = data.next_states().col(here[k] + step);
+      }
+      world_model.encode_mean(zw, recorded, recorded_next);
+      decoder.act(actions, sim, zw);
+      for (Eigen::Index k = 0; k < w; ++k) {
+        const maze::StepResult r = map.step({sim(0, k), sim(1, k), sim(2, k), sim(3, k)}, {actions(0, k), actions(1, k)});
+        sim.col(k) << r.next.x, r.next.y, r.next.vx, r.next.vy;
+      }
+      const Eigen::ArrayXXd diff = (sim - recorded_next).cast<double>().array();
+      loop_squared[static_cast<size_t>(step)] += diff.square().sum();
+      loop_position[static_cast<size_t>(step)] += diff.topRows(2).square().colwise().sum().sqrt().sum();
     }
-    const Eigen::ArrayXXd diff = (sim - recorded_next).cast<double>().array();
-    m.closed_loop_mse.push_back(diff.square().mean());
-    m.closed_loop_position_error.push_back(diff.topRows(2).square().colwise().sum().sqrt().mean());
+  });
+  const double values = static_cast<double>(data.count - data.train_count) * kActionDim;
+  m.action_rmse = std::sqrt(squared / values);
+  m.action_mae = absolute / values;
+  for (size_t step = 0; step < loop_squared.size(); ++step) {
+    m.closed_loop_mse.push_back(loop_squared[step] / (static_cast<double>(windows.size()) * kStateDim));
+    m.closed_loop_position_error.push_back(loop_position[step] / static_cast<double>(windows.size()));
   }
   return m;
 }

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "slgp/engine/error.h"
+#include "slgp/engine/models/state_input.h"
 
 namespace slgp::models {
 
@@ -31,6 +32,7 @@ ModelMap model_map(const nn::Checkpoint& checkpoint) {
 
 std::optional<std::string> model_map_problem(const nn::Checkpoint& checkpoint, const std::string& path,
                                              const std::string& map_name, uint64_t map_hash) {
+  if (checkpoint_features(checkpoint).kind != FeatureKind::kAbsolute) return std::nullopt;  // any map
   const ModelMap m = model_map(checkpoint);
   if (m.hash == map_hash) return std::nullopt;
   return fmt::format("{} was trained on the map '{}' (xxh3:{:016x}), not on '{}' (xxh3:{:016x}): a model belongs to "

@@ -148,14 +148,21 @@ ClassifierTrainingResult train_safety_classifier(WorldModel& world_model, const 
   const int latent = world_model.latent();
   const Eigen::Index n = data.count, n_train = data.train_count, n_val = n - n_train;
   // Re-encode every transition through the world model's encoder (z = mean).
-  nn::Matrix z(latent, n);
-  world_model.encode_mean(z, data.states(), data.next_states());
-
-  StateLatentNetwork network(latent, config.hidden, 1, world_model.state_normalizer());
+  // Each part of the data on its own map.
+  StateLatentNetwork network(latent, config.hidden, 1, world_model.state_input());
   Rng init_rng = Rng::stream(config.seed, 0);
   network.net().init(init_rng);
-  nn::Matrix inputs(kStateDim + latent, n), targets(1, n);
-  network.make_input(inputs, data.states(), z);
+  nn::Matrix z(latent, n), inputs(network.input_dim(), n), targets(1, n);
+  for_each_map_range(data, 0, n, [&](int64_t begin, int64_t end, const maze::Maze* maze) {
+    if (maze != nullptr) {
+      world_model.bind(*maze);
+      network.bind(*maze);
+    }
+    const Eigen::Index m = end - begin;
+    world_model.encode_mean(z.middleCols(begin, m), data.states().middleCols(begin, m),
+                            data.next_states().middleCols(begin, m));
+    network.make_input(inputs.middleCols(begin, m), data.states().middleCols(begin, m), z.middleCols(begin, m));
+  });
   int64_t n_safe_train = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     targets(0, i) = data.safe[i] ? 1.0f : 0.0f;
@@ -220,7 +227,11 @@ ClassifierTrainingResult train_safety_classifier(WorldModel& world_model, const 
   // Metrics of the best weights on the validation split.
   SafetyClassifier best = best_path.empty() ? SafetyClassifier(network) : SafetyClassifier::load_file(best_path);
   nn::Matrix p(1, n_val);
-  best.probability_safe(p, data.states().rightCols(n_val), z.rightCols(n_val));
+  for_each_map_range(data, n_train, n, [&](int64_t begin, int64_t end, const maze::Maze* maze) {
+    if (maze != nullptr) best.network().bind(*maze);
+    const Eigen::Index m = end - begin;
+    best.probability_safe(p.middleCols(begin - n_train, m), data.states().middleCols(begin, m), z.middleCols(begin, m));
+  });
   std::vector<float> probability(p.data(), p.data() + n_val);
   std::vector<uint8_t> labels(data.safe + n_train, data.safe + n);
   result.validation = classifier_metrics(probability, labels);

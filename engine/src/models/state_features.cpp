@@ -1,8 +1,9 @@
 #include "slgp/engine/models/state_features.h"
 
 #include <array>
-#include <memory>
 #include <cmath>
+#include <cstdint>
+#include <memory>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -18,7 +19,9 @@ namespace {
 constexpr int kMaxRays = 64;
 constexpr float kMaxRange = 64.0f;
 
-void validate(const FeatureConfig& c) {
+}  // namespace
+
+void check_feature_config(const FeatureConfig& c) {
   if (c.kind == FeatureKind::kAbsolute) return;
   if (c.rays < 1 || c.rays > kMaxRays) throw Error(fmt::format("features: rays must be 1 to {}, not {}", kMaxRays, c.rays));
   if (!(c.max_range > 0 && c.max_range <= kMaxRange)) {
@@ -26,10 +29,12 @@ void validate(const FeatureConfig& c) {
   }
 }
 
+namespace {
+
 // Whether (x, y) lies on the grid (false for NaN): outside it is all wall,
 // and only then is the cell index a safe cast.
-bool inside(const maze::Maze& maze, float x, float y) {
-  return x >= 0 && y >= 0 && x < static_cast<float>(maze.width()) && y < static_cast<float>(maze.height());
+bool inside(int width, int height, float x, float y) {
+  return x >= 0 && y >= 0 && x < static_cast<float>(width) && y < static_cast<float>(height);
 }
 
 }  // namespace
@@ -57,17 +62,20 @@ FeatureConfig feature_config_from_json(const nlohmann::json& json) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("feature configuration: {}", e.what()));
   }
-  validate(c);
+  check_feature_config(c);
   return c;
 }
 
 int feature_count(const FeatureConfig& c) { return c.kind == FeatureKind::kAbsolute ? 4 : 4 + c.rays; }
 
-float ray_distance(const maze::Maze& maze, float x, float y, float dx, float dy, float max_range) {
-  if (!inside(maze, x, y)) return 0.0f;
-  // Amanatides–Woo traversal of the cells the ray passes, in order.
+namespace {
+
+// Amanatides–Woo traversal of the cells a ray passes, in order, on a grid
+// whose wall cells `is_wall(i, j)` tells (true off the grid).
+template <typename IsWall>
+float traverse(const IsWall& is_wall, float x, float y, float dx, float dy, float max_range) {
   int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
-  if (maze.is_wall_cell(i, j)) return 0.0f;
+  if (is_wall(i, j)) return 0.0f;
   constexpr float kInf = std::numeric_limits<float>::infinity();
   const int step_i = dx > 0 ? 1 : -1, step_j = dy > 0 ? 1 : -1;
   const float delta_i = dx != 0 ? std::abs(1.0f / dx) : kInf, delta_j = dy != 0 ? std::abs(1.0f / dy) : kInf;
@@ -87,20 +95,32 @@ float ray_distance(const maze::Maze& maze, float x, float y, float dx, float dy,
       j += step_j;
       next_j += delta_j;
     } else {  // through a cell corner: the diagonal neighbour, or either side blocks it
-      if (maze.is_wall_cell(i + step_i, j) || maze.is_wall_cell(i, j + step_j)) return t;
+      if (is_wall(i + step_i, j) || is_wall(i, j + step_j)) return t;
       i += step_i;
       j += step_j;
       next_i += delta_i;
       next_j += delta_j;
     }
-    if (maze.is_wall_cell(i, j)) return t;
+    if (is_wall(i, j)) return t;
   }
 }
 
-// For every cell, how many free cells (itself included) run from it towards
-// +x, +y, -x and -y before a wall cell (0 for a wall cell), and the rays' directions.
+}  // namespace
+
+float ray_distance(const maze::Maze& maze, float x, float y, float dx, float dy, float max_range) {
+  if (!inside(maze.width(), maze.height(), x, y)) return 0.0f;
+  return traverse([&maze](int i, int j) { return maze.is_wall_cell(i, j); }, x, y, dx, dy, max_range);
+}
+
+// A copy of the map's wall cells; for every cell, how many free cells
+// (itself included) run from it towards +x, +y, -x and -y before a wall cell
+// (0 for a wall cell); and the rays' directions. Owns everything it reads, so
+// a StateFeatures outlives the Maze it was built from.
 struct StateFeatures::Tables {
-  explicit Tables(const maze::Maze& maze) : maze_(maze), w_(maze.width()), h_(maze.height()) {
+  explicit Tables(const maze::Maze& maze) : w_(maze.width()), h_(maze.height()) {
+    wall_.resize(static_cast<size_t>(w_) * static_cast<size_t>(h_));
+    for (int j = 0; j < h_; ++j)
+      for (int i = 0; i < w_; ++i) wall_[index(i, j)] = maze.is_wall_cell(i, j) ? 1 : 0;
     for (auto& run : runs_) run.assign(static_cast<size_t>(w_) * static_cast<size_t>(h_), 0);
     for (int j = 0; j < h_; ++j) {
       for (int i = w_ - 1; i >= 0; --i) at(0, i, j) = free(i, j) ? 1 + (i + 1 < w_ ? at(0, i + 1, j) : 0) : 0;
@@ -113,7 +133,7 @@ struct StateFeatures::Tables {
   }
   // Distance from (x, y) along axis direction d (0 +x, 1 +y, 2 -x, 3 -y) to the first wall cell, capped.
   float distance(int d, float x, float y, float max_range) const {
-    if (!inside(maze_, x, y)) return 0.0f;
+    if (!inside(w_, h_, x, y)) return 0.0f;
     const int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
     if (!free(i, j)) return 0.0f;
     const float run = static_cast<float>(at(d, i, j));
@@ -124,22 +144,28 @@ struct StateFeatures::Tables {
     return std::min(max_range, run - 1.0f + to_edge);
   }
 
-  bool free(int i, int j) const { return !maze_.is_wall_cell(i, j); }
-  int& at(int d, int i, int j) { return runs_[static_cast<size_t>(d)][static_cast<size_t>(j) * static_cast<size_t>(w_) + static_cast<size_t>(i)]; }
-  int at(int d, int i, int j) const {
-    return runs_[static_cast<size_t>(d)][static_cast<size_t>(j) * static_cast<size_t>(w_) + static_cast<size_t>(i)];
+  // Distance along any direction: the grid traversal on the copied cells.
+  float traversal(float x, float y, float dx, float dy, float max_range) const {
+    if (!inside(w_, h_, x, y)) return 0.0f;
+    return traverse([this](int i, int j) { return !free(i, j); }, x, y, dx, dy, max_range);
   }
 
-  const maze::Maze& maze_;
+  size_t index(int i, int j) const { return static_cast<size_t>(j) * static_cast<size_t>(w_) + static_cast<size_t>(i); }
+  // Off the grid is wall, as Maze::is_wall_cell says.
+  bool free(int i, int j) const { return i >= 0 && j >= 0 && i < w_ && j < h_ && wall_[index(i, j)] == 0; }
+  int& at(int d, int i, int j) { return runs_[static_cast<size_t>(d)][index(i, j)]; }
+  int at(int d, int i, int j) const { return runs_[static_cast<size_t>(d)][index(i, j)]; }
+
   int w_, h_;
+  std::vector<uint8_t> wall_;
   std::array<std::vector<int>, 4> runs_;
   std::vector<float> dx, dy;  // each ray's unit direction
   std::vector<int> axis;      // the axis direction (0 +x, 1 +y, 2 -x, 3 -y) of an axis-aligned ray, or -1
 };
 
 
-StateFeatures::StateFeatures(const FeatureConfig& config, const maze::Maze& maze) : config_(config), maze_(&maze) {
-  validate(config);
+StateFeatures::StateFeatures(const FeatureConfig& config, const maze::Maze& maze) : config_(config) {
+  check_feature_config(config);
   if (config.kind == FeatureKind::kAbsolute) return;
   // Axis-aligned rays (+x, +y, -x, -y when rays is a multiple of 4) read the
   // free run of the agent's row or column from the table: O(1) each, the same
@@ -178,7 +204,7 @@ void StateFeatures::compute(const nn::ConstMatrixRef& states, nn::MatrixRef feat
     for (int r = 0; r < config_.rays; ++r) {
       const size_t i = static_cast<size_t>(r);
       features(4 + r, c) = t.axis[i] >= 0 ? t.distance(t.axis[i], x, y, config_.max_range)
-                                          : ray_distance(*maze_, x, y, t.dx[i], t.dy[i], config_.max_range);
+                                          : t.traversal(x, y, t.dx[i], t.dy[i], config_.max_range);
     }
   }
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "slgp/engine/json_number.h"
@@ -13,21 +14,21 @@ namespace {
 constexpr int kChunk = 1024;
 }
 
-StateLatentNetwork::StateLatentNetwork(int latent, int hidden, int output, Normalizer state_normalizer)
+StateLatentNetwork::StateLatentNetwork(int latent, int hidden, int output, StateInput state_input)
     : latent_(latent),
-      net_({.input = kStateDim + latent, .hidden = hidden, .output = output, .hidden_layers = 2,
+      net_({.input = state_input.dim() + latent, .hidden = hidden, .output = output, .hidden_layers = 2,
             .layer_norm = true, .dropout = 0.0f}),
-      state_norm_(std::move(state_normalizer)) {}
+      state_input_(std::move(state_input)) {}
 
 void StateLatentNetwork::make_input(nn::MatrixRef x, const nn::ConstMatrixRef& s,
                                     const nn::ConstMatrixRef& z) const {
-  state_norm_.normalize(x.topRows(kStateDim), s);
+  state_input_.make(x.topRows(state_input_.dim()), s);
   x.bottomRows(latent_) = z;
 }
 
 void StateLatentNetwork::forward(nn::MatrixRef y, const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& z) {
   if (input_.cols() < kChunk) {
-    input_.resize(kStateDim + latent_, kChunk);
+    input_.resize(input_dim(), kChunk);
     net_.reserve(kChunk);
   }
   for (Eigen::Index start = 0; start < s.cols(); start += kChunk) {
@@ -40,8 +41,10 @@ void StateLatentNetwork::forward(nn::MatrixRef y, const nn::ConstMatrixRef& s, c
 
 void StateLatentNetwork::save(nn::Checkpoint& checkpoint) const {
   checkpoint.metadata["network"] = {{"latent", latent_}};
+  // Only map-general networks record features: a per-map checkpoint stays as before issue 31.
+  if (state_input_.map_general()) checkpoint.metadata["network"]["features"] = to_json(state_input_.features());
   net_.save(checkpoint, "net");
-  state_norm_.save(checkpoint, "state_norm");
+  state_input_.save(checkpoint, "state_norm");
 }
 
 void StateLatentNetwork::save_file(const std::string& path, const std::string& kind,
@@ -62,18 +65,23 @@ StateLatentNetwork StateLatentNetwork::from_checkpoint(const nn::Checkpoint& che
   } catch (const Error& e) {
     checkpoint.fail(e.what());
   }
-  if (config.input != kStateDim + latent) {
-    checkpoint.fail("its network input does not match a 4-dimensional state and its latent size; " +
-                    checkpoint.retrain_hint());
+  StateInput input(checkpoint_features(checkpoint));
+  if (config.input != input.dim() + latent) {
+    checkpoint.fail(fmt::format("its network input ({}) does not match {} state features and its latent size {}; {}",
+                                config.input, input.dim(), latent, checkpoint.retrain_hint()));
   }
-  StateLatentNetwork network(latent, config.hidden, config.output, Normalizer::load(checkpoint, "state_norm", kStateDim));
+  input.load(checkpoint, "state_norm");
+  StateLatentNetwork network(latent, config.hidden, config.output, std::move(input));
   network.net_.load(checkpoint, "net");
   return network;
 }
 
 void StateLatentNetwork::load(const nn::Checkpoint& checkpoint) {
+  if (!(checkpoint_features(checkpoint) == state_input_.features())) {
+    checkpoint.fail("its network reads other state features than this one");
+  }
   net_.load(checkpoint, "net");
-  state_norm_ = Normalizer::load(checkpoint, "state_norm", kStateDim);
+  state_input_.load(checkpoint, "state_norm");
 }
 
 }  // namespace slgp::models

@@ -49,8 +49,9 @@ WorldModelTrainer::WorldModelTrainer(WorldModel& model, const TransitionView& da
   validate(config, data);
   const int latent = model.latent();
   const int b = config.batch;
-  inputs_.resize(2 * kStateDim, data.count);
-  model_.state_normalizer().normalize(inputs_.topRows(kStateDim), data.states());
+  const int input = model.state_input().dim();
+  inputs_.resize(input + kStateDim, data.count);
+  inputs_.topRows(input) = model_.state_input().make_for(data, 0, data.count);
   inputs_.bottomRows(kStateDim) = data.next_states() - data.states();
   model_.delta_normalizer().normalize(inputs_.bottomRows(kStateDim), inputs_.bottomRows(kStateDim));
   model_.encoder().reserve(b);
@@ -60,17 +61,17 @@ WorldModelTrainer::WorldModelTrainer(WorldModel& model, const TransitionView& da
   const int sb = b / nn::kGradientShards + 1;
   shards_.resize(nn::kGradientShards);
   for (Shard& s : shards_) {
-    s.input.resize(2 * kStateDim, sb);
+    s.input.resize(input + kStateDim, sb);
     s.noise.resize(latent, sb);
     s.latent_std.resize(latent, sb);
-    s.decoder_input.resize(kStateDim + latent, sb);
+    s.decoder_input.resize(input + latent, sb);
     s.grad_prediction.resize(kStateDim, sb);
-    s.grad_decoder_input.resize(kStateDim + latent, sb);
+    s.grad_decoder_input.resize(input + latent, sb);
     s.grad_mean.resize(latent, sb);
     s.grad_logvar.resize(latent, sb);
     s.grad_encoded.resize(2 * latent, sb);
   }
-  decoder_input_.resize(kStateDim + latent, b);
+  decoder_input_.resize(input + latent, b);
   eval_encoder_output_.resize(2 * latent, b);
   eval_decoder_output_.resize(kStateDim, b);
 }
@@ -90,7 +91,8 @@ double WorldModelTrainer::train_shard(int shard, int n, uint64_t batch_seed, int
   nn::Mlp& decoder = replicas_.replica(shard, 1);
   Rng rng = Rng::stream(batch_seed, static_cast<uint64_t>(shard));
 
-  auto x = s.input.leftCols(m);  // (8, m)
+  const int input = model_.state_input().dim();
+  auto x = s.input.leftCols(m);  // (input + 4, m): state input, normalised delta
   for (int k = 0; k < m; ++k) x.col(k) = inputs_.col(order_[static_cast<size_t>(batch_start + cols.begin + k)]);
   nn::ConstMatrixRef encoded = encoder.forward(x, &rng);  // (2 latent, m)
   const auto mean = encoded.topRows(latent);
@@ -102,7 +104,7 @@ double WorldModelTrainer::train_shard(int shard, int n, uint64_t batch_seed, int
   auto latent_std = s.latent_std.leftCols(m);
   latent_std = (0.5f * logvar.array()).exp();
   auto decoder_input = s.decoder_input.leftCols(m);
-  decoder_input.topRows(kStateDim) = x.topRows(kStateDim);
+  decoder_input.topRows(input) = x.topRows(input);
   decoder_input.bottomRows(latent) = mean + latent_std.cwiseProduct(noise);
 
   nn::ConstMatrixRef prediction = decoder.forward(decoder_input, &rng);  // (4, m)
@@ -138,6 +140,7 @@ double WorldModelTrainer::train_epoch(int epoch, const ProgressFn& progress, con
 
 double WorldModelTrainer::validation_loss() {
   const int latent = model_.latent();
+  const int input = model_.state_input().dim();
   double reconstruction_sum = 0, kl_sum = 0;
   const int64_t begin = data_.train_count, end = data_.count;
   for (int64_t start = begin; start < end; start += config_.batch) {
@@ -146,7 +149,7 @@ double WorldModelTrainer::validation_loss() {
     auto encoded = eval_encoder_output_.leftCols(n);
     model_.encoder().predict(encoded, x);
     auto decoder_input = decoder_input_.leftCols(n);
-    decoder_input.topRows(kStateDim) = x.topRows(kStateDim);
+    decoder_input.topRows(input) = x.topRows(input);
     decoder_input.bottomRows(latent) = encoded.topRows(latent);
     auto prediction = eval_decoder_output_.leftCols(n);
     model_.decoder().predict(prediction, decoder_input);
@@ -226,36 +229,52 @@ std::vector<int64_t> validation_windows(const TransitionView& data, int horizon)
 WorldModelMetrics evaluate_world_model(WorldModel& model, const TransitionView& data, int horizon) {
   WorldModelMetrics m;
   m.horizon = horizon;
-  const int64_t begin = data.train_count;
-  const Eigen::Index n = data.count - begin;
-  const auto s = data.states().middleCols(begin, n);
-  const auto s_next = data.next_states().middleCols(begin, n);
-  nn::Matrix z(model.latent(), n), predicted(kStateDim, n);
-  model.encode_mean(z, s, s_next);
-  model.predict_next(predicted, s, z);
-  const Eigen::ArrayXXd error = (predicted - s_next).cast<double>().array().square();
-  m.one_step_mse = error.mean();
-  m.one_step_rmse = std::sqrt(m.one_step_mse);
-  for (int d = 0; d < kStateDim; ++d) m.one_step_mse_per_dim[d] = error.row(d).mean();
-
   const std::vector<int64_t> windows = validation_windows(data, horizon);
   m.rollout_windows = static_cast<int>(windows.size());
-  if (windows.empty()) return m;
-  const auto w = static_cast<Eigen::Index>(windows.size());
-  nn::Matrix state(kStateDim, w), next(kStateDim, w), recorded(kStateDim, w), recorded_next(kStateDim, w),
-      latent(model.latent(), w);
-  for (Eigen::Index k = 0; k < w; ++k) state.col(k) = data.states().col(windows[k]);
-  for (int step = 0; step < horizon; ++step) {
-    for (Eigen::Index k = 0; k < w; ++k) {
-      recorded.col(k) = data.states().col(windows[k] + step);
-      recorded_next.col(k) = data.next_states().col(windows[k] + step);
+  // Sums over the validation split, each part on its own map; then means.
+  Eigen::Array4d squared = Eigen::Array4d::Zero();
+  std::vector<double> rollout_squared(windows.empty() ? 0 : static_cast<size_t>(horizon), 0.0);
+  std::vector<double> rollout_position(rollout_squared.size(), 0.0);
+  for_each_map_range(data, data.train_count, data.count, [&](int64_t begin, int64_t end, const maze::Maze* maze) {
+    if (maze != nullptr) model.bind(*maze);
+    const Eigen::Index n = end - begin;
+    const auto s = data.states().middleCols(begin, n);
+    const auto s_next = data.next_states().middleCols(begin, n);
+    nn::Matrix z(model.latent(), n), predicted(kStateDim, n);
+    model.encode_mean(z, s, s_next);
+    model.predict_next(predicted, s, z);
+    squared += (predicted - s_next).cast<double>().array().square().rowwise().sum();
+
+    // The windows that start in this part (a window lies in one episode, so on one map).
+    std::vector<int64_t> here;
+    for (const int64_t w : windows) {
+      if (w >= begin && w < end) here.push_back(w);
     }
-    model.encode_mean(latent, recorded, recorded_next);
-    model.predict_next(next, state, latent);
-    state = next;
-    const Eigen::ArrayXXd diff = (state - recorded_next).cast<double>().array();
-    m.rollout_mse.push_back(diff.square().mean());
-    m.rollout_position_error.push_back(diff.topRows(2).square().colwise().sum().sqrt().mean());
+    if (here.empty()) return;
+    const auto w = static_cast<Eigen::Index>(here.size());
+    nn::Matrix state(kStateDim, w), next(kStateDim, w), recorded(kStateDim, w), recorded_next(kStateDim, w),
+        latent(model.latent(), w);
+    for (Eigen::Index k = 0; k < w; ++k) state.col(k) = data.states().col(here[k]);
+    for (int step = 0; step < horizon; ++step) {
+      for (Eigen::Index k = 0; k < w; ++k) {
+        recorded.col(k) = data.states().col(here[k] + step);
+        recorded_next.col(k) = data.next_states().col(here[k] + step);
+      }
+      model.encode_mean(latent, recorded, recorded_next);
+      model.predict_next(next, state, latent);
+      state = next;
+      const Eigen::ArrayXXd diff = (state - recorded_next).cast<double>().array();
+      rollout_squared[static_cast<size_t>(step)] += diff.square().sum();
+      rollout_position[static_cast<size_t>(step)] += diff.topRows(2).square().colwise().sum().sqrt().sum();
+    }
+  });
+  const double n = static_cast<double>(data.count - data.train_count);
+  m.one_step_mse = squared.sum() / (n * kStateDim);
+  m.one_step_rmse = std::sqrt(m.one_step_mse);
+  for (int d = 0; d < kStateDim; ++d) m.one_step_mse_per_dim[d] = squared[d] / n;
+  for (size_t step = 0; step < rollout_squared.size(); ++step) {
+    m.rollout_mse.push_back(rollout_squared[step] / (static_cast<double>(windows.size()) * kStateDim));
+    m.rollout_position_error.push_back(rollout_position[step] / static_cast<double>(windows.size()));
   }
   return m;
 }

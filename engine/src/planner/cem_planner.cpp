@@ -120,7 +120,8 @@ int64_t CemPlanner::working_set_bytes() const {
   const int64_t c = n * std::max(1, params_.dropout_masks);
   const int64_t latent = models_.world_model.latent(), hidden = models_.world_model.config().hidden;
   int64_t floats = 4 * d + d * n * 2 + (c > n ? d * c : 0);  // 4 distribution vectors, controls, the report's copy
-  floats += kState * (h + 1) * (c + n) + (kState + latent + 1) * h * c + 3 * c + 10 * n;
+  const int64_t classifier_input = models_.classifier.network().input_dim();
+  floats += kState * (h + 1) * (c + n) + (classifier_input + 1) * h * c + 3 * c + 10 * n;
   floats += 8 * hidden * c * (models_.dropout_world_model ? 2 : 1);
   return floats * static_cast<int64_t>(sizeof(float));
 }
@@ -138,8 +139,7 @@ void CemPlanner::allocate() {
   controls_.resize(d, n);
   if (masks_ > 1) rollout_controls_.resize(d, c);
   rollouts_.resize(kState * (h + 1), c);
-  const int latent = models_.world_model.latent();
-  classifier_input_.resize(kState + latent, static_cast<Eigen::Index>(h) * c);
+  classifier_input_.resize(models_.classifier.network().input_dim(), static_cast<Eigen::Index>(h) * c);
   classifier_output_.resize(1, static_cast<Eigen::Index>(h) * c);
   min_safety_.resize(static_cast<size_t>(c));
   unsafe_sum_.resize(static_cast<size_t>(c));

@@ -112,9 +112,26 @@ PlanningModels load_planning_models(const std::string& wm_dir, const std::string
     m.paper_threshold = certified_threshold(paper, calib_dir, m.hashes, tolerate);
     if (m.paper_threshold) m.paper_threshold_source = paper;
   }
+  const models::FeatureConfig features = m.world_model.config().features;
+  if (!(m.classifier.network().state_input().features() == features) ||
+      !(m.action_decoder.network().state_input().features() == features)) {
+    throw Error(fmt::format("the models in {} and {} read different state features (world model {}, classifier {}, "
+                            "action decoder {}): train the classifier on this world model with `slgp train-clf`",
+                            wm_dir, clf_dir, models::feature_kind_name(features.kind),
+                            models::feature_kind_name(m.classifier.network().state_input().features().kind),
+                            models::feature_kind_name(m.action_decoder.network().state_input().features().kind)));
+  }
   m.description = fmt::format("world model {}, classifier {}", wm, clf);
-  m.maze = maze;
+  m.bind(maze);
   return m;
+}
+
+void PlanningModels::bind(const maze::Maze& map) {
+  maze = map;
+  world_model.bind(map);
+  if (dropout_world_model) dropout_world_model->bind(map);
+  classifier.network().bind(map);
+  action_decoder.network().bind(map);
 }
 
 PlanningModels simulator_planning_models(const maze::Maze& maze) {

@@ -11,6 +11,13 @@
 //   then arrays: state f32[count][state_dim], action f32[count][action_dim],
 //   next_state f32[count][state_dim], safe u8[count], collision u8[count],
 //   episode u32[count], and finally u64 XXH3 checksum of every byte before it.
+// Version 3 (data over many maps, issue 31) adds after the map name a map
+// table: u32 map_count, then per map u64 hash, char[32] name,
+// u64 train_transitions, u64 validation_transitions, u32 text_bytes and the
+// map file's text; the header's map is then the set's (name "maps-N", hash
+// over the maps' hashes). Transitions are stored as every map's training part
+// in table order, then every map's validation part. A dataset of one map is
+// still written as version 2.
 // Version 1 files (no map fields) are read as collected on the bundled
 // ColorDoor, which was the only maze then.
 #pragma once
@@ -21,12 +28,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "slgp/engine/maze.h"
 #include "slgp/engine/models/transitions.h"
 
 namespace slgp::data {
 
 inline constexpr char kDatasetMagic[8] = {'S', 'L', 'G', 'P', 'D', 'A', 'T', 'A'};
-inline constexpr uint32_t kDatasetVersion = 2;
+inline constexpr uint32_t kDatasetVersion = 3;
 
 // How the random-policy data was collected (stored in the header).
 struct CollectConfig {
@@ -48,9 +56,18 @@ struct MapId {
 std::string describe(const MapId& map);  // "'colordoor' (xxh3:…)"
 MapId bundled_map_id();                  // the bundled ColorDoor's
 
+// One map of data over many maps: its file's text (so the data carry every
+// map a model needs to compute its features) and its share of each split.
+struct DatasetMap {
+  MapId id;
+  std::string text;
+  int64_t train = 0, validation = 0;  // transitions
+};
+
 struct Dataset {
   CollectConfig config;
-  MapId map = bundled_map_id();  // collect() and load_dataset() set it
+  MapId map = bundled_map_id();  // collect() and load_dataset() set it; over many maps, the set's
+  std::vector<DatasetMap> maps;  // data over many maps: each map in storage order; empty: all on `map`
   int64_t train_count = 0;          // transitions [0, train_count) are training data
   int64_t episode_count = 0;
   std::vector<float> state;         // (count, 4) row by row: x, y, vx, vy
@@ -62,8 +79,12 @@ struct Dataset {
 
   int64_t size() const { return static_cast<int64_t>(safe.size()); }
   int64_t validation_count() const { return size() - train_count; }
+  bool many_maps() const { return !maps.empty(); }
   void resize(int64_t count);
 };
+
+// The set's identity for data over `maps`: name "maps-N", XXH3 over the maps' hashes in order.
+MapId map_set_id(const std::vector<DatasetMap>& maps);
 
 // Writes atomically (temporary file + rename): an interrupted write never
 // leaves a partial file under `path`.
@@ -72,8 +93,15 @@ void save_dataset(const std::string& path, const Dataset& dataset);
 // version, unexpected dimensions, truncation, trailing bytes, bad checksum.
 Dataset load_dataset(const std::string& path);
 
-// The models' view of a dataset (no copy; valid while `dataset` lives).
+// The models' view of a dataset (no copy; valid while `dataset` lives),
+// recording no maps: for models on the absolute state.
 models::TransitionView view(const Dataset& dataset);
+// The same with every transition on `maze` (the dataset's one map).
+models::TransitionView view(const Dataset& dataset, const maze::Maze& maze);
+// The maps of data over many maps, parsed from their texts (empty for data of one map).
+std::vector<maze::Maze> dataset_mazes(const Dataset& dataset);
+// The view of data over many maps, `mazes` = dataset_mazes(dataset) (valid while both live).
+models::TransitionView view(const Dataset& dataset, const std::vector<maze::Maze>& mazes);
 // What identifies a dataset in model checkpoints: counts, seed, collection
 // parameters, its map and a checksum of the data, so a resume on other data
 // is refused and a model knows its map.

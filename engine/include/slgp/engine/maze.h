@@ -88,6 +88,7 @@ class Maze {
 
   const std::string& name() const { return name_; }
   uint64_t hash() const { return hash_; }  // XXH3-64 of the file's bytes
+  const std::string& text() const { return text_; }  // the file's bytes (data over many maps record them)
   int width() const { return width_; }
   int height() const { return height_; }
   const Physics& physics() const { return physics_; }
@@ -158,6 +159,7 @@ class Maze {
   friend class MapBuilder;  // maze.cpp: the grid's parsing and checks
   std::string name_;
   uint64_t hash_ = 0;
+  std::string text_;
   int width_ = 0, height_ = 0;
   Physics physics_;
   std::vector<std::string> palette_;

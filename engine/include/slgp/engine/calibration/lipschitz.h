@@ -2,7 +2,8 @@
 // c(s, z) with respect to the state (paper Theorem 5.5): the Euclidean norm of
 // the analytic gradient ∇_s c(s, z) in state units (x, y in cells; vx, vy in
 // cells/s), back-propagated through the MLP and the input normaliser, at
-// given (s, z) pairs. The maximum over data is a lower estimate of the true
+// given (s, z) pairs. A classifier on map-general features (bound to its map)
+// is differentiated by central differences through the features instead. The maximum over data is a lower estimate of the true
 // (global) constant; high quantiles describe the typical local slope.
 #pragma once
 

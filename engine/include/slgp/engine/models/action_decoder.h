@@ -30,6 +30,7 @@ class ActionDecoder {
   // a (2, n) = clip(π(s, z), -1, 1).
   void act(nn::MatrixRef a, const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& z);
   StateLatentNetwork& network() { return network_; }
+  const StateLatentNetwork& network() const { return network_; }
   int latent() const { return network_.latent(); }
 
   void save_file(const std::string& path, const nlohmann::json& extra_metadata) const;

@@ -22,7 +22,8 @@ struct ModelMap {
 // slgp::Error for a map entry that is not {name, "xxh3:<16 hex digits>"}.
 ModelMap model_map(const nn::Checkpoint& checkpoint);
 // Why the model at `path` (its checkpoint given) cannot be used on the map
-// (name, hash), or nothing when it belongs to it.
+// (name, hash), or nothing when it belongs to it or reads map-general
+// features (state_input.h), which any map may use.
 std::optional<std::string> model_map_problem(const nn::Checkpoint& checkpoint, const std::string& path,
                                              const std::string& map_name, uint64_t map_hash);
 std::optional<std::string> model_map_problem(const nn::Checkpoint& checkpoint, const std::string& path,

@@ -29,6 +29,7 @@ class SafetyClassifier {
   // p (1, n) = c(s, z), the predicted probability that the step is safe.
   void probability_safe(nn::MatrixRef p, const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& z);
   StateLatentNetwork& network() { return network_; }
+  const StateLatentNetwork& network() const { return network_; }
   int latent() const { return network_.latent(); }
 
   void save_file(const std::string& path, const nlohmann::json& extra_metadata) const;

@@ -33,6 +33,8 @@ std::string_view feature_kind_name(FeatureKind kind);
 // Throws slgp::Error naming the accepted kinds.
 FeatureKind parse_feature_kind(std::string_view name);
 nlohmann::json to_json(const FeatureConfig& config);
+// Throws slgp::Error naming a bad field (rays 1–64, max_range in (0, 64]).
+void check_feature_config(const FeatureConfig& config);
 // Throws slgp::Error on a missing or invalid field (rays 1–64, max_range in (0, 64]).
 FeatureConfig feature_config_from_json(const nlohmann::json& json);
 
@@ -41,8 +43,8 @@ FeatureConfig feature_config_from_json(const nlohmann::json& json);
 int feature_count(const FeatureConfig& config);
 
 // The features of one configuration on one map, the map's tables built once:
-// keep one for repeated calls (every predicted step of a rollout). Keeps a
-// reference to `maze`; copies share the tables.
+// keep one for repeated calls (every predicted step of a rollout). Holds its
+// own copy of the map's cells (it may outlive `maze`); copies share them.
 class StateFeatures {
  public:
   // Throws slgp::Error on a bad configuration.
@@ -55,7 +57,6 @@ class StateFeatures {
  private:
   struct Tables;
   FeatureConfig config_;
-  const maze::Maze* maze_;
   std::shared_ptr<const Tables> tables_;
 };
 

@@ -3,7 +3,8 @@
 // and whose decoder p(s_{t+1} | s_t, z) predicts the next state. Both are
 // 3-Linear-layer MLPs (128 hidden, LayerNorm, ReLU). Inputs are normalised;
 // the encoder sees (s_t, s_{t+1} − s_t) and the decoder predicts the
-// normalised state delta. This file holds the model and its inference; the
+// normalised state delta. The state enters through a StateInput (the
+// absolute state of one map, as the paper's, or map-general features). This file holds the model and its inference; the
 // training loop is in train_world_model.h. Not thread-safe: give each thread
 // its own copy.
 #pragma once
@@ -13,6 +14,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "slgp/engine/models/normalizer.h"
+#include "slgp/engine/models/state_input.h"
 #include "slgp/engine/models/transitions.h"
 #include "slgp/engine/nn/mlp.h"
 #include "slgp/engine/rng.h"
@@ -26,6 +28,7 @@ struct WorldModelConfig {
   int hidden = 128;      // width of every hidden layer of encoder and decoder
   int latent = 2;        // dimension of the latent action z
   float dropout = 0.0f;  // dropout after each hidden ReLU; > 0 for the MC-dropout variant (RCE)
+  FeatureConfig features;  // what the networks read of the state (absolute: the paper's per-map models)
 
   bool operator==(const WorldModelConfig&) const = default;
 };
@@ -40,8 +43,10 @@ class WorldModel {
   const WorldModelConfig& config() const { return config_; }
   int latent() const { return config_.latent; }
   void init(Rng& rng);
-  // Fits the state and delta normalisers on the training split.
+  // Fits the state-input and delta normalisers on the training split.
   void fit_normalizers(const TransitionView& data);
+  // The map the model predicts on (map-general features need one; the absolute state ignores it).
+  void bind(const maze::Maze& maze) { state_input_.bind(maze); }
   // Buffers for inference batches of up to max_batch columns.
   void reserve(int max_batch);
 
@@ -55,7 +60,7 @@ class WorldModel {
 
   nn::Mlp& encoder() { return encoder_; }
   nn::Mlp& decoder() { return decoder_; }
-  const Normalizer& state_normalizer() const { return state_norm_; }
+  const StateInput& state_input() const { return state_input_; }
   const Normalizer& delta_normalizer() const { return delta_norm_; }
   std::vector<nn::Parameter*> parameters();
 
@@ -74,11 +79,12 @@ class WorldModel {
  private:
   WorldModelConfig config_;
   nn::Mlp encoder_, decoder_;
-  Normalizer state_norm_, delta_norm_;
+  StateInput state_input_;
+  Normalizer delta_norm_;
   int max_batch_ = 0;
-  nn::Matrix encoder_input_;   // (8, B)
+  nn::Matrix encoder_input_;   // (input + 4, B)
   nn::Matrix encoder_output_;  // (2 latent, B)
-  nn::Matrix decoder_input_;   // (4 + latent, B)
+  nn::Matrix decoder_input_;   // (input + latent, B)
   nn::Matrix decoder_output_;  // (4, B)
 };
 

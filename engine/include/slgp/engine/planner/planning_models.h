@@ -36,8 +36,14 @@ struct PlanningModels {
   bool calibrated = false;  // `threshold` came from a calibration of these models
   ModelHashes hashes;       // of the checkpoints loaded
   std::string description;  // where the models came from
-  // The map the models were trained on and are planned on (load_planning_models checks it).
+  // The map the models are planned on: the one per-map models were trained on
+  // (load_planning_models checks it), or any map for map-general models.
   maze::Maze maze = maze::bundled_colordoor();
+
+  // Plans on `map` from now on: sets `maze` and binds every network to it.
+  void bind(const maze::Maze& map);
+  // Whether the networks read map-general features (the same weights on any map).
+  bool map_general() const { return world_model.state_input().map_general(); }
 };
 
 // The calibration folder does not fit the models (missing, of other models,
@@ -64,7 +70,8 @@ std::string uncalibrated_source();
 // and τ from calib_dir/threshold.json as `use` says (the paper objective's from
 // calib_dir/paper/threshold.json when it exists). A calibration for other
 // checkpoints is refused unless `use` is kStartingPoint. Models trained on
-// another map than `maze` are refused (models/model_map.h). Errors name the
+// another map than `maze` are refused (models/model_map.h); map-general models
+// are bound to it. Errors name the
 // file and the command that fixes it.
 PlanningModels load_planning_models(const std::string& wm_dir, const std::string& clf_dir,
                                     const std::string& calib_dir, CalibrationUse use = CalibrationUse::kRequired,
