@@ -82,11 +82,27 @@ void WorldModel::encode_mean(nn::MatrixRef z, const nn::ConstMatrixRef& s, const
 
 void WorldModel::predict_next(nn::MatrixRef s_next, const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& z,
                               Rng* mc_dropout_rng) {
+  predict(s_next, nullptr, s, z, mc_dropout_rng);
+}
+
+void WorldModel::predict_next_from_input(nn::MatrixRef s_next, const nn::ConstMatrixRef& state_input,
+                                         const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& z,
+                                         Rng* mc_dropout_rng) {
+  predict(s_next, &state_input, s, z, mc_dropout_rng);
+}
+
+void WorldModel::predict(nn::MatrixRef s_next, const nn::ConstMatrixRef* state_input, const nn::ConstMatrixRef& s,
+                         const nn::ConstMatrixRef& z, Rng* mc_dropout_rng) {
   if (max_batch_ == 0) reserve(256);
+  const int input = state_input_.dim();
   for (Eigen::Index start = 0; start < s.cols(); start += max_batch_) {
     const Eigen::Index n = std::min<Eigen::Index>(max_batch_, s.cols() - start);
     auto in = decoder_input_.leftCols(n);
-    state_input_.make(in.topRows(state_input_.dim()), s.middleCols(start, n));
+    if (state_input != nullptr) {
+      in.topRows(input) = state_input->middleCols(start, n);
+    } else {
+      state_input_.make(in.topRows(input), s.middleCols(start, n));
+    }
     in.bottomRows(config_.latent) = z.middleCols(start, n);
     auto out = decoder_output_.leftCols(n);
     decoder_.predict(out, in, mc_dropout_rng);

@@ -333,12 +333,24 @@ void CemPlanner::rollout(Rng& rng) {
   rollouts_.topRows(kState).colwise() = Eigen::Vector4f(s0.x, s0.y, s0.vx, s0.vy);
   models::WorldModel& wm = masks_ > 1 ? *models_.dropout_world_model : models_.world_model;
   models::StateLatentNetwork& clf = models_.classifier.network();
+  // The classifier reads the state as the world model does (always, for models
+  // trained together): each predicted state's input (its features on the
+  // map, for map-general models) is computed once and fed to both.
+  const bool shared_input = clf.state_input().same_as(wm.state_input());
+  const int input = clf.state_input().dim();
   for (int t = 0; t < h; ++t) {
     throw_if_cancelled();
     const auto s = rollouts_.middleRows(kState * t, kState);
     const auto z = controls.middleRows(t * latent, latent);
-    wm.predict_next(rollouts_.middleRows(kState * (t + 1), kState), s, z, masks_ > 1 ? &rng : nullptr);
-    clf.make_input(classifier_input_.middleCols(t * c, c), s, z);
+    auto x = classifier_input_.middleCols(t * c, c);
+    Rng* masks_rng = masks_ > 1 ? &rng : nullptr;
+    if (shared_input) {
+      clf.make_input(x, s, z);
+      wm.predict_next_from_input(rollouts_.middleRows(kState * (t + 1), kState), x.topRows(input), s, z, masks_rng);
+    } else {
+      wm.predict_next(rollouts_.middleRows(kState * (t + 1), kState), s, z, masks_rng);
+      clf.make_input(x, s, z);
+    }
   }
   clf.net().predict(classifier_output_, classifier_input_);
   // min over t of sigmoid(logit) = sigmoid(min over t of logit).

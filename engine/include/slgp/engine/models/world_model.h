@@ -57,6 +57,12 @@ class WorldModel {
   // masks: one MC-dropout sample of the dynamics.
   void predict_next(nn::MatrixRef s_next, const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& z,
                     Rng* mc_dropout_rng = nullptr);
+  // The same with the state input of s (state_input().make(x, s), dim × n)
+  // already computed: a rollout that feeds it to the classifier too computes
+  // the features of each predicted state once.
+  void predict_next_from_input(nn::MatrixRef s_next, const nn::ConstMatrixRef& state_input,
+                               const nn::ConstMatrixRef& s, const nn::ConstMatrixRef& z,
+                               Rng* mc_dropout_rng = nullptr);
 
   nn::Mlp& encoder() { return encoder_; }
   nn::Mlp& decoder() { return decoder_; }
@@ -77,6 +83,9 @@ class WorldModel {
   static WorldModel load_file(const std::string& path);
 
  private:
+  void predict(nn::MatrixRef s_next, const nn::ConstMatrixRef* state_input, const nn::ConstMatrixRef& s,
+               const nn::ConstMatrixRef& z, Rng* mc_dropout_rng);
+
   WorldModelConfig config_;
   nn::Mlp encoder_, decoder_;
   StateInput state_input_;
