@@ -32,6 +32,7 @@ slgp_add_test(colordoor_test colordoor_test.cpp)
 # Issue 18: map files; the bundled ColorDoor map reproduces the compiled-in layout.
 slgp_add_test(maze_test maze_test.cpp)
 slgp_add_test(state_features_test state_features_test.cpp)
+slgp_add_test(general_models_test general_models_test.cpp)
 add_dependencies(maze_test slgp)
 slgp_add_test(dataset_test dataset_test.cpp)
 slgp_add_test(nn_layers_test nn_layers_test.cpp)
