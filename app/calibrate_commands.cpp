@@ -205,12 +205,29 @@ void run_calibrate(CalibrateOptions o) {
   const std::string out = resolve_path(o.out, o.models.run, &RunFolder::calibration, "--out");
   const std::string data_path = resolve_path(o.data, o.models.run, &RunFolder::dataset, "--data");
   o.collection.threads = resolve_threads(o.collection.threads);
-  o.collection.max_steps = step_limit(o.collection.max_steps, o.models.maze());
+  // Over many maps a step limit left unset is each map's own.
+  if (o.maps.empty()) o.collection.max_steps = step_limit(o.collection.max_steps, o.models.maze());
   check_calibrate_options(o);
   o.collection.open_loop_check = !o.no_open_loop;
 
   // A calibration there (perhaps of older models) is only the starting τ.
   planner::PlanningModels models = o.models.load(planner::CalibrationUse::kStartingPoint);
+  // Across maps: a prototype planner on each map (its route field, the models bound to it).
+  std::vector<maze::Maze> maps;
+  std::vector<CalibrationPlanner> map_planners;
+  if (!o.maps.empty()) {
+    if (!models.map_general()) {
+      throw Error(fmt::format("--maps: {} read the absolute state of the map '{}' and plan only there; calibrate "
+                              "them without --maps, or pass models trained with `slgp train-wm --features egocentric`",
+                              o.models.label(), models.maze.name()));
+    }
+    maps = load_map_folder(o.maps);
+    for (const maze::Maze& map : maps) {
+      planner::PlanningModels on_map = models;
+      on_map.bind(map);
+      map_planners.push_back(calibration_planner(o, on_map));
+    }
+  }
   CalibrationPlanner planned = calibration_planner(o, models);
   const int horizon = planned.horizon;
   const RandomReference random = random_reference(o, models, data_path, horizon);
@@ -236,16 +253,25 @@ void run_calibrate(CalibrateOptions o) {
     std::fflush(stdout);
   }
 
+  // The planners episodes run with: one per map, or the --map's.
+  std::vector<const CalibrationPlanner*> sources;
+  for (const CalibrationPlanner& c : map_planners) sources.push_back(&c);
+  if (sources.empty()) sources.push_back(&planned);
   auto collect = [&](double threshold, int round) {
-    std::unique_ptr<planner::Planner> p = planned.prototype->clone();
-    p->params().set("tau", fmt::format("{:.9g}", threshold));
-    p->validate();
+    std::vector<std::unique_ptr<planner::Planner>> planners;
+    for (const CalibrationPlanner* c : sources) {
+      planners.push_back(c->prototype->clone());
+      planners.back()->params().set("tau", fmt::format("{:.9g}", threshold));
+      planners.back()->validate();
+    }
+    std::vector<const planner::Planner*> prototypes;
+    for (const auto& p : planners) prototypes.push_back(p.get());
     cal::CollectionConfig config = o.collection;
     config.seed = Rng::stream(o.collection.seed, static_cast<uint64_t>(round)).next_u64();
     ProgressBar bar(fmt::format("round {} at tau {}", round, threshold), "steps");
-    cal::PlannerSteps steps = cal::collect_planner_steps(*p, models, config, bar.callback(), &interrupt_token());
+    cal::PlannerSteps steps = cal::collect_planner_steps(prototypes, models, config, bar.callback(), &interrupt_token());
     bar.finish();
-    cal::score_steps(steps, models.classifier);
+    cal::score_steps(steps, models.classifier, maps.empty() ? nullptr : &maps);
     return steps;
   };
   auto on_round = [&](const cal::RoundRecord& r) {
@@ -266,14 +292,26 @@ void run_calibrate(CalibrateOptions o) {
   inputs.classifier = &models.classifier;
   inputs.lipschitz_random = random.lipschitz;
   inputs.lipschitz_random_position = random.lipschitz_position;
+  if (!maps.empty()) {
+    inputs.maps = &maps;
+    std::vector<std::string> names;
+    for (const maze::Maze& m : maps) names.push_back(m.name());
+    inputs.scope = planner::generated_maps_scope(names);
+  } else {
+    inputs.scope = planner::map_scope(models.maze.name(), models.maze.hash());
+  }
   const cal::CalibrationReport report = cal::build_report(std::move(rounds), inputs);
 
   const json report_json = cal::to_json(report);
   write_json_file(out + "/report.json", report_json);
   write_text_file(out + "/report.md", calibration_markdown(report));
   if (report.certified) write_json_file(out + "/threshold.json", cal::threshold_json(report, models.hashes));
-  if (o.json) print_json(report_json);
-  else print_calibration_summary(report, horizon, out);
+  if (o.json) {
+    print_json(report_json);
+  } else {
+    print_calibration_summary(report, horizon, out);
+    fmt::print("τ is {}\n", planner::threshold_scope_text(report.scope));
+  }
   if (!report.certified && o.require_certified) {
     throw Error(fmt::format("no threshold was certified ({}); {}/threshold.json was not written", report.rounds.note,
                             out));
@@ -401,6 +439,9 @@ void register_calibrate_commands(CLI::App& app) {
     o->models.add_to(cmd);
     cmd->add_option("--data", o->data, "Dataset for the random-policy reference (default: RUN/dataset.bin)");
     cmd->add_option("--out", o->out, "Output folder (default: RUN/calib)");
+    cmd->add_option("--maps", o->maps,
+                    "Folder of maps (`slgp maps generate --out DIR`): certify tau for map-general models from "
+                    "episodes over all of them (episode e on map e mod N) instead of --map's alone");
     PlannerFlags::add_to(cmd, o->method, o->settings, "Planner to calibrate");
     auto* target = cmd->add_option("--target-fsr", o->config.target_fsr, "Per-step FSR_plan to certify")
                        ->capture_default_str();

@@ -25,24 +25,6 @@ struct CollectOptions {
   bool json = false;
 };
 
-// Every *.map file of `folder`, by file name (as `slgp maps generate` writes them).
-std::vector<maze::Maze> load_map_folder(const std::string& folder) {
-  namespace fs = std::filesystem;
-  if (!fs::is_directory(folder)) {
-    throw Error(fmt::format("--maps {}: not a folder of map files (make one with `slgp maps generate --out {}`)",
-                            folder, folder));
-  }
-  std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(folder)) {
-    if (entry.is_regular_file() && entry.path().extension() == ".map") files.push_back(entry.path());
-  }
-  std::sort(files.begin(), files.end());
-  if (files.empty()) throw Error(fmt::format("--maps {}: the folder holds no .map files", folder));
-  std::vector<maze::Maze> maps;
-  for (const fs::path& f : files) maps.push_back(maze::Maze::load(f.string()));
-  return maps;
-}
-
 void run_collect_many(const CollectOptions& o) {
   const std::string out = resolve_path(o.out, o.run, &RunFolder::dataset, "--out");
   check_memory(fmt::format("--transitions {}", o.config.transitions), 100.0 * static_cast<double>(o.config.transitions));

@@ -58,6 +58,7 @@ void run_train_lang(const TrainLangOptions& options, const std::string& command_
 struct CalibrateOptions {
   ModelOptions models;
   std::string data, out, method = "slgp", epsilon = "one-step";
+  std::string maps;  // --maps DIR: episodes over these maps (map-general models), not --map's alone
   std::vector<std::string> settings;
   calibration::CalibrationConfig config;
   calibration::CollectionConfig collection;

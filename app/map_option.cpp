@@ -1,5 +1,8 @@
 #include "map_option.h"
 
+#include <algorithm>
+#include <filesystem>
+
 #include <fmt/format.h>
 
 #include "slgp/engine/error.h"
@@ -18,6 +21,23 @@ void require_same_map(const data::MapId& recorded, const maze::Maze& maze, const
   throw Error(fmt::format("{} belongs to the map {}, not {}: {}", what, data::describe(recorded), data::describe(here),
                           flag_given ? "pass the map it was made on with --map FILE"
                                      : "pass that map with --map FILE (the default is the bundled ColorDoor)"));
+}
+
+std::vector<maze::Maze> load_map_folder(const std::string& folder) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(folder)) {
+    throw Error(fmt::format("--maps {}: not a folder of map files (make one with `slgp maps generate --out {}`)",
+                            folder, folder));
+  }
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".map") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw Error(fmt::format("--maps {}: the folder holds no .map files", folder));
+  std::vector<maze::Maze> maps;
+  for (const fs::path& f : files) maps.push_back(maze::Maze::load(f.string()));
+  return maps;
 }
 
 MappedDataset::MappedDataset(const std::string& path, const std::string& map_path)

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -19,6 +20,10 @@ maze::Maze load_map(const std::string& path);
 // on) is not `maze`; `what` names the file, `flag_given` says whether the user
 // passed --map (the fix differs).
 void require_same_map(const data::MapId& recorded, const maze::Maze& maze, const std::string& what, bool flag_given);
+
+// Every *.map file of `folder`, by file name (as `slgp maps generate` writes
+// them); throws slgp::Error for a missing folder, no maps or a bad map.
+std::vector<maze::Maze> load_map_folder(const std::string& folder);
 
 // A dataset read from its file with the maps of its transitions: its own
 // texts for data over many maps; for data of one map, --map (which must be

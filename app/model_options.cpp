@@ -108,13 +108,14 @@ std::string threshold_line(const planner::PlanningModels& models) {
   if (models.description == planner::kSimulatorModelsDescription)
     return fmt::format("models: none ({}; map '{}')", models.threshold_source, models.maze.name());
   if (!models.calibrated) return fmt::format("warning: {}", models.threshold_source);
-  return fmt::format("τ = {} ({})", models.threshold, models.threshold_source);
+  return fmt::format("τ = {} ({}; {})", models.threshold, models.threshold_source, models.threshold_scope);
 }
 
 void add_threshold_fields(nlohmann::ordered_json& j, const planner::PlanningModels& models) {
   j["threshold"] = models.threshold;
   j["threshold_source"] = models.threshold_source;
   j["calibrated"] = models.calibrated;
+  if (models.calibrated) j["threshold_scope"] = models.threshold_scope;
   if (models.paper_threshold) {
     j["paper_threshold"] = *models.paper_threshold;  // the τ of the paper's presets
     j["paper_threshold_source"] = models.paper_threshold_source;

@@ -277,6 +277,7 @@ CalibrationReport build_report(RoundsResult rounds, const ReportInputs& in) {
   if (!in.random || !in.world_model || !in.classifier) throw Error("build_report: missing inputs");
   CalibrationReport r;
   r.method = in.method;
+  r.scope = in.scope;
   r.planner_params = in.planner_params;
   r.config = in.config;
   r.collection = in.collection;
@@ -344,9 +345,18 @@ CalibrationReport build_report(RoundsResult rounds, const ReportInputs& in) {
   // L_c.
   r.lipschitz_random = in.lipschitz_random;
   r.lipschitz_random_position = in.lipschitz_random_position;
-  std::vector<float> position;
-  r.lipschitz_planner = summarize_norms(classifier_state_gradient_norms(
-      *in.classifier, holdout.state.data(), holdout.latent_action.data(), holdout.size(), &position));
+  std::vector<float> norms, position;
+  models::SafetyClassifier classifier = *in.classifier;
+  for_each_map_run(holdout, [&](int64_t begin, int64_t end, int map) {
+    if (in.maps != nullptr) classifier.network().bind((*in.maps)[static_cast<size_t>(map)]);
+    std::vector<float> part_position;
+    const std::vector<float> part = classifier_state_gradient_norms(
+        classifier, holdout.state.data() + 4 * begin, holdout.latent_action.data() + holdout.latent * begin,
+        end - begin, &part_position);
+    norms.insert(norms.end(), part.begin(), part.end());
+    position.insert(position.end(), part_position.begin(), part_position.end());
+  });
+  r.lipschitz_planner = summarize_norms(std::move(norms));
   r.lipschitz_planner_position = summarize_norms(std::move(position));
   r.lipschitz = std::max(r.lipschitz_random.max, r.lipschitz_planner.max);
 
@@ -384,7 +394,7 @@ CalibrationReport build_report(RoundsResult rounds, const ReportInputs& in) {
 }
 
 json threshold_json(const CalibrationReport& r, const planner::ModelHashes& models) {
-  return {{"version", planner::kThresholdFileVersion},
+  json j = {{"version", planner::kThresholdFileVersion},
           {"threshold", r.threshold},
           {"certified", r.certified},
           {"target_fsr", r.target_fsr},
@@ -395,6 +405,8 @@ json threshold_json(const CalibrationReport& r, const planner::ModelHashes& mode
           {"rounds", static_cast<int>(r.rounds.rounds.size())},
           {"report", "report.json"},
           {"models", planner::to_json(models)}};
+  if (!r.scope.is_null()) j["scope"] = r.scope;
+  return j;
 }
 
 json to_json(const CalibrationReport& r) {
@@ -408,6 +420,7 @@ json to_json(const CalibrationReport& r) {
       "calibration episodes; every bound at τ* is measured on the disjoint held-out episodes";
   j["corollary_5_6"] = r.corollary ? to_json(*r.corollary) : json(nullptr);
   j["method"] = r.method;
+  j["scope"] = r.scope;
   j["planner_params"] = r.planner_params;
   j["config"] = to_json(r.config);
   j["collection"] = {{"samples", r.collection.samples},

@@ -42,6 +42,7 @@ void append(PlannerSteps& to, const PlannerSteps& from) {
   cat(to.collision, from.collision);
   cat(to.episode, from.episode);
   cat(to.step, from.step);
+  cat(to.map, from.map);
   cat(to.one_step_error, from.one_step_error);
   cat(to.open_loop_unsafe, from.open_loop_unsafe);
   cat(to.open_loop_error, from.open_loop_error);
@@ -55,28 +56,46 @@ void append(PlannerSteps& to, const PlannerSteps& from) {
 PlannerSteps collect_planner_steps(const planner::Planner& prototype, const planner::PlanningModels& models,
                                    const CollectionConfig& config, const ProgressFn& progress,
                                    const CancelToken* cancel) {
+  return collect_planner_steps(std::vector<const planner::Planner*>{&prototype}, models, config, progress, cancel);
+}
+
+PlannerSteps collect_planner_steps(const std::vector<const planner::Planner*>& prototypes,
+                                   const planner::PlanningModels& models, const CollectionConfig& config,
+                                   const ProgressFn& progress, const CancelToken* cancel) {
+  if (prototypes.empty()) throw Error("calibration needs at least one map to plan on");
+  const auto maps = static_cast<int64_t>(prototypes.size());
+  if (maps > 65535) throw Error(fmt::format("calibration on {} maps: at most 65,535", maps));
   if (config.samples < 1) throw Error(fmt::format("calibration samples must be positive (got {})", config.samples));
   if (config.max_steps < 0) throw Error(fmt::format("max steps must be positive (got {})", config.max_steps));
-  const int max_steps = config.max_steps > 0 ? config.max_steps : prototype.maze().physics().max_steps;
   const auto start_time = std::chrono::steady_clock::now();
   const int latent = models.world_model.latent();
   // Every episode executes at least one step, so `samples` episodes always suffice.
-  const std::vector<planner::EpisodeSpec> specs =
-      planner::random_goal_episodes(static_cast<int>(std::min<int64_t>(config.samples, 1 << 30)), config.seed,
-                                    prototype.maze());
-  std::vector<EpisodeBuffer> buffers(specs.size());
+  const int64_t episodes = std::min<int64_t>(config.samples, 1 << 30);
+  std::vector<std::vector<planner::EpisodeSpec>> specs(static_cast<size_t>(maps));
+  for (int64_t k = 0; k < maps; ++k) {
+    const uint64_t seed = maps == 1 ? config.seed : Rng::stream(config.seed, static_cast<uint64_t>(k)).next_u64();
+    specs[static_cast<size_t>(k)] = planner::random_goal_episodes(
+        static_cast<int>((episodes + maps - 1 - k) / maps), seed, prototypes[static_cast<size_t>(k)]->maze());
+  }
+  std::vector<EpisodeBuffer> buffers(static_cast<size_t>(episodes));
   std::atomic<int64_t> executed{0}, completed_steps{0};
   const int workers = resolve_thread_count(config.threads);
-  std::vector<std::unique_ptr<planner::Planner>> planners(static_cast<size_t>(workers));
+  // A clone of each map's prototype per worker, made when the worker first plans on that map.
+  std::vector<std::vector<std::unique_ptr<planner::Planner>>> planners(static_cast<size_t>(workers));
+  for (auto& per_map : planners) per_map.resize(static_cast<size_t>(maps));
   std::vector<models::ActionDecoder> decoders(static_cast<size_t>(workers), models.action_decoder);
 
   // Episodes are started in order until the finished ones hold `samples` steps.
-  parallel_for(static_cast<int64_t>(specs.size()), workers, [&](int64_t item, int worker) {
+  parallel_for(episodes, workers, [&](int64_t item, int worker) {
     if (completed_steps.load() >= config.samples) return false;
     const auto e = static_cast<size_t>(item);
-    auto& planner = planners[static_cast<size_t>(worker)];
+    const auto map = static_cast<size_t>(item % maps);
+    const planner::Planner& prototype = *prototypes[map];
+    const int max_steps = config.max_steps > 0 ? config.max_steps : prototype.maze().physics().max_steps;
+    auto& planner = planners[static_cast<size_t>(worker)][map];
     if (!planner) planner = prototype.clone();
     models::ActionDecoder& decoder = decoders[static_cast<size_t>(worker)];
+    decoder.network().bind(prototype.maze());
     nn::Matrix action(2, 1);
     EpisodeBuffer& buffer = buffers[e];
     PlannerSteps& out = buffer.steps;
@@ -98,6 +117,7 @@ PlannerSteps collect_planner_steps(const planner::Planner& prototype, const plan
       out.collision.push_back(ex.result.collision ? 1 : 0);
       out.episode.push_back(static_cast<uint32_t>(e));
       out.step.push_back(static_cast<uint32_t>(ex.step));
+      if (maps > 1) out.map.push_back(static_cast<uint16_t>(map));
       const bool has_states = plan.states.cols() == h + 1 && plan.states.rows() == 4;
       out.one_step_error.push_back(has_states ? distance4(plan.states.col(1), ex.result.next) : 0.0f);
       if (config.open_loop_check) {
@@ -119,7 +139,7 @@ PlannerSteps collect_planner_steps(const planner::Planner& prototype, const plan
       return true;
     };
     const planner::EpisodeResult result =
-        planner::run_episode(*planner, specs[e], rng, max_steps, on_step, cancel);
+        planner::run_episode(*planner, specs[map][static_cast<size_t>(item / maps)], rng, max_steps, on_step, cancel);
     buffer.success = result.success;
     buffer.done = true;
     completed_steps += result.steps;
@@ -147,14 +167,35 @@ PlannerSteps collect_planner_steps(const planner::Planner& prototype, const plan
   return steps;
 }
 
-void score_steps(PlannerSteps& steps, models::SafetyClassifier& classifier) {
+void for_each_map_run(const PlannerSteps& steps, const std::function<void(int64_t, int64_t, int)>& fn) {
+  const int64_t n = steps.size();
+  if (steps.map.empty()) {
+    if (n > 0) fn(0, n, 0);
+    return;
+  }
+  for (int64_t begin = 0; begin < n;) {
+    int64_t end = begin + 1;
+    while (end < n && steps.map[static_cast<size_t>(end)] == steps.map[static_cast<size_t>(begin)]) ++end;
+    fn(begin, end, steps.map[static_cast<size_t>(begin)]);
+    begin = end;
+  }
+}
+
+void score_steps(PlannerSteps& steps, models::SafetyClassifier& classifier, const std::vector<maze::Maze>* maps) {
   const auto n = static_cast<Eigen::Index>(steps.size());
   steps.score.assign(static_cast<size_t>(n), 0.0f);
   if (n == 0) return;
   const Eigen::Map<const nn::Matrix> s(steps.state.data(), 4, n);
   const Eigen::Map<const nn::Matrix> z(steps.latent_action.data(), steps.latent, n);
   Eigen::Map<nn::Matrix> p(steps.score.data(), 1, n);
-  classifier.probability_safe(p, s, z);
+  for_each_map_run(steps, [&](int64_t begin, int64_t end, int map) {
+    if (maps != nullptr) {
+      if (map >= static_cast<int>(maps->size())) throw Error("the steps name a map that was not given");
+      classifier.network().bind((*maps)[static_cast<size_t>(map)]);
+    }
+    const Eigen::Index m = end - begin;
+    classifier.probability_safe(p.middleCols(begin, m), s.middleCols(begin, m), z.middleCols(begin, m));
+  });
 }
 
 PlannerSteps select_episodes(const PlannerSteps& steps, const std::function<bool(uint32_t)>& keep) {
@@ -180,6 +221,7 @@ PlannerSteps select_episodes(const PlannerSteps& steps, const std::function<bool
     take(out.collision, steps.collision, i, 1);
     take(out.episode, steps.episode, i, 1);
     take(out.step, steps.step, i, 1);
+    take(out.map, steps.map, i, 1);
     take(out.one_step_error, steps.one_step_error, i, 1);
     take(out.open_loop_unsafe, steps.open_loop_unsafe, i, 1);
     take(out.open_loop_error, steps.open_loop_error, i, 1);

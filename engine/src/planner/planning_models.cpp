@@ -23,8 +23,8 @@ std::string fix_hint(const std::string& calib_dir) {
 
 // τ of calib_dir/NAME if the file exists and belongs to `hashes`; a file for
 // other models throws unless `tolerate_mismatch` (then: nothing).
-std::optional<float> certified_threshold(const std::string& path, const std::string& calib_dir,
-                                         const ModelHashes& hashes, bool tolerate_mismatch) {
+std::optional<ThresholdFile> certified_threshold(const std::string& path, const std::string& calib_dir,
+                                                 const ModelHashes& hashes, bool tolerate_mismatch) {
   if (!std::filesystem::exists(path)) return std::nullopt;
   ThresholdFile file;
   try {
@@ -38,7 +38,7 @@ std::optional<float> certified_threshold(const std::string& path, const std::str
     if (tolerate_mismatch) return std::nullopt;
     throw CalibrationError(fmt::format("{}: {}", *mismatch, fix_hint(calib_dir)));
   }
-  return file.threshold;
+  return file;
 }
 
 // Refuses a model trained on another map than the one planned on.
@@ -104,13 +104,16 @@ PlanningModels load_planning_models(const std::string& wm_dir, const std::string
                                   : "",
                               fix_hint(calib_dir)));
     }
-    if (const auto tau = certified_threshold(ours, calib_dir, m.hashes, tolerate)) {
-      m.threshold = *tau;
+    if (const auto file = certified_threshold(ours, calib_dir, m.hashes, tolerate)) {
+      m.threshold = file->threshold;
       m.threshold_source = ours;
+      m.threshold_scope = file->scope;
       m.calibrated = true;
     }
-    m.paper_threshold = certified_threshold(paper, calib_dir, m.hashes, tolerate);
-    if (m.paper_threshold) m.paper_threshold_source = paper;
+    if (const auto file = certified_threshold(paper, calib_dir, m.hashes, tolerate)) {
+      m.paper_threshold = file->threshold;
+      m.paper_threshold_source = paper;
+    }
   }
   const models::FeatureConfig features = m.world_model.config().features;
   if (!(m.classifier.network().state_input().features() == features) ||

@@ -45,7 +45,37 @@ ThresholdFile parse_threshold_file(std::string_view text, const std::string& ori
     f.models = ModelHashes{hash_field(*models, "world_model", origin), hash_field(*models, "action_decoder", origin),
                            hash_field(*models, "classifier", origin)};
   }
+  if (const auto scope = j.find("scope"); scope != j.end() && !scope->is_null()) {
+    try {
+      f.scope = threshold_scope_text(*scope);
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}: {}; re-run `slgp calibrate`", origin, e.what()));
+    }
+  }
   return f;
+}
+
+nlohmann::ordered_json map_scope(const std::string& map_name, uint64_t map_hash) {
+  return {{"kind", "map"}, {"map", map_name}, {"hash", fmt::format("xxh3:{:016x}", map_hash)}};
+}
+
+nlohmann::ordered_json generated_maps_scope(const std::vector<std::string>& map_names) {
+  return {{"kind", "generated maps"}, {"count", map_names.size()}, {"maps", map_names}};
+}
+
+std::string threshold_scope_text(const nlohmann::json& scope) {
+  const std::string kind = scope.is_object() && scope.value("kind", nlohmann::json()).is_string()
+                               ? scope["kind"].get<std::string>()
+                               : std::string();
+  if (kind == "map" && scope.value("map", nlohmann::json()).is_string()) {
+    return fmt::format("certified on the map '{}'", scope["map"].get<std::string>());
+  }
+  if (kind == "generated maps" && scope.value("count", nlohmann::json()).is_number_unsigned()) {
+    return fmt::format("certified over {} maps drawn from the generator (`slgp maps generate`): a hand-written map is "
+                       "covered only as far as it resembles them",
+                       scope["count"].get<uint64_t>());
+  }
+  throw Error("its \"scope\" is neither {\"kind\": \"map\", \"map\": NAME} nor {\"kind\": \"generated maps\", \"count\": N}");
 }
 
 ThresholdFile read_threshold_file(const std::string& path) {

@@ -135,6 +135,7 @@ struct WorldModelError {
 
 struct CalibrationReport {
   std::string method;
+  nlohmann::ordered_json scope;  // what τ is certified over
   nlohmann::ordered_json planner_params;
   CalibrationConfig config;
   CollectionConfig collection;
@@ -186,6 +187,9 @@ struct ReportInputs {
   const models::WorldModelMetrics* world_model = nullptr;
   const models::SafetyClassifier* classifier = nullptr;
   GradientNormSummary lipschitz_random, lipschitz_random_position;  // precomputed on `random`
+  // The maps the planner steps were collected on (data over many maps; null: the classifier's bound map).
+  const std::vector<maze::Maze>* maps = nullptr;
+  nlohmann::ordered_json scope;  // what τ is certified over (planner/threshold_file.h: map_scope, generated_maps_scope)
 };
 
 // Everything above from the rounds' result (whose final_steps it moves out).

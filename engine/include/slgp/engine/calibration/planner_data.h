@@ -43,6 +43,7 @@ struct PlannerSteps {
   std::vector<uint8_t> collision;     // (n)
   std::vector<uint32_t> episode;      // (n) episode index
   std::vector<uint32_t> step;         // (n) 1-based step within the episode
+  std::vector<uint16_t> map;          // (n) the step's map among those collected on; empty: one map
   std::vector<float> one_step_error;  // (n) ‖ŝ_1 − s_{t+1}‖₂ over the 4 state dims (world model + action decoder)
   // Open-loop check (empty when disabled): the plan's H latents executed from s_t.
   std::vector<uint8_t> open_loop_unsafe;  // (n) any of the H steps unsafe
@@ -65,8 +66,23 @@ PlannerSteps collect_planner_steps(const planner::Planner& prototype, const plan
                                    const CollectionConfig& config, const ProgressFn& progress = {},
                                    const CancelToken* cancel = nullptr);
 
-// score[i] = c(state_i, latent_action_i) with the given classifier (in chunks).
-void score_steps(PlannerSteps& steps, models::SafetyClassifier& classifier);
+// The same over many maps (calibration across maps, issue 31): episode e runs
+// on map e mod M with a clone of prototypes[e mod M] (each built on its map's
+// models), the k-th episode of a map from planner::random_goal_episodes on
+// that map with a seed drawn from Rng::stream(config.seed, map); every step
+// records its map. One prototype is exactly the call above.
+PlannerSteps collect_planner_steps(const std::vector<const planner::Planner*>& prototypes,
+                                   const planner::PlanningModels& models, const CollectionConfig& config,
+                                   const ProgressFn& progress = {}, const CancelToken* cancel = nullptr);
+
+// Calls fn(begin, end, map) for each run of consecutive steps on one map (map 0 when steps record none).
+void for_each_map_run(const PlannerSteps& steps, const std::function<void(int64_t, int64_t, int)>& fn);
+
+// score[i] = c(state_i, latent_action_i) with the given classifier (in
+// chunks); with `maps` (those the steps were collected on), each step's
+// features on its own map.
+void score_steps(PlannerSteps& steps, models::SafetyClassifier& classifier,
+                 const std::vector<maze::Maze>* maps = nullptr);
 
 // The steps (and episodes) whose episode index satisfies `keep`, in order,
 // with every per-step array that is filled.

@@ -34,6 +34,7 @@ struct PlanningModels {
   std::optional<float> paper_threshold;
   std::string paper_threshold_source;
   bool calibrated = false;  // `threshold` came from a calibration of these models
+  std::string threshold_scope;  // calibrated: what τ was certified over (threshold_file.h), e.g. "certified on the map 'x'"
   ModelHashes hashes;       // of the checkpoints loaded
   std::string description;  // where the models came from
   // The map the models are planned on: the one per-map models were trained on

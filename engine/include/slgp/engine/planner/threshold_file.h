@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -27,7 +28,18 @@ struct ThresholdFile {
   float threshold = 0;
   std::string method;               // the objective τ was certified for ("slgp", "slgp_paper", ...)
   std::optional<ModelHashes> models;  // absent in version-1 files
+  // What τ was certified over, in words (threshold_scope_text); files from
+  // before issue 31 were certified on their run's one map.
+  std::string scope = "certified on the map of its run";
 };
+
+// The "scope" entry of a threshold.json: episodes on one map, or on maps
+// drawn from the generator.
+nlohmann::ordered_json map_scope(const std::string& map_name, uint64_t map_hash);
+nlohmann::ordered_json generated_maps_scope(const std::vector<std::string>& map_names);
+// "certified on the map 'colordoor'", "certified over 48 generated maps (...)".
+// Throws slgp::Error for a malformed entry.
+std::string threshold_scope_text(const nlohmann::json& scope);
 
 // Parses the text of a threshold.json; `origin` names it in errors. Throws
 // slgp::Error for anything but a JSON object with a threshold in [0, 1].
