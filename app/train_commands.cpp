@@ -118,6 +118,11 @@ void run_train_wm(const TrainWmOptions& o) {
 
   models::WorldModel model(o.model);
   require_maps_for(model.state_input(), data);
+  if (dataset.many_maps() && !model.state_input().map_general()) {
+    throw Error(fmt::format("{} holds data over {} maps, and a model on the absolute state reads one map's "
+                            "coordinates: pass --features egocentric to train models that read any map",
+                            data_path, dataset.maps.size()));
+  }
   Rng init_rng = Rng::stream(o.train.seed, 0);
   model.init(init_rng);
   model.fit_normalizers(view);

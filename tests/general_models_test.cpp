@@ -280,3 +280,59 @@ TEST(GeneralModels, ModelsTrainedOnGeneratedMapsReadANewMap) {
 
 }  // namespace
 }  // namespace slgp::models
+
+namespace slgp::test {
+namespace {
+
+// The whole path a user takes for models that read any map, on a few small
+// generated maps at small sizes: data over the maps, egocentric models, τ
+// certified across them (the scope printed and recorded), and an episode on
+// a map none of them saw, its output naming what τ covers.
+TEST(GeneralModelsCli, TrainedOnGeneratedMapsCalibratedAcrossThemAndPlannedOnANewOne) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  auto ok = [](const CommandResult& r) {
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return r;
+  };
+  ok(run_slgp("maps generate --seed 31 --count 3 --out " + d + "/maps"));
+  ok(run_slgp("maps generate --seed 77 --count 1 --out " + d + "/new"));
+  ok(run_slgp("collect --maps " + d + "/maps --transitions 30000 --seed 1 --threads 2 --out " + d + "/data.bin"));
+  const CommandResult info = ok(run_slgp("data info " + d + "/data.bin"));
+  EXPECT_NE(info.output.find("gen-31-2"), std::string::npos) << info.output;
+  ok(run_slgp("train-wm --data " + d + "/data.bin --out " + d + "/wm --features egocentric --epochs 3 " +
+              "--decoder-epochs 3 --threads 2"));
+  ok(run_slgp("train-clf --data " + d + "/data.bin --wm " + d + "/wm --out " + d + "/clf --epochs 3 --threads 2"));
+  const std::string small = " --set samples=64 --set horizon=10 --threads 2";
+  const CommandResult calibrated =
+      ok(run_slgp("calibrate --wm " + d + "/wm --clf " + d + "/clf --data " + d + "/data.bin --maps " + d +
+                  "/maps --out " + d + "/calib --samples 1500 --target-fsr 0.3" + small));
+  EXPECT_NE(calibrated.output.find("certified over 3 maps drawn from the generator"), std::string::npos)
+      << calibrated.output;
+  const CommandResult planned =
+      ok(run_slgp("evaluate --map " + d + "/new/gen-77-0.map --wm " + d + "/wm --clf " + d + "/clf --calib " + d +
+                  "/calib --methods slgp --episodes 2 --max-steps 300" + small));
+  EXPECT_NE(planned.output.find("certified over 3 maps drawn from the generator"), std::string::npos)
+      << planned.output;
+  EXPECT_NE(planned.output.find("success"), std::string::npos) << planned.output;
+
+  // The absolute state of many maps is no map's: train-wm refuses it.
+  const CommandResult mixed = run_slgp("train-wm --data " + d + "/data.bin --out " + d + "/wm-mixed --epochs 1");
+  EXPECT_NE(mixed.exit_code, 0);
+  EXPECT_NE(mixed.output.find("--features egocentric"), std::string::npos) << mixed.output;
+  EXPECT_FALSE(std::filesystem::exists(d + "/wm-mixed/world_model.ckpt"));
+
+  // Per-map models plan on their own map only: calibrate --maps refuses them, saying why.
+  const std::string one = d + "/maps/gen-31-0.map";
+  ok(run_slgp("collect --map " + one + " --transitions 3000 --out " + d + "/one.bin"));
+  ok(run_slgp("train-wm --data " + d + "/one.bin --map " + one + " --out " + d + "/one --epochs 1 --decoder-epochs 1"));
+  ok(run_slgp("train-clf --data " + d + "/one.bin --map " + one + " --wm " + d + "/one --out " + d + "/one --epochs 1"));
+  const CommandResult refused = run_slgp("calibrate --map " + one + " --wm " + d + "/one --clf " + d + "/one --data " +
+                                         d + "/one.bin --maps " + d + "/maps --out " + d + "/calib2" + small);
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.output.find("read the absolute state of the map 'gen-31-0'"), std::string::npos)
+      << refused.output;
+}
+
+}  // namespace
+}  // namespace slgp::test
