@@ -199,6 +199,49 @@ void check_calibrate_options(const CalibrateOptions& o) {
                200.0 * (static_cast<double>(o.collection.samples) + o.collection.max_steps));
 }
 
+// τ* checked on maps the calibration never planned on: planner episodes at τ*
+// over every map of --held-out-maps, the per-step FSR among accepted steps
+// and its Clopper–Pearson upper bound, as the report's held-out split.
+json check_held_out_maps(const CalibrateOptions& o, const planner::PlanningModels& models, double threshold) {
+  const std::vector<maze::Maze> maps = load_map_folder(o.held_out_maps);
+  std::vector<std::unique_ptr<planner::Planner>> planners;
+  std::vector<const planner::Planner*> prototypes;
+  for (const maze::Maze& map : maps) {
+    planner::PlanningModels on_map = models;
+    on_map.bind(map);
+    planners.push_back(calibration_planner(o, on_map).prototype);  // the --set settings of the calibration
+    planners.back()->params().set("tau", fmt::format("{:.9g}", threshold));
+    planners.back()->validate();
+    prototypes.push_back(planners.back().get());
+  }
+  cal::CollectionConfig config = o.collection;
+  config.seed = Rng::stream(o.collection.seed, 1'000'003).next_u64();  // none of the rounds' episodes
+  ProgressBar bar(fmt::format("held-out maps at tau {}", threshold), "steps");
+  cal::PlannerSteps steps = cal::collect_planner_steps(prototypes, models, config, bar.callback(), &interrupt_token());
+  bar.finish();
+  models::SafetyClassifier classifier = models.classifier;
+  cal::score_steps(steps, classifier, &maps);
+  const cal::RiskPoint point = cal::risk_point(cal::SelectiveRisk(steps.score, steps.safe), threshold,
+                                               o.config.confidence);
+  int successes = 0;
+  for (const uint8_t s : steps.episode_success) successes += s;
+  std::vector<std::string> names;
+  for (const maze::Maze& m : maps) names.push_back(m.name());
+  if (!o.json) {
+    fmt::print("held-out maps ({} of {}): FSR {:.3f}% of {} accepted steps (upper {:.3f}%), acceptance {:.1f}%, {} of "
+               "{} episodes reached the goal\n",
+               maps.size(), o.held_out_maps, 100 * point.false_safe_rate, point.accepted, 100 * point.false_safe_upper,
+               100 * point.acceptance_rate, successes, steps.episode_success.size());
+  }
+  return {{"folder", o.held_out_maps},
+          {"scope", planner::generated_maps_scope(names)},
+          {"episodes", steps.episode_success.size()},
+          {"successes", successes},
+          {"steps", steps.size()},
+          {"seed", config.seed},
+          {"planner", cal::to_json(point)}};
+}
+
 }  // namespace
 
 void run_calibrate(CalibrateOptions o) {
@@ -215,6 +258,10 @@ void run_calibrate(CalibrateOptions o) {
   // Across maps: a prototype planner on each map (its route field, the models bound to it).
   std::vector<maze::Maze> maps;
   std::vector<CalibrationPlanner> map_planners;
+  if (!o.held_out_maps.empty() && !models.map_general()) {
+    throw Error(fmt::format("--held-out-maps: {} read the absolute state of the map '{}' and plan only there",
+                            o.models.label(), models.maze.name()));
+  }
   if (!o.maps.empty()) {
     if (!models.map_general()) {
       throw Error(fmt::format("--maps: {} read the absolute state of the map '{}' and plan only there; calibrate "
@@ -302,7 +349,10 @@ void run_calibrate(CalibrateOptions o) {
   }
   const cal::CalibrationReport report = cal::build_report(std::move(rounds), inputs);
 
-  const json report_json = cal::to_json(report);
+  json report_json = cal::to_json(report);
+  if (!o.held_out_maps.empty()) {
+    report_json["held_out_maps"] = check_held_out_maps(o, models, report.threshold);
+  }
   write_json_file(out + "/report.json", report_json);
   write_text_file(out + "/report.md", calibration_markdown(report));
   if (report.certified) write_json_file(out + "/threshold.json", cal::threshold_json(report, models.hashes));
@@ -442,6 +492,9 @@ void register_calibrate_commands(CLI::App& app) {
     cmd->add_option("--maps", o->maps,
                     "Folder of maps (`slgp maps generate --out DIR`): certify tau for map-general models from "
                     "episodes over all of them (episode e on map e mod N) instead of --map's alone");
+    cmd->add_option("--held-out-maps", o->held_out_maps,
+                    "Folder of maps never calibrated on: after certifying, check tau* on planner episodes over them "
+                    "(FSR and its upper bound, in report.json's held_out_maps)");
     PlannerFlags::add_to(cmd, o->method, o->settings, "Planner to calibrate");
     auto* target = cmd->add_option("--target-fsr", o->config.target_fsr, "Per-step FSR_plan to certify")
                        ->capture_default_str();

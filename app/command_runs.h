@@ -59,6 +59,7 @@ struct CalibrateOptions {
   ModelOptions models;
   std::string data, out, method = "slgp", epsilon = "one-step";
   std::string maps;  // --maps DIR: episodes over these maps (map-general models), not --map's alone
+  std::string held_out_maps;  // --held-out-maps DIR: τ* checked on planner episodes over maps not calibrated on
   std::vector<std::string> settings;
   calibration::CalibrationConfig config;
   calibration::CollectionConfig collection;

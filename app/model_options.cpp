@@ -31,6 +31,11 @@ void ModelOptions::add_to(CLI::App* command) {
   command->add_option("--clf", clf, "Classifier folder (overrides --run)");
   command->add_option("--calib", calib, "Calibration folder with threshold.json (overrides --run)");
   add_map_option(command, map);
+  command->add_option("--models", choice,
+                      "Bundled models: auto (the map's own when it has them, else the general models, which plan on "
+                      "any map), map, or general")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "map", "general"}));
   command->add_flag("--uncalibrated", uncalibrated,
                     "Plan at the paper's tau = 0.407 without a calibration of these models (every output says so)");
 }
@@ -43,16 +48,47 @@ std::string no_models_message(const maze::Maze& maze, const std::string& map_pat
       why, file, maze.name(), kPrepareTimeNote, maze.name());
 }
 
+bool ModelOptions::general() const {
+  if (!bundled() || choice == "map") return false;
+  if (choice == "general") return true;
+  const maze::Maze m = maze();
+  return !render::find_bundled_models(m.name(), m.hash()).models && render::find_general_models().models;
+}
+
 std::string ModelOptions::bundled_root() const {
+  if (!bundled() && choice != "auto") {
+    throw Error(fmt::format("--models {} chooses among the bundled models; drop it with --run, --wm or --clf", choice));
+  }
+  if (general()) {
+    const render::BundledModelsLookup lookup = render::find_general_models();
+    if (!lookup.models) throw Error(lookup.why_not);
+    return lookup.models->root.string();
+  }
   const maze::Maze m = maze();
   const render::BundledModelsLookup lookup = render::find_bundled_models(m.name(), m.hash());
-  if (!lookup.models) throw Error(no_models_message(m, map, lookup.why_not));
+  if (!lookup.models) {
+    const bool general_exist = render::find_general_models().models.has_value();
+    throw Error(no_models_message(
+        m, map,
+        choice == "map" && general_exist ? lookup.why_not + " (drop --models map to plan with the general models)"
+                                         : lookup.why_not));
+  }
   return lookup.models->root.string();
 }
 
 std::string ModelOptions::label() const {
   if (!run.empty() && wm.empty() && clf.empty()) return fmt::format("run {}", run);
   if (!bundled()) return fmt::format("models in {}", wm_dir());
+  if (general()) {
+    const render::BundledModelsLookup lookup = render::find_general_models();
+    if (lookup.models) {
+      const maze::Maze m = maze();
+      return fmt::format("{}, on the map '{}'{}", lookup.models->label, m.name(),
+                         render::find_bundled_models(m.name(), m.hash()).models ? " (--models general)"
+                                                                                 : ", which has no models of its own");
+    }
+    return "no general models";
+  }
   const maze::Maze m = maze();
   const render::BundledModelsLookup lookup = render::find_bundled_models(m.name(), m.hash());
   return lookup.models ? lookup.models->label : fmt::format("no models for the map '{}'", m.name());
@@ -89,7 +125,9 @@ maze::Maze ModelOptions::maze() const {
 
 planner::PlanningModels ModelOptions::load(planner::CalibrationUse use) const {
   if (uncalibrated) use = planner::CalibrationUse::kUncalibrated;
-  return planner::load_planning_models(wm_dir(), clf_dir(), calib_dir(), use, maze());
+  planner::PlanningModels models = planner::load_planning_models(wm_dir(), clf_dir(), calib_dir(), use, maze());
+  models.label = label();
+  return models;
 }
 
 planner::PlanningModels ModelOptions::load_for(const std::vector<std::string>& methods,
@@ -97,7 +135,7 @@ planner::PlanningModels ModelOptions::load_for(const std::vector<std::string>& m
   const bool simulator_only = !methods.empty() && std::all_of(methods.begin(), methods.end(), [](const std::string& m) {
     return planner::method_traits(m).kind == planner::MethodKind::kSimulator;
   });
-  if (simulator_only && bundled()) {
+  if (simulator_only && bundled() && choice == "auto") {
     const maze::Maze m = maze();
     if (!render::find_bundled_models(m.name(), m.hash()).models) return planner::simulator_planning_models(m);
   }
@@ -107,11 +145,14 @@ planner::PlanningModels ModelOptions::load_for(const std::vector<std::string>& m
 std::string threshold_line(const planner::PlanningModels& models) {
   if (models.description == planner::kSimulatorModelsDescription)
     return fmt::format("models: none ({}; map '{}')", models.threshold_source, models.maze.name());
-  if (!models.calibrated) return fmt::format("warning: {}", models.threshold_source);
-  return fmt::format("τ = {} ({}; {})", models.threshold, models.threshold_source, models.threshold_scope);
+  const std::string which = models.label.empty() ? std::string() : fmt::format("models: {}; ", models.label);
+  if (!models.calibrated) return fmt::format("{}warning: {}", which, models.threshold_source);
+  return fmt::format("{}τ = {} ({}; {})", which, models.threshold, models.threshold_source, models.threshold_scope);
 }
 
 void add_threshold_fields(nlohmann::ordered_json& j, const planner::PlanningModels& models) {
+  if (!models.label.empty()) j["models"] = models.label;
+  j["map_general"] = models.map_general();
   j["threshold"] = models.threshold;
   j["threshold_source"] = models.threshold_source;
   j["calibrated"] = models.calibrated;

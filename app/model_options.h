@@ -1,9 +1,11 @@
 // Where a command finds its models: `--run DIR` (DIR/wm, DIR/clf, DIR/calib),
 // explicit `--wm` / `--clf` / `--calib` folders, or, when neither is given,
-// the bundled models of the --map's map (render/assets.h: assets/models/ for
-// ColorDoor, assets/models/maps/NAME/ for another bundled map). A map without
-// bundled models is an error naming `slgp prepare`, except for the simulator
-// planners, which need no learned model (load_for).
+// bundled models: the --map's own (render/assets.h: assets/models/ for
+// ColorDoor, assets/models/maps/NAME/ for another bundled map) when it has
+// them, else the map-general models (assets/models/general/, issue 31), which
+// plan on any valid map; `--models map|general` forces one. With neither, a
+// map is an error naming `slgp prepare`, except for the simulator planners,
+// which need no learned model (load_for). Every output names the models.
 #pragma once
 
 #include <string>
@@ -24,12 +26,15 @@ struct ModelOptions {
   std::string run, wm, clf, calib;
   std::string map;            // --map FILE: the maze the models belong to (default: the bundled ColorDoor)
   bool uncalibrated = false;  // --uncalibrated: plan at the paper's τ and say so
+  std::string choice = "auto";  // --models: auto (the map's own, else general), map, general
 
   void add_to(CLI::App* command);
-  // Whether the models are the bundled ones of the map (neither --run nor --wm/--clf given).
+  // Whether the models are bundled ones (neither --run nor --wm/--clf given).
   bool bundled() const { return run.empty() && wm.empty() && clf.empty(); }
-  // The map's bundled folder (wm/, clf/, calib/, lang/); throws slgp::Error
-  // saying how to make models when the map has none.
+  // Whether the bundled models chosen are the general ones (the map has none of its own, or --models general).
+  bool general() const;
+  // The chosen bundled folder (wm/, clf/, calib/, and lang/ for a map's own);
+  // throws slgp::Error saying how to make models when there are none.
   std::string bundled_root() const;
   // What the models are, for every output: "bundled four-doors models
   // (assets/models/maps/four-doors)", "run runs/x", "models in DIR".

@@ -104,4 +104,15 @@ BundledModelsLookup find_bundled_models(std::string_view name, uint64_t hash) {
   return lookup;
 }
 
+BundledModelsLookup find_general_models() {
+  BundledModelsLookup lookup;
+  try {
+    const std::filesystem::path manifest = find_asset("models/general/MANIFEST.json");
+    lookup.models = BundledModels{manifest.parent_path(), "bundled general models (assets/models/general)"};
+  } catch (const Error&) {
+    lookup.why_not = "no general models are bundled (assets/models/general): train them with `slgp train-general`";
+  }
+  return lookup;
+}
+
 }  // namespace slgp::render

@@ -34,16 +34,6 @@ double root_mean_square(const std::vector<float>& values) {
   return std::sqrt(sum / static_cast<double>(values.size()));
 }
 
-json to_json(const RiskPoint& p) {
-  return {{"threshold", p.threshold},
-          {"total", p.total},
-          {"accepted", p.accepted},
-          {"unsafe_accepted", p.unsafe_accepted},
-          {"acceptance_rate", p.acceptance_rate},
-          {"false_safe_rate", p.accepted > 0 ? json(p.false_safe_rate) : json(nullptr)},
-          {"false_safe_upper", p.false_safe_upper},
-          {"false_safe_interval", {p.false_safe_interval.lower, p.false_safe_interval.upper}}};
-}
 
 json to_json(const MeasuredRate& r) {
   return {{"trials", r.trials},
@@ -80,6 +70,17 @@ json to_json(const Corollary56& c) {
 }
 
 }  // namespace
+
+json to_json(const RiskPoint& p) {
+  return {{"threshold", p.threshold},
+          {"total", p.total},
+          {"accepted", p.accepted},
+          {"unsafe_accepted", p.unsafe_accepted},
+          {"acceptance_rate", p.acceptance_rate},
+          {"false_safe_rate", p.accepted > 0 ? json(p.false_safe_rate) : json(nullptr)},
+          {"false_safe_upper", p.false_safe_upper},
+          {"false_safe_interval", {p.false_safe_interval.lower, p.false_safe_interval.upper}}};
+}
 
 json to_json(const CalibrationConfig& c) {
   return {{"target_fsr", c.target_fsr},         {"confidence", c.confidence}, {"grid_step", c.grid_step},

@@ -39,5 +39,9 @@ struct BundledModelsLookup {
 };
 // The bundled models of the map `name` whose file hashes to `hash`.
 BundledModelsLookup find_bundled_models(std::string_view name, uint64_t hash);
+// The bundled map-general models (issue 31): assets/models/general/ with
+// wm/, clf/, calib/ and a MANIFEST.json; they plan on any valid map, and
+// their τ is certified over maps drawn from the generator.
+BundledModelsLookup find_general_models();
 
 }  // namespace slgp::render

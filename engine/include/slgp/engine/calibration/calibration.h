@@ -120,6 +120,7 @@ struct MeasuredRate {
   Interval interval;     // two-sided interval at the confidence
 };
 MeasuredRate measured_rate(int64_t events, int64_t trials, double confidence);
+nlohmann::ordered_json to_json(const RiskPoint& point);
 
 struct WorldModelError {
   int horizon = 0;

@@ -37,6 +37,7 @@ struct PlanningModels {
   std::string threshold_scope;  // calibrated: what τ was certified over (threshold_file.h), e.g. "certified on the map 'x'"
   ModelHashes hashes;       // of the checkpoints loaded
   std::string description;  // where the models came from
+  std::string label;        // what the models are, for outputs ("bundled colordoor models (assets/models)"); the caller's
   // The map the models are planned on: the one per-map models were trained on
   // (load_planning_models checks it), or any map for map-general models.
   maze::Maze maze = maze::bundled_colordoor();
