@@ -54,5 +54,5 @@ target_include_directories(slgp_reproduce_figures PUBLIC ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(slgp_reproduce_figures PUBLIC slgp_engine slgp_render)
 target_sources(slgp PRIVATE reproduce_command.cpp reproduce/pipeline.cpp reproduce/report.cpp reproduce/report_data.cpp
                reproduce/report_tables.cpp reproduce/report_writer.cpp reproduce/jobs.cpp
-               prepare_command.cpp)
+               prepare_command.cpp train_general_command.cpp)
 target_link_libraries(slgp PRIVATE slgp_reproduce_figures)

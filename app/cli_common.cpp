@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <ctime>
 #include <iostream>
 #include <sstream>
@@ -237,6 +238,12 @@ void install_interrupt_handlers() {
   interrupt_token();  // construct before any signal can arrive
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
+}
+
+std::string this_program() {
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("slgp") : self.string();
 }
 
 }  // namespace slgp::app

@@ -11,6 +11,7 @@ namespace slgp::app {
 void register_env_command(CLI::App& app);
 void register_maps_command(CLI::App& app);
 void register_prepare_command(CLI::App& app);
+void register_train_general_command(CLI::App& app);
 void register_collect_command(CLI::App& app);
 void register_data_command(CLI::App& app);
 void register_train_commands(CLI::App& app);

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   register_env_command(app);
   register_maps_command(app);
   register_prepare_command(app);
+  register_train_general_command(app);
   register_collect_command(app);
   register_data_command(app);
   register_train_commands(app);

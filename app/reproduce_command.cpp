@@ -49,13 +49,6 @@ std::vector<uint64_t> parse_seeds(const std::string& text) {
   return seeds;
 }
 
-// The running executable, so emitted jobs call this very build.
-std::string this_program() {
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("slgp") : self.string();
-}
-
 // A comma-separated list of planner methods from the registry, each once.
 std::vector<std::string> parse_methods(const std::string& text, const std::string& option) {
   std::vector<std::string> methods;

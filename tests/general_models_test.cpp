@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "slgp/data/collect.h"
 #include "slgp/data/dataset.h"
@@ -332,6 +333,64 @@ TEST(GeneralModelsCli, TrainedOnGeneratedMapsCalibratedAcrossThemAndPlannedOnANe
   EXPECT_NE(refused.exit_code, 0);
   EXPECT_NE(refused.output.find("read the absolute state of the map 'gen-31-0'"), std::string::npos)
       << refused.output;
+}
+
+}  // namespace
+}  // namespace slgp::test
+
+namespace slgp::test {
+namespace {
+
+// `slgp train-general --quick`: every phase, its markers and manifest, a
+// re-run that skips them, other settings refused, the job files; then the
+// result as the bundled general models (SLGP_ASSETS searched first): a map
+// without models of its own plans with them and says so, --models forces a
+// choice, and --models map on such a map says what to do.
+TEST(GeneralModelsCli, TrainGeneralRunsEveryPhaseAndItsModelsAreChosenForAMapWithoutItsOwn) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  const std::string out = d + "/assets/models/general";
+  const CommandResult trained = run_slgp("train-general --quick --out " + out + " --threads 2");
+  ASSERT_EQ(trained.exit_code, 0) << trained.output;
+  for (const char* phase : {"maps", "collect", "wm", "clf", "calibrate"}) {
+    EXPECT_TRUE(std::filesystem::exists(out + "/phases/" + std::string(phase) + ".json")) << phase;
+  }
+  EXPECT_TRUE(std::filesystem::exists(out + "/MANIFEST.json"));
+  const nlohmann::json threshold = nlohmann::json::parse(std::ifstream(out + "/calib/threshold.json"));
+  EXPECT_EQ(threshold.at("scope").at("kind"), "generated maps");
+  EXPECT_EQ(threshold.at("scope").at("count"), 2);
+  const nlohmann::json report = nlohmann::json::parse(std::ifstream(out + "/calib/report.json"));
+  EXPECT_EQ(report.at("held_out_maps").at("scope").at("count"), 2);
+  EXPECT_GT(report.at("held_out_maps").at("steps").get<int>(), 1000);
+
+  const CommandResult again = run_slgp("train-general --quick --out " + out + " --threads 2");
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("0 phases run, 5 already done"), std::string::npos) << again.output;
+  const CommandResult other = run_slgp("train-general --quick --seed 5 --out " + out);
+  EXPECT_NE(other.exit_code, 0);
+  EXPECT_NE(other.output.find("other settings"), std::string::npos) << other.output;
+  const CommandResult jobs = run_slgp("train-general --quick --out " + out + " --emit-jobs");
+  EXPECT_EQ(jobs.exit_code, 0) << jobs.output;
+  EXPECT_TRUE(std::filesystem::exists(out + "/jobs/stage5_calibrate.txt"));
+
+  ASSERT_EQ(run_slgp("maps generate --seed 77 --count 1 --out " + d + "/new").exit_code, 0);
+  const std::string env = "SLGP_ASSETS='" + d + "/assets' ";
+  const std::string small = " --methods slgp --episodes 1 --max-steps 50 --set samples=64 --set horizon=10";
+  const CommandResult general = run_shell(env + "'" + SLGP_SLGP_EXE + "' evaluate --map " + d + "/new/gen-77-0.map" + small);
+  EXPECT_EQ(general.exit_code, 0) << general.output;
+  EXPECT_NE(general.output.find("models: bundled general models (assets/models/general), on the map 'gen-77-0', which "
+                                "has no models of its own"),
+            std::string::npos)
+      << general.output;
+  EXPECT_NE(general.output.find("certified over 2 maps drawn from the generator"), std::string::npos) << general.output;
+  const CommandResult forced = run_shell(env + "'" + SLGP_SLGP_EXE + "' evaluate --models general" + small);
+  EXPECT_EQ(forced.exit_code, 0) << forced.output;
+  EXPECT_NE(forced.output.find("on the map 'colordoor' (--models general)"), std::string::npos) << forced.output;
+  const CommandResult own = run_shell(env + "'" + SLGP_SLGP_EXE + "' evaluate --models map --map " + d +
+                                      "/new/gen-77-0.map" + small);
+  EXPECT_NE(own.exit_code, 0);
+  EXPECT_NE(own.output.find("slgp prepare"), std::string::npos) << own.output;
+  EXPECT_NE(own.output.find("drop --models map"), std::string::npos) << own.output;
 }
 
 }  // namespace
