@@ -6,9 +6,15 @@
 // Models are randomly initialised: speed does not depend on the weights.
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+
+#include <fmt/format.h>
+
 #include "slgp/engine/models/state_features.h"
 #include "slgp/engine/planner/cem_planner.h"
 #include "slgp/engine/planner/episode.h"
+#include "slgp/engine/planner/planning_models.h"
+#include "slgp/render/assets.h"
 
 namespace {
 
@@ -148,6 +154,40 @@ void BM_PlanCall(benchmark::State& state, const char* method) {
 BENCHMARK_CAPTURE(BM_PlanCall, slgp_paper, "slgp_paper")->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK_CAPTURE(BM_PlanCall, slgp, "slgp")->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK_CAPTURE(BM_PlanCall, rce, "rce")->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// An MPC step of `slgp` on ColorDoor with trained, bundled models: its own
+// (the absolute state) and the map-general ones (egocentric features
+// recomputed at every predicted state), the same episode from the same
+// start (issue 31's target: general ≤ 1.5× per-map). Random weights would
+// not do here: the features' cost depends on where the predicted states are.
+void BM_MpcStepTrained(benchmark::State& state, const char* which) {
+  const bool general = std::string(which) == "general";
+  planner::PlanningModels models;
+  try {
+    const std::filesystem::path root = general ? render::find_general_models().models.value().root
+                                               : render::find_bundled_models("colordoor", maze::bundled_colordoor().hash())
+                                                     .models.value()
+                                                     .root;
+    models = planner::load_planning_models((root / "wm").string(), (root / "clf").string(), (root / "calib").string(),
+                                           planner::CalibrationUse::kRequired, maze::bundled_colordoor());
+  } catch (const std::exception& e) {
+    state.SkipWithError(fmt::format("no bundled {} models: {}", which, e.what()).c_str());
+    return;
+  }
+  const std::unique_ptr<planner::Planner> planner = planner::make_planner("slgp", models);
+  planner::EpisodeSpec spec;
+  spec.start = {9.5f, 3.0f, 0.0f, 0.0f};
+  spec.goal_x = 9.5f;
+  spec.goal_y = 15.5f;
+  int64_t steps = 0;
+  for (auto _ : state) {
+    Rng rng(4);
+    steps += planner::run_episode(*planner, spec, rng, 60).steps;
+  }
+  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+BENCHMARK_CAPTURE(BM_MpcStepTrained, per_map, "per_map")->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_MpcStepTrained, general, "general")->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace
 
