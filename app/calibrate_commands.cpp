@@ -242,6 +242,29 @@ json check_held_out_maps(const CalibrateOptions& o, const planner::PlanningModel
           {"planner", cal::to_json(point)}};
 }
 
+// The maps of --maps (none without it), for map-general models only; --held-out-maps likewise.
+std::vector<maze::Maze> calibration_maps(const CalibrateOptions& o, const planner::PlanningModels& models) {
+  if (!o.held_out_maps.empty() && !models.map_general()) {
+    throw Error(fmt::format("--held-out-maps: {} read the absolute state of the map '{}' and plan only there",
+                            o.models.label(), models.maze.name()));
+  }
+  if (o.maps.empty()) return {};
+  if (!models.map_general()) {
+    throw Error(fmt::format("--maps: {} read the absolute state of the map '{}' and plan only there; calibrate "
+                            "them without --maps, or pass models trained with `slgp train-wm --features egocentric`",
+                            o.models.label(), models.maze.name()));
+  }
+  return load_map_folder(o.maps);
+}
+
+// What τ is certified over: the maps of --maps, or the one map planned on.
+json certification_scope(const std::vector<maze::Maze>& maps, const maze::Maze& map) {
+  if (maps.empty()) return planner::map_scope(map.name(), map.hash());
+  std::vector<std::string> names;
+  for (const maze::Maze& m : maps) names.push_back(m.name());
+  return planner::generated_maps_scope(names);
+}
+
 }  // namespace
 
 void run_calibrate(CalibrateOptions o) {
@@ -255,25 +278,12 @@ void run_calibrate(CalibrateOptions o) {
 
   // A calibration there (perhaps of older models) is only the starting τ.
   planner::PlanningModels models = o.models.load(planner::CalibrationUse::kStartingPoint);
-  // Across maps: a prototype planner on each map (its route field, the models bound to it).
-  std::vector<maze::Maze> maps;
-  std::vector<CalibrationPlanner> map_planners;
-  if (!o.held_out_maps.empty() && !models.map_general()) {
-    throw Error(fmt::format("--held-out-maps: {} read the absolute state of the map '{}' and plan only there",
-                            o.models.label(), models.maze.name()));
-  }
-  if (!o.maps.empty()) {
-    if (!models.map_general()) {
-      throw Error(fmt::format("--maps: {} read the absolute state of the map '{}' and plan only there; calibrate "
-                              "them without --maps, or pass models trained with `slgp train-wm --features egocentric`",
-                              o.models.label(), models.maze.name()));
-    }
-    maps = load_map_folder(o.maps);
-    for (const maze::Maze& map : maps) {
-      planner::PlanningModels on_map = models;
-      on_map.bind(map);
-      map_planners.push_back(calibration_planner(o, on_map));
-    }
+  const std::vector<maze::Maze> maps = calibration_maps(o, models);
+  std::vector<CalibrationPlanner> map_planners;  // across maps: a prototype planner on each
+  for (const maze::Maze& map : maps) {
+    planner::PlanningModels on_map = models;
+    on_map.bind(map);
+    map_planners.push_back(calibration_planner(o, on_map));
   }
   CalibrationPlanner planned = calibration_planner(o, models);
   const int horizon = planned.horizon;
@@ -339,14 +349,8 @@ void run_calibrate(CalibrateOptions o) {
   inputs.classifier = &models.classifier;
   inputs.lipschitz_random = random.lipschitz;
   inputs.lipschitz_random_position = random.lipschitz_position;
-  if (!maps.empty()) {
-    inputs.maps = &maps;
-    std::vector<std::string> names;
-    for (const maze::Maze& m : maps) names.push_back(m.name());
-    inputs.scope = planner::generated_maps_scope(names);
-  } else {
-    inputs.scope = planner::map_scope(models.maze.name(), models.maze.hash());
-  }
+  if (!maps.empty()) inputs.maps = &maps;
+  inputs.scope = certification_scope(maps, models.maze);
   const cal::CalibrationReport report = cal::build_report(std::move(rounds), inputs);
 
   json report_json = cal::to_json(report);

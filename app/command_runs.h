@@ -51,6 +51,7 @@ struct TrainLangOptions {
   language::AlignerConfig aligner;
   language::AlignerTrainConfig train;
   bool json = false;
+  bool silent = false;  // print nothing (an aligner trained on a map's first use)
 };
 // Trains the language aligner; writes OUT/metrics.json and OUT/manifest.json last.
 void run_train_lang(const TrainLangOptions& options, const std::string& command_line);

@@ -52,7 +52,7 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
   const maze::Maze maze = load_map(o.map);
   fs::create_directories(out);
   const std::string best_path = out + "/aligner.ckpt";
-  if (!o.json) {
+  if (!o.json && !o.silent) {
     fmt::print(
         "training the language aligner for the map '{}' ({} walls, {} routes): {} templates ({} train, {} held "
         "out) from {}, lexicon {}, {} hashed features, into {}\n",
@@ -62,7 +62,7 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
     std::fflush(stdout);
   }
   const json provenance = {{"command", command_line}, {"corpus_folder", corpus_dir}, {"lexicon_file", lexicon_path}};
-  const bool quiet = o.json;
+  const bool quiet = o.json || o.silent;
   const language::AlignerTrainingResult r = language::train_aligner(
       corpus, lexicon, o.encoder, o.aligner, o.train, best_path, provenance,
       [quiet](const models::EpochRecord& e, const models::TrainingHistory&) {
@@ -121,6 +121,7 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
                          {"best_epoch", r.history.best_epoch},
                          {"metrics", summary}};
   write_json_file(out + "/manifest.json", manifest);
+  if (o.silent) return;
   if (o.json) {
     print_json(report);
     return;

@@ -1,10 +1,16 @@
 #include "lang_options.h"
 
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include <fmt/format.h>
 
+#include "command_runs.h"
 #include "run_folder.h"
 #include "slgp/engine/error.h"
 #include "slgp/render/assets.h"
@@ -15,8 +21,78 @@ namespace {
 namespace fs = std::filesystem;
 constexpr const char* kAlignerFile = "aligner.ckpt";
 
+// The per-user cache of aligners trained on a map's first use:
+// $SLGP_CACHE, else $XDG_CACHE_HOME/slgp, else $HOME/.cache/slgp; empty when none is set.
+fs::path cache_root() {
+  if (const char* dir = std::getenv("SLGP_CACHE"); dir && *dir) return dir;
+  if (const char* dir = std::getenv("XDG_CACHE_HOME"); dir && *dir) return fs::path(dir) / "slgp";
+  if (const char* home = std::getenv("HOME"); home && *home) return fs::path(home) / ".cache" / "slgp";
+  return {};
+}
+
+// A map without an aligner of its own gets one trained on its first use, at
+// sizes that take seconds (larger batches, fewer draws and epochs than
+// `slgp train-lang`'s defaults; docs/GENERAL_MODELS.md measures them), and
+// kept in the cache under the map's name and hash. Trained into a temporary
+// folder renamed when complete, so an interrupted training leaves nothing
+// that looks finished.
+std::string first_use_aligner(const maze::Maze& maze, const std::string& why_not) {
+  const fs::path root = cache_root();
+  if (root.empty()) {
+    throw Error(fmt::format("no language aligner for the map '{}' ({}), and no cache folder to train one in (set "
+                            "SLGP_CACHE or HOME); train one with `slgp train-lang --map FILE --out DIR` and pass --lang DIR",
+                            maze.name(), why_not));
+  }
+  const fs::path folder = root / "aligners" / fmt::format("{}-{:016x}", maze.name(), maze.hash());
+  const fs::path file = folder / kAlignerFile;
+  if (fs::exists(file)) return file.string();
+  const fs::path temporary = folder.string() + fmt::format(".tmp.{}", ::getpid());
+  std::error_code ec;
+  fs::remove_all(temporary, ec);
+  fs::create_directories(temporary, ec);
+  if (ec) throw Error(fmt::format("cannot create {} for the map's language aligner: {}", temporary.string(), ec.message()));
+  const auto start = std::chrono::steady_clock::now();
+  fmt::print(stderr, "the map '{}' has no language aligner: training one on its first use (a few seconds; kept in {})\n",
+             maze.name(), folder.string());
+  TrainLangOptions t;
+  t.out = temporary.string();
+  t.map = (temporary / "map.map").string();
+  {
+    std::ofstream map_file(t.map, std::ios::binary);
+    map_file << maze.text();
+    if (!map_file) throw Error(fmt::format("cannot write {}", t.map));
+  }
+  t.train = first_use_training();
+  t.silent = true;
+  try {
+    run_train_lang(t, fmt::format("first use of the map '{}' (first_use_training)", maze.name()));
+  } catch (...) {
+    fs::remove_all(temporary, ec);
+    throw;
+  }
+  fs::rename(temporary, folder, ec);
+  if (ec && !fs::exists(file)) {  // another process may have finished first
+    fs::remove_all(temporary, ec);
+    throw Error(fmt::format("cannot move the trained aligner into {}", folder.string()));
+  }
+  fs::remove_all(temporary, ec);
+  fmt::print(stderr, "trained in {:.1f} s: {}\n",
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), file.string());
+  return file.string();
+}
+
 
 }  // namespace
+
+language::AlignerTrainConfig first_use_training() {
+  language::AlignerTrainConfig t;
+  t.batch = 256;
+  t.learning_rate = 3e-3;
+  t.train_draws = 8;
+  t.patience = 10;
+  t.epochs = 120;
+  return t;
+}
 
 void LanguageOptions::add_to(CLI::App* command) {
   command->add_option("--lang", lang,
@@ -37,11 +113,7 @@ std::string LanguageOptions::aligner_path(const std::string& run, const maze::Ma
     if (fs::exists(path)) return path;
   }
   const render::BundledModelsLookup bundle = render::find_bundled_models(maze.name(), maze.hash());
-  if (!bundle.models) {
-    throw Error(fmt::format("no language aligner for the map '{}': {}; train one with `slgp train-lang --map FILE "
-                            "--out DIR` (or `slgp prepare --map FILE --out DIR`) and pass --lang DIR or --run",
-                            maze.name(), bundle.why_not));
-  }
+  if (!bundle.models) return first_use_aligner(maze, bundle.why_not);
   const fs::path path = bundle.models->root / "lang" / kAlignerFile;
   if (!fs::exists(path)) throw Error(fmt::format("the bundled aligner {} is missing; restore assets/ from the repository", path.string()));
   return path.string();

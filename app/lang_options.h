@@ -1,7 +1,10 @@
 // Where a command finds the language aligner: `--lang DIR` (DIR/aligner.ckpt),
 // else RUN/lang/aligner.ckpt when `--run RUN` has one, else the map's bundled
 // aligner (assets/models/lang/aligner.ckpt for ColorDoor,
-// assets/models/maps/NAME/lang/aligner.ckpt for another bundled map). Also the text form of a match printed by
+// assets/models/maps/NAME/lang/aligner.ckpt for another bundled map), else
+// one trained on the map's first use and cached per user ($SLGP_CACHE, or
+// ~/.cache/slgp/aligners/NAME-HASH/), so a map typed a minute ago takes
+// instructions in its colours with no step the user runs. Also the text form of a match printed by
 // `slgp match`.
 #pragma once
 
@@ -22,6 +25,9 @@ struct LanguageOptions {
   // found at all.
   std::string aligner_path(const std::string& run, const maze::Maze& maze) const;
 };
+
+// The training of an aligner on a map's first use: seconds, not train-lang's minute.
+language::AlignerTrainConfig first_use_training();
 
 // The human-readable report of `slgp match`.
 std::string format_match(const language::Match& match, bool explain, const language::Aligner& aligner);

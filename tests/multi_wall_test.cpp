@@ -6,10 +6,12 @@
 // three-wall route is walked end to end.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <set>
 #include <string>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -356,16 +358,18 @@ TEST(MultiWallCommands, ModelsAndAlignersAreRefusedOnAnotherMap) {
   const std::string three = render::find_asset("maps/three-walls.map").string();
   const std::string models = render::find_asset("models/wm/world_model.ckpt").parent_path().parent_path().string();
   const test::TempDir dir;
-  // A map with no bundled models: the message names `slgp prepare`; the simulator planners need none.
+  // A map with no bundled models of its own: planned with the general models, or, with --models
+  // map, a message naming `slgp prepare`; the simulator planners need none.
   test::expect_commands({{"maps generate --seed 3 --count 1 --walls 2 --out '" + dir.file("maps") + "'", 0, "1 valid maps"}});
   const std::string generated = dir.file("maps/gen-3-0.map");
   test::expect_commands({
-      {"plan --map '" + generated + "' --set iterations=1", 1, "has no bundled models"},
-      {"evaluate --map '" + generated + "' --episodes 1", 1, "slgp prepare --map"},
-      {"match --map '" + generated + "' 'green then blue'", 1, "no language aligner for the map 'gen-3-0'"},
-      {"explore --measure --repetitions 1 --map '" + generated + "'", 1, "has no bundled models"},
+      {"plan --map '" + generated + "' --set iterations=1", 0, "bundled general models"},
+      {"plan --map '" + generated + "' --set iterations=1 --models map", 1, "has no bundled models"},
+      {"evaluate --map '" + generated + "' --episodes 1 --models map", 1, "slgp prepare --map"},
+      {"explore --measure --repetitions 1 --map '" + generated + "' --models map", 1, "has no bundled models"},
       {"evaluate --map '" + generated + "' --episodes 1 --methods reference --max-steps 5", 0, "reference"},
-      {"evaluate --map '" + generated + "' --episodes 1 --methods reference,slgp", 1, "has no bundled models"},
+      {"evaluate --map '" + generated + "' --episodes 1 --methods reference,slgp --models map", 1,
+       "has no bundled models"},
       // ColorDoor's models and aligner, given explicitly, are refused on another map.
       {"plan --map '" + three + "' --set iterations=1 --wm '" + models + "/wm' --clf '" + models + "/clf' --uncalibrated", 1,
        "trained on the map 'colordoor'"},
@@ -378,6 +382,20 @@ TEST(MultiWallCommands, ModelsAndAlignersAreRefusedOnAnotherMap) {
   });
   EXPECT_FALSE(std::filesystem::exists(dir.file("lang/aligner.ckpt")));
   EXPECT_FALSE(std::filesystem::exists(dir.file("r")));
+  // Its instructions: an aligner trained on the map's first use, kept in the cache, read from there next time.
+  ::setenv("SLGP_CACHE", dir.file("cache").c_str(), 1);
+  const maze::Maze map = maze::Maze::load(generated);
+  const auto colour = [&](int wall) { return map.palette()[static_cast<size_t>(map.walls()[static_cast<size_t>(wall)].doors[0].color)]; };
+  const std::string colours = colour(0) + " then " + colour(1);
+  const auto first = test::run_slgp("match --map '" + generated + "' '" + colours + "'");
+  EXPECT_TRUE(first.exit_code == 0 || first.exit_code == 3) << first.output;
+  EXPECT_NE(first.output.find("training one on its first use"), std::string::npos) << first.output;
+  const std::string cached = dir.file(fmt::format("cache/aligners/gen-3-0-{:016x}/aligner.ckpt", map.hash()));
+  EXPECT_TRUE(std::filesystem::exists(cached));
+  const auto second = test::run_slgp("match --map '" + generated + "' '" + colours + "'");
+  EXPECT_EQ(second.exit_code, first.exit_code) << second.output;
+  EXPECT_EQ(second.output.find("first use"), std::string::npos) << second.output;
+  ::unsetenv("SLGP_CACHE");
   // A run folder keeps its map: resuming it on another is refused, naming both.
   test::expect_commands({{"reproduce --quick --only collect --out '" + dir.file("run") + "'", 0, "collect"}});
   EXPECT_TRUE(std::filesystem::exists(dir.file("run/seed-42/map.map")));

@@ -210,9 +210,9 @@ std::string ExplorerSession::models_line() const {
                        "true dynamics and safety labels)",
                        models_.maze.name());
   }
-  return fmt::format("models: {} ({}); tau {:.3f} ({})", models_label_,
+  return fmt::format("models: {} ({}); tau {:.3f} ({}{}{})", models_label_,
                      models_.description.empty() ? config_.wm_dir : models_.description, models_.threshold,
-                     models_.threshold_source);
+                     models_.threshold_source, models_.calibrated ? "; " : "", models_.threshold_scope);
 }
 
 SessionModels ExplorerSession::models_for_map(const maze::Maze& maze, const std::string& file,
@@ -230,6 +230,26 @@ SessionModels ExplorerSession::models_for_map(const maze::Maze& maze, const std:
                                 std::filesystem::exists(aligner, error) ? aligner.string() : "",
                                 lookup.models->label, true, false},
                                config_.calibration, maze);
+  }
+  // A map without models of its own: the bundled general models, which read any map, and an
+  // aligner trained on the map's first use (cached), so the map takes instructions at once.
+  if (const render::BundledModelsLookup general = render::find_general_models();
+      general.models && planner::method_traits(method_).kind != planner::MethodKind::kSimulator) {
+    const std::filesystem::path& root = general.models->root;
+    std::string aligner;
+    std::string aligner_problem;
+    try {
+      if (config_.find_aligner) aligner = config_.find_aligner(maze);
+    } catch (const Error& e) {
+      aligner_problem = e.what();
+    }
+    SessionModels s = load_session_models(
+        {(root / "wm").string(), (root / "clf").string(), (root / "calib").string(), aligner,
+         fmt::format("{}, on the map '{}', which has no models of its own", general.models->label, maze.name()), true,
+         false},
+        config_.calibration, maze);
+    if (!aligner_problem.empty()) s.aligner_error = aligner_problem;
+    return s;
   }
   if (planner::method_traits(method_).kind == planner::MethodKind::kSimulator) {
     ModelSource none;

@@ -11,6 +11,7 @@
 #include <deque>
 #include <memory>
 #include <optional>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,9 @@ struct ExplorerConfig {
   std::string method = "slgp_lang";
   uint64_t seed = 0;
   std::string egl_platform;  // for export; empty: $SLGP_EGL_PLATFORM or auto
+  // The aligner for a map without bundled models (`map FILE`): the program's
+  // lookup, which trains one on the map's first use; none: such a map takes no instructions.
+  std::function<std::string(const maze::Maze&)> find_aligner;
 };
 
 enum class LogKind { kInfo, kCommand, kResult, kError };
