@@ -73,11 +73,12 @@ std::string quoted(const std::string& text) {
   return out + "'";
 }
 
-// The command line that repeats this run (for the manifest and the job files).
-std::string command_line(const GeneralOptions& o, const std::string& program) {
+// The command line that repeats this run: for the job files (this program, the absolute folder) and
+// the manifest (`slgp`, the folder as given).
+std::string command_line(const GeneralOptions& o, const std::string& program, const std::string& out) {
   return fmt::format("{} train-general --out {} --seed {} --map-seed {} --train-maps {} --calibration-maps {} "
                      "--held-out-maps {} --transitions {} --calibration-samples {}{}{}",
-                     quoted(program), quoted(fs::absolute(o.out).string()), o.seed, o.map_seed, o.train_maps,
+                     program, out, o.seed, o.map_seed, o.train_maps,
                      o.calibration_maps, o.held_out_maps, o.transitions, o.calibration_samples,
                      o.threads > 0 ? fmt::format(" --threads {}", o.threads) : "", o.quick ? " --quick" : "");
 }
@@ -170,7 +171,7 @@ void run_phase(const GeneralOptions& o, const Folders& f, const std::string& pha
 void write_manifest(const GeneralOptions& o, const Folders& f) {
   write_json_file(f.root + "/MANIFEST.json",
                   {{"format", "SLGP general models v1: wm/, clf/, calib/ of models that read any map (issue 31)"},
-                   {"trained_by", command_line(o, "slgp")},
+                   {"trained_by", command_line(o, "slgp", o.out)},
                    {"features", models::to_json(o.features)},
                    {"maps",
                     {{"train", {{"generator_seed", o.map_seed}, {"count", o.train_maps}}},
@@ -182,7 +183,7 @@ void write_manifest(const GeneralOptions& o, const Folders& f) {
 }
 
 void emit_jobs(const GeneralOptions& o, const Folders& f) {
-  const std::string base = command_line(o, this_program());
+  const std::string base = command_line(o, quoted(this_program()), quoted(fs::absolute(o.out).string()));
   std::vector<std::string> files;
   for (size_t k = 0; k < kPhases.size(); ++k) {
     const std::string path = fmt::format("{}/jobs/stage{}_{}.txt", f.root, k + 1, kPhases[k]);
