@@ -74,6 +74,7 @@ explorer::ExplorerConfig explorer_config(const ExploreOptions& o) {
   c.bundled = o.models.bundled() && !c.simulator_models;
   c.models_label = c.simulator_models ? planner::kSimulatorModelsDescription : o.models.label();
   c.find_aligner = [language = o.language](const maze::Maze& m) { return language.aligner_path("", m); };
+  c.models_choice = o.models.choice;
   c.method = o.method;
   c.seed = o.seed;
   return c;

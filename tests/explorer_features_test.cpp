@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <functional>
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -224,8 +226,12 @@ TEST_F(ExplorerFeatures, MapAlonePrintsTheMapItsModelsAndTheMaze) {
   EXPECT_EQ(session->map_file(), "");
 }
 
+// With --models map (no general models), a map without models of its own is refused.
 TEST_F(ExplorerFeatures, AMapWithoutModelsIsRefusedWithWhatToRunAndChangesNothing) {
   TempDir dir;
+  ExplorerConfig own_only = bundled_config();
+  own_only.models_choice = "map";
+  session = std::make_unique<ExplorerSession>(own_only);
   fast(*session);
   ok("go through the red door then the green door");
   ok("goal 3.5,15.5");
@@ -265,9 +271,41 @@ TEST_F(ExplorerFeatures, AMalformedOrMissingMapIsRefusedWithTheReason) {
   EXPECT_TRUE(session->execute("step").ok);
 }
 
+// A map without models of its own plans with the bundled general models (issue 31); the
+// instructions need the aligner the program trains on the map's first use (find_aligner).
+TEST_F(ExplorerFeatures, AMapWithoutModelsOfItsOwnPlansWithTheGeneralModels) {
+  const TempDir dir;
+  const std::string unbundled = unbundled_map(dir);
+  fast(*session);
+  ok("exec 1");
+  const CommandResult r = ok("map " + unbundled);
+  EXPECT_NE(joined(r).find("bundled general models (assets/models/general), on the map 'unbundled', which has no "
+                           "models of its own"),
+            std::string::npos)
+      << joined(r);
+  EXPECT_NE(joined(r).find("certified over 48 maps drawn from the generator"), std::string::npos) << joined(r);
+  EXPECT_NE(joined(r).find("instructions cannot be matched"), std::string::npos) << "no find_aligner here\n" << joined(r);
+  EXPECT_EQ(session->maze().name(), "unbundled");
+  EXPECT_EQ(session->method(), "slgp_lang");
+  ok("method slgp");
+  ok("exec 3");
+  EXPECT_EQ(session->steps_executed(), 3);
+  // --models general on a bundled map: the general models with the map's own aligner.
+  ExplorerConfig general = bundled_config();
+  general.models_choice = "general";
+  session = std::make_unique<ExplorerSession>(general);
+  fast(*session);
+  const CommandResult three = ok("map three-walls");
+  EXPECT_NE(joined(three).find("on the map 'three-walls' (--models general)"), std::string::npos) << joined(three);
+  ok("go through the green door, then the blue door, then the red door");
+}
+
 TEST_F(ExplorerFeatures, SwitchingMapsStartsAfreshAndBackWorks) {
   const TempDir dir;
   const std::string unbundled = unbundled_map(dir);
+  ExplorerConfig own_only = bundled_config();
+  own_only.models_choice = "map";
+  session = std::make_unique<ExplorerSession>(own_only);
   fast(*session);
   ok("go through the red door then the green door");
   ok("exec 2");
@@ -365,7 +403,7 @@ TEST(ExplorerMapScript, TheMapCommandInATranscriptAndExploreOnAMapWithoutModels)
   const std::string script = (dir.path() / "maps.txt").string();
   const std::string unbundled = unbundled_map(dir);
   std::ofstream(script) << "map " << unbundled << "\nmethod reference\nmap " << unbundled << "\nexec 2\nmap\nmap colordoor\n";
-  const auto r = test::run_slgp(fmt::format("explore --script '{}'", script));
+  const auto r = test::run_slgp(fmt::format("explore --models map --script '{}'", script));
   EXPECT_EQ(r.exit_code, 1) << "the first `map` failed\n" << r.output;
   for (const char* expected : {"has no bundled models", "map unbundled: 19 x 21 cells, 3 walls, 27 routes",
                                "executed 2 steps", "models: none on the map 'unbundled'",
@@ -380,6 +418,31 @@ TEST(ExplorerMapScript, TheMapCommandInATranscriptAndExploreOnAMapWithoutModels)
   EXPECT_EQ(sim.exit_code, 0) << sim.output;
   EXPECT_NE(sim.output.find("file " + map), std::string::npos) << sim.output;
   EXPECT_NE(sim.output.find("executed 1 step"), std::string::npos) << sim.output;
+}
+
+// `slgp explore --map NEW.map` on a map typed a minute ago: the general models,
+// an aligner trained on the map's first use (then read from the cache), an
+// instruction in its colours followed at once. The times are printed, not asserted.
+TEST(ExplorerMapScript, ANewMapTakesInstructionsAtOnce) {
+  TempDir dir;
+  const std::string map = unbundled_map(dir);
+  const std::string script = (dir.path() / "new.txt").string();
+  std::ofstream(script) << "go through the green door, then the blue door, then the red door\nexec 1\n";
+  const std::string command = fmt::format("SLGP_CACHE='{}' '{}' explore --map '{}' --script '{}'",
+                                          (dir.path() / "cache").string(), SLGP_SLGP_EXE, map, script);
+  for (const bool first : {true, false}) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto r = test::run_shell(command);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("explore --map NEW.map to its first executed plan (%s use of the map): %.2f s\n", first ? "first" : "second",
+                seconds);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("bundled general models"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("training one on its first use") != std::string::npos, first) << r.output;
+    EXPECT_NE(r.output.find("then the red door at wall C"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("executed 1 step"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("cannot be matched"), std::string::npos) << r.output;
+  }
 }
 
 // ---- Compare ----------------------------------------------------------------------

@@ -222,7 +222,7 @@ SessionModels ExplorerSession::models_for_map(const maze::Maze& maze, const std:
     return load_session_models(source_of(config_), config_.calibration, maze);
   }
   const render::BundledModelsLookup lookup = render::find_bundled_models(maze.name(), maze.hash());
-  if (lookup.models) {
+  if (lookup.models && config_.models_choice != "general") {
     const std::filesystem::path& root = lookup.models->root;
     std::error_code error;
     const std::filesystem::path aligner = root / "lang" / "aligner.ckpt";
@@ -234,19 +234,25 @@ SessionModels ExplorerSession::models_for_map(const maze::Maze& maze, const std:
   // A map without models of its own: the bundled general models, which read any map, and an
   // aligner trained on the map's first use (cached), so the map takes instructions at once.
   if (const render::BundledModelsLookup general = render::find_general_models();
-      general.models && planner::method_traits(method_).kind != planner::MethodKind::kSimulator) {
+      general.models && config_.models_choice != "map" &&
+      planner::method_traits(method_).kind != planner::MethodKind::kSimulator) {
     const std::filesystem::path& root = general.models->root;
     std::string aligner;
     std::string aligner_problem;
     try {
-      if (config_.find_aligner) aligner = config_.find_aligner(maze);
+      if (lookup.models && std::filesystem::exists(lookup.models->root / "lang" / "aligner.ckpt")) {
+        aligner = (lookup.models->root / "lang" / "aligner.ckpt").string();  // the map's own aligner
+      } else if (config_.find_aligner) {
+        aligner = config_.find_aligner(maze);
+      }
     } catch (const Error& e) {
       aligner_problem = e.what();
     }
     SessionModels s = load_session_models(
         {(root / "wm").string(), (root / "clf").string(), (root / "calib").string(), aligner,
-         fmt::format("{}, on the map '{}', which has no models of its own", general.models->label, maze.name()), true,
-         false},
+         fmt::format("{}, on the map '{}'{}", general.models->label, maze.name(),
+                     lookup.models ? " (--models general)" : ", which has no models of its own"),
+         true, false},
         config_.calibration, maze);
     if (!aligner_problem.empty()) s.aligner_error = aligner_problem;
     return s;

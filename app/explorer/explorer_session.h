@@ -39,6 +39,8 @@ struct ExplorerConfig {
   // The aligner for a map without bundled models (`map FILE`): the program's
   // lookup, which trains one on the map's first use; none: such a map takes no instructions.
   std::function<std::string(const maze::Maze&)> find_aligner;
+  // `map FILE`'s bundled models (--models): "auto" (the map's own, else the general ones), "map", "general".
+  std::string models_choice = "auto";
 };
 
 enum class LogKind { kInfo, kCommand, kResult, kError };
