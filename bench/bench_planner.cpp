@@ -33,7 +33,7 @@ planner::PlanningModels random_models() {
   decoder.net().init(rng);
   m.action_decoder = models::ActionDecoder(decoder);
   // rce's MC-dropout world model (p = 0.1, as `slgp train-wm --dropout 0.1`).
-  m.dropout_world_model = models::WorldModel(models::WorldModelConfig{.dropout = 0.1f});
+  m.dropout_world_model = models::WorldModel(models::WorldModelConfig{.dropout = 0.1f, .features = {}});
   m.dropout_world_model->init(rng);
   return m;
 }

@@ -509,7 +509,7 @@ TEST(RouteEpisodes, ConfusionMatrix) {
 
 planner::PlanningModels tiny_models() {
   planner::PlanningModels m;
-  m.world_model = models::WorldModel({.hidden = 8, .latent = 2, .dropout = 0.0f});
+  m.world_model = models::WorldModel({.hidden = 8, .latent = 2, .dropout = 0.0f, .features = {}});
   const models::StateInput input;  // the absolute state, not normalised
   m.classifier = models::SafetyClassifier(models::StateLatentNetwork(2, 8, 1, input));
   m.action_decoder = models::ActionDecoder(models::StateLatentNetwork(2, 8, 2, input));

@@ -254,7 +254,7 @@ TEST(DataParallelTraining, WorldModelIsTheSameAtAnyThreadCount) {
   for (const float dropout : {0.0f, 0.1f}) {
     std::vector<std::vector<nn::Matrix>> weights;
     for (const int threads : {1, 2, 4}) {
-      WorldModel model(WorldModelConfig{.dropout = dropout});
+      WorldModel model(WorldModelConfig{.dropout = dropout, .features = {}});
       Rng rng = Rng::stream(3, 0);
       model.init(rng);
       model.fit_normalizers(view);
@@ -274,7 +274,7 @@ TEST(DataParallelTraining, WorldModelIsTheSameAtAnyThreadCount) {
       }
     }
     // And training moved the weights (the comparison is not of untouched models).
-    WorldModel untouched(WorldModelConfig{.dropout = dropout});
+    WorldModel untouched(WorldModelConfig{.dropout = dropout, .features = {}});
     Rng rng = Rng::stream(3, 0);
     untouched.init(rng);
     EXPECT_NE(untouched.parameters()[0]->value, weights[0][0]);

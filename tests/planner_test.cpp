@@ -330,7 +330,7 @@ TEST(Evaluation, SameNumbersAtAnyThreadCount) {
 // follow instructions, and rce is refused without its dropout model.
 TEST(MethodRegistry, TraitsDescribeWhatEachPresetBuilds) {
   PlanningModels models = tiny_models();
-  models.dropout_world_model = models::WorldModel({.hidden = 8, .latent = 2, .dropout = 0.1f});
+  models.dropout_world_model = models::WorldModel({.hidden = 8, .latent = 2, .dropout = 0.1f, .features = {}});
   const PlanningProblem problem{{4.0f, 3.0f, 0.0f, 0.0f}, 13.0f, 3.5f, std::nullopt};
   for (const std::string& name : method_names()) {
     const MethodTraits& t = method_traits(name);

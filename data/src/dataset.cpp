@@ -263,7 +263,8 @@ models::TransitionView view(const Dataset& d) {
           .safe = d.safe.data(),
           .episode = d.episode.data(),
           .count = d.size(),
-          .train_count = d.train_count};
+          .train_count = d.train_count,
+          .maps = {}};
 }
 
 MapId bundled_map_id() { return {maze::bundled_colordoor().name(), maze::bundled_colordoor().hash()}; }

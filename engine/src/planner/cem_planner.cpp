@@ -118,7 +118,7 @@ int64_t CemPlanner::working_set_bytes() const {
   const int64_t d = int64_t{control_dim()} * params_.horizon;
   const int64_t n = params_.samples, h = params_.horizon;
   const int64_t c = n * std::max(1, params_.dropout_masks);
-  const int64_t latent = models_.world_model.latent(), hidden = models_.world_model.config().hidden;
+  const int64_t hidden = models_.world_model.config().hidden;
   int64_t floats = 4 * d + d * n * 2 + (c > n ? d * c : 0);  // 4 distribution vectors, controls, the report's copy
   const int64_t classifier_input = models_.classifier.network().input_dim();
   floats += kState * (h + 1) * (c + n) + (classifier_input + 1) * h * c + 3 * c + 10 * n;
