@@ -47,6 +47,8 @@ bool use_color();
 void print_json(const nlohmann::ordered_json& j);
 // Writes JSON (indented) atomically: temporary file, then rename.
 void write_json_file(const std::string& path, const nlohmann::ordered_json& j);
+// `text` single-quoted for the shell (emitted job files).
+std::string shell_quoted(const std::string& text);
 // The running executable (emitted jobs call this very build), or "slgp".
 std::string this_program();
 // "1m 05s", "42.0 s", "850 ms".

@@ -67,12 +67,6 @@ struct Folders {
   std::string marker(const std::string& phase) const { return root + "/phases/" + phase + ".json"; }
 };
 
-std::string quoted(const std::string& text) {
-  std::string out = "'";
-  for (char ch : text) out += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return out + "'";
-}
-
 // The command line that repeats this run: for the job files (this program, the absolute folder) and
 // the manifest (`slgp`, the folder as given).
 std::string command_line(const GeneralOptions& o, const std::string& program, const std::string& out) {
@@ -183,7 +177,7 @@ void write_manifest(const GeneralOptions& o, const Folders& f) {
 }
 
 void emit_jobs(const GeneralOptions& o, const Folders& f) {
-  const std::string base = command_line(o, quoted(this_program()), quoted(fs::absolute(o.out).string()));
+  const std::string base = command_line(o, shell_quoted(this_program()), shell_quoted(fs::absolute(o.out).string()));
   std::vector<std::string> files;
   for (size_t k = 0; k < kPhases.size(); ++k) {
     const std::string path = fmt::format("{}/jobs/stage{}_{}.txt", f.root, k + 1, kPhases[k]);

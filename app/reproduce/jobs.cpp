@@ -6,19 +6,13 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "cli_common.h"
 #include "json_files.h"
 
 namespace slgp::app::reproduce {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Single-quoted for the shell.
-std::string quoted(const std::string& text) {
-  std::string out = "'";
-  for (char ch : text) out += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return out + "'";
-}
 
 // The --table2-methods / --route-methods a run chose, where they are not its profile's.
 std::string method_lists(const Profile& p) {
@@ -33,9 +27,9 @@ std::string method_lists(const Profile& p) {
 
 EmittedJobs emit_jobs(const PipelineOptions& o, const std::string& program) {
   const std::string out = fs::absolute(o.out).string();
-  const std::string base = fmt::format("{} reproduce --out {} --profile {}{}", quoted(program), quoted(out),
+  const std::string base = fmt::format("{} reproduce --out {} --profile {}{}", shell_quoted(program), shell_quoted(out),
                                        o.profile.name, o.threads > 0 ? fmt::format(" --threads {}", o.threads) : "")
-                           + (o.map.empty() ? std::string() : " --map " + quoted(fs::absolute(o.map).string()))
+                           + (o.map.empty() ? std::string() : " --map " + shell_quoted(fs::absolute(o.map).string()))
                            + method_lists(o.profile);
   const std::string jobs_dir = out + "/jobs";
   std::string models, evaluation;
@@ -56,7 +50,7 @@ EmittedJobs emit_jobs(const PipelineOptions& o, const std::string& program) {
       ++count;
     }
   }
-  const std::string report = fmt::format("{} report {}\n", quoted(program), quoted(out));
+  const std::string report = fmt::format("{} report {}\n", shell_quoted(program), shell_quoted(out));
   ++count;
   const std::vector<std::pair<std::string, std::string>> stages = {
       {"stage1_models.txt", models}, {"stage2_evaluate.txt", evaluation}, {"stage3_report.txt", report}};
