@@ -13,7 +13,11 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(SLGP_NATIVE "Compile for the host CPU (-march=native)" ON)
+# The instruction set of everything but the dense-layer kernels, which exist
+# once per set and are chosen at run time (engine/nn/cpu_features.h):
+# x86-64-v3 (AVX2 + FMA) gives one binary for AVX2-only and AVX-512 machines;
+# native builds for this CPU only; empty leaves the compiler's default.
+set(SLGP_ARCH "x86-64-v3" CACHE STRING "-march= for the whole build but the per-instruction-set kernels")
 option(SLGP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SLGP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SLGP_BUILD_BENCH "Build the benchmarks in bench/" ON)
@@ -34,8 +38,8 @@ target_compile_options(slgp_options INTERFACE -Wall -Wextra)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(slgp_options INTERFACE -Wno-maybe-uninitialized)
 endif()
-if(SLGP_NATIVE)
-  target_compile_options(slgp_options INTERFACE -march=native)
+if(SLGP_ARCH)
+  target_compile_options(slgp_options INTERFACE -march=${SLGP_ARCH})
 endif()
 if(SLGP_SANITIZE)
   target_compile_options(slgp_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)

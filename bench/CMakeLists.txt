@@ -1,9 +1,14 @@
 # Benchmarks (Google Benchmark). Figures go to docs/BENCHMARKS.md with the command.
+# The core's measured FMA peak, for the benchmarks that report shares of it.
+add_library(slgp_bench_peak STATIC fma_peak.cpp)
+target_link_libraries(slgp_bench_peak PUBLIC slgp_engine)
+
 function(slgp_add_bench name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE slgp_engine slgp_data benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE slgp_engine slgp_data slgp_bench_peak benchmark::benchmark)
 endfunction()
 
+slgp_add_bench(bench_kernels bench_kernels.cpp)
 slgp_add_bench(bench_mlp bench_mlp.cpp)
 slgp_add_bench(bench_collect bench_collect.cpp)
 slgp_add_bench(bench_train bench_train.cpp)

@@ -7,10 +7,14 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
+#include "fma_peak.h"
 #include "slgp/engine/models/state_features.h"
+#include "slgp/engine/nn/dense_kernels.h"
 #include "slgp/engine/planner/cem_planner.h"
 #include "slgp/engine/planner/episode.h"
 #include "slgp/engine/planner/planning_models.h"
@@ -46,6 +50,13 @@ double iteration_flops(const planner::PlanningModels& m, int n, int h) {
                              models.classifier.network().net().flops_per_sample());
 }
 
+// GFLOP/s and peak% (of the FP32 peak measured in this run, bench/fma_peak.h).
+void rate_counters(benchmark::State& state, double flops_per_iteration) {
+  const double rate = static_cast<double>(state.iterations()) * flops_per_iteration;
+  state.counters["GFLOP/s"] = benchmark::Counter(rate * 1e-9, benchmark::Counter::kIsRate);
+  state.counters["peak%"] = benchmark::Counter(rate * 1e-7 / bench::fma_peak().fp32_gflops, benchmark::Counter::kIsRate);
+}
+
 void BM_CemIteration(benchmark::State& state) {
   const planner::PlanningModels models = random_models();
   planner::CemPlanner planner("slgp", planner::CemParams{}, models);
@@ -56,46 +67,96 @@ void BM_CemIteration(benchmark::State& state) {
     if (planner.iterations_done() == planner.iterations_per_plan()) planner.begin(problem, rng);
     benchmark::DoNotOptimize(planner.iterate(rng).best_cost);
   }
-  const double flops = iteration_flops(models, 200, 30);
-  state.counters["GFLOP/s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * flops * 1e-9, benchmark::Counter::kIsRate);
+  rate_counters(state, iteration_flops(models, 200, 30));
 }
 BENCHMARK(BM_CemIteration)->Unit(benchmark::kMillisecond);
 
-// The same products as plain Eigen GEMMs: per step a decoder chain on 200
-// columns, and the classifier chain on all 30 · 200 columns in chunks of 1024.
+// The same products, nothing else (no LayerNorm, ReLU, sampling, costs or
+// bookkeeping): per step the decoder chain on 200 columns, and the classifier
+// chain on all 30 · 200 columns — through our dense kernels with their
+// epilogue reduced to + b (BM_GemmOnlyIteration, the reference of issue 32's
+// ≤ 1.05×) or through Eigen's GEMM (BM_EigenGemmOnlyIteration, the reference
+// of the issues before it).
+struct GemmOnlyNetworks {
+  static constexpr int kN = 200, kH = 30, kHidden = 128;
+  nn::Matrix d1, d2, d3, c1, c2, c3, db1, db2, db3, cb1, cb2, cb3;
+  GemmOnlyNetworks() {
+    Rng rng(3);
+    auto random = [&](int r, int c) {
+      nn::Matrix m(r, c);
+      for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = rng.uniform(-0.1f, 0.1f);
+      return m;
+    };
+    d1 = random(kHidden, 6), d2 = random(kHidden, kHidden), d3 = random(4, kHidden);
+    c1 = random(kHidden, 6), c2 = random(kHidden, kHidden), c3 = random(1, kHidden);
+    db1 = random(kHidden, 1), db2 = random(kHidden, 1), db3 = random(4, 1);
+    cb1 = random(kHidden, 1), cb2 = random(kHidden, 1), cb3 = random(1, 1);
+  }
+  static double flops() {
+    return 2.0 * kH * kN * (2.0 * (6 * kHidden + kHidden * kHidden) + 4 * kHidden + 1 * kHidden);
+  }
+};
+
 void BM_GemmOnlyIteration(benchmark::State& state) {
-  constexpr int kN = 200, kH = 30, kHidden = 128, kChunk = 1024;
-  Rng rng(3);
-  auto random = [&](int r, int c) {
-    nn::Matrix m(r, c);
-    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = rng.uniform(-0.1f, 0.1f);
-    return m;
+  using G = GemmOnlyNetworks;
+  const G g;
+  const auto view = [](const nn::Matrix& w, const nn::Matrix& b) {
+    return nn::DenseLayerView{w.data(), b.data(), nullptr, nullptr, static_cast<int>(w.cols()),
+                              static_cast<int>(w.rows()), false};
   };
-  const nn::Matrix d1 = random(kHidden, 6), d2 = random(kHidden, kHidden), d3 = random(4, kHidden);
-  const nn::Matrix c1 = random(kHidden, 6), c2 = random(kHidden, kHidden), c3 = random(1, kHidden);
-  nn::Matrix x = random(6, kChunk), h1(kHidden, kChunk), h2(kHidden, kChunk), y(4, kChunk);
+  const std::vector<nn::DenseLayerView> decoder = {view(g.d1, g.db1), view(g.d2, g.db2), view(g.d3, g.db3)};
+  const std::vector<nn::DenseLayerView> classifier = {view(g.c1, g.cb1), view(g.c2, g.cb2), view(g.c3, g.cb3)};
+  std::vector<float> scratch(static_cast<size_t>(nn::dense_chain_scratch(decoder)));
+  Rng rng(4);
+  nn::Matrix x(6, G::kN * G::kH), y(4, G::kN * G::kH);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = rng.uniform(-1.0f, 1.0f);
+  for (auto _ : state) {
+    for (int t = 0; t < G::kH; ++t) {
+      nn::dense_chain_forward({y.data(), 4}, {x.data(), 6}, G::kN, decoder, scratch.data());
+    }
+    nn::dense_chain_forward({y.data(), 1}, {x.data(), 6}, G::kN * G::kH, classifier, scratch.data());
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  rate_counters(state, G::flops());
+}
+BENCHMARK(BM_GemmOnlyIteration)->Unit(benchmark::kMillisecond);
+
+void BM_EigenGemmOnlyIteration(benchmark::State& state) {
+  using G = GemmOnlyNetworks;
+  constexpr int kN = G::kN, kH = G::kH, kHidden = G::kHidden, kChunk = 1024;
+  const G g;
+  Rng rng(4);
+  nn::Matrix x(6, kChunk), h1(kHidden, kChunk), h2(kHidden, kChunk), y(4, kChunk);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = rng.uniform(-1.0f, 1.0f);
   for (auto _ : state) {
     for (int t = 0; t < kH; ++t) {
-      h1.leftCols(kN).noalias() = d1 * x.leftCols(kN);
-      h2.leftCols(kN).noalias() = d2 * h1.leftCols(kN);
-      y.leftCols(kN).noalias() = d3 * h2.leftCols(kN);
+      h1.leftCols(kN).noalias() = g.d1 * x.leftCols(kN);
+      h2.leftCols(kN).noalias() = g.d2 * h1.leftCols(kN);
+      y.leftCols(kN).noalias() = g.d3 * h2.leftCols(kN);
     }
     for (int start = 0; start < kN * kH; start += kChunk) {
       const int n = std::min(kChunk, kN * kH - start);
-      h1.leftCols(n).noalias() = c1 * x.leftCols(n);
-      h2.leftCols(n).noalias() = c2 * h1.leftCols(n);
-      y.topRows(1).leftCols(n).noalias() = c3 * h2.leftCols(n);
+      h1.leftCols(n).noalias() = g.c1 * x.leftCols(n);
+      h2.leftCols(n).noalias() = g.c2 * h1.leftCols(n);
+      y.topRows(1).leftCols(n).noalias() = g.c3 * h2.leftCols(n);
     }
     benchmark::DoNotOptimize(y.data());
     benchmark::ClobberMemory();
   }
-  const double flops = 2.0 * kH * kN *
-                       (2.0 * (6 * kHidden + kHidden * kHidden) + 4 * kHidden + 1 * kHidden);
-  state.counters["GFLOP/s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * flops * 1e-9, benchmark::Counter::kIsRate);
+  rate_counters(state, G::flops());
 }
-BENCHMARK(BM_GemmOnlyIteration)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EigenGemmOnlyIteration)->Unit(benchmark::kMillisecond);
+
+// The core's measured FP32 and bf16 peak, in this run (bench/fma_peak.h).
+void BM_FmaPeak(benchmark::State& state) {
+  const bench::FmaPeak& peak = bench::fma_peak();
+  for (auto _ : state) benchmark::DoNotOptimize(peak.fp32_gflops);
+  state.counters["fp32_GFLOP/s"] = peak.fp32_gflops;
+  state.counters["bf16_GFLOP/s"] = peak.bf16_gflops;
+  state.SetLabel(std::string(peak.fp32_instruction) + "; " + nn::cpu_summary());
+}
+BENCHMARK(BM_FmaPeak)->Iterations(1);
 
 // Egocentric features (issue 31) of one iteration's predicted states, N · H =
 // 200 · 30, on ColorDoor: what a map-general model adds to every CEM

@@ -17,6 +17,11 @@ add_library(slgp_engine
   src/nn/mlp.cpp
   src/nn/data_parallel.cpp
   src/nn/checkpoint.cpp
+  src/nn/cpu_features.cpp
+  src/nn/dense_kernels.cpp
+  src/nn/dense_kernels_generic.cpp
+  src/nn/dense_kernels_avx2.cpp
+  src/nn/dense_kernels_avx512.cpp
   src/models/normalizer.cpp
   src/models/state_features.cpp
   src/models/state_input.cpp
@@ -37,6 +42,11 @@ add_library(slgp_engine
   src/planner/planner.cpp
   src/planner/episode.cpp
 )
+# The dense-layer kernels, once per instruction set, chosen at run time
+# (nn/cpu_features.h); each file gets exactly its set's flags.
+set_source_files_properties(src/nn/dense_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mno-avx512f")
+set_source_files_properties(src/nn/dense_kernels_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl")
 # The bundled map, compiled in from its file; editing the file re-runs CMake.
 set(SLGP_COLORDOOR_MAP_FILE "${PROJECT_SOURCE_DIR}/assets/maps/colordoor.map")
 file(READ "${SLGP_COLORDOOR_MAP_FILE}" SLGP_COLORDOOR_MAP)

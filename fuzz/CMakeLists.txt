@@ -32,7 +32,7 @@ add_compile_options(${SLGP_FUZZ_FLAGS})
 add_link_options(-fsanitize=address,undefined)
 
 # The product, without its tests and benchmarks, for any CPU.
-set(SLGP_NATIVE OFF)
+set(SLGP_ARCH "")
 set(SLGP_SANITIZE OFF)
 set(SLGP_BUILD_TESTS OFF)
 set(SLGP_BUILD_BENCH OFF)

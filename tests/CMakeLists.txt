@@ -37,6 +37,8 @@ add_dependencies(general_models_test slgp)
 add_dependencies(maze_test slgp)
 slgp_add_test(dataset_test dataset_test.cpp)
 slgp_add_test(nn_layers_test nn_layers_test.cpp)
+# Issue 32: the dense-layer kernels of every instruction set, bit for bit.
+slgp_add_test(dense_kernels_test dense_kernels_test.cpp)
 slgp_add_test(nn_losses_test nn_losses_test.cpp)
 slgp_add_test(nn_training_test nn_training_test.cpp)
 slgp_add_test(nn_checkpoint_test nn_checkpoint_test.cpp)

@@ -16,6 +16,7 @@
 
 #include "slgp/engine/error.h"
 #include "slgp/engine/nn/checkpoint.h"
+#include "slgp/engine/nn/dense_kernels.h"
 #include "slgp/engine/json_number.h"
 
 namespace slgp::nn {
@@ -118,6 +119,13 @@ void Mlp::reserve(int max_batch) {
   output_ = Matrix::Zero(config_.output, max_batch);
   for (Matrix& buffer : hidden_grad_) buffer = Matrix::Zero(hidden, max_batch);
   for (Matrix& buffer : predict_hidden_) buffer = Matrix::Zero(hidden, max_batch);
+  // (A default-constructed Mlp has no layers.)
+  layer_views_.assign(linears_.size(), DenseLayerView{});
+  for (size_t layer = 0; layer < linears_.size(); ++layer) {
+    layer_views_[layer].inputs = linears_[layer].input();
+    layer_views_[layer].outputs = linears_[layer].output();
+  }
+  chain_scratch_.assign(static_cast<size_t>(dense_chain_scratch(layer_views_)), 0.0f);
 }
 
 void Mlp::check_batch(Eigen::Index rows, Eigen::Index cols, int expected_rows, const char* what) const {
@@ -215,26 +223,33 @@ void Mlp::predict(MatrixRef y, const ConstMatrixRef& x, Rng* mc_dropout_rng) {
 
 void Mlp::predict_chunk(MatrixRef y, const ConstMatrixRef& x, Rng* mc_dropout_rng) {
   const Eigen::Index n = x.cols();
-  const bool use_dropout = mc_dropout_rng != nullptr && config_.dropout > 0.0f;
-  // The layer input lives in predict_hidden_[current] (after the first layer);
-  // the Linear output goes to the other buffer, and LayerNorm and ReLU then
-  // work on it in place, while it is still in cache.
+  // The layers as the kernels see them, rebuilt each call (parameters may have
+  // been reassigned since) into storage sized by reserve().
+  for (int layer = 0; layer <= config_.hidden_layers; ++layer) {
+    const bool hidden = layer < config_.hidden_layers;
+    const bool norm = hidden && config_.layer_norm;
+    const Linear& linear = linears_[layer];
+    layer_views_[layer] = {linear.weight.value.data(), linear.bias.value.data(),
+                           norm ? norms_[layer].gain.value.data() : nullptr,
+                           norm ? norms_[layer].bias.value.data() : nullptr, linear.input(), linear.output(), hidden};
+  }
+  const ConstBlock input{x.data(), x.outerStride()};
+  const Block output{y.data(), y.outerStride()};
+  if (mc_dropout_rng == nullptr || config_.dropout == 0.0f) {
+    return dense_chain_forward(output, input, n, layer_views_, chain_scratch_.data());
+  }
+  // MC-dropout: layer by layer over the whole chunk, each hidden output then
+  // masked in place, so the masks are drawn in the order they always were.
   int current = 0;
+  ConstBlock layer_input = input;
   for (int layer = 0; layer < config_.hidden_layers; ++layer) {
-    const ConstMatrixRef layer_input = layer == 0 ? x : ConstMatrixRef(predict_hidden_[current].leftCols(n));
     current = 1 - current;
     MatrixRef activation = predict_hidden_[current].leftCols(n);
-    linears_[layer].forward(activation, layer_input);
-    if (config_.layer_norm) {
-      norms_[layer].forward_relu(activation, activation);  // LayerNorm and ReLU in one pass
-    } else {
-      relu_forward(activation, activation);
-    }
-    if (use_dropout) dropout_in_place(activation, config_.dropout, *mc_dropout_rng);
+    dense_forward({activation.data(), activation.outerStride()}, layer_input, n, layer_views_[layer]);
+    dropout_in_place(activation, config_.dropout, *mc_dropout_rng);
+    layer_input = {activation.data(), activation.outerStride()};
   }
-  const ConstMatrixRef last_input =
-      config_.hidden_layers == 0 ? x : ConstMatrixRef(predict_hidden_[current].leftCols(n));
-  linears_.back().forward(y, last_input);
+  dense_forward(output, layer_input, n, layer_views_.back());
 }
 
 std::vector<Parameter*> Mlp::parameters() { return collect_parameters<Parameter*>(linears_, norms_); }

@@ -61,7 +61,9 @@ void OraclePlanner::rollout(Rng&) {
   const int h = params_.horizon;
   const maze::State s0 = problem_.state;
   const maze::Maze& maze = models_.maze;
+  constexpr Eigen::Index kSamplesBetweenChecks = 1024;  // ~1 ms of simulation at H = 30
   for (Eigen::Index i = 0; i < controls_.cols(); ++i) {
+    if (i % kSamplesBetweenChecks == 0) throw_if_cancelled();
     maze::State s = s0;
     rollouts_.block(0, i, 4, 1) << s.x, s.y, s.vx, s.vy;
     float lowest = 1.0f, unsafe = 0.0f, discount = 1.0f;

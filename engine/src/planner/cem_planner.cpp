@@ -351,8 +351,11 @@ void CemPlanner::rollout(Rng& rng) {
       wm.predict_next(rollouts_.middleRows(kState * (t + 1), kState), s, z, masks_rng);
       clf.make_input(x, s, z);
     }
+    // The classifier on step t while its input is in cache; a step at a time
+    // also keeps every stretch between cancellation checks short at any size
+    // (each column's logit does not depend on how the columns are split).
+    clf.net().predict(classifier_output_.middleCols(t * c, c), x);
   }
-  clf.net().predict(classifier_output_, classifier_input_);
   // min over t of sigmoid(logit) = sigmoid(min over t of logit).
   for (Eigen::Index col = 0; col < c; ++col) {
     float lowest = classifier_output_(0, col);

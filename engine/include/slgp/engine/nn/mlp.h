@@ -12,6 +12,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "slgp/engine/nn/dense_kernels.h"
 #include "slgp/engine/nn/layers.h"
 #include "slgp/engine/nn/tensor.h"
 #include "slgp/engine/rng.h"
@@ -65,7 +66,10 @@ class Mlp {
   void backward(MatrixRef dx, const ConstMatrixRef& dy);
 
   // Inference for planning: y (output, n) from x (input, n) for any n, in
-  // chunks of max_batch() columns; does not disturb a pending backward. With
+  // chunks of max_batch() columns, through the dense kernels of
+  // dense_kernels.h (their summation order, the same bits on every
+  // instruction set; within rounding of forward()); does not disturb a
+  // pending backward. With
   // `mc_dropout_rng` (and config().dropout > 0) each call draws fresh dropout
   // masks (MC-dropout), chunk by chunk and layer by layer, so the masks depend
   // on the Rng's state and on max_batch(); without it dropout is off.
@@ -112,7 +116,9 @@ class Mlp {
   std::vector<Matrix> dropout_mask_;  // (H, B): only when config_.dropout > 0
   Matrix output_;                     // (output, B)
   Matrix hidden_grad_[2];             // (H, B): gradients, alternating between layers
-  Matrix predict_hidden_[2];          // (H, B): predict()'s activations, alternating
+  Matrix predict_hidden_[2];          // (H, B): predict()'s activations under MC-dropout, alternating
+  std::vector<DenseLayerView> layer_views_;  // hidden_layers + 1: the layers as predict()'s kernels see them
+  std::vector<float> chain_scratch_;         // dense_chain_scratch(layer_views_) floats
 };
 
 }  // namespace slgp::nn

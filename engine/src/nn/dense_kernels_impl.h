@@ -1,0 +1,363 @@
+// The dense-layer kernels of dense_kernels.h, written once over a vector type
+// V and included by each instruction set's file (dense_kernels_avx512.cpp,
+// _avx2.cpp, _generic.cpp) inside its own namespace, compiled with that set's
+// flags. Everything here has internal linkage, so no function compiled for
+// one set can stand in for another's at link time.
+//
+// V provides: Reg, kWidth (lanes), kAccumulators (registers a tile may keep),
+// kBigTile (vectors of rows in the main tile), kDotColumns (columns a
+// small-output layer finishes at once), column_sums (their 16-lane sums in
+// halving order), zero, load, store, broadcast,
+// fma, add, sub, mul, max, set1, load_first / store_first (the first `count`
+// lanes, count < kWidth; nothing read or written past them) and halving_sum16
+// (16 lanes held in 16 / kWidth registers, summed as the header says).
+//
+// Not a header of the library: include it only from those three files, after
+// <cmath> and dense_kernels_isa.h.
+
+namespace {
+
+using Reg = typename V::Reg;
+constexpr int kWidth = V::kWidth;
+constexpr int kLaneRegs = 16 / kWidth;  // registers holding the 16 summation lanes
+constexpr int kColumnBlock = 48;        // columns a layer runs over while its input block stays in L1
+constexpr int kDotOutputs = 16;         // layers with fewer outputs take dot_forward
+constexpr float kNormEpsilon = 1e-5f;   // LayerNorm::kEpsilon
+
+// Columns of a tile with `vectors` vectors of rows.
+template <int kVectors>
+constexpr int kTileColumns = V::kAccumulators / kVectors;
+
+// y tile (rows, kColumns) = relu?(W x + b) for `rows` = kVectors·kWidth rows
+// (the last vector only its first `last_rows` lanes when kMaskLast), each
+// element from 0 by one FMA per input in input order, then + b.
+template <int kVectors, int kColumns, bool kMaskLast, bool kRelu>
+inline void tile(float* y, int64_t ldy, const float* w, int64_t ldw, const float* x, int64_t ldx, int depth,
+                 const float* bias, int last_rows) {
+  Reg acc[kVectors][kColumns];
+#pragma GCC unroll 32
+  for (int m = 0; m < kVectors; ++m) {
+#pragma GCC unroll 32
+    for (int j = 0; j < kColumns; ++j) acc[m][j] = V::zero();
+  }
+  for (int k = 0; k < depth; ++k) {
+    const float* wk = w + k * ldw;
+    Reg wv[kVectors];
+#pragma GCC unroll 32
+    for (int m = 0; m < kVectors; ++m) {
+      wv[m] = (kMaskLast && m == kVectors - 1) ? V::load_first(wk + m * kWidth, last_rows) : V::load(wk + m * kWidth);
+    }
+#pragma GCC unroll 32
+    for (int j = 0; j < kColumns; ++j) {
+      const Reg xb = V::broadcast(x + j * ldx + k);
+#pragma GCC unroll 32
+      for (int m = 0; m < kVectors; ++m) acc[m][j] = V::fma(wv[m], xb, acc[m][j]);
+    }
+  }
+#pragma GCC unroll 32
+  for (int m = 0; m < kVectors; ++m) {
+    const bool partial = kMaskLast && m == kVectors - 1;
+    const Reg b = partial ? V::load_first(bias + m * kWidth, last_rows) : V::load(bias + m * kWidth);
+#pragma GCC unroll 32
+    for (int j = 0; j < kColumns; ++j) {
+      Reg out = V::add(acc[m][j], b);
+      if constexpr (kRelu) out = V::max(out, V::zero());
+      if (partial) {
+        V::store_first(y + j * ldy + m * kWidth, out, last_rows);
+      } else {
+        V::store(y + j * ldy + m * kWidth, out);
+      }
+    }
+  }
+}
+
+// A tile of `columns` < kTileColumns columns: the instance with that many.
+template <int kVectors, bool kMaskLast, bool kRelu, int kColumns = 1>
+inline void narrow_tile(int columns, float* y, int64_t ldy, const float* w, int64_t ldw, const float* x,
+                        int64_t ldx, int depth, const float* bias, int last_rows) {
+  if constexpr (kColumns < kTileColumns<kVectors>) {
+    if (columns == kColumns) {
+      return tile<kVectors, kColumns, kMaskLast, kRelu>(y, ldy, w, ldw, x, ldx, depth, bias, last_rows);
+    }
+    narrow_tile<kVectors, kMaskLast, kRelu, kColumns + 1>(columns, y, ldy, w, ldw, x, ldx, depth, bias, last_rows);
+  }
+}
+
+// Rows [row, row + kVectors·kWidth) (the last vector `last_rows` lanes when
+// kMaskLast) of columns [0, n).
+template <int kVectors, bool kMaskLast, bool kRelu>
+void row_panel(float* y, int64_t ldy, const float* x, int64_t ldx, int64_t n, const float* weight, int outputs,
+               int inputs, const float* bias, int row, int last_rows) {
+  constexpr int kColumns = kTileColumns<kVectors>;
+  const float* w = weight + row;
+  float* out = y + row;
+  int64_t j = 0;
+  for (; j + kColumns <= n; j += kColumns) {
+    tile<kVectors, kColumns, kMaskLast, kRelu>(out + j * ldy, ldy, w, outputs, x + j * ldx, ldx, inputs, bias + row,
+                                               last_rows);
+  }
+  if (j < n) {
+    narrow_tile<kVectors, kMaskLast, kRelu>(static_cast<int>(n - j), out + j * ldy, ldy, w, outputs, x + j * ldx, ldx,
+                                            inputs, bias + row, last_rows);
+  }
+}
+
+// 16 summation lanes in registers.
+struct Lanes {
+  Reg reg[kLaneRegs];
+};
+
+inline Lanes lanes_zero() {
+  Lanes l;
+  for (Reg& r : l.reg) r = V::zero();
+  return l;
+}
+
+// kColumns columns of n floats each (column g at x + g * ld) normalised in
+// place: max?(gain · (x − mean) · inv_std + bias, 0). The columns run side by
+// side so that their reductions overlap; each column's sums are its own: its
+// floats in 16 lanes (lane l: floats l, l + 16, ...), the lanes by
+// halving_sum16, then the floats past the last whole 16 in order.
+template <int kColumns, bool kRelu>
+inline void normalize_columns(float* x, int64_t ld, int n, const float* gain, const float* bias) {
+  const int whole = n / 16 * 16;
+  Lanes acc[kColumns];
+  float mean[kColumns], inverse_std[kColumns];
+  for (Lanes& a : acc) a = lanes_zero();
+  for (int i = 0; i < whole; i += 16) {
+#pragma GCC unroll 16
+    for (int g = 0; g < kColumns; ++g) {
+#pragma GCC unroll 16
+      for (int r = 0; r < kLaneRegs; ++r) acc[g].reg[r] = V::add(acc[g].reg[r], V::load(x + g * ld + i + r * kWidth));
+    }
+  }
+#pragma GCC unroll 16
+  for (int g = 0; g < kColumns; ++g) {
+    float total = V::halving_sum16(acc[g].reg);
+    for (int i = whole; i < n; ++i) total += x[g * ld + i];
+    mean[g] = total / static_cast<float>(n);
+    acc[g] = lanes_zero();
+  }
+  for (int i = 0; i < whole; i += 16) {
+#pragma GCC unroll 16
+    for (int g = 0; g < kColumns; ++g) {
+      const Reg m = V::set1(mean[g]);
+#pragma GCC unroll 16
+      for (int r = 0; r < kLaneRegs; ++r) {
+        const Reg d = V::sub(V::load(x + g * ld + i + r * kWidth), m);
+        acc[g].reg[r] = V::fma(d, d, acc[g].reg[r]);
+      }
+    }
+  }
+#pragma GCC unroll 16
+  for (int g = 0; g < kColumns; ++g) {
+    float total = V::halving_sum16(acc[g].reg);
+    const float* column = x + g * ld;
+    for (int i = whole; i < n; ++i) total = std::fma(column[i] - mean[g], column[i] - mean[g], total);
+    inverse_std[g] = 1.0f / std::sqrt(total / static_cast<float>(n) + kNormEpsilon);
+  }
+#pragma GCC unroll 16
+  for (int g = 0; g < kColumns; ++g) {
+    float* column = x + g * ld;
+    const Reg m = V::set1(mean[g]), s = V::set1(inverse_std[g]);
+    int i = 0;
+    for (; i + kWidth <= n; i += kWidth) {
+      Reg out = V::fma(V::load(gain + i), V::mul(V::sub(V::load(column + i), m), s), V::load(bias + i));
+      if constexpr (kRelu) out = V::max(out, V::zero());
+      V::store(column + i, out);
+    }
+    for (; i < n; ++i) {
+      const float out = std::fma(gain[i], (column[i] - mean[g]) * inverse_std[g], bias[i]);
+      column[i] = kRelu ? (out > 0.0f ? out : 0.0f) : out;
+    }
+  }
+}
+
+// Every column of y (n columns of `rows`) normalised in place, 8 at a time.
+template <bool kRelu>
+void normalize_block(float* y, int64_t ldy, int64_t n, int rows, const float* gain, const float* bias) {
+  constexpr int kGroup = 8;
+  int64_t j = 0;
+  for (; j + kGroup <= n; j += kGroup) normalize_columns<kGroup, kRelu>(y + j * ldy, ldy, rows, gain, bias);
+  for (; j < n; ++j) normalize_columns<1, kRelu>(y + j * ldy, ldy, rows, gain, bias);
+}
+
+// Columns [0, kColumns) of a layer with fewer than kDotOutputs outputs: wt is
+// W transposed (output r's inputs contiguous at wt + r * inputs). Per output,
+// the kColumns columns accumulate side by side (x stays in L1 across the
+// outputs); V::column_sums finishes kDotColumns of them at once, in the same
+// halving order as halving_sum16 on each.
+template <int kColumns>
+inline void dot_columns(float* y, int64_t ldy, const float* x, int64_t ldx, const float* wt, int inputs,
+                        int outputs, const float* bias, bool relu) {
+  const int whole = inputs / 16 * 16;
+  for (int r = 0; r < outputs; ++r) {
+    const float* w = wt + static_cast<int64_t>(r) * inputs;
+    Reg acc[kColumns * kLaneRegs];
+    for (Reg& a : acc) a = V::zero();
+    for (int i = 0; i < whole; i += 16) {
+#pragma GCC unroll 16
+      for (int l = 0; l < kLaneRegs; ++l) {
+        const Reg wv = V::load(w + i + l * kWidth);
+#pragma GCC unroll 16
+        for (int g = 0; g < kColumns; ++g) {
+          acc[g * kLaneRegs + l] = V::fma(wv, V::load(x + g * ldx + i + l * kWidth), acc[g * kLaneRegs + l]);
+        }
+      }
+    }
+    float totals[kColumns];
+    if constexpr (kColumns == V::kDotColumns) {
+      V::column_sums(acc, totals);
+    } else {
+      for (int g = 0; g < kColumns; ++g) totals[g] = V::halving_sum16(acc + g * kLaneRegs);
+    }
+    for (int g = 0; g < kColumns; ++g) {
+      const float* column = x + g * ldx;
+      float total = totals[g];
+      for (int i = whole; i < inputs; ++i) total = std::fma(w[i], column[i], total);
+      const float out = total + bias[r];
+      y[g * ldy + r] = relu ? (out > 0.0f ? out : 0.0f) : out;
+    }
+  }
+}
+
+constexpr int kStackTranspose = 8192;  // floats of W^T kept on the stack (32 KiB)
+
+// The transposed weights of a call's small-output layers, made once per call
+// on the caller's stack: layers that do not fit leave theirs null.
+struct TransposedWeights {
+  float buffer[kStackTranspose];
+  int used = 0;
+
+  // W^T of the layer (output r's inputs contiguous), or null.
+  const float* add(const DenseLayerView& layer) {
+    const int64_t size = static_cast<int64_t>(layer.outputs) * layer.inputs;
+    if (layer.outputs >= kDotOutputs || size > kStackTranspose - used) return nullptr;
+    float* out = buffer + used;
+    for (int r = 0; r < layer.outputs; ++r) {
+      for (int k = 0; k < layer.inputs; ++k) {
+        out[r * layer.inputs + k] = layer.weight[static_cast<int64_t>(k) * layer.outputs + r];
+      }
+    }
+    used += static_cast<int>(size);
+    return out;
+  }
+};
+
+// dot_columns' order for one output, scalar, reading W in place: for a layer
+// whose W^T did not fit on the stack.
+float strided_dot(const float* w, int64_t stride, const float* x, int inputs) {
+  float lanes[16] = {};
+  const int whole = inputs / 16 * 16;
+  for (int i = 0; i < whole; ++i) lanes[i % 16] = std::fma(w[i * stride], x[i], lanes[i % 16]);
+  for (int width = 8; width >= 1; width /= 2) {
+    for (int l = 0; l < width; ++l) lanes[l] += lanes[l + width];
+  }
+  float total = lanes[0];
+  for (int i = whole; i < inputs; ++i) total = std::fma(w[i * stride], x[i], total);
+  return total;
+}
+
+void dot_forward(float* y, int64_t ldy, const float* x, int64_t ldx, int64_t n, const DenseLayerView& layer,
+                 const float* transposed, bool relu) {
+  const int outputs = layer.outputs, inputs = layer.inputs;
+  if (transposed == nullptr) {
+    for (int64_t j = 0; j < n; ++j) {
+      for (int r = 0; r < outputs; ++r) {
+        const float out = strided_dot(layer.weight + r, outputs, x + j * ldx, inputs) + layer.bias[r];
+        y[j * ldy + r] = relu ? (out > 0.0f ? out : 0.0f) : out;
+      }
+    }
+    return;
+  }
+  constexpr int kColumns = V::kDotColumns;
+  int64_t j = 0;
+  for (; j + kColumns <= n; j += kColumns) {
+    dot_columns<kColumns>(y + j * ldy, ldy, x + j * ldx, ldx, transposed, inputs, outputs, layer.bias, relu);
+  }
+  for (; j < n; ++j) dot_columns<1>(y + j * ldy, ldy, x + j * ldx, ldx, transposed, inputs, outputs, layer.bias, relu);
+}
+
+// Columns [0, n) of one layer through the tiles, then its LayerNorm column by column.
+template <bool kRelu>
+void tiled_block(float* y, int64_t ldy, const float* x, int64_t ldx, int64_t n, const DenseLayerView& layer) {
+  constexpr int kBig = V::kBigTile;
+  const int outputs = layer.outputs;
+  int row = 0;
+  for (; row + kBig * kWidth <= outputs; row += kBig * kWidth) {
+    row_panel<kBig, false, kRelu>(y, ldy, x, ldx, n, layer.weight, outputs, layer.inputs, layer.bias, row, kWidth);
+  }
+  for (; row + kWidth <= outputs; row += kWidth) {
+    row_panel<1, false, kRelu>(y, ldy, x, ldx, n, layer.weight, outputs, layer.inputs, layer.bias, row, kWidth);
+  }
+  if constexpr (kWidth > 1) {
+    if (row < outputs) {
+      row_panel<1, true, kRelu>(y, ldy, x, ldx, n, layer.weight, outputs, layer.inputs, layer.bias, row,
+                                outputs - row);
+    }
+  }
+}
+
+// One layer over a block of columns; the output is complete when it returns.
+// `transposed`: the layer's W^T when it has fewer than kDotOutputs outputs.
+void layer_block(float* y, int64_t ldy, const float* x, int64_t ldx, int64_t n, const DenseLayerView& layer,
+                 const float* transposed) {
+  const bool norm = layer.norm_gain != nullptr;
+  if (layer.outputs < kDotOutputs) {
+    dot_forward(y, ldy, x, ldx, n, layer, transposed, layer.relu && !norm);
+  } else if (layer.relu && !norm) {
+    tiled_block<true>(y, ldy, x, ldx, n, layer);
+  } else {
+    tiled_block<false>(y, ldy, x, ldx, n, layer);
+  }
+  if (!norm) return;
+  if (layer.relu) {
+    normalize_block<true>(y, ldy, n, layer.outputs, layer.norm_gain, layer.norm_bias);
+  } else {
+    normalize_block<false>(y, ldy, n, layer.outputs, layer.norm_gain, layer.norm_bias);
+  }
+}
+
+void forward(Block y, ConstBlock x, int64_t n, const DenseLayerView& layer) {
+  TransposedWeights small;
+  const float* transposed = small.add(layer);
+  for (int64_t j = 0; j < n; j += kColumnBlock) {
+    const int64_t columns = n - j < kColumnBlock ? n - j : kColumnBlock;
+    layer_block(y.data + j * y.stride, y.stride, x.data + j * x.stride, x.stride, columns, layer, transposed);
+  }
+}
+
+// The widest output of all layers but the last.
+int widest_hidden(const DenseLayerView* layers, int64_t count) {
+  int widest = 0;
+  for (int64_t i = 0; i + 1 < count; ++i) widest = layers[i].outputs > widest ? layers[i].outputs : widest;
+  return widest;
+}
+
+int64_t chain_scratch(const DenseLayerView* layers, int64_t count) {
+  return 2 * static_cast<int64_t>(widest_hidden(layers, count)) * kColumnBlock;
+}
+
+constexpr int kChainMax = 66;  // Linear layers of the deepest Mlp (64 hidden layers + 1), with room
+
+void chain_forward(Block y, ConstBlock x, int64_t n, const DenseLayerView* layers, int64_t count, float* scratch) {
+  TransposedWeights small;
+  const float* transposed[kChainMax];
+  for (int64_t i = 0; i < count; ++i) transposed[i] = i < kChainMax ? small.add(layers[i]) : nullptr;
+  float* buffers[2] = {scratch, scratch + static_cast<int64_t>(widest_hidden(layers, count)) * kColumnBlock};
+  for (int64_t j = 0; j < n; j += kColumnBlock) {
+    const int64_t columns = n - j < kColumnBlock ? n - j : kColumnBlock;
+    const float* in = x.data + j * x.stride;
+    int64_t in_stride = x.stride;
+    for (int64_t i = 0; i < count; ++i) {
+      const bool last = i + 1 == count;
+      float* out = last ? y.data + j * y.stride : buffers[i % 2];
+      const int64_t out_stride = last ? y.stride : layers[i].outputs;
+      layer_block(out, out_stride, in, in_stride, columns, layers[i], i < kChainMax ? transposed[i] : nullptr);
+      in = out;
+      in_stride = out_stride;
+    }
+  }
+}
+
+}  // namespace
