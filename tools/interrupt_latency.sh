@@ -32,7 +32,8 @@ measure() {
   printf '%-10s stopped %.3f s after SIGINT, exit %d: %s\n' "$name" "$(echo "$ended - $sent" | bc -l)" "$rc" \
     "$(grep -m1 -i 'interrupt' "$tmp/out.txt" || tail -n1 "$tmp/out.txt")"
 }
+"$slgp" collect --transitions 20000 --out "$tmp/data.bin" >/dev/null
 measure plan plan "${big[@]}" --set iterations=20
 measure evaluate evaluate --methods slgp --episodes 2 "${big[@]}"
-measure calibrate calibrate --run assets/models --data /dev/null --out "$tmp/calib" --samples 100 "${big[@]}"
-measure reproduce reproduce --quick --seeds 1 --out "$tmp/repro" --only calibrate "${big[@]}"
+measure calibrate calibrate --run assets/models --data "$tmp/data.bin" --out "$tmp/calib" --samples 200 "${big[@]}"
+measure reproduce reproduce --quick --seeds 1 --out "$tmp/repro"

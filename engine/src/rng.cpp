@@ -17,8 +17,6 @@ uint64_t splitmix64(uint64_t& x) {
   return z ^ (z >> 31);
 }
 
-uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-
 }  // namespace
 
 Rng Rng::stream(uint64_t seed, uint64_t index) {
@@ -34,17 +32,6 @@ void Rng::reseed(uint64_t seed) {
   has_cached_normal_ = false;
 }
 
-uint64_t Rng::next_u64() {
-  const uint64_t result = rotl(s_[1] * 5, 7) * 9;
-  const uint64_t t = s_[1] << 17;
-  s_[2] ^= s_[0];
-  s_[3] ^= s_[1];
-  s_[1] ^= s_[2];
-  s_[0] ^= s_[3];
-  s_[2] ^= t;
-  s_[3] = rotl(s_[3], 45);
-  return result;
-}
 
 uint64_t Rng::uniform_int(uint64_t n) {
   // Lemire: multiply into 128 bits, reject the small biased band.

@@ -19,6 +19,8 @@ namespace {
 // Columns per classifier pass: large enough for efficient GEMMs, small enough
 // for the activations to stay in cache (measured: 512 beats 256, 2048 and 6000).
 constexpr int kClassifierChunk = 512;
+// Columns per world-model pass (the rollout of one step runs in chunks of this many).
+constexpr int kWorldModelChunk = 2048;
 }  // namespace
 
 Moments mixture_moments(double elite_mean, double elite_variance, double alpha, double prior_variance) {
@@ -122,7 +124,7 @@ int64_t CemPlanner::working_set_bytes() const {
   int64_t floats = 4 * d + d * n * 2 + (c > n ? d * c : 0);  // 4 distribution vectors, controls, the report's copy
   const int64_t classifier_input = models_.classifier.network().input_dim();
   floats += kState * (h + 1) * (c + n) + (classifier_input + 1) * h * c + 3 * c + 10 * n;
-  floats += 8 * hidden * c * (models_.dropout_world_model ? 2 : 1);
+  floats += 8 * hidden * std::min<int64_t>(c, kWorldModelChunk) * (models_.dropout_world_model ? 2 : 1);
   return floats * static_cast<int64_t>(sizeof(float));
 }
 
@@ -144,8 +146,10 @@ void CemPlanner::allocate() {
   min_safety_.resize(static_cast<size_t>(c));
   unsafe_sum_.resize(static_cast<size_t>(c));
   task_cost_.resize(static_cast<size_t>(n));
-  models_.world_model.reserve(c);
-  if (models_.dropout_world_model) models_.dropout_world_model->reserve(c);
+  // The world models predict in chunks of their reserved batch: a bounded
+  // chunk keeps their (training-sized) buffers small at any sample count.
+  models_.world_model.reserve(std::min(c, kWorldModelChunk));
+  if (models_.dropout_world_model) models_.dropout_world_model->reserve(std::min(c, kWorldModelChunk));
   models_.classifier.network().net().reserve(std::min(h * c, kClassifierChunk));
   IterationReport& r = report_;
   r.samples = n;

@@ -17,7 +17,18 @@ class Rng {
   static Rng stream(uint64_t seed, uint64_t index);
 
   void reseed(uint64_t seed);
-  uint64_t next_u64();
+  // xoshiro256**; inline, since bulk draws (MC-dropout masks) make a call per draw.
+  uint64_t next_u64() {
+    const uint64_t result = rotl(s_[1] * 5, 7) * 9;
+    const uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = rotl(s_[3], 45);
+    return result;
+  }
   // Uniform in [0, 1) with 24 bits (float) or 53 bits (double) of resolution.
   float uniform_float() { return static_cast<float>(next_u64() >> 40) * 0x1.0p-24f; }
   double uniform() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
@@ -36,6 +47,8 @@ class Rng {
   bool bernoulli(double p) { return uniform() < p; }
 
  private:
+  static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
   uint64_t s_[4];
   float cached_normal_ = 0.0f;
   bool has_cached_normal_ = false;
