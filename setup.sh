@@ -33,7 +33,13 @@ if ((${#missing[@]})); then
 fi
 
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$build_dir" -j "$jobs"
+# The explorer needs the program alone; the tests and benchmarks are built by
+# `./setup.sh test` and `./setup.sh build`.
+if [[ "$mode" == run ]]; then
+  cmake --build "$build_dir" -j "$jobs" --target slgp
+else
+  cmake --build "$build_dir" -j "$jobs"
+fi
 
 case "$mode" in
   run) exec "$build_dir/app/slgp" "${@:2}" ;;

@@ -9,6 +9,16 @@ function(slgp_add_bench name)
 endfunction()
 
 slgp_add_bench(bench_kernels bench_kernels.cpp)
+# With Debian's libxsmm-dev installed (optional, not in setup.sh), the
+# kernels are also measured against libxsmm's JIT GEMM (docs/BENCHMARKS.md).
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(LIBXSMM QUIET IMPORTED_TARGET libxsmmnoblas)
+endif()
+if(LIBXSMM_FOUND)
+  target_link_libraries(bench_kernels PRIVATE PkgConfig::LIBXSMM)
+  target_compile_definitions(bench_kernels PRIVATE SLGP_BENCH_LIBXSMM)
+endif()
 slgp_add_bench(bench_mlp bench_mlp.cpp)
 slgp_add_bench(bench_collect bench_collect.cpp)
 slgp_add_bench(bench_train bench_train.cpp)

@@ -183,4 +183,44 @@ BENCHMARK(BM_DecoderLayer)->DenseRange(0, 3);
 }  // namespace
 }  // namespace slgp::nn
 
+#if defined(SLGP_BENCH_LIBXSMM)
+#include <libxsmm.h>
+
+namespace slgp::nn {
+namespace {
+
+// libxsmm's JIT small-matrix GEMM (Debian's libxsmm-dev, built only when it is
+// installed) on the hidden layer's product, 128 × 128 by 128 × n, in blocks
+// of `block` columns (libxsmm's kernels are for small products), beta = 0:
+// the GEMM alone, to set against BM_DecoderLayer/3 (ours, + b).
+void BM_HiddenGemmLibxsmm(benchmark::State& state) {
+  const int n = 200, block = static_cast<int>(state.range(0));
+  Network net = make_network(128, 128, 128, 1);
+  const Matrix x = random_input(128, n);
+  Matrix y(128, n);
+  const float alpha = 1.0f, beta = 0.0f;
+  const libxsmm_blasint m = 128, k = 128, columns = block, tail = n % block;
+  const libxsmm_smmfunction full = libxsmm_smmdispatch(m, columns, k, &m, &k, &m, &alpha, &beta, nullptr, nullptr);
+  const libxsmm_smmfunction last =
+      tail > 0 ? libxsmm_smmdispatch(m, tail, k, &m, &k, &m, &alpha, &beta, nullptr, nullptr) : nullptr;
+  if (full == nullptr || (tail > 0 && last == nullptr)) {
+    state.SkipWithError("libxsmm has no kernel for this shape");
+    return;
+  }
+  const float* w = net.linears[0].weight.value.data();
+  for (auto _ : state) {
+    int j = 0;
+    for (; j + block <= n; j += block) full(w, x.data() + j * 128, y.data() + j * 128);
+    if (tail > 0) last(w, x.data() + j * 128, y.data() + j * 128);
+    benchmark::DoNotOptimize(y.data());
+  }
+  rate_counters(state, 2.0 * 128 * 128 * n);
+  state.SetLabel(libxsmm_get_target_arch());
+}
+BENCHMARK(BM_HiddenGemmLibxsmm)->Arg(8)->Arg(16)->Arg(40)->Arg(200);
+
+}  // namespace
+}  // namespace slgp::nn
+#endif
+
 BENCHMARK_MAIN();
