@@ -21,22 +21,19 @@ set(SLGP_ARCH "x86-64-v3" CACHE STRING "-march= for the whole build but the per-
 option(SLGP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SLGP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SLGP_BUILD_BENCH "Build the benchmarks in bench/" ON)
-option(SLGP_PCH "Precompile the heavy third-party headers (Eigen, fmt, nlohmann-json, CLI11, GoogleTest) once per target" ON)
+# Unity builds: the sources of a target compiled eight to a translation unit,
+# so the heavy headers (CLI11, nlohmann-json, fmt, Eigen) are parsed and their
+# templates instantiated once per eight files, not once per file (a fresh
+# build of the program: 394 s without, 147 s with, docs/BENCHMARKS.md).
+option(SLGP_UNITY_BUILD "Compile each target's sources eight to a translation unit" ON)
+set(CMAKE_UNITY_BUILD ${SLGP_UNITY_BUILD})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 
 # ccache, when installed, for every compile (set CMAKE_CXX_COMPILER_LAUNCHER to override).
 find_program(SLGP_CCACHE ccache)
 if(SLGP_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${SLGP_CCACHE}")
 endif()
-
-# The headers every translation unit of a target parses, compiled once
-# (`slgp_precompile(TARGET header...)`; a no-op with SLGP_PCH=OFF).
-function(slgp_precompile target)
-  if(SLGP_PCH)
-    target_precompile_headers(${target} PRIVATE ${ARGN})
-  endif()
-endfunction()
-set(SLGP_PCH_CORE <algorithm> <cstdint> <memory> <string> <vector> <Eigen/Core> <fmt/format.h> <nlohmann/json.hpp>)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(SLGP_SANITIZE)

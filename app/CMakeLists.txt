@@ -56,6 +56,3 @@ target_sources(slgp PRIVATE reproduce_command.cpp reproduce/pipeline.cpp reprodu
                reproduce/report_tables.cpp reproduce/report_writer.cpp reproduce/jobs.cpp
                prepare_command.cpp train_general_command.cpp)
 target_link_libraries(slgp PRIVATE slgp_reproduce_figures)
-slgp_precompile(slgp ${SLGP_PCH_CORE} <CLI/CLI.hpp>)
-slgp_precompile(slgp_explorer ${SLGP_PCH_CORE})
-slgp_precompile(slgp_reproduce_figures ${SLGP_PCH_CORE})

@@ -7,4 +7,3 @@ add_library(slgp_data
 )
 target_include_directories(slgp_data PUBLIC include)
 target_link_libraries(slgp_data PUBLIC slgp_engine)
-slgp_precompile(slgp_data ${SLGP_PCH_CORE})

@@ -42,16 +42,15 @@ add_library(slgp_engine
   src/planner/planner.cpp
   src/planner/episode.cpp
 )
-slgp_precompile(slgp_engine ${SLGP_PCH_CORE})
 # The dense-layer kernels, once per instruction set, chosen at run time
 # (nn/cpu_features.h); each file gets exactly its set's flags.
-# (No precompiled header there: it would bring Eigen's inline functions in,
-# compiled for that set, where the linker could pick them for every caller.)
+# (Never in a unity batch: another file's inline functions, compiled for that
+# set, could be the copy the linker keeps for every caller.)
 set_source_files_properties(src/nn/dense_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mno-avx512f"
-  SKIP_PRECOMPILE_HEADERS ON)
+  SKIP_UNITY_BUILD_INCLUSION ON)
 set_source_files_properties(src/nn/dense_kernels_avx512.cpp PROPERTIES
-  COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl" SKIP_PRECOMPILE_HEADERS ON)
-set_source_files_properties(src/nn/dense_kernels_generic.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+  COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl" SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(src/nn/dense_kernels_generic.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # The bundled map, compiled in from its file; editing the file re-runs CMake.
 set(SLGP_COLORDOOR_MAP_FILE "${PROJECT_SOURCE_DIR}/assets/maps/colordoor.map")
 file(READ "${SLGP_COLORDOOR_MAP_FILE}" SLGP_COLORDOOR_MAP)

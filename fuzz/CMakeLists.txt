@@ -33,7 +33,6 @@ add_link_options(-fsanitize=address,undefined)
 
 # The product, without its tests and benchmarks, for any CPU.
 set(SLGP_ARCH "")
-set(SLGP_PCH OFF)
 set(SLGP_SANITIZE OFF)
 set(SLGP_BUILD_TESTS OFF)
 set(SLGP_BUILD_BENCH OFF)

@@ -43,9 +43,8 @@ target_include_directories(slgp_render PUBLIC include PRIVATE ${STB_INCLUDE_DIR}
 target_link_libraries(slgp_render PUBLIC slgp_engine PRIVATE ${EGL_LIBRARY} ${GLES_LIBRARY} ${GIF_LIBRARY} ZLIB::ZLIB)
 # The source tree's assets/ is the last place find_asset() looks.
 target_compile_definitions(slgp_render PRIVATE SLGP_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-slgp_precompile(slgp_render ${SLGP_PCH_CORE})
 # Third-party code: not held to the project's warning flags.
-set_source_files_properties(src/stb_impl.cpp PROPERTIES COMPILE_OPTIONS "-w")
+set_source_files_properties(src/stb_impl.cpp PROPERTIES COMPILE_OPTIONS "-w" SKIP_UNITY_BUILD_INCLUSION ON)
 # Sanitizer builds keep the EGL/GL driver loaded until exit (egl_context.cpp),
 # so LeakSanitizer can name its libraries; only this file gets the define.
 if(SLGP_SANITIZE)

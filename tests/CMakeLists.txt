@@ -23,17 +23,6 @@ function(slgp_add_test name)
     SLGP_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
     SLGP_SLGP_EXE="$<TARGET_FILE:slgp>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${slgp_test_timeout} ${slgp_sanitizer_test_properties})
-  # One precompiled header for every test (each is one file): the first test builds it.
-  if(SLGP_PCH)
-    if(NOT TARGET slgp_test_pch)
-      add_library(slgp_test_pch OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/pch_anchor.cpp)
-      target_link_libraries(slgp_test_pch PRIVATE slgp_engine slgp_data slgp_render GTest::gtest)
-      target_compile_definitions(slgp_test_pch PRIVATE SLGP_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
-        SLGP_SLGP_EXE="$<TARGET_FILE:slgp>")
-      target_precompile_headers(slgp_test_pch PRIVATE ${SLGP_PCH_CORE} <gtest/gtest.h>)
-    endif()
-    target_precompile_headers(${name} REUSE_FROM slgp_test_pch)
-  endif()
 endfunction()
 
 slgp_add_test(rng_test rng_test.cpp)

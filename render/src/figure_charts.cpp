@@ -401,7 +401,7 @@ Scene bar_chart_figure(const BarChartData& data, const FigureOptions& options) {
 namespace {
 
 constexpr int kLabelRings = 5;  // distances from a marker a label may take
-constexpr float kLabelGap = 5;  // between a marker and its label
+constexpr float kMarkerLabelGap = 5;  // between a marker and its label
 constexpr size_t kPlacesBeside = 8;  // the first places, beside the marker (no leader line)
 constexpr Rgba kLeaderColor = Rgba::hex(0x777777);
 
@@ -585,7 +585,7 @@ PointLabelLayout layout_point_labels(const Scene& scene, const Rect& plot, const
     std::vector<LabelBlock> beside;
     for (size_t k : labelled) {
       const float reach = group.reach + std::hypot(centers[k].x - group.center.x, centers[k].y - group.center.y);
-      const std::vector<LabelPlace> places = label_places(centers[k], reach + kLabelGap, line);
+      const std::vector<LabelPlace> places = label_places(centers[k], reach + kMarkerLabelGap, line);
       const size_t count = labelled.size() == 1 ? places.size() : kPlacesBeside;
       auto texts = place_labels(scene, plot, std::span(&data.points[k].label, 1), centers[k], reach,
                                 std::span(places).first(count), markers, tentative, style);
@@ -597,7 +597,7 @@ PointLabelLayout layout_point_labels(const Scene& scene, const Rect& plot, const
       for (LabelBlock& block : beside) add(std::move(block));
       continue;
     }
-    const std::vector<LabelPlace> places = label_places(group.center, group.reach + kLabelGap, line);
+    const std::vector<LabelPlace> places = label_places(group.center, group.reach + kMarkerLabelGap, line);
     if (auto texts = place_labels(scene, plot, lines, group.center, group.reach, places, markers, labels, style)) {
       add({std::move(*texts), group.center, group.reach});
       continue;
@@ -608,14 +608,14 @@ PointLabelLayout layout_point_labels(const Scene& scene, const Rect& plot, const
 }
 
 // Draws a block of labels, with a leader line from its markers when it lies
-// further than their reach + kLabelGap from them; adds the boxes to `labels`.
+// further than their reach + kMarkerLabelGap from them; adds the boxes to `labels`.
 void draw_label_block(Scene& scene, const LabelBlock& block, std::vector<Rect>& labels) {
   Rect box = scene.text_bounds(block.texts.front());
   for (const Text& text : block.texts) box = box.united(scene.text_bounds(text));
   const Point end = leader_end(box, block.center);
   const Point gap = end - block.center;
   const float length = std::hypot(gap.x, gap.y);
-  if (length > block.reach + kLabelGap + 2) {
+  if (length > block.reach + kMarkerLabelGap + 2) {
     scene.add_line(block.center + gap * ((block.reach + 1) / length), end, kLeaderColor, 1);
   }
   for (const Text& text : block.texts) labels.push_back(scene.add_text(text));
