@@ -13,10 +13,14 @@ slgp_add_bench(bench_kernels bench_kernels.cpp)
 # kernels are also measured against libxsmm's JIT GEMM (docs/BENCHMARKS.md).
 find_package(PkgConfig QUIET)
 if(PKG_CONFIG_FOUND)
-  pkg_check_modules(LIBXSMM QUIET IMPORTED_TARGET libxsmmnoblas)
+  pkg_check_modules(LIBXSMM QUIET libxsmm)
 endif()
 if(LIBXSMM_FOUND)
-  target_link_libraries(bench_kernels PRIVATE PkgConfig::LIBXSMM)
+  # libxsmm's static library calls BLAS for shapes it does not JIT;
+  # libxsmmnoblas, after it (static libraries resolve left to right), stubs them.
+  target_include_directories(bench_kernels PRIVATE ${LIBXSMM_INCLUDE_DIRS})
+  target_link_libraries(bench_kernels PRIVATE ${LIBXSMM_LINK_LIBRARIES} ${LIBXSMM_LIBDIR}/libxsmmnoblas.a
+                        ${LIBXSMM_LINK_LIBRARIES})
   target_compile_definitions(bench_kernels PRIVATE SLGP_BENCH_LIBXSMM)
 endif()
 slgp_add_bench(bench_mlp bench_mlp.cpp)
