@@ -8,6 +8,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "slgp/engine/error.h"
+#include "slgp/engine/nn/cpu_features.h"
 
 int main(int argc, char** argv) {
   using namespace slgp::app;
@@ -34,6 +35,14 @@ int main(int argc, char** argv) {
   install_interrupt_handlers();
   try {
     app.parse(argc, argv);
+#if defined(__AVX2__)
+    if (!slgp::nn::cpu_features().avx2_fma) {
+      throw slgp::Error(fmt::format("this build needs AVX2 and FMA (x86-64-v3) and this CPU ({}) has not: "
+                                    "rebuild with -DSLGP_ARCH=native",
+                                    slgp::nn::cpu_model()));
+    }
+#endif
+    (void)slgp::nn::kernel_isa();  // an unknown or unsupported SLGP_KERNELS ends here, before any work
     if (app.get_subcommands().empty() && !run_default_explorer(explorer_run)) {
       // No terminal (a pipe, CI): the map and the commands instead of the explorer.
       print_map();

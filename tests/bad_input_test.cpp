@@ -65,6 +65,24 @@ TEST(BadInput, PlanStopsOnSigint) {
   }
 }
 
+// A kernel set that does not exist (or that this CPU lacks) is refused before any work.
+TEST(BadInput, UnknownKernelSetIsRefused) {
+  const test::CommandResult r = test::run_slgp_with_shell_prefix("SLGP_KERNELS=avx9000", "plan");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("SLGP_KERNELS=avx9000: unknown kernel set: use generic, avx2 or avx512"), std::string::npos)
+      << r.output;
+  // Another set gives the same plan, bit for bit.
+  const test::CommandResult avx2 = test::run_slgp_with_shell_prefix("SLGP_KERNELS=avx2", "plan --json");
+  const test::CommandResult generic = test::run_slgp_with_shell_prefix("SLGP_KERNELS=generic", "plan --json");
+  ASSERT_EQ(avx2.exit_code, 0) << avx2.output;
+  ASSERT_EQ(generic.exit_code, 0) << generic.output;
+  const auto plan_of = [](const std::string& output) {
+    nlohmann::json j = nlohmann::json::parse(output);
+    return j["best"].dump() + j["first_action"].dump();
+  };
+  EXPECT_EQ(plan_of(avx2.output), plan_of(generic.output));
+}
+
 // τ belongs to the models it was certified with; nothing falls back silently.
 TEST(BadInput, ThresholdBoundToItsModels) {
   test::TempDir dir;
