@@ -18,6 +18,7 @@
 #include "nn_test_util.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/nn/adam.h"
+#include "slgp/engine/nn/cpu_features.h"
 #include "slgp/engine/nn/layers.h"
 #include "slgp/engine/nn/mlp.h"
 
@@ -170,33 +171,50 @@ TEST(Linear, SmallerBatchThroughLeftCols) {
 // whole register blocks) and the others, which stay with Eigen; batches of 3 to
 // 300 columns (one column: within a few ulp of Eigen's matrix-vector product),
 // blocks of a larger matrix as input and output.
-TEST(Linear, SmallInputKernelMatchesTheGemmBitForBit) {
+// Linear's forward and backward run the dense kernels (dense_kernels.h): within
+// rounding of Eigen's products, the same bits on every kernel set, and blocks
+// of taller matrices read and written in place (the rows around them untouched).
+TEST(Linear, ProductsMatchEigenAndEveryKernelSetGivesTheSameBits) {
   Rng rng(17);
-  for (const int inputs : {1, 2, 5, 6, 7, 8, 12}) {
-    for (const int outputs : {1, 7, 16, 32, 128, 131}) {
-      for (const int n : {1, 3, 200, 300}) {
+  const KernelIsa chosen = kernel_isa();
+  for (const int inputs : {1, 5, 6, 12, 128}) {
+    for (const int outputs : {1, 7, 16, 32, 131}) {
+      for (const int n : {1, 3, 200}) {
         Linear linear(inputs, outputs);
         linear.init(rng);
-        Matrix x_big = random_matrix(inputs + 3, n + 2, rng);
+        Matrix x_big = random_matrix(inputs + 3, n + 2, rng), dy_big = random_matrix(outputs + 2, n, rng);
         const auto x = x_big.block(1, 1, inputs, n);
-        // The reference in the same layout (Eigen's tiny products depend on the destination's).
-        Matrix expected_big(outputs + 2, n);
-        auto expected = expected_big.middleRows(1, outputs);
-        for (Eigen::Index j = 0; j < n; ++j) expected.col(j) = linear.bias.value.col(0);
-        expected.noalias() += linear.weight.value * x;
-        Matrix y_big = Matrix::Constant(outputs + 2, n, 7.0f);
-        linear.forward(y_big.middleRows(1, outputs), x);
-        const float largest = (y_big.middleRows(1, outputs) - expected).cwiseAbs().maxCoeff();
-        if (n > 1) {
-          EXPECT_TRUE((y_big.middleRows(1, outputs).array() == expected.array()).all())
-              << inputs << " inputs, " << outputs << " outputs, " << n << " columns: largest difference " << largest;
-        } else {
-          // One column: Eigen takes its matrix-vector kernel, whose rounding
-          // depends on the build (equal bits at -O3, not always under the
-          // sanitizers' -O1); the kernel is within a few ulp of it.
-          EXPECT_LE(largest, 1e-6f * (1.0f + expected.cwiseAbs().maxCoeff())) << inputs << " inputs, " << outputs;
+        const auto dy = dy_big.middleRows(1, outputs);
+        std::vector<Matrix> results;
+        for (KernelIsa isa : supported_kernel_isas()) {
+          set_kernel_isa(isa);
+          Matrix y_big = Matrix::Constant(outputs + 2, n, 7.0f), dx_big = Matrix::Constant(inputs + 2, n, 7.0f);
+          linear.weight.grad.setConstant(0.5f);
+          linear.bias.grad.setZero();
+          linear.forward(y_big.middleRows(1, outputs), x);
+          linear.backward(dx_big.middleRows(1, inputs), dy, x);
+          EXPECT_TRUE((y_big.row(0).array() == 7.0f).all() && (y_big.row(outputs + 1).array() == 7.0f).all());
+          EXPECT_TRUE((dx_big.row(0).array() == 7.0f).all() && (dx_big.row(inputs + 1).array() == 7.0f).all());
+          for (const Matrix& m : {Matrix(y_big.middleRows(1, outputs)), Matrix(dx_big.middleRows(1, inputs)),
+                                  linear.weight.grad, linear.bias.grad}) {
+            results.push_back(m);
+          }
         }
-        EXPECT_TRUE((y_big.row(0).array() == 7.0f).all() && (y_big.row(outputs + 1).array() == 7.0f).all());
+        set_kernel_isa(chosen);
+        const std::string shape = std::to_string(inputs) + " inputs, " + std::to_string(outputs) + " outputs, " +
+                                  std::to_string(n) + " columns";
+        for (size_t r = 4; r < results.size(); ++r) EXPECT_EQ(results[r], results[r % 4]) << shape;
+        const Matrix expected_y = (linear.weight.value * x).colwise() + linear.bias.value.col(0);
+        const Matrix expected_dx = linear.weight.value.transpose() * dy;
+        const Matrix expected_dw = Matrix::Constant(outputs, inputs, 0.5f) + dy * x.transpose();
+        const auto near = [&](const Matrix& got, const Matrix& expected, int depth) {
+          const float scale = 1.0f + expected.cwiseAbs().maxCoeff();
+          return (got - expected).cwiseAbs().maxCoeff() <= 2e-6f * scale * std::sqrt(static_cast<float>(depth));
+        };
+        EXPECT_TRUE(near(results[0], expected_y, inputs)) << shape;
+        EXPECT_TRUE(near(results[1], expected_dx, outputs)) << shape;
+        EXPECT_TRUE(near(results[2], expected_dw, n)) << shape;
+        EXPECT_TRUE(near(results[3], dy.rowwise().sum(), n)) << shape;
       }
     }
   }

@@ -11,15 +11,20 @@ struct KernelTable {
   void (*forward)(Block, ConstBlock, int64_t, const DenseLayerView&);
   void (*chain_forward)(Block, ConstBlock, int64_t, const DenseLayerView*, int64_t, float*);
   int64_t (*chain_scratch)(const DenseLayerView*, int64_t);
+  void (*backward_input)(Block, const float*, int, int, ConstBlock, int64_t, float*);
+  void (*backward_weight)(float*, int, int, ConstBlock, ConstBlock, int64_t);
 };
 
 const KernelTable& table(KernelIsa isa) {
   static const KernelTable generic{detail::dense_forward_generic, detail::dense_chain_forward_generic,
-                                   detail::dense_chain_scratch_generic};
+                                   detail::dense_chain_scratch_generic,
+                                   detail::dense_backward_input_generic, detail::dense_backward_weight_generic};
   static const KernelTable avx2{detail::dense_forward_avx2, detail::dense_chain_forward_avx2,
-                                detail::dense_chain_scratch_avx2};
+                                detail::dense_chain_scratch_avx2,
+                                   detail::dense_backward_input_avx2, detail::dense_backward_weight_avx2};
   static const KernelTable avx512{detail::dense_forward_avx512, detail::dense_chain_forward_avx512,
-                                  detail::dense_chain_scratch_avx512};
+                                  detail::dense_chain_scratch_avx512,
+                                   detail::dense_backward_input_avx512, detail::dense_backward_weight_avx512};
   switch (isa) {
     case KernelIsa::avx2: return avx2;
     case KernelIsa::avx512: return avx512;
@@ -57,6 +62,15 @@ void dense_chain_forward(KernelIsa isa, Block y, ConstBlock x, int64_t n, std::s
   if (n > 0 && !layers.empty()) {
     table(isa).chain_forward(y, x, n, layers.data(), static_cast<int64_t>(layers.size()), scratch);
   }
+}
+
+void dense_backward_input(Block dx, const float* weight, int outputs, int inputs, ConstBlock dy, int64_t n,
+                          float* transposed) {
+  if (n > 0) table(kernel_isa()).backward_input(dx, weight, outputs, inputs, dy, n, transposed);
+}
+
+void dense_backward_weight(float* weight_grad, int outputs, int inputs, ConstBlock dy, ConstBlock x, int64_t n) {
+  if (n > 0) table(kernel_isa()).backward_weight(weight_grad, outputs, inputs, dy, x, n);
 }
 
 }  // namespace slgp::nn

@@ -28,77 +28,121 @@ constexpr float kNormEpsilon = 1e-5f;   // LayerNorm::kEpsilon
 template <int kVectors>
 constexpr int kTileColumns = V::kAccumulators / kVectors;
 
-// y tile (rows, kColumns) = relu?(W x + b) for `rows` = kVectors·kWidth rows
-// (the last vector only its first `last_rows` lanes when kMaskLast), each
-// element from 0 by one FMA per input in input order, then + b.
-template <int kVectors, int kColumns, bool kMaskLast, bool kRelu>
-inline void tile(float* y, int64_t ldy, const float* w, int64_t ldw, const float* x, int64_t ldx, int depth,
-                 const float* bias, int last_rows) {
+// What a tile does with its sums before storing them.
+enum class Epilogue {
+  bias,        // c = acc + b
+  bias_relu,   // c = max(acc + b, 0)
+  store,       // c = acc
+  accumulate,  // c = c + acc
+};
+
+// The product a tile reads: C (rows, columns) from A (rows, depth),
+// column-major with leading dimension lda (a vector of rows is contiguous),
+// and B (depth, columns): element (p, j) at b[j * ldb + p], or at
+// b[p * ldb + j] when kTransposedB (x^T for a weight gradient).
+struct Product {
+  const float* a;
+  int64_t lda;
+  const float* b;
+  int64_t ldb;
+  int depth;
+  const float* bias;  // (rows), for Epilogue::bias and bias_relu
+};
+
+// C tile (kVectors·kWidth rows, kColumns) at c (leading dimension ldc), the
+// last vector only its first last_rows lanes when kMaskLast: each element
+// from 0 by one FMA per term in depth order, then the epilogue.
+template <int kVectors, int kColumns, bool kMaskLast, Epilogue kEpilogue, bool kTransposedB>
+inline void tile(float* c, int64_t ldc, const Product& p, int last_rows) {
   Reg acc[kVectors][kColumns];
 #pragma GCC unroll 32
   for (int m = 0; m < kVectors; ++m) {
 #pragma GCC unroll 32
     for (int j = 0; j < kColumns; ++j) acc[m][j] = V::zero();
   }
-  for (int k = 0; k < depth; ++k) {
-    const float* wk = w + k * ldw;
-    Reg wv[kVectors];
+  for (int k = 0; k < p.depth; ++k) {
+    const float* ak = p.a + k * p.lda;
+    Reg av[kVectors];
 #pragma GCC unroll 32
     for (int m = 0; m < kVectors; ++m) {
-      wv[m] = (kMaskLast && m == kVectors - 1) ? V::load_first(wk + m * kWidth, last_rows) : V::load(wk + m * kWidth);
+      av[m] = (kMaskLast && m == kVectors - 1) ? V::load_first(ak + m * kWidth, last_rows) : V::load(ak + m * kWidth);
     }
 #pragma GCC unroll 32
     for (int j = 0; j < kColumns; ++j) {
-      const Reg xb = V::broadcast(x + j * ldx + k);
+      const Reg bk = V::broadcast(kTransposedB ? p.b + k * p.ldb + j : p.b + j * p.ldb + k);
 #pragma GCC unroll 32
-      for (int m = 0; m < kVectors; ++m) acc[m][j] = V::fma(wv[m], xb, acc[m][j]);
+      for (int m = 0; m < kVectors; ++m) acc[m][j] = V::fma(av[m], bk, acc[m][j]);
     }
   }
 #pragma GCC unroll 32
   for (int m = 0; m < kVectors; ++m) {
     const bool partial = kMaskLast && m == kVectors - 1;
-    const Reg b = partial ? V::load_first(bias + m * kWidth, last_rows) : V::load(bias + m * kWidth);
+    Reg b = V::zero();
+    if constexpr (kEpilogue == Epilogue::bias || kEpilogue == Epilogue::bias_relu) {
+      b = partial ? V::load_first(p.bias + m * kWidth, last_rows) : V::load(p.bias + m * kWidth);
+    }
 #pragma GCC unroll 32
     for (int j = 0; j < kColumns; ++j) {
-      Reg out = V::add(acc[m][j], b);
-      if constexpr (kRelu) out = V::max(out, V::zero());
+      float* out = c + j * ldc + m * kWidth;
+      Reg value = acc[m][j];
+      if constexpr (kEpilogue == Epilogue::bias || kEpilogue == Epilogue::bias_relu) value = V::add(value, b);
+      if constexpr (kEpilogue == Epilogue::bias_relu) value = V::max(value, V::zero());
+      if constexpr (kEpilogue == Epilogue::accumulate) {
+        value = V::add(partial ? V::load_first(out, last_rows) : V::load(out), value);
+      }
       if (partial) {
-        V::store_first(y + j * ldy + m * kWidth, out, last_rows);
+        V::store_first(out, value, last_rows);
       } else {
-        V::store(y + j * ldy + m * kWidth, out);
+        V::store(out, value);
       }
     }
   }
 }
 
 // A tile of `columns` < kTileColumns columns: the instance with that many.
-template <int kVectors, bool kMaskLast, bool kRelu, int kColumns = 1>
-inline void narrow_tile(int columns, float* y, int64_t ldy, const float* w, int64_t ldw, const float* x,
-                        int64_t ldx, int depth, const float* bias, int last_rows) {
+template <int kVectors, bool kMaskLast, Epilogue kEpilogue, bool kTransposedB, int kColumns = 1>
+inline void narrow_tile(int columns, float* c, int64_t ldc, const Product& p, int last_rows) {
   if constexpr (kColumns < kTileColumns<kVectors>) {
-    if (columns == kColumns) {
-      return tile<kVectors, kColumns, kMaskLast, kRelu>(y, ldy, w, ldw, x, ldx, depth, bias, last_rows);
-    }
-    narrow_tile<kVectors, kMaskLast, kRelu, kColumns + 1>(columns, y, ldy, w, ldw, x, ldx, depth, bias, last_rows);
+    if (columns == kColumns) return tile<kVectors, kColumns, kMaskLast, kEpilogue, kTransposedB>(c, ldc, p, last_rows);
+    narrow_tile<kVectors, kMaskLast, kEpilogue, kTransposedB, kColumns + 1>(columns, c, ldc, p, last_rows);
   }
 }
 
-// Rows [row, row + kVectors·kWidth) (the last vector `last_rows` lanes when
-// kMaskLast) of columns [0, n).
-template <int kVectors, bool kMaskLast, bool kRelu>
-void row_panel(float* y, int64_t ldy, const float* x, int64_t ldx, int64_t n, const float* weight, int outputs,
-               int inputs, const float* bias, int row, int last_rows) {
+// Rows [row, row + kVectors·kWidth) of C (the last vector `last_rows` lanes
+// when kMaskLast), columns [0, n).
+template <int kVectors, bool kMaskLast, Epilogue kEpilogue, bool kTransposedB>
+void row_panel(float* c, int64_t ldc, int64_t n, const Product& whole, int row, int last_rows) {
   constexpr int kColumns = kTileColumns<kVectors>;
-  const float* w = weight + row;
-  float* out = y + row;
+  Product p = whole;
+  p.a += row;
+  if (p.bias != nullptr) p.bias += row;
+  const float* b = whole.b;
+  const auto at = [&](int64_t j) {
+    p.b = kTransposedB ? b + j : b + j * whole.ldb;
+    return c + row + j * ldc;
+  };
   int64_t j = 0;
   for (; j + kColumns <= n; j += kColumns) {
-    tile<kVectors, kColumns, kMaskLast, kRelu>(out + j * ldy, ldy, w, outputs, x + j * ldx, ldx, inputs, bias + row,
-                                               last_rows);
+    float* out = at(j);
+    tile<kVectors, kColumns, kMaskLast, kEpilogue, kTransposedB>(out, ldc, p, last_rows);
   }
   if (j < n) {
-    narrow_tile<kVectors, kMaskLast, kRelu>(static_cast<int>(n - j), out + j * ldy, ldy, w, outputs, x + j * ldx, ldx,
-                                            inputs, bias + row, last_rows);
+    float* out = at(j);
+    narrow_tile<kVectors, kMaskLast, kEpilogue, kTransposedB>(static_cast<int>(n - j), out, ldc, p, last_rows);
+  }
+}
+
+// C (rows, n) through the tiles: the big panels, then single vectors, then a masked one.
+template <Epilogue kEpilogue, bool kTransposedB>
+void tiled_product(float* c, int64_t ldc, int rows, int64_t n, const Product& p) {
+  constexpr int kBig = V::kBigTile;
+  int row = 0;
+  for (; row + kBig * kWidth <= rows; row += kBig * kWidth) {
+    row_panel<kBig, false, kEpilogue, kTransposedB>(c, ldc, n, p, row, kWidth);
+  }
+  for (; row + kWidth <= rows; row += kWidth) row_panel<1, false, kEpilogue, kTransposedB>(c, ldc, n, p, row, kWidth);
+  if constexpr (kWidth > 1) {
+    if (row < rows) row_panel<1, true, kEpilogue, kTransposedB>(c, ldc, n, p, row, rows - row);
   }
 }
 
@@ -278,24 +322,9 @@ void dot_forward(float* y, int64_t ldy, const float* x, int64_t ldx, int64_t n, 
   for (; j < n; ++j) dot_columns<1>(y + j * ldy, ldy, x + j * ldx, ldx, transposed, inputs, outputs, layer.bias, relu);
 }
 
-// Columns [0, n) of one layer through the tiles, then its LayerNorm column by column.
-template <bool kRelu>
-void tiled_block(float* y, int64_t ldy, const float* x, int64_t ldx, int64_t n, const DenseLayerView& layer) {
-  constexpr int kBig = V::kBigTile;
-  const int outputs = layer.outputs;
-  int row = 0;
-  for (; row + kBig * kWidth <= outputs; row += kBig * kWidth) {
-    row_panel<kBig, false, kRelu>(y, ldy, x, ldx, n, layer.weight, outputs, layer.inputs, layer.bias, row, kWidth);
-  }
-  for (; row + kWidth <= outputs; row += kWidth) {
-    row_panel<1, false, kRelu>(y, ldy, x, ldx, n, layer.weight, outputs, layer.inputs, layer.bias, row, kWidth);
-  }
-  if constexpr (kWidth > 1) {
-    if (row < outputs) {
-      row_panel<1, true, kRelu>(y, ldy, x, ldx, n, layer.weight, outputs, layer.inputs, layer.bias, row,
-                                outputs - row);
-    }
-  }
+// W x + b as a Product: A = W, B = x.
+Product forward_product(const DenseLayerView& layer, const float* x, int64_t ldx) {
+  return {layer.weight, layer.outputs, x, ldx, layer.inputs, layer.bias};
 }
 
 // One layer over a block of columns; the output is complete when it returns.
@@ -306,9 +335,9 @@ void layer_block(float* y, int64_t ldy, const float* x, int64_t ldx, int64_t n, 
   if (layer.outputs < kDotOutputs) {
     dot_forward(y, ldy, x, ldx, n, layer, transposed, layer.relu && !norm);
   } else if (layer.relu && !norm) {
-    tiled_block<true>(y, ldy, x, ldx, n, layer);
+    tiled_product<Epilogue::bias_relu, false>(y, ldy, layer.outputs, n, forward_product(layer, x, ldx));
   } else {
-    tiled_block<false>(y, ldy, x, ldx, n, layer);
+    tiled_product<Epilogue::bias, false>(y, ldy, layer.outputs, n, forward_product(layer, x, ldx));
   }
   if (!norm) return;
   if (layer.relu) {
@@ -358,6 +387,27 @@ void chain_forward(Block y, ConstBlock x, int64_t n, const DenseLayerView* layer
       in_stride = out_stride;
     }
   }
+}
+
+// dx (inputs, n) = W^T dy: W transposed into `transposed` (inputs × outputs),
+// then the tiles over blocks of columns, each element from 0 in output order.
+void backward_input(Block dx, const float* weight, int outputs, int inputs, ConstBlock dy, int64_t n,
+                    float* transposed) {
+  for (int m = 0; m < outputs; ++m) {
+    for (int k = 0; k < inputs; ++k) transposed[k + static_cast<int64_t>(m) * inputs] = weight[m + static_cast<int64_t>(k) * outputs];
+  }
+  for (int64_t j = 0; j < n; j += kColumnBlock) {
+    const int64_t columns = n - j < kColumnBlock ? n - j : kColumnBlock;
+    const Product p{transposed, inputs, dy.data + j * dy.stride, dy.stride, outputs, nullptr};
+    tiled_product<Epilogue::store, false>(dx.data + j * dx.stride, dx.stride, inputs, columns, p);
+  }
+}
+
+// dW (outputs, inputs) += dy x^T: each element's sum over the n columns from 0
+// in column order, then added to dW.
+void backward_weight(float* weight_grad, int outputs, int inputs, ConstBlock dy, ConstBlock x, int64_t n) {
+  const Product p{dy.data, dy.stride, x.data, x.stride, static_cast<int>(n), nullptr};
+  tiled_product<Epilogue::accumulate, true>(weight_grad, outputs, outputs, inputs, p);
 }
 
 }  // namespace

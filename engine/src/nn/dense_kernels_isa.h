@@ -10,7 +10,11 @@
   void dense_forward_##isa(Block y, ConstBlock x, int64_t n, const DenseLayerView& layer);                     \
   void dense_chain_forward_##isa(Block y, ConstBlock x, int64_t n, const DenseLayerView* layers, int64_t count, \
                                  float* scratch);                                                              \
-  int64_t dense_chain_scratch_##isa(const DenseLayerView* layers, int64_t count);
+  int64_t dense_chain_scratch_##isa(const DenseLayerView* layers, int64_t count);                               \
+  void dense_backward_input_##isa(Block dx, const float* weight, int outputs, int inputs, ConstBlock dy, int64_t n, \
+                                  float* transposed);                                                          \
+  void dense_backward_weight_##isa(float* weight_grad, int outputs, int inputs, ConstBlock dy, ConstBlock x,     \
+                                   int64_t n);
 
 namespace slgp::nn::detail {
 SLGP_DENSE_KERNEL_ENTRY_POINTS(generic)
@@ -30,5 +34,13 @@ SLGP_DENSE_KERNEL_ENTRY_POINTS(avx512)
   }                                                                                                             \
   int64_t dense_chain_scratch_##isa(const DenseLayerView* layers, int64_t count) {                              \
     return isa##_kernels::chain_scratch(layers, count);                                                         \
+  }                                                                                                             \
+  void dense_backward_input_##isa(Block dx, const float* weight, int outputs, int inputs, ConstBlock dy, int64_t n, \
+                                  float* transposed) {                                                          \
+    isa##_kernels::backward_input(dx, weight, outputs, inputs, dy, n, transposed);                              \
+  }                                                                                                             \
+  void dense_backward_weight_##isa(float* weight_grad, int outputs, int inputs, ConstBlock dy, ConstBlock x,     \
+                                   int64_t n) {                                                                 \
+    isa##_kernels::backward_weight(weight_grad, outputs, inputs, dy, x, n);                                     \
   }                                                                                                             \
   }

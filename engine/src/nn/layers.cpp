@@ -1,5 +1,6 @@
-// Batch kernels for the layers in layers.h. Products go to Eigen's GEMM
-// through .noalias(); per-column work runs over contiguous columns, and
+// Batch kernels for the layers in layers.h. Linear's products go to the dense
+// kernels (dense_kernels.h: register tiles dispatched by instruction set, one
+// summation order on every set); per-column work runs over contiguous columns, and
 // LayerNorm's statistics a packet of columns at a time with Eigen's packet
 // primitives (AVX2, AVX-512 or SSE, whichever the build targets).
 
@@ -10,6 +11,8 @@
 #endif
 
 #include "slgp/engine/nn/layers.h"
+
+#include "slgp/engine/nn/dense_kernels.h"
 
 #include <algorithm>
 #include <cassert>
@@ -184,22 +187,12 @@ void normalize_column(float* y, float* normalized, const float* x, const float* 
   }
 }
 
-// Every column of y = the column `values` (y.rows() floats).
-void fill_columns(MatrixRef y, const float* values) {
-  using namespace Eigen::internal;
-  const Eigen::Index n = y.rows(), packed = n / kPacket * kPacket;
-  for (Eigen::Index j = 0; j < y.cols(); ++j) {
-    float* column = y.col(j).data();
-    for (Eigen::Index i = 0; i < packed; i += kPacket) pstoreu(column + i, ploadu<Packet>(values + i));
-    for (Eigen::Index i = packed; i < n; ++i) column[i] = values[i];
-  }
-}
-
 }  // namespace
 
 Linear::Linear(int input, int output, const std::string& name)
     : weight(make_parameter(name + ".weight", output, input)),
-      bias(make_parameter(name + ".bias", output, 1)) {}
+      bias(make_parameter(name + ".bias", output, 1)),
+      weight_transposed_(input, output) {}
 
 void Linear::init(Rng& rng) {
   const float bound = 1.0f / std::sqrt(static_cast<float>(input()));
@@ -207,73 +200,25 @@ void Linear::init(Rng& rng) {
   for (Eigen::Index i = 0; i < bias.value.size(); ++i) bias.value.data()[i] = rng.uniform(-bound, bound);
 }
 
-namespace {
-
-// Layers with fewer inputs than this (the first layer on [s; z]: 4 + latent)
-// and whole register blocks of outputs take small_input_forward instead of
-// Eigen's GEMM, whose blocking and packing are built for deep products and
-// cost more than the arithmetic at depth 6. (From depth 8 on Eigen's kernel
-// splits its sums, so its bits would differ.)
-constexpr Eigen::Index kSmallInputMax = 7;
-constexpr Eigen::Index kRowBlock = 2 * kPacket;  // rows a column step keeps in registers
-
-// y = W x + b for K ≤ kSmallInputMax inputs and a multiple of kRowBlock outputs. For each block of 2 packets of
-// rows, W's columns stay in registers; each output column accumulates
-// Σ_k W[:, k] x[k, j] from zero in k order with one FMA per k, then adds b —
-// the order of Eigen's GEMM kernel after `y = b; y += W x`, so the same bits
-// (test Linear.SmallInputKernelMatchesTheGemmBitForBit).
-void small_input_forward(MatrixRef y, const Matrix& w, const Matrix& b, const ConstMatrixRef& x) {
-  using namespace Eigen::internal;
-  const Eigen::Index rows = w.rows(), depth = w.cols(), n = x.cols();
-  const Packet zero = pset1<Packet>(0.0f);
-  Eigen::Index r = 0;
-  for (; r + kRowBlock <= rows; r += kRowBlock) {
-    Packet w0[kSmallInputMax], w1[kSmallInputMax];
-    for (Eigen::Index k = 0; k < depth; ++k) {
-      w0[k] = ploadu<Packet>(w.data() + k * rows + r);
-      w1[k] = ploadu<Packet>(w.data() + k * rows + r + kPacket);
-    }
-    const Packet b0 = ploadu<Packet>(b.data() + r), b1 = ploadu<Packet>(b.data() + r + kPacket);
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const float* column = x.col(j).data();
-      Packet a0 = zero, a1 = zero;
-      for (Eigen::Index k = 0; k < depth; ++k) {
-        const Packet xk = pset1<Packet>(column[k]);
-        a0 = pmadd(w0[k], xk, a0);
-        a1 = pmadd(w1[k], xk, a1);
-      }
-      float* out = y.col(j).data() + r;
-      pstoreu(out, padd(a0, b0));
-      pstoreu(out + kPacket, padd(a1, b1));
-    }
-  }
-  assert(r == rows);  // the caller takes only whole blocks of rows
-}
-
-}  // namespace
-
 void Linear::forward(MatrixRef y, const ConstMatrixRef& x) const {
   assert(x.rows() == input() && y.rows() == output() && y.cols() == x.cols());
-  if (kPacket > 1 && input() <= kSmallInputMax && output() % kRowBlock == 0) {
-    return small_input_forward(y, weight.value, bias.value, x);
-  }
-  // Eigen's `y = W x` zero-fills y before accumulating; filling it with b instead
-  // saves a pass (packet stores: Eigen's colwise broadcast and a memmove per
-  // column were both slower).
-  fill_columns(y, bias.value.data());
-  y.noalias() += weight.value * x;
+  const DenseLayerView layer{weight.value.data(), bias.value.data(), nullptr, nullptr, input(), output(), false};
+  dense_forward({y.data(), y.outerStride()}, {x.data(), x.outerStride()}, x.cols(), layer);
 }
 
 void Linear::backward_parameters(const ConstMatrixRef& dy, const ConstMatrixRef& x) {
   assert(dy.rows() == output() && x.rows() == input() && dy.cols() == x.cols());
-  weight.grad.noalias() += dy * x.transpose();
+  dense_backward_weight(weight.grad.data(), output(), input(), {dy.data(), dy.outerStride()},
+                        {x.data(), x.outerStride()}, dy.cols());
   bias.grad.col(0) += dy.rowwise().sum();
 }
 
 void Linear::backward(MatrixRef dx, const ConstMatrixRef& dy, const ConstMatrixRef& x) {
   assert(dx.rows() == input() && dx.cols() == dy.cols());
   backward_parameters(dy, x);
-  dx.noalias() = weight.value.transpose() * dy;
+  if (weight_transposed_.size() != weight.value.size()) weight_transposed_.resize(input(), output());
+  dense_backward_input({dx.data(), dx.outerStride()}, weight.value.data(), output(), input(),
+                       {dy.data(), dy.outerStride()}, dy.cols(), weight_transposed_.data());
 }
 
 LayerNorm::LayerNorm(int features, const std::string& name)

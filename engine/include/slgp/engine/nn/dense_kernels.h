@@ -17,7 +17,7 @@
 //     same 16 lanes and halving order, 1/sqrt(var + eps) correctly rounded,
 //     then max(gain · (x − mean) · inv_std + bias, 0) element by element.
 // A column's numbers never depend on its neighbours, the batch size or the
-// blocking. Training keeps Eigen's GEMMs (layers.h); these are for prediction.
+// blocking. Linear's forward and backward (layers.h) run these too.
 #pragma once
 
 #include <cstdint>
@@ -57,6 +57,15 @@ void dense_forward(Block y, ConstBlock x, int64_t n, const DenseLayerView& layer
 void dense_chain_forward(Block y, ConstBlock x, int64_t n, std::span<const DenseLayerView> layers,
                          float* scratch);
 int64_t dense_chain_scratch(std::span<const DenseLayerView> layers);
+
+// Training's products through the same tiles (the same order on every set):
+// dx (inputs, n) = W^T dy for W (outputs, inputs), each element from 0 by one
+// FMA per output in order; `transposed` holds inputs × outputs floats of scratch.
+void dense_backward_input(Block dx, const float* weight, int outputs, int inputs, ConstBlock dy, int64_t n,
+                          float* transposed);
+// dW (outputs, inputs, contiguous) += dy x^T: each element's sum over the n
+// columns from 0 in column order, then added to dW.
+void dense_backward_weight(float* weight_grad, int outputs, int inputs, ConstBlock dy, ConstBlock x, int64_t n);
 
 // The same with the kernels of one instruction set (tests and benchmarks);
 // the set must be supported (cpu_features.h).

@@ -14,7 +14,7 @@
 
 namespace slgp::nn {
 
-// y = W x + b.
+// y = W x + b, and its backward, through the dense kernels (dense_kernels.h).
 struct Linear {
   Parameter weight;  // (output, input)
   Parameter bias;    // (output, 1)
@@ -36,6 +36,9 @@ struct Linear {
   void backward(MatrixRef dx, const ConstMatrixRef& dy, const ConstMatrixRef& x);
   // As backward, for a first layer whose input gradient nobody needs.
   void backward_parameters(const ConstMatrixRef& dy, const ConstMatrixRef& x);
+
+ private:
+  Matrix weight_transposed_;  // (input, output): backward's W^T, scratch sized once
 };
 
 // Normalises each column over its features, then scales and shifts per feature
