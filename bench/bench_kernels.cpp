@@ -14,6 +14,7 @@
 #include "fma_peak.h"
 #include "slgp/engine/nn/cpu_features.h"
 #include "slgp/engine/nn/dense_kernels.h"
+#include "slgp/engine/nn/dense_kernels_bf16.h"
 #include "slgp/engine/nn/layers.h"
 #include "slgp/engine/rng.h"
 
@@ -136,6 +137,29 @@ void BM_DecoderChainKernel(benchmark::State& state, KernelIsa isa) {
   }
   rate_counters(state, net.flops_per_column * n);
 }
+
+// The decoder's chain with its hidden layer in bf16 (AVX512-BF16 only).
+void BM_DecoderChainBf16(benchmark::State& state) {
+  if (!bf16_available()) {
+    state.SkipWithError("this CPU has no AVX512-BF16");
+    return;
+  }
+  const int n = static_cast<int>(state.range(0));
+  Network net = make_network(6, 128, 4, 2);
+  std::vector<std::vector<uint16_t>> packed;
+  std::vector<const uint16_t*> pointers;
+  for (const DenseLayerView& v : net.views) packed.push_back(pack_bf16(v));
+  for (const auto& p : packed) pointers.push_back(p.empty() ? nullptr : p.data());
+  const Matrix x = random_input(6, n);
+  Matrix y(4, n);
+  std::vector<float> scratch(static_cast<size_t>(dense_chain_scratch(net.views)));
+  for (auto _ : state) {
+    dense_chain_forward_bf16({y.data(), 4}, {x.data(), 6}, n, net.views, pointers, scratch.data());
+    benchmark::DoNotOptimize(y.data());
+  }
+  rate_counters(state, net.flops_per_column * n);
+}
+BENCHMARK(BM_DecoderChainBf16)->Arg(200)->Arg(1024);
 
 // One benchmark per kernel set this CPU runs.
 const bool registered = [] {

@@ -22,6 +22,8 @@ add_library(slgp_engine
   src/nn/dense_kernels_generic.cpp
   src/nn/dense_kernels_avx2.cpp
   src/nn/dense_kernels_avx512.cpp
+  src/nn/dense_kernels_avx512bf16.cpp
+  src/nn/dense_kernels_bf16.cpp
   src/models/normalizer.cpp
   src/models/state_features.cpp
   src/models/state_input.cpp
@@ -50,6 +52,8 @@ set_source_files_properties(src/nn/dense_kernels_avx2.cpp PROPERTIES COMPILE_OPT
   SKIP_UNITY_BUILD_INCLUSION ON)
 set_source_files_properties(src/nn/dense_kernels_avx512.cpp PROPERTIES
   COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl" SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(src/nn/dense_kernels_avx512bf16.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx512bf16" SKIP_UNITY_BUILD_INCLUSION ON)
 set_source_files_properties(src/nn/dense_kernels_generic.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # The bundled map, compiled in from its file; editing the file re-runs CMake.
 set(SLGP_COLORDOOR_MAP_FILE "${PROJECT_SOURCE_DIR}/assets/maps/colordoor.map")

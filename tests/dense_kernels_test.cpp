@@ -16,6 +16,7 @@
 #include "slgp/engine/error.h"
 #include "slgp/engine/nn/cpu_features.h"
 #include "slgp/engine/nn/dense_kernels.h"
+#include "slgp/engine/nn/dense_kernels_bf16.h"
 #include "slgp/engine/nn/mlp.h"
 #include "slgp/engine/rng.h"
 
@@ -223,6 +224,47 @@ TEST(DenseKernels, MlpPredictAgreesWithTheTrainingForward) {
       const Matrix forward = mlp.forward(x.middleCols(start, n));
       EXPECT_TRUE(predicted.middleCols(start, n).isApprox(forward, 1e-5f)) << "layer_norm " << layer_norm;
     }
+  }
+}
+
+// bf16 hidden layers: within bf16's rounding of FP32 (8 bits of mantissa in
+// the weights and inputs), not the same numbers (the bf16 path ran), the
+// same bits again for the same input and for a column alone; the thin first
+// and last layers stay FP32.
+TEST(DenseKernels, Bf16ChainIsWithinBf16RoundingOfFp32) {
+  if (!bf16_available()) GTEST_SKIP() << "this CPU has no AVX512-BF16";
+  Rng rng(21);
+  for (const int hidden : {128, 100}) {
+    const std::vector<Shape> shapes = {{6, hidden, 0, true, true}, {hidden, hidden, 0, true, true},
+                                       {hidden, 4, 0, false, false}};
+    std::vector<Layer> layers;
+    std::vector<DenseLayerView> views;
+    for (const Shape& shape : shapes) layers.push_back(random_layer(shape, rng));
+    for (const Layer& l : layers) views.push_back(l.view);
+    std::vector<std::vector<uint16_t>> packed;
+    std::vector<const uint16_t*> pointers;
+    for (const DenseLayerView& v : views) packed.push_back(pack_bf16(v));
+    for (const auto& p : packed) pointers.push_back(p.empty() ? nullptr : p.data());
+    EXPECT_EQ(pointers[0], nullptr);  // 6 inputs: FP32
+    EXPECT_NE(pointers[1], nullptr);
+    EXPECT_EQ(pointers[2], nullptr);  // 4 outputs: FP32
+    const int n = 101;
+    const std::vector<float> x = random_input(6, n, 6, rng);
+    std::vector<float> scratch(static_cast<size_t>(dense_chain_scratch(views)));
+    std::vector<float> fp32(4 * n), bf16(4 * n), again(4 * n), alone(4);
+    dense_chain_forward({fp32.data(), 4}, {x.data(), 6}, n, views, scratch.data());
+    dense_chain_forward_bf16({bf16.data(), 4}, {x.data(), 6}, n, views, pointers, scratch.data());
+    dense_chain_forward_bf16({again.data(), 4}, {x.data(), 6}, n, views, pointers, scratch.data());
+    dense_chain_forward_bf16({alone.data(), 4}, {x.data() + 6 * (n - 1), 6}, 1, views, pointers, scratch.data());
+    float largest = 0, scale = 0;
+    for (size_t i = 0; i < fp32.size(); ++i) {
+      largest = std::max(largest, std::abs(fp32[i] - bf16[i]));
+      scale = std::max(scale, std::abs(fp32[i]));
+    }
+    EXPECT_GT(largest, 0.0f) << "bf16 gave the FP32 numbers: did it run?";
+    EXPECT_LT(largest, 0.03f * (1.0f + scale)) << "hidden " << hidden;
+    EXPECT_EQ(bf16, again);
+    EXPECT_EQ(alone, std::vector<float>(bf16.end() - 4, bf16.end()));
   }
 }
 

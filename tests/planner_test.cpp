@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "slgp/engine/error.h"
+#include "slgp/engine/nn/dense_kernels_bf16.h"
 #include "slgp/engine/planner/baselines.h"
 #include "slgp/engine/planner/cem_planner.h"
 #include "slgp/engine/planner/episode.h"
@@ -294,6 +295,38 @@ TEST(CemPlanner, BadParametersAreRejected) {
   EXPECT_THROW(make_planner("rce", tiny_models()), Error) << "rce needs the dropout world model";
   planner.params().set("elite_mode", "hybrid");
   EXPECT_EQ(planner.params().get("elite_mode"), "hybrid");
+}
+
+// precision=bf16 is opt-in: parsed and reported by the table, refused without
+// AVX512-BF16, and where the CPU has it, the plan's costs within bf16's
+// rounding of FP32's and not equal to them (the hidden layers ran in bf16).
+TEST(Precision, Bf16IsOptInCloseToFp32AndRefusedWithoutTheInstructions) {
+  PlanningModels m;
+  m.world_model = models::WorldModel({.hidden = 32, .latent = 2, .dropout = 0.0f, .features = {}});
+  Rng init(3);
+  m.world_model.init(init);
+  const models::StateInput input;
+  models::StateLatentNetwork clf(2, 32, 1, input);
+  clf.net().init(init);
+  m.classifier = models::SafetyClassifier(clf);
+  m.action_decoder = models::ActionDecoder(models::StateLatentNetwork(2, 32, 2, input));
+  CemPlanner fp32("slgp", CemParams{}, m), bf16("slgp", CemParams{}, m);
+  EXPECT_EQ(bf16.params().get("precision"), "fp32");
+  bf16.params().set("precision", "bf16");
+  EXPECT_EQ(bf16.params().get("precision"), "bf16");
+  EXPECT_THROW(bf16.params().set("precision", "fp16"), Error);
+  const PlanningProblem problem{{9.5f, 3.0f, 0.0f, 0.0f}, 9.5f, 15.5f, std::nullopt};
+  if (!nn::bf16_available()) {
+    Rng rng(1);
+    EXPECT_THROW(bf16.begin(problem, rng), Error);
+    return;
+  }
+  Rng rng_a(1), rng_b(1);
+  fp32.begin(problem, rng_a);
+  bf16.begin(problem, rng_b);
+  const float cost_fp32 = fp32.iterate(rng_a).best_cost, cost_bf16 = bf16.iterate(rng_b).best_cost;
+  EXPECT_NE(cost_fp32, cost_bf16);
+  EXPECT_NEAR(cost_bf16, cost_fp32, 0.02f * (1.0f + std::abs(cost_fp32)));
 }
 
 TEST(OraclePlanner, ReachesAGoalInAnOpenRoom) {

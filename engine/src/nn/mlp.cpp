@@ -16,7 +16,9 @@
 
 #include "slgp/engine/error.h"
 #include "slgp/engine/nn/checkpoint.h"
+#include "slgp/engine/nn/cpu_features.h"
 #include "slgp/engine/nn/dense_kernels.h"
+#include "slgp/engine/nn/dense_kernels_bf16.h"
 #include "slgp/engine/json_number.h"
 
 namespace slgp::nn {
@@ -236,6 +238,7 @@ void Mlp::predict_chunk(MatrixRef y, const ConstMatrixRef& x, Rng* mc_dropout_rn
   const ConstBlock input{x.data(), x.outerStride()};
   const Block output{y.data(), y.outerStride()};
   if (mc_dropout_rng == nullptr || config_.dropout == 0.0f) {
+    if (bf16()) return dense_chain_forward_bf16(output, input, n, layer_views_, bf16_pointers_, chain_scratch_.data());
     return dense_chain_forward(output, input, n, layer_views_, chain_scratch_.data());
   }
   // MC-dropout: layer by layer over the whole chunk, each hidden output then
@@ -250,6 +253,23 @@ void Mlp::predict_chunk(MatrixRef y, const ConstMatrixRef& x, Rng* mc_dropout_rn
     layer_input = {activation.data(), activation.outerStride()};
   }
   dense_forward(output, layer_input, n, layer_views_.back());
+}
+
+void Mlp::set_bf16(bool on) {
+  bf16_weights_.clear();
+  bf16_pointers_.clear();
+  if (!on) return;
+  if (!bf16_available()) throw Error(fmt::format("bf16 needs AVX512-BF16, which this CPU ({}) lacks", cpu_model()));
+  for (int layer = 0; layer <= config_.hidden_layers; ++layer) {
+    const bool hidden = layer < config_.hidden_layers;
+    const bool norm = hidden && config_.layer_norm;
+    const Linear& linear = linears_[layer];
+    bf16_weights_.push_back(pack_bf16({linear.weight.value.data(), linear.bias.value.data(),
+                                       norm ? norms_[layer].gain.value.data() : nullptr,
+                                       norm ? norms_[layer].bias.value.data() : nullptr, linear.input(),
+                                       linear.output(), hidden}));
+  }
+  for (const auto& packed : bf16_weights_) bf16_pointers_.push_back(packed.empty() ? nullptr : packed.data());
 }
 
 std::vector<Parameter*> Mlp::parameters() { return collect_parameters<Parameter*>(linears_, norms_); }
@@ -313,6 +333,7 @@ void Mlp::load(const Checkpoint& checkpoint, const std::string& name) {
                                 name, differences, checkpoint.retrain_hint()));
   }
   for (Parameter* parameter : own_parameters) parameter->value = checkpoint.get(name + "." + parameter->name);
+  set_bf16(false);  // a snapshot of other weights would be stale
 }
 
 }  // namespace slgp::nn

@@ -1,5 +1,8 @@
 #include "slgp/engine/planner/cem_planner.h"
 
+#include "slgp/engine/nn/cpu_features.h"
+#include "slgp/engine/nn/dense_kernels_bf16.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -57,6 +60,9 @@ void CemPlanner::build_table() {
   table_.add("stage_from_prediction", &p.stage_from_prediction,
              "language stage from the predicted end y (SPEC 4) instead of the agent's current room");
   table_.add("elite_mode", &p.elite_mode, "soft: top-K by cost; hard/hybrid: safe samples first");
+  table_.add("precision", &p.precision,
+             "fp32, or bf16: the world model's and classifier's hidden layers with bf16 weights and inputs, "
+             "FP32 sums (AVX512-BF16 only; opt-in: docs/BENCHMARKS.md)");
   table_.add("dropout_masks", &p.dropout_masks, 0, 64, "M: MC-dropout masks per sample (rce)");
   table_.add("kappa", &p.kappa, 0.0, 100.0, "rce: cost = mean + kappa * std over masks");
   table_.add("prior_std", &p.prior_std, 1e-3, 100.0, "std of the initial distribution and the mixture prior");
@@ -88,6 +94,18 @@ void CemPlanner::build_table() {
              "route field: cost per predicted step whose disc overlaps a wall cell of the map (0: off)");
   table_.add("latent_prior_weight", &p.latent_prior_weight, 0.0, 1000.0,
              "w_z: weight of sum_t |z_t|^2 / 2 (the VAE prior), keeps plans where the world model was trained");
+}
+
+void CemPlanner::apply_precision() {
+  const bool bf16 = params_.precision == Precision::kBf16;
+  if (bf16 && !nn::bf16_available()) {
+    throw Error(fmt::format("precision=bf16 needs AVX512-BF16, which this CPU ({}) lacks: use precision=fp32",
+                            nn::cpu_model()));
+  }
+  // The planner's own copies of the networks; packing happens once per switch.
+  for (nn::Mlp* net : {&models_.world_model.decoder(), &models_.classifier.network().net()}) {
+    if (net->bf16() != bf16) net->set_bf16(bf16);
+  }
 }
 
 void CemPlanner::validate() const {
@@ -205,6 +223,7 @@ void CemPlanner::update_stall() {
 
 void CemPlanner::begin(const PlanningProblem& problem, Rng&) {
   validate();
+  apply_precision();
   if (problem.lateral_targets && static_cast<int>(problem.lateral_targets->size()) != models_.maze.wall_count()) {
     throw Error(fmt::format("{} lateral targets for a map with {} walls ({}): one target per wall",
                             problem.lateral_targets->size(), models_.maze.wall_count(), models_.maze.name()));

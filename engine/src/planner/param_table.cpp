@@ -32,6 +32,12 @@ void ParamTable::add(std::string name, int* field, int min, int max, std::string
 void ParamTable::add(std::string name, bool* field, std::string help) {
   entries_.push_back({std::move(name), field, 0, 1, std::move(help)});
 }
+const char* precision_name(Precision precision) { return precision == Precision::kBf16 ? "bf16" : "fp32"; }
+
+void ParamTable::add(std::string name, Precision* field, std::string help) {
+  entries_.push_back({std::move(name), field, 0, 0, std::move(help)});
+}
+
 void ParamTable::add(std::string name, EliteMode* field, std::string help) {
   entries_.push_back({std::move(name), field, 0, 2, std::move(help)});
 }
@@ -59,6 +65,8 @@ std::string range_text(const ParamEntry& e) {
           return "true|false";
         } else if constexpr (std::is_same_v<T, EliteMode>) {
           return "soft|hard|hybrid";
+        } else if constexpr (std::is_same_v<T, Precision>) {
+          return "fp32|bf16";
         } else if constexpr (std::is_same_v<T, int>) {
           return fmt::format("{}..{}", e.min, e.max);
         } else {
@@ -105,6 +113,14 @@ void ParamTable::set(const std::string& name, const std::string& value) {
           } else {
             throw Error(fmt::format("parameter {} is soft, hard or hybrid, not '{}'", name, value));
           }
+        } else if constexpr (std::is_same_v<T, Precision>) {
+          if (value == "fp32") {
+            *field = Precision::kFp32;
+          } else if (value == "bf16") {
+            *field = Precision::kBf16;
+          } else {
+            throw Error(fmt::format("parameter {} is fp32 or bf16, not '{}'", name, value));
+          }
         } else {
           const double v = parse_number(name, value);
           if (v < e->min || v > e->max) {
@@ -139,6 +155,8 @@ std::string ParamTable::get(const std::string& name) const {
           return *field ? "true" : "false";
         } else if constexpr (std::is_same_v<T, EliteMode>) {
           return elite_mode_name(*field);
+        } else if constexpr (std::is_same_v<T, Precision>) {
+          return precision_name(*field);
         } else if constexpr (std::is_same_v<T, int>) {
           return std::to_string(*field);
         } else {
@@ -156,6 +174,8 @@ nlohmann::json ParamTable::to_json() const {
           using T = std::remove_pointer_t<decltype(field)>;
           if constexpr (std::is_same_v<T, EliteMode>) {
             j[e.name] = elite_mode_name(*field);
+          } else if constexpr (std::is_same_v<T, Precision>) {
+            j[e.name] = precision_name(*field);
           } else {
             j[e.name] = *field;
           }

@@ -74,6 +74,12 @@ class Mlp {
   // masks (MC-dropout), chunk by chunk and layer by layer, so the masks depend
   // on the Rng's state and on max_batch(); without it dropout is off.
   void predict(MatrixRef y, const ConstMatrixRef& x, Rng* mc_dropout_rng = nullptr);
+  // predict() in bf16 (dense_kernels_bf16.h; AVX512-BF16 only): packs the
+  // hidden layers' weights now, a snapshot (set it again after changing the
+  // weights; load() goes back to FP32); false returns to FP32. MC-dropout
+  // prediction stays FP32.
+  void set_bf16(bool on);
+  bool bf16() const { return !bf16_pointers_.empty(); }
 
   // All Linear weights and biases (linearI.weight, linearI.bias), then all
   // LayerNorm gains and biases (normI.gain, normI.bias).
@@ -119,6 +125,8 @@ class Mlp {
   Matrix predict_hidden_[2];          // (H, B): predict()'s activations under MC-dropout, alternating
   std::vector<DenseLayerView> layer_views_;  // hidden_layers + 1: the layers as predict()'s kernels see them
   std::vector<float> chain_scratch_;         // dense_chain_scratch(layer_views_) floats
+  std::vector<std::vector<uint16_t>> bf16_weights_;  // set_bf16: pack_bf16 of each layer (empty: FP32)
+  std::vector<const uint16_t*> bf16_pointers_;       // one per layer (null: FP32), empty when not bf16
 };
 
 }  // namespace slgp::nn

@@ -33,6 +33,7 @@ struct CemParams {
   float language_weight = 5.0f;   // λ_ℓ: lateral term with language targets
   bool stage_from_prediction = false;  // language stage of ŷ_H (SPEC §4 as written) instead of the agent's room
   EliteMode elite_mode = EliteMode::kSoft;  // soft: top-K by J; hard/hybrid: safe set first
+  Precision precision = Precision::kFp32;   // bf16: the networks' hidden layers in bf16 (AVX512-BF16 only)
   int dropout_masks = 0;          // M: MC-dropout masks per sample (rce); 0 disables
   float kappa = 1.0f;  // κ: cost = mean + κ·std over masks (rce)
   float prior_std = 1.0f;         // std of the initial distribution and of the mixture prior
@@ -99,6 +100,8 @@ class CemPlanner : public ModelPlanner {
   virtual bool latent_controls() const { return true; }
   void build_table();
   void allocate();
+  // The networks in the arithmetic of params_.precision; throws slgp::Error for bf16 without AVX512-BF16.
+  void apply_precision();
   // The lateral target for a trajectory ending at height y (stage-aware with
   // language; the stage is the agent's room unless stage_from_prediction).
   float lateral_target(float y) const;

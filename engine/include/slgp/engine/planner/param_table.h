@@ -14,10 +14,14 @@ namespace slgp::planner {
 
 enum class EliteMode { kSoft, kHard, kHybrid };
 const char* elite_mode_name(EliteMode mode);
+// The networks' arithmetic while planning: FP32, or bf16 weights and inputs
+// of the hidden layers with FP32 accumulation (nn/dense_kernels_bf16.h).
+enum class Precision { kFp32, kBf16 };
+const char* precision_name(Precision precision);
 
 struct ParamEntry {
   std::string name;
-  std::variant<float*, int*, bool*, EliteMode*> field;
+  std::variant<float*, int*, bool*, EliteMode*, Precision*> field;
   double min = 0, max = 0;  // inclusive range of numeric fields
   std::string help;
 };
@@ -28,6 +32,7 @@ class ParamTable {
   void add(std::string name, int* field, int min, int max, std::string help);
   void add(std::string name, bool* field, std::string help);
   void add(std::string name, EliteMode* field, std::string help);
+  void add(std::string name, Precision* field, std::string help);
 
   const std::vector<ParamEntry>& entries() const { return entries_; }
   const ParamEntry* find(const std::string& name) const;
