@@ -15,6 +15,7 @@
 #include "fma_peak.h"
 #include "slgp/engine/models/state_features.h"
 #include "slgp/engine/nn/dense_kernels.h"
+#include "slgp/engine/nn/dense_kernels_bf16.h"
 #include "slgp/engine/planner/cem_planner.h"
 #include "slgp/engine/planner/episode.h"
 #include "slgp/engine/planner/planning_models.h"
@@ -70,6 +71,27 @@ void BM_CemIteration(benchmark::State& state) {
   rate_counters(state, iteration_flops(models, 200, 30));
 }
 BENCHMARK(BM_CemIteration)->Unit(benchmark::kMillisecond);
+
+// The same iteration with precision=bf16 (the hidden layers in bf16; AVX512-BF16 only).
+void BM_CemIterationBf16(benchmark::State& state) {
+  if (!nn::bf16_available()) {
+    state.SkipWithError("this CPU has no AVX512-BF16");
+    return;
+  }
+  const planner::PlanningModels models = random_models();
+  planner::CemParams params;
+  params.precision = planner::Precision::kBf16;
+  planner::CemPlanner planner("slgp", params, models);
+  Rng rng(2);
+  const planner::PlanningProblem problem{{9.5f, 3.0f, 0.0f, 0.0f}, 9.5f, 15.5f, std::nullopt};
+  planner.begin(problem, rng);
+  for (auto _ : state) {
+    if (planner.iterations_done() == planner.iterations_per_plan()) planner.begin(problem, rng);
+    benchmark::DoNotOptimize(planner.iterate(rng).best_cost);
+  }
+  rate_counters(state, iteration_flops(models, 200, 30));
+}
+BENCHMARK(BM_CemIterationBf16)->Unit(benchmark::kMillisecond);
 
 // The same products, nothing else (no LayerNorm, ReLU, sampling, costs or
 // bookkeeping): per step the decoder chain on 200 columns, and the classifier
