@@ -24,6 +24,7 @@
 #include "explorer/explorer_session.h"
 #include "explorer/screen.h"
 #include "explorer/session_file.h"
+#include "slgp/engine/nn/dense_kernels_bf16.h"
 #include "slgp/render/assets.h"
 #include "slgp/render/gif.h"
 #include "slgp/render/gl_renderer.h"
@@ -180,6 +181,23 @@ TEST_F(ExplorerFeatures, DamagedOrForeignSessionFilesAreRefusedAndChangeNothing)
   }
   EXPECT_TRUE(target.execute("load " + good).ok);
   EXPECT_EQ(target.steps_executed(), 3);
+}
+
+// The explorer plans in bf16 on request (issue 32), where the CPU has
+// AVX512-BF16; elsewhere the step is refused with what to do. A bad value is refused.
+TEST(ExplorerSessionCli, PrecisionBf16IsASettingLikeAnyOther) {
+  ExplorerSession s(bundled_config());
+  for (const char* line : kFastSettings) ASSERT_TRUE(s.execute(line).ok);
+  ASSERT_TRUE(s.execute("set precision bf16").ok);
+  EXPECT_FALSE(s.execute("set precision fp16").ok);
+  const auto stepped = s.execute("exec 2");
+  if (nn::bf16_available()) {
+    EXPECT_TRUE(stepped.ok);
+  } else {
+    EXPECT_FALSE(stepped.ok);
+  }
+  ASSERT_TRUE(s.execute("set precision fp32").ok);
+  EXPECT_TRUE(s.execute("exec 1").ok);
 }
 
 TEST(ExplorerSessionCli, ExploreStartsFromASessionFileAndRefusesABadOne) {
