@@ -155,27 +155,15 @@ void bf16_layer_block(float* y, int64_t ldy, const float* x, int64_t ldx, int64_
 
 void bf16_chain(Block y, ConstBlock x, int64_t n, const DenseLayerView* layers, const uint16_t* const* packed,
                 int64_t count, float* scratch) {
-  TransposedWeights small;
-  const float* transposed[kChainMax];
-  for (int64_t i = 0; i < count; ++i) transposed[i] = i < kChainMax ? small.add(layers[i]) : nullptr;
-  float* buffers[2] = {scratch, scratch + static_cast<int64_t>(widest_hidden(layers, count)) * kColumnBlock};
-  for (int64_t j = 0; j < n; j += kColumnBlock) {
-    const int64_t columns = n - j < kColumnBlock ? n - j : kColumnBlock;
-    const float* in = x.data + j * x.stride;
-    int64_t in_stride = x.stride;
-    for (int64_t i = 0; i < count; ++i) {
-      const bool last = i + 1 == count;
-      float* out = last ? y.data + j * y.stride : buffers[i % 2];
-      const int64_t out_stride = last ? y.stride : layers[i].outputs;
-      if (packed[i] != nullptr) {
-        bf16_layer_block(out, out_stride, in, in_stride, columns, layers[i], packed[i]);
-      } else {
-        layer_block(out, out_stride, in, in_stride, columns, layers[i], i < kChainMax ? transposed[i] : nullptr);
-      }
-      in = out;
-      in_stride = out_stride;
-    }
-  }
+  chain_blocks(y, x, n, layers, count, scratch,
+               [&](int64_t i, float* out, int64_t out_stride, const float* in, int64_t in_stride, int64_t columns,
+                   const float* transposed) {
+                 if (packed[i] != nullptr) {
+                   bf16_layer_block(out, out_stride, in, in_stride, columns, layers[i], packed[i]);
+                 } else {
+                   layer_block(out, out_stride, in, in_stride, columns, layers[i], transposed);
+                 }
+               });
 }
 
 }  // namespace slgp::nn::avx512bf16_kernels

@@ -369,7 +369,13 @@ int64_t chain_scratch(const DenseLayerView* layers, int64_t count) {
 
 constexpr int kChainMax = 66;  // Linear layers of the deepest Mlp (64 hidden layers + 1), with room
 
-void chain_forward(Block y, ConstBlock x, int64_t n, const DenseLayerView* layers, int64_t count, float* scratch) {
+// The layers depth-first over blocks of columns, each block's activations
+// alternating between the two halves of `scratch`: run(i, out, out_stride,
+// in, in_stride, columns, transposed) computes layer i of one block, with its
+// W^T when it is a small-output layer that fit on the stack.
+template <typename RunLayer>
+void chain_blocks(Block y, ConstBlock x, int64_t n, const DenseLayerView* layers, int64_t count, float* scratch,
+                  RunLayer&& run) {
   TransposedWeights small;
   const float* transposed[kChainMax];
   for (int64_t i = 0; i < count; ++i) transposed[i] = i < kChainMax ? small.add(layers[i]) : nullptr;
@@ -382,11 +388,19 @@ void chain_forward(Block y, ConstBlock x, int64_t n, const DenseLayerView* layer
       const bool last = i + 1 == count;
       float* out = last ? y.data + j * y.stride : buffers[i % 2];
       const int64_t out_stride = last ? y.stride : layers[i].outputs;
-      layer_block(out, out_stride, in, in_stride, columns, layers[i], i < kChainMax ? transposed[i] : nullptr);
+      run(i, out, out_stride, in, in_stride, columns, i < kChainMax ? transposed[i] : nullptr);
       in = out;
       in_stride = out_stride;
     }
   }
+}
+
+void chain_forward(Block y, ConstBlock x, int64_t n, const DenseLayerView* layers, int64_t count, float* scratch) {
+  chain_blocks(y, x, n, layers, count, scratch,
+               [&](int64_t i, float* out, int64_t out_stride, const float* in, int64_t in_stride, int64_t columns,
+                   const float* transposed) {
+                 layer_block(out, out_stride, in, in_stride, columns, layers[i], transposed);
+               });
 }
 
 // dx (inputs, n) = W^T dy: W transposed into `transposed` (inputs × outputs),
