@@ -37,7 +37,7 @@ std::string describe(const Shape& s) {
 
 // Shapes that reach each path of each instruction set.
 const std::vector<Shape> kShapes = {
-    {6, 128, 200, true, true},   // the planner's first layer: whole 64-row tiles, a narrow tile
+    {6, 128, 200, true, true},   // the planner's first layer: AVX-512's 8 × 3 whole-column tiles, a narrow one
     {128, 128, 61, true, true},  // the hidden layer
     {128, 4, 37, false, false},  // the decoder's last layer: small outputs, whole 16s of inputs
     {128, 1, 9, false, false},   // the classifier's last layer
@@ -46,6 +46,7 @@ const std::vector<Shape> kShapes = {
     {3, 15, 9, false, true},     // small outputs, fewer than 16 inputs
     {300, 3, 10, false, false},  // small outputs with an input tail of 12
     {17, 16, 1, true, true},     // one column
+    {20, 64, 25, true, false},   // 64 rows with LayerNorm: AVX-512's 4 × 6 whole-column tiles and a narrow one
     {9000, 2, 3, false, false},  // too large to transpose on the stack
 };
 

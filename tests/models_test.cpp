@@ -253,6 +253,7 @@ TEST(DataParallelTraining, WorldModelIsTheSameAtAnyThreadCount) {
   const auto view = data::view(small_dataset());
   for (const float dropout : {0.0f, 0.1f}) {
     std::vector<std::vector<nn::Matrix>> weights;
+    std::vector<double> validation_losses;
     for (const int threads : {1, 2, 4}) {
       WorldModel model(WorldModelConfig{.dropout = dropout, .features = {}});
       Rng rng = Rng::stream(3, 0);
@@ -262,7 +263,8 @@ TEST(DataParallelTraining, WorldModelIsTheSameAtAnyThreadCount) {
       config.threads = threads;
       config.batch = 250;  // shards of unequal size (63, 63, 62, 62) and a short last batch
       WorldModelTrainer trainer(model, view, config, "", "");
-      run_training(trainer, {}, {.max_epochs = 1, .patience = 20}, nullptr, nullptr, nullptr);
+      const TrainingHistory history = run_training(trainer, {}, {.max_epochs = 1, .patience = 20}, nullptr, nullptr, nullptr);
+      validation_losses.push_back(history.epochs.at(0).validation_loss);  // its batches on the workers, summed in order
       std::vector<nn::Matrix> w;
       for (const nn::Parameter* p : model.parameters()) w.push_back(p->value);
       weights.push_back(w);
@@ -272,6 +274,7 @@ TEST(DataParallelTraining, WorldModelIsTheSameAtAnyThreadCount) {
       for (size_t i = 0; i < weights[0].size(); ++i) {
         EXPECT_EQ(weights[t][i], weights[0][i]) << "dropout " << dropout << ", parameter " << i;
       }
+      EXPECT_EQ(validation_losses[t], validation_losses[0]) << "dropout " << dropout;
     }
     // And training moved the weights (the comparison is not of untouched models).
     WorldModel untouched(WorldModelConfig{.dropout = dropout, .features = {}});

@@ -82,6 +82,28 @@ TEST(Adam, StateExportImportContinuesIdentically) {
   EXPECT_THROW(adam_b.set_state(AdamState{}), std::invalid_argument);
 }
 
+// begin_step() then update(i) per parameter, in any order (data_parallel.h
+// spreads them over threads), is step().
+TEST(Adam, UpdatesInAnyOrderAreOneStep) {
+  Parameter a1{"a", Matrix::Constant(2, 3, 1.0f), Matrix::Zero(2, 3)}, b1{"b", Matrix::Constant(4, 1, -1.0f), Matrix::Zero(4, 1)};
+  Parameter a2 = a1, b2 = b1;
+  Adam whole({&a1, &b1}), parts({&a2, &b2});
+  for (int step = 0; step < 3; ++step) {
+    a1.grad.setConstant(0.3f * static_cast<float>(step + 1));
+    b1.grad.setConstant(-0.7f + static_cast<float>(step));
+    a2.grad = a1.grad;
+    b2.grad = b1.grad;
+    whole.step();
+    parts.begin_step();
+    parts.update(1);
+    parts.update(0);
+  }
+  EXPECT_EQ(a1.value, a2.value);
+  EXPECT_EQ(b1.value, b2.value);
+  EXPECT_NE(a1.value, Matrix::Constant(2, 3, 1.0f));
+  EXPECT_EQ(parts.state().step, 3);
+}
+
 // Mini-batch training loop shared by the two problems below: shuffles with
 // `rng` each epoch, gathers batches into buffers allocated once, and calls
 // `loss_and_grad(grad, output, target)` for the loss gradient.

@@ -2,6 +2,8 @@
 // are a prefix when a body stops the loop, the first exception reaches the
 // caller, and a pool serves many loops.
 #include <atomic>
+#include <chrono>
+#include <thread>
 #include <stdexcept>
 #include <vector>
 
@@ -67,6 +69,31 @@ TEST(WorkerPool, ServesManyLoopsAndRethrows) {
   EXPECT_EQ(sum.load(), 6);
   EXPECT_EQ(resolve_thread_count(3), 3);
   EXPECT_GE(resolve_thread_count(0), 1);
+}
+
+// Pool threads spin a while after a loop, then block: loops that come at once
+// (seen while spinning), after a pause longer than the spin (threads woken
+// from blocking), on a pool of one (nothing to wait for) and with every
+// worker holding an item, all run every item once; the pool then stops.
+TEST(WorkerPool, LoopsSoonAndLateAfterTheSpinAndOnOneThread) {
+  for (const int threads : {1, 2, 4}) {
+    WorkerPool pool(threads);
+    for (const int pause_ms : {0, 5, 0, 20, 0}) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms));
+      std::vector<std::atomic<int>> runs(64);
+      std::atomic<int> workers_seen{0};
+      std::vector<std::atomic<bool>> seen(static_cast<size_t>(threads));
+      EXPECT_EQ(pool.run(64,
+                         [&](int64_t i, int worker) {
+                           if (!seen[static_cast<size_t>(worker)].exchange(true)) ++workers_seen;
+                           ++runs[static_cast<size_t>(i)];
+                           return true;
+                         }),
+                64);
+      for (const std::atomic<int>& r : runs) ASSERT_EQ(r.load(), 1) << threads << " threads, pause " << pause_ms;
+      EXPECT_GE(workers_seen.load(), 1);
+    }
+  }
 }
 
 }  // namespace

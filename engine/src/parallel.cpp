@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <utility>
 
 namespace slgp {
@@ -41,6 +42,33 @@ int64_t parallel_for(int64_t count, int threads, const ItemFn& body) {
   return std::min(next.load(), count);
 }
 
+namespace {
+
+// How long a pool thread (or the caller waiting for one) spins before it
+// blocks: a training step's loops come every few hundred microseconds, and
+// waking a blocked thread costs more than that on a virtual machine (an
+// inter-processor interrupt through the hypervisor).
+constexpr auto kSpin = std::chrono::microseconds(200);
+
+inline void pause() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+// Spins until ready() or kSpin has passed; returns ready().
+template <typename Ready>
+bool spin_until(Ready&& ready) {
+  const auto deadline = std::chrono::steady_clock::now() + kSpin;
+  for (int i = 0;; ++i) {
+    if (ready()) return true;
+    pause();
+    if (i % 64 == 63 && std::chrono::steady_clock::now() >= deadline) return ready();
+  }
+}
+
+}  // namespace
+
 WorkerPool::WorkerPool(int threads) {
   for (int w = 1; w < std::max(1, threads); ++w) threads_.emplace_back(&WorkerPool::serve, this, w);
 }
@@ -49,6 +77,7 @@ WorkerPool::~WorkerPool() {
   {
     std::lock_guard lock(mutex_);
     stopping_ = true;
+    published_.store(generation_ + 1, std::memory_order_release);  // ends any spin
   }
   wake_.notify_all();
   for (std::thread& t : threads_) t.join();
@@ -64,10 +93,13 @@ int64_t WorkerPool::run(int64_t count, const ItemFn& body) {
     halted_ = false;
     failure_ = nullptr;
     busy_ = static_cast<int>(threads_.size());
+    idle_.store(busy_ == 0, std::memory_order_relaxed);
     ++generation_;
+    published_.store(generation_, std::memory_order_release);
   }
   wake_.notify_all();
   work(0);
+  spin_until([&] { return idle_.load(std::memory_order_acquire); });
   std::unique_lock lock(mutex_);
   finished_.wait(lock, [&] { return busy_ == 0; });
   body_ = nullptr;
@@ -100,6 +132,9 @@ void WorkerPool::work(int worker) {
 void WorkerPool::serve(int worker) {
   uint64_t seen = 0;
   for (;;) {
+    // A loop that comes soon is seen by spinning; otherwise block. Either way
+    // the generation is read again under the mutex.
+    spin_until([&] { return published_.load(std::memory_order_acquire) != seen; });
     {
       std::unique_lock lock(mutex_);
       wake_.wait(lock, [&] { return stopping_ || generation_ != seen; });
@@ -107,11 +142,13 @@ void WorkerPool::serve(int worker) {
       seen = generation_;
     }
     work(worker);
+    bool last;
     {
       std::lock_guard lock(mutex_);
-      --busy_;
+      last = --busy_ == 0;
+      if (last) idle_.store(true, std::memory_order_release);
     }
-    finished_.notify_one();
+    if (last) finished_.notify_one();
   }
 }
 

@@ -79,7 +79,18 @@ double SupervisedTrainer::train_epoch(int epoch, const ProgressFn& progress, con
 }
 
 double SupervisedTrainer::validation_loss() {
-  net_.predict(eval_output_, validation_inputs_);
+  // The predictions in batches on whichever worker is free, each on its own
+  // replica (a column's prediction does not depend on its neighbours), then
+  // the loss over all of them in one call, as on one thread.
+  const int64_t n = validation_inputs_.cols();
+  for (int worker = 0; worker < pool_.size(); ++worker) replicas_.pull(worker);
+  pool_.run((n + config_.batch - 1) / config_.batch, [&](int64_t batch, int worker) {
+    const int64_t start = batch * config_.batch;
+    const int64_t columns = std::min<int64_t>(config_.batch, n - start);
+    replicas_.replica(worker, 0).predict(eval_output_.middleCols(start, columns),
+                                         validation_inputs_.middleCols(start, columns));
+    return true;
+  });
   nn::Matrix grad(eval_output_.rows(), eval_output_.cols());
   return loss(grad, eval_output_, validation_targets_);
 }

@@ -71,9 +71,12 @@ WorldModelTrainer::WorldModelTrainer(WorldModel& model, const TransitionView& da
     s.grad_logvar.resize(latent, sb);
     s.grad_encoded.resize(2 * latent, sb);
   }
-  decoder_input_.resize(input + latent, b);
-  eval_encoder_output_.resize(2 * latent, b);
-  eval_decoder_output_.resize(kStateDim, b);
+  validation_.resize(static_cast<size_t>(pool_.size()));
+  for (ValidationBuffers& v : validation_) {
+    v.decoder_input.resize(input + latent, b);
+    v.encoder_output.resize(2 * latent, b);
+    v.decoder_output.resize(kStateDim, b);
+  }
 }
 
 double WorldModelTrainer::train_shard(int shard, int n, uint64_t batch_seed, int64_t batch_start) {
@@ -141,22 +144,35 @@ double WorldModelTrainer::train_epoch(int epoch, const ProgressFn& progress, con
 double WorldModelTrainer::validation_loss() {
   const int latent = model_.latent();
   const int input = model_.state_input().dim();
-  double reconstruction_sum = 0, kl_sum = 0;
   const int64_t begin = data_.train_count, end = data_.count;
-  for (int64_t start = begin; start < end; start += config_.batch) {
+  const int64_t batches = (end - begin + config_.batch - 1) / config_.batch;
+  // Batch k's sums on whichever worker is free, each worker with its own
+  // replica of the networks and buffers; the sums then added in batch order,
+  // so the loss is the same at any thread count.
+  std::vector<double> reconstruction(static_cast<size_t>(batches)), kl(static_cast<size_t>(batches));
+  for (int worker = 0; worker < pool_.size(); ++worker) replicas_.pull(worker);
+  pool_.run(batches, [&](int64_t batch, int worker) {
+    const int64_t start = begin + batch * config_.batch;
     const int n = static_cast<int>(std::min<int64_t>(config_.batch, end - start));
+    ValidationBuffers& buffers = validation_[static_cast<size_t>(worker)];
     const auto x = inputs_.middleCols(start, n);
-    auto encoded = eval_encoder_output_.leftCols(n);
-    model_.encoder().predict(encoded, x);
-    auto decoder_input = decoder_input_.leftCols(n);
+    auto encoded = buffers.encoder_output.leftCols(n);
+    replicas_.replica(worker, 0).predict(encoded, x);
+    auto decoder_input = buffers.decoder_input.leftCols(n);
     decoder_input.topRows(input) = x.topRows(input);
     decoder_input.bottomRows(latent) = encoded.topRows(latent);
-    auto prediction = eval_decoder_output_.leftCols(n);
-    model_.decoder().predict(prediction, decoder_input);
-    reconstruction_sum += (prediction - x.bottomRows(kStateDim)).cwiseAbs2().cast<double>().sum();
+    auto prediction = buffers.decoder_output.leftCols(n);
+    replicas_.replica(worker, 1).predict(prediction, decoder_input);
+    reconstruction[static_cast<size_t>(batch)] = (prediction - x.bottomRows(kStateDim)).cwiseAbs2().cast<double>().sum();
     const auto mean = encoded.topRows(latent).array();
     const auto logvar = encoded.bottomRows(latent).array();
-    kl_sum += (-0.5f * (1.0f + logvar - mean.square() - logvar.exp())).cast<double>().sum();
+    kl[static_cast<size_t>(batch)] = (-0.5f * (1.0f + logvar - mean.square() - logvar.exp())).cast<double>().sum();
+    return true;
+  });
+  double reconstruction_sum = 0, kl_sum = 0;
+  for (size_t k = 0; k < reconstruction.size(); ++k) {
+    reconstruction_sum += reconstruction[k];
+    kl_sum += kl[k];
   }
   const double count = static_cast<double>(end - begin);
   return reconstruction_sum / (count * kStateDim) + config_.kl_weight * kl_sum / count;

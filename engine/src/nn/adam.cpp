@@ -35,25 +35,31 @@ Adam::Adam(std::vector<Parameter*> parameters, const AdamConfig& config)
 }
 
 void Adam::step() {
+  begin_step();
+  for (size_t p = 0; p < parameters_.size(); ++p) update(p);
+}
+
+void Adam::begin_step() {
   ++state_.step;
   const double step = static_cast<double>(state_.step);
   const double bias_correction1 = 1.0 - std::pow(config_.beta1, step);
-  const double bias_correction2_sqrt = std::sqrt(1.0 - std::pow(config_.beta2, step));
-  const float step_size = static_cast<float>(config_.learning_rate / bias_correction1);
-  const float bias_correction2_sqrt_float = static_cast<float>(bias_correction2_sqrt);
-  const float one_minus_beta1 = static_cast<float>(1.0 - config_.beta1);
-  const float beta2 = static_cast<float>(config_.beta2);
-  const float one_minus_beta2 = static_cast<float>(1.0 - config_.beta2);
-  const float epsilon = static_cast<float>(config_.epsilon);
-  for (size_t p = 0; p < parameters_.size(); ++p) {
-    auto value = parameters_[p]->value.array();
-    const auto grad = parameters_[p]->grad.array();
-    auto first = state_.first_moment[p].array();
-    auto second = state_.second_moment[p].array();
-    first += one_minus_beta1 * (grad - first);
-    second = beta2 * second + one_minus_beta2 * grad.square();
-    value -= step_size * first / (second.sqrt() / bias_correction2_sqrt_float + epsilon);
-  }
+  constants_.step_size = static_cast<float>(config_.learning_rate / bias_correction1);
+  constants_.bias_correction2_sqrt = static_cast<float>(std::sqrt(1.0 - std::pow(config_.beta2, step)));
+  constants_.one_minus_beta1 = static_cast<float>(1.0 - config_.beta1);
+  constants_.beta2 = static_cast<float>(config_.beta2);
+  constants_.one_minus_beta2 = static_cast<float>(1.0 - config_.beta2);
+  constants_.epsilon = static_cast<float>(config_.epsilon);
+}
+
+void Adam::update(size_t p) {
+  const StepConstants& c = constants_;
+  auto value = parameters_[p]->value.array();
+  const auto grad = parameters_[p]->grad.array();
+  auto first = state_.first_moment[p].array();
+  auto second = state_.second_moment[p].array();
+  first += c.one_minus_beta1 * (grad - first);
+  second = c.beta2 * second + c.one_minus_beta2 * grad.square();
+  value -= c.step_size * first / (second.sqrt() / c.bias_correction2_sqrt + c.epsilon);
 }
 
 void Adam::set_state(AdamState state) {

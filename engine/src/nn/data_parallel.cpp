@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <numeric>
+#include <stdexcept>
 
 namespace slgp::nn {
 
@@ -41,12 +42,29 @@ void ShardReplicas::pull(int shard) {
   }
 }
 
-void ShardReplicas::reduce(WorkerPool& pool) {
+void ShardReplicas::reduce_and_step(WorkerPool& pool, Adam& optimiser) {
+  if (indexed_ != &optimiser) {
+    const std::vector<Parameter*>& optimised = optimiser.parameters();
+    if (optimised.size() != master_parameters_.size()) {
+      throw std::logic_error("ShardReplicas::reduce_and_step: the optimiser holds other parameters than the masters");
+    }
+    optimiser_index_.clear();
+    for (const Parameter* p : master_parameters_) {
+      const auto found = std::find(optimised.begin(), optimised.end(), p);
+      if (found == optimised.end()) {
+        throw std::logic_error("ShardReplicas::reduce_and_step: a master parameter is not in the optimiser");
+      }
+      optimiser_index_.push_back(static_cast<size_t>(found - optimised.begin()));
+    }
+    indexed_ = &optimiser;
+  }
+  optimiser.begin_step();
   pool.run(static_cast<int64_t>(master_parameters_.size()), [&](int64_t item, int) {
     const auto p = static_cast<size_t>(item);
     Matrix& sum = master_parameters_[p]->grad;
     sum = replica_parameters_[0][p]->grad;
     for (int k = 1; k < kGradientShards; ++k) sum += replica_parameters_[static_cast<size_t>(k)][p]->grad;
+    optimiser.update(optimiser_index_[p]);
     return true;
   });
 }
@@ -70,8 +88,7 @@ double data_parallel_epoch(int64_t n, int batch, Rng& rng, std::vector<int64_t>&
       losses[static_cast<size_t>(shard)] = shard_loss(static_cast<int>(shard), size, batch_seed, start);
       return true;
     });
-    replicas.reduce(pool);
-    optimiser.step();
+    replicas.reduce_and_step(pool, optimiser);
     for (double l : losses) loss_sum += l;
     if (progress && (++batches % 64 == 0)) progress(start + size, n);
   }

@@ -146,71 +146,77 @@ void tiled_product(float* c, int64_t ldc, int rows, int64_t n, const Product& p)
   }
 }
 
-// 16 summation lanes in registers.
-struct Lanes {
-  Reg reg[kLaneRegs];
-};
-
-inline Lanes lanes_zero() {
-  Lanes l;
-  for (Reg& r : l.reg) r = V::zero();
-  return l;
-}
-
 // kColumns columns of n floats each (column g at x + g * ld) normalised in
 // place: max?(gain · (x − mean) · inv_std + bias, 0). The columns run side by
 // side so that their reductions overlap; each column's sums are its own: its
-// floats in 16 lanes (lane l: floats l, l + 16, ...), the lanes by
-// halving_sum16, then the floats past the last whole 16 in order.
+// floats in 16 lanes (lane l: floats l, l + 16, ...; kLaneRegs registers), the
+// lanes by halving_sum16, then the floats past the last whole 16 in order.
+// Plain register arrays with every loop over them unrolled, so that none of
+// them is kept on the stack.
 template <int kColumns, bool kRelu>
 inline void normalize_columns(float* x, int64_t ld, int n, const float* gain, const float* bias) {
   const int whole = n / 16 * 16;
-  Lanes acc[kColumns];
+  Reg lanes[kColumns][kLaneRegs];
   float mean[kColumns], inverse_std[kColumns];
-  for (Lanes& a : acc) a = lanes_zero();
-  for (int i = 0; i < whole; i += 16) {
-#pragma GCC unroll 16
-    for (int g = 0; g < kColumns; ++g) {
-#pragma GCC unroll 16
-      for (int r = 0; r < kLaneRegs; ++r) acc[g].reg[r] = V::add(acc[g].reg[r], V::load(x + g * ld + i + r * kWidth));
-    }
-  }
 #pragma GCC unroll 16
   for (int g = 0; g < kColumns; ++g) {
-    float total = V::halving_sum16(acc[g].reg);
-    for (int i = whole; i < n; ++i) total += x[g * ld + i];
-    mean[g] = total / static_cast<float>(n);
-    acc[g] = lanes_zero();
+#pragma GCC unroll 16
+    for (int r = 0; r < kLaneRegs; ++r) lanes[g][r] = V::zero();
   }
   for (int i = 0; i < whole; i += 16) {
 #pragma GCC unroll 16
     for (int g = 0; g < kColumns; ++g) {
-      const Reg m = V::set1(mean[g]);
+#pragma GCC unroll 16
+      for (int r = 0; r < kLaneRegs; ++r) lanes[g][r] = V::add(lanes[g][r], V::load(x + g * ld + i + r * kWidth));
+    }
+  }
+  Reg m[kColumns];
+#pragma GCC unroll 16
+  for (int g = 0; g < kColumns; ++g) {
+    float total = V::halving_sum16(lanes[g]);
+    for (int i = whole; i < n; ++i) total += x[g * ld + i];
+    mean[g] = total / static_cast<float>(n);
+    m[g] = V::set1(mean[g]);
+#pragma GCC unroll 16
+    for (int r = 0; r < kLaneRegs; ++r) lanes[g][r] = V::zero();
+  }
+  for (int i = 0; i < whole; i += 16) {
+#pragma GCC unroll 16
+    for (int g = 0; g < kColumns; ++g) {
 #pragma GCC unroll 16
       for (int r = 0; r < kLaneRegs; ++r) {
-        const Reg d = V::sub(V::load(x + g * ld + i + r * kWidth), m);
-        acc[g].reg[r] = V::fma(d, d, acc[g].reg[r]);
+        const Reg d = V::sub(V::load(x + g * ld + i + r * kWidth), m[g]);
+        lanes[g][r] = V::fma(d, d, lanes[g][r]);
       }
     }
   }
+  Reg s[kColumns];
 #pragma GCC unroll 16
   for (int g = 0; g < kColumns; ++g) {
-    float total = V::halving_sum16(acc[g].reg);
+    float total = V::halving_sum16(lanes[g]);
     const float* column = x + g * ld;
     for (int i = whole; i < n; ++i) total = std::fma(column[i] - mean[g], column[i] - mean[g], total);
     inverse_std[g] = 1.0f / std::sqrt(total / static_cast<float>(n) + kNormEpsilon);
+    s[g] = V::set1(inverse_std[g]);
+  }
+  // Rows outer, columns inner: each vector of gain and bias loaded once for
+  // the kColumns columns (the stores could alias them, so a column-outer loop
+  // reloads them for every column).
+  const int vectors = n / kWidth * kWidth;
+  for (int i = 0; i < vectors; i += kWidth) {
+    const Reg gi = V::load(gain + i), bi = V::load(bias + i);
+#pragma GCC unroll 16
+    for (int g = 0; g < kColumns; ++g) {
+      float* column = x + g * ld;
+      Reg out = V::fma(gi, V::mul(V::sub(V::load(column + i), m[g]), s[g]), bi);
+      if constexpr (kRelu) out = V::max(out, V::zero());
+      V::store(column + i, out);
+    }
   }
 #pragma GCC unroll 16
   for (int g = 0; g < kColumns; ++g) {
     float* column = x + g * ld;
-    const Reg m = V::set1(mean[g]), s = V::set1(inverse_std[g]);
-    int i = 0;
-    for (; i + kWidth <= n; i += kWidth) {
-      Reg out = V::fma(V::load(gain + i), V::mul(V::sub(V::load(column + i), m), s), V::load(bias + i));
-      if constexpr (kRelu) out = V::max(out, V::zero());
-      V::store(column + i, out);
-    }
-    for (; i < n; ++i) {
+    for (int i = vectors; i < n; ++i) {
       const float out = std::fma(gain[i], (column[i] - mean[g]) * inverse_std[g], bias[i]);
       column[i] = kRelu ? (out > 0.0f ? out : 0.0f) : out;
     }

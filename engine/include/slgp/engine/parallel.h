@@ -7,6 +7,7 @@
 // running finish, and the exception is rethrown in the caller.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -51,6 +52,8 @@ class WorkerPool {
   int64_t count_ = 0, next_ = 0;
   int busy_ = 0;                  // pool threads inside the current loop
   uint64_t generation_ = 0;
+  std::atomic<uint64_t> published_{0};  // generation_, readable without the mutex (pool threads spin on it)
+  std::atomic<bool> idle_{true};        // busy_ == 0, readable without the mutex (run() spins on it)
   bool stopping_ = false, halted_ = false;
   std::exception_ptr failure_;
 };

@@ -76,8 +76,11 @@ class WorldModelTrainer : public Trainable {
   std::vector<Shard> shards_;
   nn::Matrix inputs_;         // (8, count): normalised [s; s' - s] of every transition
   std::vector<int64_t> order_;
-  nn::Matrix decoder_input_;  // (4 + latent, B), validation
-  nn::Matrix eval_encoder_output_, eval_decoder_output_;
+  struct ValidationBuffers {       // one per worker of pool_
+    nn::Matrix decoder_input;       // (4 + latent, B)
+    nn::Matrix encoder_output, decoder_output;
+  };
+  std::vector<ValidationBuffers> validation_;
 };
 
 struct WorldModelMetrics {

@@ -41,6 +41,12 @@ class Adam {
 
   // One update from the current gradients (does not zero them).
   void step();
+  // step() in parts, for a caller that spreads the parameters over threads:
+  // begin_step() once, then update(i) once for each parameter index i (in any
+  // order, on any thread: each parameter's update reads only its own state).
+  void begin_step();
+  void update(size_t index);
+  const std::vector<Parameter*>& parameters() const { return parameters_; }
   void zero_grad() { nn::zero_grad(parameters_); }
 
   const AdamState& state() const { return state_; }
@@ -59,6 +65,10 @@ class Adam {
   std::vector<Parameter*> parameters_;
   AdamConfig config_;
   AdamState state_;
+  struct StepConstants {  // of the step begin_step() began
+    float step_size = 0, bias_correction2_sqrt = 0, one_minus_beta1 = 0, beta2 = 0, one_minus_beta2 = 0,
+          epsilon = 0;
+  } constants_;
 };
 
 }  // namespace slgp::nn

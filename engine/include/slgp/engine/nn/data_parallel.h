@@ -39,14 +39,18 @@ class ShardReplicas {
   // training mode, with zero gradients.
   void pull(int shard);
   // After every shard's step: each master gradient becomes the sum of the
-  // replicas' gradients in shard order (parameters spread over `pool`).
-  void reduce(WorkerPool& pool);
+  // replicas' gradients in shard order, and the optimiser (which must hold
+  // exactly the masters' parameters) updates it, one parameter at a time
+  // spread over `pool`: the same numbers as reducing all and then stepping.
+  void reduce_and_step(WorkerPool& pool, Adam& optimiser);
 
  private:
   std::vector<Mlp*> masters_;
   std::vector<std::vector<Mlp>> replicas_;            // [shard][network]
   std::vector<Parameter*> master_parameters_;
   std::vector<std::vector<Parameter*>> replica_parameters_;  // [shard], in master order
+  const Adam* indexed_ = nullptr;        // the optimiser optimiser_index_ was made for
+  std::vector<size_t> optimiser_index_;  // [master parameter]: its index in that optimiser
 };
 
 // The loss of one gradient shard of a batch: fills that shard's replica
