@@ -19,6 +19,7 @@ add_library(slgp_engine
   src/nn/checkpoint.cpp
   src/nn/cpu_features.cpp
   src/nn/dense_kernels.cpp
+  src/nn/sparse_input.cpp
   src/nn/dense_kernels_generic.cpp
   src/nn/dense_kernels_avx2.cpp
   src/nn/dense_kernels_avx512.cpp

@@ -228,6 +228,40 @@ TEST(DenseKernels, MlpPredictAgreesWithTheTrainingForward) {
   }
 }
 
+// Mostly-zero inputs (the aligner's hashed features) through the sparse
+// products: the dense kernels' bits, forward and weight gradient, for whole
+// and masked row vectors, zero columns and zero inputs, negative values.
+TEST(DenseKernels, SparseInputProductsGiveTheDenseBits) {
+  Rng rng(23);
+  for (const Shape shape : {Shape{2048, 32, 70, false, false}, Shape{300, 16, 9, false, false},
+                            Shape{257, 37, 30, false, false}}) {
+    const Layer layer = random_layer(shape, rng);
+    std::vector<float> x(static_cast<size_t>(shape.inputs) * shape.n, 0.0f);
+    for (int j = 0; j < shape.n; ++j) {
+      if (j % 7 == 3) continue;  // an all-zero column
+      for (int t = 0; t < 25; ++t) {
+        const auto k = static_cast<size_t>(rng.uniform_int(static_cast<uint64_t>(shape.inputs)));
+        x[static_cast<size_t>(j) * shape.inputs + k] = rng.uniform(-2.0f, 3.0f);
+      }
+    }
+    std::vector<float> dense(static_cast<size_t>(shape.outputs) * shape.n), sparse(dense.size(), 9.0f);
+    dense_forward({dense.data(), shape.outputs}, {x.data(), shape.inputs}, shape.n, layer.view);
+    sparse_input_forward({sparse.data(), shape.outputs}, {x.data(), shape.inputs}, shape.n, layer.view);
+    EXPECT_EQ(sparse, dense) << describe(shape);
+
+    std::vector<float> dy(static_cast<size_t>(shape.outputs) * shape.n);
+    for (float& d : dy) d = rng.uniform(-1.0f, 1.0f);
+    std::vector<float> grad_dense(static_cast<size_t>(shape.outputs) * shape.inputs);
+    for (float& g : grad_dense) g = rng.uniform(-0.1f, 0.1f);  // accumulates onto what is there
+    std::vector<float> grad_sparse = grad_dense;
+    dense_backward_weight(grad_dense.data(), shape.outputs, shape.inputs, {dy.data(), shape.outputs},
+                          {x.data(), shape.inputs}, shape.n);
+    sparse_input_backward_weight(grad_sparse.data(), shape.outputs, shape.inputs, {dy.data(), shape.outputs},
+                                 {x.data(), shape.inputs}, shape.n);
+    EXPECT_EQ(grad_sparse, grad_dense) << describe(shape);
+  }
+}
+
 // bf16 hidden layers: within bf16's rounding of FP32 (8 bits of mantissa in
 // the weights and inputs), not the same numbers (the bf16 path ran), the
 // same bits again for the same input and for a column alone; the thin first

@@ -428,6 +428,7 @@ Aligner::Aligner(const EncoderConfig& encoder, Lexicon lexicon, const AlignerCon
                   .output = outputs,
                   .hidden_layers = config_.hidden_layers,
                   .layer_norm = true});
+  net_.set_sparse_input(true);  // hashed bag-of-words features: a few dozen of `dimension` are non-zero
   net_.reserve(kPredictBatch);
   features_.resize(encoder_.dimension(), 1);
   output_.resize(outputs, 1);

@@ -200,16 +200,28 @@ void Linear::init(Rng& rng) {
   for (Eigen::Index i = 0; i < bias.value.size(); ++i) bias.value.data()[i] = rng.uniform(-bound, bound);
 }
 
+// Layers with fewer outputs take the kernels' lane order (dense_kernels.h),
+// which the sparse products do not follow.
+constexpr int kSparseInputMinOutputs = 16;
+
 void Linear::forward(MatrixRef y, const ConstMatrixRef& x) const {
   assert(x.rows() == input() && y.rows() == output() && y.cols() == x.cols());
   const DenseLayerView layer{weight.value.data(), bias.value.data(), nullptr, nullptr, input(), output(), false};
+  if (sparse_input && output() >= kSparseInputMinOutputs) {
+    return sparse_input_forward({y.data(), y.outerStride()}, {x.data(), x.outerStride()}, x.cols(), layer);
+  }
   dense_forward({y.data(), y.outerStride()}, {x.data(), x.outerStride()}, x.cols(), layer);
 }
 
 void Linear::backward_parameters(const ConstMatrixRef& dy, const ConstMatrixRef& x) {
   assert(dy.rows() == output() && x.rows() == input() && dy.cols() == x.cols());
-  dense_backward_weight(weight.grad.data(), output(), input(), {dy.data(), dy.outerStride()},
-                        {x.data(), x.outerStride()}, dy.cols());
+  if (sparse_input && output() >= kSparseInputMinOutputs) {
+    sparse_input_backward_weight(weight.grad.data(), output(), input(), {dy.data(), dy.outerStride()},
+                                 {x.data(), x.outerStride()}, dy.cols());
+  } else {
+    dense_backward_weight(weight.grad.data(), output(), input(), {dy.data(), dy.outerStride()},
+                          {x.data(), x.outerStride()}, dy.cols());
+  }
   bias.grad.col(0) += dy.rowwise().sum();
 }
 

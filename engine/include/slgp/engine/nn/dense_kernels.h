@@ -67,6 +67,17 @@ void dense_backward_input(Block dx, const float* weight, int outputs, int inputs
 // columns from 0 in column order, then added to dW.
 void dense_backward_weight(float* weight_grad, int outputs, int inputs, ConstBlock dy, ConstBlock x, int64_t n);
 
+// dense_forward and dense_backward_weight for an x that is mostly zeros (the
+// language aligner's hashed bag-of-words features), for layers of 16 or more
+// outputs only (fewer take the lane order above): each sum over the non-zero
+// inputs only, in the same order. A zero term adds exactly nothing to a sum
+// that starts at +0 (its product is ±0, and such a sum is never −0), so with
+// finite weights these give the same bits at a cost that grows with the
+// non-zero entries, not with the inputs.
+void sparse_input_forward(Block y, ConstBlock x, int64_t n, const DenseLayerView& layer);
+void sparse_input_backward_weight(float* weight_grad, int outputs, int inputs, ConstBlock dy, ConstBlock x,
+                                  int64_t n);
+
 // The same with the kernels of one instruction set (tests and benchmarks);
 // the set must be supported (cpu_features.h).
 void dense_forward(KernelIsa isa, Block y, ConstBlock x, int64_t n, const DenseLayerView& layer);

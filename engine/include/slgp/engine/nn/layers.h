@@ -18,6 +18,10 @@ namespace slgp::nn {
 struct Linear {
   Parameter weight;  // (output, input)
   Parameter bias;    // (output, 1)
+  // The inputs are mostly zeros (hashed bag-of-words features): forward and
+  // the weight gradient sum over each column's non-zero inputs only
+  // (dense_kernels.h sparse_input_*: the same bits), for 16 or more outputs.
+  bool sparse_input = false;
 
   Linear() = default;
   // Zero weights; call init() for PyTorch's default initialisation.

@@ -53,6 +53,9 @@ class Mlp {
   // Dropout mode for forward(): applied while training (the default), skipped
   // otherwise. predict() decides per call.
   void set_training(bool training) { training_ = training; }
+  // The network's input is mostly zeros (Linear::sparse_input on the first
+  // layer): training's forward and weight gradient skip the zeros, same bits.
+  void set_sparse_input(bool sparse) { linears_.front().sparse_input = sparse; }
   bool training() const { return training_; }
 
   // Training forward of x (input, n), n <= max_batch(): keeps what backward
