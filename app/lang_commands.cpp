@@ -35,6 +35,15 @@ std::string default_lexicon() { return render::find_asset("language/lexicon.json
 
 }  // namespace
 
+// The held-out constraint instructions' line of the train-lang table, with the first failures.
+void print_constraint_metrics(const language::ConstraintMetrics& c, size_t failures) {
+  fmt::print("{:<14} {:>12} {:>8.2f}% exact sets ({} of {}), {:.2f}% of {} refusals right\n", "constraints",
+             c.instructions, 100 * c.set_accuracy, c.exact_sets, c.sets, 100 * c.refusal_accuracy, c.refusals);
+  for (size_t i = 0; i < c.failures.size() && i < failures; ++i) {
+    fmt::print("    {}: {}\n", c.failures[i].first, c.failures[i].second);
+  }
+}
+
 void run_train_lang(const TrainLangOptions& o, const std::string& command_line) {
   const std::string out = resolve_path(o.out, o.run, &RunFolder::language, "--out");
   const std::string corpus_dir = o.corpus.empty() ? default_corpus() : o.corpus;
@@ -101,10 +110,14 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
                        {"training", json(language::to_json(o.train))},
                        {"history", history},
                        {"prototypes", json(language::to_json(r.prototypes, maze))},
-                       {"metrics", sets}};
+                       {"metrics", sets},
+                       {"constraints", json(language::to_json(r.constraints))}};
   write_json_file(out + "/metrics.json", report);
   json summary = json::object();
   for (const auto& m : r.metrics) summary[m.name] = {{"instructions", m.instructions}, {"accuracy", m.accuracy}};
+  summary["constraints"] = {{"instructions", r.constraints.instructions},
+                            {"set_accuracy", r.constraints.set_accuracy},
+                            {"refusal_accuracy", r.constraints.refusal_accuracy}};
   const json manifest = {{"what",
                           "the bundled language aligner g_psi (hashed bag-of-words features -> position "
                           "signature), see docs/LANGUAGE.md"},
@@ -146,6 +159,7 @@ void run_train_lang(const TrainLangOptions& o, const std::string& command_line) 
       fmt::print("    {}: {}\n", m.failures[i].first, m.failures[i].second);
     }
   }
+  print_constraint_metrics(r.constraints, 3);
   fmt::print("wrote {}, {}/metrics.json and {}/manifest.json\n", best_path, out, out);
 }
 
@@ -155,6 +169,9 @@ struct MatchOptions {
   std::string run, instruction, map;
   LanguageOptions language;
   bool json = false, explain = false;
+  std::vector<float> from;  // x y of the agent, for "the door nearest to me"
+  int held_out_constraints = 0;  // > 0: evaluate the aligner on that many draws of each held-out constraint template
+  uint64_t seed = 0;
 };
 
 // `-` reads the instruction from standard input (at most a little more than
@@ -172,14 +189,45 @@ std::string read_instruction(const std::string& argument) {
 }
 
 void run_match(const MatchOptions& o, bool given) {
-  if (!given) throw Error("give an instruction, e.g. slgp match \"go through the red door then the green door\"");
+  if (!given && o.held_out_constraints == 0) {
+    throw Error("give an instruction, e.g. slgp match \"go through the red door then the green door\"");
+  }
+  if (given && o.held_out_constraints > 0) throw Error("give an instruction or --held-out-constraints, not both");
   const maze::Maze maze = load_map(o.map);
   const std::string path = o.language.aligner_path(o.run, maze);
   if (!o.run.empty() && o.language.lang.empty() && path != RunFolder{o.run}.language() + "/aligner.ckpt") {
     fmt::print(stderr, "note: {} has no aligner; using {}\n", RunFolder{o.run}.language(), path);
   }
   language::Aligner aligner = language::Aligner::load_file(path, maze);
-  const language::Match m = aligner.match(read_instruction(o.instruction));
+  if (o.held_out_constraints > 0) {
+    const language::ConstraintMetrics c = language::evaluate_constraints(
+        aligner, language::constraint_instructions(maze, o.held_out_constraints, o.seed));
+    if (o.json) {
+      json j = json(language::to_json(c));
+      j["aligner"] = path;
+      j["map"] = maze.name();
+      print_json(j);
+    } else {
+      fmt::print("{} held-out constraint instructions on {}: exact sets {:.2f}% ({} of {}), refusals {:.2f}% ({} of {})\n",
+                 c.instructions, maze.name(), 100 * c.set_accuracy, c.exact_sets, c.sets, 100 * c.refusal_accuracy,
+                 c.correct_refusals, c.refusals);
+      for (const auto& [family, counts] : c.by_family) {
+        fmt::print("  {:<14} {:>4} of {:>4}\n", family, counts.second, counts.first);
+      }
+      for (const auto& [text, what] : c.failures) fmt::print("  failed: {}: {}\n", text, what);
+    }
+    return;
+  }
+  language::ReadingContext context;
+  if (!o.from.empty()) {
+    if (const auto problem = maze.position_problem(o.from[0], o.from[1])) {
+      throw Error(fmt::format("--from {} {}: {}", o.from[0], o.from[1], *problem));
+    }
+    context.x = o.from[0];
+    context.y = o.from[1];
+    for (const maze::Wall& wall : maze.walls()) context.next_wall += o.from[1] >= static_cast<float>(wall.row + 1);
+  }
+  const language::Match m = aligner.match(read_instruction(o.instruction), context);
   if (o.json) {
     json j = json(language::to_json(m, aligner.maze()));
     j["aligner"] = path;
@@ -258,6 +306,13 @@ void register_lang_commands(CLI::App& app) {
     add_map_option(cmd, o->map);
     cmd->add_flag("--json", o->json, "Machine-readable output");
     cmd->add_flag("--explain", o->explain, "Also list the encoder's feature strings");
+    cmd->add_option("--held-out-constraints", o->held_out_constraints,
+                    "N: instead of one instruction, measure the aligner on N draws of each held-out constraint "
+                    "template (exact sets, refusals; docs/LANGUAGE.md)")
+        ->check(CLI::Range(1, 100000));
+    cmd->add_option("--seed", o->seed, "Seed of --held-out-constraints' draws");
+    cmd->add_option("--from", o->from, "X Y: where the agent is, for \"the door nearest to me\" (default: the start's centre)")
+        ->expected(2);
     cmd->footer("Exit status: 0 matched, 3 rejected (the reason is printed), 1 on errors.");
     cmd->callback([o, instruction] { run_match(*o, instruction->count() > 0); });
   }

@@ -155,6 +155,11 @@ std::string format_match(const language::Match& m, bool explain, const language:
   }
   if (m.accepted) {
     out += fmt::format("matched {}\n", language::describe_matched_routes(m, maze));
+    if (m.constrained) {
+      std::string constraints;
+      for (const std::string& c : m.constraints) constraints += (constraints.empty() ? "" : "; ") + c;
+      out += fmt::format("constraints: {}\n", constraints.empty() ? "none" : constraints);
+    }
     const auto& t = *m.lateral_targets;
     std::string targets;
     for (size_t w = 0; w < t.size(); ++w) {

@@ -74,6 +74,8 @@ target_sources(slgp_engine PRIVATE
   src/language/demonstrations.cpp
   src/language/aligner.cpp
   src/language/route_episodes.cpp
+  src/language/route_constraints.cpp
+  src/language/constraint_corpus.cpp
 )
 # Calibration (issue 7): binomial statistics and Clopper–Pearson, selective
 # risk and fixed-sequence threshold selection, planner data, L_c, bounds, report.

@@ -360,7 +360,7 @@ TEST(Aligner, LateralTargetsAreTheMatchedPrototype) {
 TEST(Aligner, RejectionsAreNeverSilentlyMapped) {
   Aligner& a = bundled();
   for (const char* text : {"go through the purple door then the blue door", "green then blue then red", "take the door",
-                           "asdf qwer zxcv", "avoid the red door", ""}) {
+                           "asdf qwer zxcv", "avoid the green, the blue and the red doors", ""}) {
     const Match m = a.match(text);
     EXPECT_FALSE(m.accepted) << text;
     EXPECT_FALSE(m.lateral_targets) << text;

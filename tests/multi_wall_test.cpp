@@ -144,7 +144,11 @@ TEST(MultiWallCorpus, InstructionsCoverEveryRouteAndEveryWallsDoors) {
                           [](const auto& n) { return n.expected == Rejection::kTooFewDoors; }));
   for (const auto& n : negatives) {
     const language::Analysis a = language::analyze_instruction(n.text, lexicon);
-    if (n.expected == Rejection::kNoMatch || n.expected == Rejection::kInconsistent) continue;
+    // The matcher's refusals, not the lexical analysis's: the aligner's, and the constraint grammar's.
+    if (n.expected == Rejection::kNoMatch || n.expected == Rejection::kInconsistent ||
+        n.expected == Rejection::kContradiction || n.expected == Rejection::kEmptySet) {
+      continue;
+    }
     EXPECT_EQ(a.rejection, n.expected) << n.text << ": " << a.reason;
   }
 }

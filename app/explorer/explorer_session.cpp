@@ -609,7 +609,12 @@ const std::vector<ExplorerCommand>& ExplorerSession::commands() {
 
 void ExplorerSession::set_instruction(const std::string& text, CommandResult& result) {
   if (!aligner_) throw Error(aligner_error_);
-  match_ = aligner_->match(text);
+  // "The door nearest to me" is measured from where the agent is now.
+  language::ReadingContext context;
+  context.x = state_.x;
+  context.y = state_.y;
+  for (const maze::Wall& wall : models_.maze.walls()) context.next_wall += state_.y >= static_cast<float>(wall.row + 1);
+  match_ = aligner_->match(text, context);
   instruction_ = match_->instruction;
   comparison_.reset();
   invalidate_plan();

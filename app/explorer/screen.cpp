@@ -171,7 +171,10 @@ void draw_match_line(CellGrid& grid, int x, int row, int width, const ExplorerSe
   if (match && match->accepted) {
     const int route = match->routes.front();
     std::string text;
-    if (route < 0 || route >= maze.route_count()) {
+    if (match->constrained && match->routes.size() > 1 && match->chosen_route >= 0) {
+      text = fmt::format("allowed: {} routes (+), following route {} ({})", match->routes.size(), match->chosen_route,
+                         maze.route_colors_text(match->chosen_route, " then "));
+    } else if (route < 0 || route >= maze.route_count()) {
       text = fmt::format("matched: route {}", route);
     } else if (match->one_door) {
       std::string later_walls;
@@ -195,6 +198,8 @@ void draw_match_line(CellGrid& grid, int x, int row, int width, const ExplorerSe
 struct RouteRow {
   int route = 0;
   bool matched = false, candidate = false;
+  bool in_set = false;    // the match is a set of routes (constraints)
+  bool followed = false;  // of that set, the one the planner follows
   float probability = -1;
 };
 
@@ -213,6 +218,8 @@ std::vector<RouteRow> listed_routes(const ExplorerSession& s, int rows, int& hid
     r.matched = match && match->accepted &&
                 std::find(match->routes.begin(), match->routes.end(), route) != match->routes.end();
     r.candidate = std::find(nearest.begin(), nearest.end(), route) != nearest.end();
+    r.in_set = match && match->accepted && match->constrained && match->routes.size() > 1;
+    r.followed = r.matched && r.in_set && match->chosen_route == route;
     if (match && match->has_signature && static_cast<size_t>(route) < match->scores.size()) {
       r.probability = match->scores[static_cast<size_t>(route)].probability;
     }
@@ -221,6 +228,7 @@ std::vector<RouteRow> listed_routes(const ExplorerSession& s, int rows, int& hid
   hidden = 0;
   if (static_cast<int>(all.size()) <= rows) return all;
   std::stable_sort(all.begin(), all.end(), [](const RouteRow& a, const RouteRow& b) {
+    if (a.followed != b.followed) return a.followed;
     if (a.matched != b.matched) return a.matched;
     if (a.candidate != b.candidate) return a.candidate;
     return a.probability > b.probability;
@@ -239,7 +247,10 @@ void draw_route_row(CellGrid& grid, int x, int row, int width, const maze::Maze&
   const int walls = static_cast<int>(maze.walls().size());
   const int bar_width = std::max(4, width - 14 - (walls - 2) - (id_width - 1));
   int c = x;
-  c += grid.put(c, row, r.matched ? ">" : r.candidate ? "?" : " ", r.matched ? Ink::kGood : Ink::kError);
+  // ">" the route followed (or matched), "+" another route a set of routes allows, "?" a nearest candidate.
+  const bool allowed_only = r.matched && r.in_set && !r.followed;
+  c += grid.put(c, row, allowed_only ? "+" : r.matched ? ">" : r.candidate ? "?" : " ",
+                r.matched ? Ink::kGood : Ink::kError);
   c += grid.put(c, row, fmt::format("{:>{}} ", r.route, id_width), Ink::kDefault);
   const std::vector<int> slots = maze.route_slots(r.route);
   for (size_t w = 0; w < slots.size(); ++w) {

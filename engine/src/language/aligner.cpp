@@ -31,7 +31,7 @@ constexpr int kOneDoorDrawFactor = 4;
 // Seeds of the separate random streams of one training run.
 constexpr uint64_t kTrainDrawSalt = 0x7261696E, kValidationDrawSalt = 0x76616C69, kHeldOutDrawSalt = 0x68656C64,
                    kTypoDrawSalt = 0x7479706F, kNegativeSalt = 0x6E656761, kDemoSalt = 0x64656D6F,
-                   kInitSalt = 0x696E6974;
+                   kInitSalt = 0x696E6974, kConstraintSalt = 0x636F6E73;
 
 // Whether the colours named are the route's doors, in any order.
 bool same_colors(const maze::Maze& maze, int route, std::vector<int> named) {
@@ -377,6 +377,18 @@ nlohmann::ordered_json to_json(const Match& m, const maze::Maze& maze) {
   if (!m.wall_probability.empty()) j["wall_probability"] = m.wall_probability;
   j["scores"] = scores;
   j["routes"] = m.routes;
+  // The set of routes with their doors, and what constrained it.
+  ordered route_set = ordered::array();
+  for (const int r : m.routes) {
+    std::vector<std::string> doors;
+    for (const int color : maze.route_colors(r)) doors.push_back(maze.palette()[static_cast<size_t>(color)]);
+    route_set.push_back({{"route", r}, {"doors", doors}});
+  }
+  j["route_set"] = route_set;
+  j["constrained"] = m.constrained;
+  j["constraints"] = m.constraints;
+  const int chosen = m.chosen_route >= 0 ? m.chosen_route : (m.routes.size() == 1 ? m.routes.front() : -1);
+  j["chosen_route"] = m.accepted && chosen >= 0 ? ordered(chosen) : ordered(nullptr);
   if (m.lateral_targets) {
     ordered targets = ordered::array();
     for (const float t : *m.lateral_targets) targets.push_back(std::isnan(t) ? ordered(nullptr) : ordered(t));
@@ -398,7 +410,8 @@ Aligner::Aligner(const EncoderConfig& encoder, Lexicon lexicon, const AlignerCon
       config_(fit_to_maze(config, maze)),
       maze_(maze),
       centroids_(std::move(centroids)),
-      wall_head_(wall_head && maze.wall_count() > 1) {
+      wall_head_(wall_head && maze.wall_count() > 1),
+      constraint_lexicon_(constraint_lexicon(encoder_.lexicon())) {
   if (centroids_.rows() != maze.wall_count() || centroids_.cols() != maze.route_count()) {
     throw Error(fmt::format("aligner centroids must be ({}, {}) for the map '{}', got ({}, {})", maze.wall_count(),
                             maze.route_count(), maze.name(), centroids_.rows(), centroids_.cols()));
@@ -446,7 +459,101 @@ void Aligner::project(nn::MatrixRef mu, const nn::ConstMatrixRef& features) {
   output_to_signature(mu, output);
 }
 
-Match Aligner::match(std::string_view instruction) {
+Match Aligner::match(std::string_view instruction, const ReadingContext& context) {
+  Analysis analysis = analyze_instruction(instruction, constraint_lexicon_);
+  switch (analysis.rejection) {  // bytes and length: the plain path refuses them the same way
+    case Rejection::kEmpty:
+    case Rejection::kTooLong:
+    case Rejection::kInvalidUtf8:
+    case Rejection::kControlCharacter:
+      return match_words(instruction);
+    default:
+      break;
+  }
+  const ConstraintReading reading = read_constraints(analysis, constraint_lexicon_, maze_);
+  if (!reading.constrained) return match_words(instruction);
+  return match_constrained(instruction, std::move(analysis), reading, context);
+}
+
+Match Aligner::match_constrained(std::string_view instruction, Analysis analysis, const ConstraintReading& reading,
+                                 const ReadingContext& context) {
+  Match m;
+  m.instruction = printable_text(instruction);
+  m.analysis = std::move(analysis);
+  m.constrained = true;
+  const auto refuse = [&](Rejection rejection, std::string reason) {
+    m.rejection = rejection;
+    m.reason = std::move(reason);
+    return m;
+  };
+  if (m.analysis.rejection == Rejection::kGibberish || m.analysis.rejection == Rejection::kUnknownColor) {
+    return refuse(m.analysis.rejection, m.analysis.reason);
+  }
+  if (reading.rejection != Rejection::kNone) return refuse(reading.rejection, reading.reason);
+  std::optional<std::vector<int>> aligner_routes;
+  if (!reading.aligner_text.empty()) {
+    const Match doors = match_words(reading.aligner_text);
+    m.has_signature = doors.has_signature;
+    m.signature = doors.signature;
+    m.scores = doors.scores;
+    m.wall_probability = doors.wall_probability;
+    if (!doors.accepted) {
+      return refuse(doors.rejection, fmt::format("the doors to take (\"{}\"): {}", reading.aligner_text, doors.reason));
+    }
+    aligner_routes = doors.routes;
+  }
+  RouteSetResult set = allowed_routes(reading, maze_, aligner_routes, context);
+  m.constraints = std::move(set.constraints);
+  if (set.rejection != Rejection::kNone) return refuse(set.rejection, std::move(set.reason));
+  m.routes = std::move(set.routes);
+  m.accepted = true;
+  // The route followed: the least sideways travel from the agent through
+  // the doors to the goal (the planner's own choice among them is the route
+  // field's; this is what the lateral targets name when walls differ).
+  const float start_x = context.x.value_or(maze_.start().x_center()), goal_x = maze_.goal().x_center();
+  float best = std::numeric_limits<float>::infinity();
+  for (const int r : m.routes) {
+    const std::vector<int> slots = maze_.route_slots(r);
+    float x = start_x, travel = 0;
+    for (int w = std::clamp(context.next_wall, 0, walls()); w < walls(); ++w) {
+      const float door = maze_.door(w, slots[static_cast<size_t>(w)]).x_center();
+      travel += std::abs(door - x);
+      x = door;
+    }
+    travel += std::abs(goal_x - x);
+    if (travel < best) best = travel, m.chosen_route = r;
+  }
+  // Lateral targets: a wall whose doors the set fixes gets that door, a wall
+  // it leaves entirely free (every door with every choice of the others) NaN;
+  // when the set is not such a product, the chosen route's doors.
+  std::vector<float> targets(static_cast<size_t>(walls()), kNaN);
+  size_t product = 1;
+  for (int w = 0; w < walls(); ++w) {
+    std::vector<int> slots;
+    for (const int r : m.routes) slots.push_back(maze_.route_slots(r)[static_cast<size_t>(w)]);
+    std::sort(slots.begin(), slots.end());
+    slots.erase(std::unique(slots.begin(), slots.end()), slots.end());
+    const auto doors = maze_.walls()[static_cast<size_t>(w)].doors.size();
+    if (slots.size() == 1) {
+      targets[static_cast<size_t>(w)] = wall_prototypes(w)(0, slots.front());
+    } else if (slots.size() == doors) {
+      product *= doors;
+    } else {
+      product = 0;
+    }
+  }
+  if (m.routes.size() == 1) {
+    const auto column = centroids_.col(m.routes.front());
+    targets.assign(column.data(), column.data() + column.size());
+  } else if (product != m.routes.size()) {
+    const auto column = centroids_.col(m.chosen_route);
+    targets.assign(column.data(), column.data() + column.size());
+  }
+  m.lateral_targets = std::move(targets);
+  return m;
+}
+
+Match Aligner::match_words(std::string_view instruction) {
   Match m;
   m.instruction = printable_text(instruction);
   m.analysis = encoder_.analyze(instruction);
@@ -799,11 +906,21 @@ AlignerTrainingResult train_aligner(const Corpus& corpus, const Lexicon& base_le
   result.metrics.push_back(evaluate_matches(best, heldout_typo_set, "heldout_typos"));
   result.metrics.push_back(evaluate_rejections(
       best, negative_instructions(corpus, lexicon, train.negatives_per_kind, train.seed ^ kNegativeSalt, maze)));
+  result.constraints =
+      evaluate_constraints(best, constraint_instructions(maze, train.heldout_draws, train.seed ^ kConstraintSalt));
   return result;
 }
 
 std::string describe_matched_routes(const Match& m, const maze::Maze& maze) {
   if (m.routes.empty()) return "";
+  if (m.constrained && m.routes.size() > 1) {
+    std::string listed, constraints;
+    for (const int r : m.routes) listed += fmt::format("{}{}", listed.empty() ? "" : ", ", maze.route_short_label(r));
+    for (const std::string& c : m.constraints) constraints += (constraints.empty() ? "" : "; ") + c;
+    const int chosen = m.chosen_route >= 0 ? m.chosen_route : m.routes.front();
+    return fmt::format("{} routes ({}): {}; following route {} ({})", m.routes.size(), constraints, listed, chosen,
+                       maze.route_colors_text(chosen, " then "));
+  }
   const int route = m.routes.front();
   const std::vector<int> slots = maze.route_slots(route);
   auto door_text = [&](int w) {

@@ -403,19 +403,34 @@ std::vector<NegativeInstruction> negative_instructions(const Corpus& corpus, con
       const Template& p = *partial[rng.uniform_int(partial.size())];
       out.push_back({expand(p, doors, corpus, rng), Rejection::kTooFewDoors});
     }
-    // Negations.
-    static const char* const kNegations[] = {"do not take the {} door",
-                                             "avoid the {} gate",
-                                             "never go through the {} door",
-                                             "don't use the {} doorway",
-                                             "take any door except the {} one",
-                                             "go through the {} door, not the {} door",
-                                             "take the {} door instead of the {} door",
-                                             "skip the {} door"};
-    out.push_back(
-        {fmt::format(fmt::runtime(kNegations[rng.uniform_int(std::size(kNegations))]), doors.front(),
-                     doors.size() > 1 ? doors[1] : extra),
-         Rejection::kNegation});
+    // Constraints that forbid a door the instruction also asks for, or
+    // every door there is (route_constraints.h).
+    // A route of the map: each wall's drawn colour where the wall has it, else its first door's.
+    std::vector<std::string> route_doors = doors;
+    const std::vector<std::string>& palette = maze.palette();
+    for (int w = 0; w < walls; ++w) {
+      const auto at = std::find(palette.begin(), palette.end(), doors[static_cast<size_t>(w)]);
+      const int color = at == palette.end() ? -1 : static_cast<int>(at - palette.begin());
+      if (color < 0 || maze.slot_with_color(w, color) < 0) {
+        route_doors[static_cast<size_t>(w)] = palette[static_cast<size_t>(maze.door(w, 0).color)];
+      }
+    }
+    std::string route;
+    for (size_t k = 0; k < route_doors.size(); ++k) {
+      route += fmt::format("{}the {} door", k ? " then " : "", route_doors[k]);
+    }
+    std::string every;
+    for (size_t k = 0; k < palette.size(); ++k) {
+      every += fmt::format("{}{}", k == 0 ? "" : (k + 1 == palette.size() ? " or the " : ", the "), palette[k]);
+    }
+    static const char* const kContradictions[] = {"go through {0}, but avoid the {1} door",
+                                                  "take {0} and never the {1} one",
+                                                  "{0}; do not use the {1} door",
+                                                  "take {0}, skip the {1} door",
+                                                  "do not take the {2} door"};
+    const size_t kind = rng.uniform_int(std::size(kContradictions));
+    out.push_back({fmt::format(fmt::runtime(kContradictions[kind]), route, route_doors.front(), every),
+                   kind + 1 == std::size(kContradictions) ? Rejection::kEmptySet : Rejection::kContradiction});
     // Gibberish: random letters, 2-6 words of 5-9 letters.
     std::string gibberish;
     const int words = 2 + static_cast<int>(rng.uniform_int(5));

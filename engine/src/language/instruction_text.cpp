@@ -73,6 +73,12 @@ std::string_view rejection_code(Rejection rejection) {
       return "inconsistent";
     case Rejection::kAmbiguousWall:
       return "ambiguous_wall";
+    case Rejection::kNoSuchDoor:
+      return "no_such_door";
+    case Rejection::kContradiction:
+      return "contradiction";
+    case Rejection::kEmptySet:
+      return "empty_set";
   }
   return "unknown";
 }
@@ -161,11 +167,22 @@ struct Refusal {
 
 // The lower-case words of a valid UTF-8 text: ASCII letters and digits, and
 // non-ASCII letters as they are; apostrophes vanish, anything else separates.
-std::variant<std::vector<std::string>, Refusal> split_words(std::string_view text) {
+struct Words {
   std::vector<std::string> words;
+  std::vector<bool> pause_after;  // per word: a clause mark (, ; : . ! ?) follows it before the next word
+};
+
+bool is_clause_mark(char c) { return c == ',' || c == ';' || c == ':' || c == '.' || c == '!' || c == '?'; }
+
+std::variant<Words, Refusal> split_words(std::string_view text) {
+  Words split;
+  std::vector<std::string>& words = split.words;
   std::string word;
   auto flush = [&] {
-    if (!word.empty()) words.push_back(std::move(word));
+    if (!word.empty()) {
+      words.push_back(std::move(word));
+      split.pause_after.push_back(false);
+    }
     word.clear();
   };
   for (size_t i = 0; i < text.size();) {
@@ -187,8 +204,10 @@ std::variant<std::vector<std::string>, Refusal> split_words(std::string_view tex
         word += static_cast<char>(c - 'A' + 'a');
       else if ((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9'))
         word += c;
-      else if (!is_apostrophe(cp))
+      else if (!is_apostrophe(cp)) {
         flush();
+        if (is_clause_mark(c) && !split.pause_after.empty()) split.pause_after.back() = true;
+      }
     } else if (is_unicode_separator(cp) && !is_apostrophe(cp)) {
       flush();
     } else if (!is_apostrophe(cp)) {
@@ -197,15 +216,17 @@ std::variant<std::vector<std::string>, Refusal> split_words(std::string_view tex
     i += n;
   }
   flush();
-  return words;
+  return split;
 }
 
 // Spelling correction, then phrase joining (so "aftr that" still becomes "after_that").
-void tokenize(std::vector<std::string>& words, const Lexicon& lexicon, Analysis& a) {
+void tokenize(Words& split, const Lexicon& lexicon, Analysis& a) {
   std::vector<Token> corrected;
-  for (std::string& w : words) {
+  for (size_t i = 0; i < split.words.size(); ++i) {
+    std::string& w = split.words[i];
     Token t;
     t.typed = w;
+    t.pause_after = split.pause_after[i];
     if (auto fix = correct_spelling(w, lexicon)) {
       a.corrections.emplace_back(w, *fix);
       t.text = *fix;
@@ -228,6 +249,7 @@ void tokenize(std::vector<std::string>& words, const Lexicon& lexicon, Analysis&
         t.typed += (k ? " " : "") + corrected[i + k].typed;
         t.corrected = t.corrected || corrected[i + k].corrected;
       }
+      t.pause_after = corrected[i + phrase.size() - 1].pause_after;
       a.tokens.push_back(std::move(t));
       i += phrase.size();
       joined = true;
@@ -342,7 +364,8 @@ Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, cons
   }
   auto split = split_words(text);
   if (auto* refusal = std::get_if<Refusal>(&split)) return reject(std::move(a), refusal->rejection, refusal->reason);
-  std::vector<std::string>& words = std::get<std::vector<std::string>>(split);
+  Words& split_text = std::get<Words>(split);
+  const std::vector<std::string>& words = split_text.words;
   if (words.empty()) {
     return reject(std::move(a), Rejection::kEmpty,
                   text.empty() ? "the instruction is empty" : "the instruction contains no words");
@@ -351,7 +374,7 @@ Analysis analyze_instruction(std::string_view text, const Lexicon& lexicon, cons
     return reject(std::move(a), Rejection::kTooLong,
                   fmt::format("the instruction has {} words; at most {} are accepted", words.size(), limits.max_words));
   }
-  tokenize(words, lexicon, a);
+  tokenize(split_text, lexicon, a);
   const int known = classify_tokens(lexicon, a);
   if (auto refusal = check_route_words(a, known, lexicon)) return reject(std::move(a), refusal->rejection, refusal->reason);
   return a;

@@ -116,6 +116,16 @@ Lexicon Lexicon::for_maze(const maze::Maze& maze) const {
   return lexicon;
 }
 
+Lexicon Lexicon::with_vocabulary(const std::vector<std::string>& words, const std::vector<std::string>& negations,
+                                 const std::vector<std::pair<std::string, std::string>>& phrases) const {
+  Lexicon lexicon = *this;
+  lexicon.words_.insert(lexicon.words_.end(), words.begin(), words.end());
+  lexicon.negations_.insert(lexicon.negations_.end(), negations.begin(), negations.end());
+  for (const auto& [phrase, token] : phrases) lexicon.phrases_.emplace_back(split_words(phrase), token);
+  lexicon.index();
+  return lexicon;
+}
+
 bool Lexicon::is_wall_marker(std::string_view token) const {
   return std::find(wall_markers_.begin(), wall_markers_.end(), token) != wall_markers_.end();
 }

@@ -23,6 +23,7 @@
 #include "slgp/engine/language/corpus.h"
 #include "slgp/engine/language/demonstrations.h"
 #include "slgp/engine/language/encoder.h"
+#include "slgp/engine/language/route_constraints.h"
 #include "slgp/engine/maze.h"
 #include "slgp/engine/models/training_loop.h"
 #include "slgp/engine/nn/mlp.h"
@@ -89,7 +90,14 @@ struct Match {
   std::vector<int> routes;          // matched: 1 route, or every route through the one door
   // The door x per wall for the planner (SPEC §4): the matched prototype c^r
   // (one door: that wall's door prototype, NaN at the others), not μ_ℓ itself.
+  // For a set of routes that fixes some walls and leaves others entirely
+  // free, those walls NaN; for any other set, the chosen route's.
   std::optional<std::vector<float>> lateral_targets;
+  // Constraints (route_constraints.h): the grammar read the instruction, and
+  // `routes` is every route it allows; `constraints` says each in words.
+  bool constrained = false;
+  std::vector<std::string> constraints;
+  int chosen_route = -1;  // the route of the set followed: the shortest sideways travel from the agent to the goal
 
   // Routes sorted by distance, nearest first (the candidates shown on rejection).
   std::vector<RouteScore> nearest(size_t count) const;
@@ -125,7 +133,9 @@ class Aligner {
   float signature_scale() const { return config_.signature_scale; }
 
   // The full match of one instruction; never throws on any byte string.
-  Match match(std::string_view instruction);
+  // `context` places the agent for "the door nearest to me" (default: the
+  // map's start, the first wall ahead).
+  Match match(std::string_view instruction, const ReadingContext& context = {});
 
   // The checkpoint carries everything needed to encode and match: the
   // encoder configuration, the lexicon, the aligner configuration, the
@@ -137,6 +147,9 @@ class Aligner {
   const nlohmann::json& metadata() const { return metadata_; }
 
  private:
+  Match match_words(std::string_view instruction);  // the aligner alone, without the constraint grammar
+  Match match_constrained(std::string_view instruction, Analysis analysis, const ConstraintReading& reading,
+                          const ReadingContext& context);
   void match_one_door(Match& m, const RouteScore& best) const;
   void match_route(Match& m, const RouteScore& best) const;
 
@@ -148,6 +161,7 @@ class Aligner {
   bool wall_head_ = false;
   nn::Mlp net_;
   nlohmann::json metadata_ = nlohmann::json::object();
+  Lexicon constraint_lexicon_;  // the encoder's lexicon with the constraint grammar's words
   nn::Matrix features_;  // (dimension, 1) scratch for match()
   nn::Matrix output_;    // (outputs, 1) scratch for match()
 };
@@ -196,6 +210,7 @@ struct AlignerTrainingResult {
   AlignerConfig config;  // fitted to the maze
   Prototypes prototypes;
   std::vector<MatchMetrics> metrics;  // train, validation, heldout, heldout_typos, negatives
+  ConstraintMetrics constraints;      // held-out constraint instructions (route_constraints.h)
   int train_instructions = 0, validation_instructions = 0;
 };
 

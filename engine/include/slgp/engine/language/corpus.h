@@ -7,7 +7,7 @@
 // spelling corrector can undo. Templates are split into train and held-out
 // sets by the template file itself, so held-out instructions come from
 // sentence structures the aligner never saw. Negative instructions (unknown
-// colours, three doors, no door, gibberish, negations) test rejection.
+// colours, three doors, no door, gibberish, contradicting constraints) test rejection.
 #pragma once
 
 #include <map>
@@ -101,7 +101,7 @@ struct NegativeInstruction {
 };
 // Instructions that must be rejected on the maze: unknown colours, a door
 // more than walls, doors without colours, too few doors (three walls or more),
-// negations, gibberish, bad bytes.
+// constraints that contradict the doors named or leave no route, gibberish, bad bytes.
 std::vector<NegativeInstruction> negative_instructions(const Corpus& corpus, const Lexicon& lexicon, int per_kind,
                                                        uint64_t seed, const maze::Maze& maze);
 

@@ -33,6 +33,9 @@ enum class Rejection {
   kNoMatch,           // the aligner's signature is too far from every prototype
   kInconsistent,      // the nearest prototype's doors are not the colours named
   kAmbiguousWall,     // one door named, but the wall head is not sure at which wall
+  kNoSuchDoor,        // a door or wall the map does not have ("the middle door" of two, "the third wall" of two)
+  kContradiction,     // the doors asked for are forbidden too ("red then red, but avoid red")
+  kEmptySet,          // no route of the map satisfies every constraint ("avoid green, blue and red")
 };
 // Stable lower-case names for JSON and tests ("unknown_color", ...).
 std::string_view rejection_code(Rejection rejection);
@@ -47,6 +50,7 @@ struct Token {
   std::string typed;  // the word as typed (lower-case); phrase words joined by spaces
   WordClass word_class = WordClass::kUnknown;
   bool corrected = false;
+  bool pause_after = false;  // a clause mark (, ; : . ! ?) follows it (the constraint grammar's clauses)
 };
 
 struct Analysis {

@@ -35,6 +35,11 @@ class Lexicon {
   // order (a palette colour the lexicon does not list is added); every other
   // colour word becomes an unknown colour; a route names one door per wall.
   Lexicon for_maze(const maze::Maze& maze) const;
+  // This lexicon with more known words, negations and phrases ("phrase words"
+  // → token): the constraint grammar's vocabulary (route_constraints.h), for
+  // reading constraints only, never for an aligner's features.
+  Lexicon with_vocabulary(const std::vector<std::string>& words, const std::vector<std::string>& negations,
+                          const std::vector<std::pair<std::string, std::string>>& phrases) const;
   // Doors a whole route names: the maze's wall count.
   int walls() const { return walls_; }
 
