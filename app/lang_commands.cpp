@@ -312,7 +312,8 @@ void register_lang_commands(CLI::App& app) {
         ->check(CLI::Range(1, 100000));
     cmd->add_option("--seed", o->seed, "Seed of --held-out-constraints' draws");
     cmd->add_option("--from", o->from, "X Y: where the agent is, for \"the door nearest to me\" (default: the start's centre)")
-        ->expected(2);
+        ->expected(2)
+        ->allow_extra_args(false);
     cmd->footer("Exit status: 0 matched, 3 rejected (the reason is printed), 1 on errors.");
     cmd->callback([o, instruction] { run_match(*o, instruction->count() > 0); });
   }

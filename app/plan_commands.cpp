@@ -147,6 +147,7 @@ struct EvaluateOptions {
   std::string out;
   bool json = false, paths = false;
   int per_route = -1;          // language: route-specific episodes per route (-1: not given, random goals)
+  int constraint_episodes = 0;  // language: episodes with held-out constraint instructions (0: none)
   LanguageOptions language;
   std::string animate, animate_episodes = "0", animate_size = "640x480";  // --animate DIR: GIFs of chosen episodes
   int animate_fps = 10;
@@ -213,18 +214,71 @@ void write_animations(const AnimateRequest& request, const std::string& dir, con
   }
 }
 
+// The instructed episodes of --per-route or --constraint-episodes, with
+// their refusals listed (human output); `aligner_path` says which aligner.
+std::vector<language::RouteEpisode> instructed_episodes(const EvaluateOptions& o, const planner::PlanningModels& models,
+                                                        std::string& aligner_path) {
+  aligner_path = o.language.aligner_path(o.models.run, models.maze);
+  language::Aligner aligner = language::Aligner::load_file(aligner_path, models.maze);
+  std::vector<language::RouteEpisode> episodes =
+      o.per_route > 0 ? language::route_episodes(aligner, o.per_route, o.seed)
+                      : language::constraint_episodes(aligner, o.constraint_episodes, o.seed);
+  if (o.json) return episodes;
+  if (o.per_route > 0) {
+    fmt::print("{} route-specific episodes ({} per route), instructions from the held-out templates, aligner {}\n",
+               episodes.size(), o.per_route, aligner_path);
+  } else {
+    fmt::print("{} episodes with held-out constraint instructions (docs/LANGUAGE.md), aligner {}\n", episodes.size(),
+               aligner_path);
+  }
+  for (const auto& e : episodes) {
+    if (e.spec.instruction_refused) {
+      fmt::print("  instruction for route {} refused ({}), a failed episode for the instruction-following "
+                 "methods: '{}'\n",
+                 e.spec.instructed_route, e.refusal, e.instruction);
+    }
+  }
+  return episodes;
+}
+
+// The report's record of the instructed episodes: their instructions, sets and refusals.
+void add_instruction_fields(json& report, const EvaluateOptions& o, const std::vector<language::RouteEpisode>& episodes,
+                            const std::string& aligner_path) {
+  if (o.per_route > 0) report["per_route"] = o.per_route;
+  if (o.constraint_episodes > 0) {
+    report["constraint_episodes"] = o.constraint_episodes;
+    report["allowed_routes"] = json::array();
+    for (const auto& e : episodes) report["allowed_routes"].push_back(e.allowed_routes);
+  }
+  report["aligner"] = aligner_path;
+  report["instructions"] = json::array();
+  for (const auto& e : episodes) report["instructions"].push_back(e.instruction);
+  report["instructions_refused"] = json::array();
+  for (const auto& e : episodes) {
+    if (e.spec.instruction_refused)
+      report["instructions_refused"].push_back(
+          {{"route", e.spec.instructed_route}, {"instruction", e.instruction}, {"why", e.refusal}});
+  }
+}
+
 void run_evaluate(const EvaluateOptions& o) {
   const std::vector<std::string> methods = split_list(o.methods, "--methods");
   if (methods.empty()) throw Error("--methods is empty");
   if (o.episodes < 1) throw Error(fmt::format("--episodes must be at least 1 (got {})", o.episodes));
   if (o.per_route == 0 || o.per_route < -1) throw Error(fmt::format("--per-route must be at least 1 (got {})", o.per_route));
+  if (o.constraint_episodes < 0) {
+    throw Error(fmt::format("--constraint-episodes must be at least 1 (got {})", o.constraint_episodes));
+  }
+  if (o.per_route > 0 && o.constraint_episodes > 0) throw Error("give --per-route or --constraint-episodes, not both");
+  const bool instructed = o.per_route > 0 || o.constraint_episodes > 0;
   const int threads = resolve_threads(o.threads);
   const maze::Maze maze = o.models.maze();
   const int max_steps = step_limit(o.max_steps, maze);
   {
     // Per episode and method: its spec, its result and their JSON (~4 KiB), and with --paths the path twice.
-    const double episodes = o.per_route > 0 ? static_cast<double>(maze.route_count()) * o.per_route
-                                            : static_cast<double>(o.episodes);
+    const double episodes = o.per_route > 0             ? static_cast<double>(maze.route_count()) * o.per_route
+                            : o.constraint_episodes > 0 ? static_cast<double>(o.constraint_episodes)
+                                                        : static_cast<double>(o.episodes);
     const double per_episode = 4096.0 + (o.paths ? 160.0 * max_steps : 0.0);
     check_memory(fmt::format("{} episodes of {} methods{}", episodes, methods.size(), o.paths ? " with --paths" : ""),
                  episodes * static_cast<double>(methods.size()) * per_episode);
@@ -241,32 +295,22 @@ void run_evaluate(const EvaluateOptions& o) {
     planners.back()->validate();
     check_planner_memory(*planners.back(), threads, "--set");
   }
-  // Language (issue 6): --per-route N gives 9 N route-specific episodes with held-out instructions.
-  std::vector<language::RouteEpisode> route_episodes;
+  // Language (issue 6): --per-route N gives 9 N route-specific episodes with
+  // held-out instructions; --constraint-episodes N episodes with held-out
+  // constraint instructions (issue 33).
   std::string aligner_path;
-  if (o.per_route > 0) {
-    aligner_path = o.language.aligner_path(o.models.run, models.maze);
-    language::Aligner aligner = language::Aligner::load_file(aligner_path, models.maze);
-    route_episodes = language::route_episodes(aligner, o.per_route, o.seed);
-    if (!o.json) {
-      fmt::print("{} route-specific episodes ({} per route), instructions from the held-out templates, aligner {}\n",
-                 route_episodes.size(), o.per_route, aligner_path);
-      for (const auto& e : route_episodes) {
-        if (e.spec.instruction_refused) {
-          fmt::print("  instruction for route {} refused ({}), a failed episode for the instruction-following "
-                     "methods: '{}'\n",
-                     e.spec.instructed_route, e.refusal, e.instruction);
-        }
-      }
-    }
-  } else {
+  const std::vector<language::RouteEpisode> route_episodes =
+      instructed ? instructed_episodes(o, models, aligner_path) : std::vector<language::RouteEpisode>{};
+  if (!instructed) {
     for (const std::string& name : methods) {
       if (planner::method_uses_language(name)) {
-        throw Error(fmt::format("{} follows instructions: give --per-route N for route-specific episodes", name));
+        throw Error(fmt::format("{} follows instructions: give --per-route N for route-specific episodes (or "
+                                "--constraint-episodes N)",
+                                name));
       }
     }
   }
-  const std::vector<planner::EpisodeSpec> specs = o.per_route > 0
+  const std::vector<planner::EpisodeSpec> specs = instructed
                                                       ? language::specs_for_method(route_episodes, false)
                                                       : planner::random_goal_episodes(o.episodes, o.seed, models.maze);
   json report = {{"seed", o.seed},
@@ -275,18 +319,7 @@ void run_evaluate(const EvaluateOptions& o) {
   add_threshold_fields(report, models);
   report["methods"] = json::array();
   if (!o.json) fmt::print("{}\n", threshold_line(models));
-  if (o.per_route > 0) {
-    report["per_route"] = o.per_route;
-    report["aligner"] = aligner_path;
-    report["instructions"] = json::array();
-    for (const auto& e : route_episodes) report["instructions"].push_back(e.instruction);
-    report["instructions_refused"] = json::array();
-    for (const auto& e : route_episodes) {
-      if (e.spec.instruction_refused)
-        report["instructions_refused"].push_back(
-            {{"route", e.spec.instructed_route}, {"instruction", e.instruction}, {"why", e.refusal}});
-    }
-  }
+  if (instructed) add_instruction_fields(report, o, route_episodes, aligner_path);
   const std::optional<AnimateRequest> animate = animate_request(o, static_cast<int>(specs.size()));
   std::unique_ptr<render::Renderer> renderer;
   if (animate) renderer = std::make_unique<render::Renderer>();
@@ -294,7 +327,7 @@ void run_evaluate(const EvaluateOptions& o) {
   for (auto& p : planners) {
     ProgressBar bar(p->name(), "episodes");
     const auto& method_specs =
-        o.per_route > 0 ? language::specs_for_method(route_episodes, planner::method_uses_language(p->name())) : specs;
+        instructed ? language::specs_for_method(route_episodes, planner::method_uses_language(p->name())) : specs;
     const auto results = planner::evaluate_episodes(*p, method_specs, o.seed, threads, max_steps, bar.callback(),
                                                     &interrupt_token());
     bar.finish();
@@ -305,7 +338,9 @@ void run_evaluate(const EvaluateOptions& o) {
     method["results"] = json::array();
     for (const auto& r : results) method["results"].push_back(json(planner::to_json(r, o.paths)));
     const int routes = models.maze.route_count();
-    if (o.per_route > 0) method["confusion"] = json(language::to_json(language::route_confusion(results, routes)));
+    if (instructed) method["confusion"] = json(language::to_json(language::route_confusion(results, routes)));
+    const int crossings = language::forbidden_crossings(route_episodes, results);
+    if (o.constraint_episodes > 0) method["forbidden_crossings"] = crossings;
     report["methods"].push_back(method);
     if (!o.json) {
       const auto& s = summaries.back();
@@ -313,6 +348,11 @@ void run_evaluate(const EvaluateOptions& o) {
                  "steps {:>5.0f}  {:>7.2f} ms/step\n",
                  s.method, 100 * s.success_rate, s.goal_distance.mean, s.goal_distance.std, 100 * s.wall_contact.mean,
                  s.collisions.mean, s.steps.mean, s.planning_ms_per_step.mean);
+      if (o.constraint_episodes > 0) {
+        fmt::print("{:<11} {} of {} finished episodes crossed a door their instruction forbids; the route the "
+                   "matcher chose {:.0f}%\n",
+                   "", crossings, s.episodes, 100 * s.route_accuracy);
+      }
       if (o.per_route > 0) {
         fmt::print("{:<11} route accuracy {:.0f}% ({} instructed episodes; chance {:.0f}%); route confusion:\n{}",
                    "", 100 * s.route_accuracy, s.episodes, 100.0 / routes,
@@ -495,6 +535,9 @@ void register_plan_commands(CLI::App& app) {
     cmd->add_option("--per-route", o->per_route,
                     "Route-specific episodes per route with held-out instructions (9 N episodes; replaces "
                     "--episodes); slgp_lang follows them, other methods record the instructed route only");
+    cmd->add_option("--constraint-episodes", o->constraint_episodes,
+                    "N episodes with held-out constraint instructions (\"avoid the red door\", \"the left door "
+                    "then ...\"; replaces --episodes): success, and how many crossed a door the instruction forbids");
     o->language.add_to(cmd);
     cmd->add_option("--seed", o->seed, "Seed of starts, goals and planner noise")->capture_default_str();
     add_threads_flag(cmd, o->threads);

@@ -58,6 +58,7 @@ slgp_add_test(language_test language_test.cpp)
 add_dependencies(language_test slgp)
 # Issue 33: instructions as sets of routes (the constraint grammar).
 slgp_add_test(route_constraints_test route_constraints_test.cpp)
+add_dependencies(route_constraints_test slgp)
 slgp_add_test(multi_wall_test multi_wall_test.cpp)
 # Issue 30: generated maps, safe corridors, never stuck, demonstrations around pillars, one to four walls.
 slgp_add_test(map_generator_test map_generator_test.cpp)

@@ -222,3 +222,80 @@ TEST(RouteConstraints, NoHeldOutRouteInstructionIsReadAsAConstraint) {
 
 }  // namespace
 }  // namespace slgp::language
+
+#include <nlohmann/json.hpp>
+
+#include "slgp/engine/language/route_episodes.h"
+#include "test_util.h"
+
+namespace slgp::language {
+namespace {
+
+// Constraint episodes: each matched from its own start towards its own goal,
+// the route followed inside its set; a finished episode outside its set is
+// counted as a forbidden crossing.
+TEST(ConstraintEpisodes, EachFollowsARouteOfItsSet) {
+  const std::vector<RouteEpisode> episodes = constraint_episodes(bundled(), 16, 3);
+  ASSERT_EQ(episodes.size(), 16u);
+  std::set<std::string> instructions;
+  for (const RouteEpisode& e : episodes) {
+    EXPECT_FALSE(e.spec.instruction_refused) << e.instruction << ": " << e.refusal;
+    ASSERT_FALSE(e.allowed_routes.empty()) << e.instruction;
+    EXPECT_NE(std::find(e.allowed_routes.begin(), e.allowed_routes.end(), e.spec.instructed_route),
+              e.allowed_routes.end())
+        << e.instruction;
+    EXPECT_TRUE(e.spec.lateral_targets) << e.instruction;
+    instructions.insert(e.instruction);
+  }
+  EXPECT_GT(instructions.size(), 8u) << "the episodes draw round the templates";
+  std::vector<planner::EpisodeResult> results(episodes.size());
+  for (size_t i = 0; i < episodes.size(); ++i) results[i].route = episodes[i].spec.instructed_route;
+  EXPECT_EQ(forbidden_crossings(episodes, results), 0);
+  // A route outside the first episode's set is a crossing; an unfinished one (-1) is not counted.
+  for (int r = 0; r < 9; ++r) {
+    if (std::find(episodes[0].allowed_routes.begin(), episodes[0].allowed_routes.end(), r) ==
+        episodes[0].allowed_routes.end()) {
+      results[0].route = r;
+      break;
+    }
+  }
+  results[1].route = -1;
+  EXPECT_EQ(forbidden_crossings(episodes, results), 1);
+}
+
+TEST(ConstraintEpisodes, EvaluateRunsThemAndRefusesBadCounts) {
+  const auto r = test::run_slgp("evaluate --methods slgp_lang --constraint-episodes 2 --max-steps 5 --threads 1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  EXPECT_EQ(j.at("constraint_episodes"), 2);
+  EXPECT_EQ(j.at("allowed_routes").size(), 2u);
+  EXPECT_EQ(j.at("methods").at(0).at("forbidden_crossings"), 0);
+  for (const char* bad : {"--constraint-episodes -3", "--constraint-episodes 2 --per-route 1"}) {
+    const auto refused = test::run_slgp(std::string("evaluate --methods slgp_lang ") + bad);
+    EXPECT_NE(refused.exit_code, 0) << bad;
+    EXPECT_NE(refused.output.find("constraint-episodes"), std::string::npos) << bad << ": " << refused.output;
+  }
+}
+
+// slgp match prints the set, its constraints and the route followed.
+TEST(ConstraintEpisodes, MatchCommandPrintsTheSet) {
+  const auto r = test::run_slgp("match --json \"go through any door except red\"");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j.at("routes"), nlohmann::json::parse("[0, 1, 3, 4]"));
+  EXPECT_EQ(j.at("route_set").size(), 4u);
+  EXPECT_TRUE(j.at("constrained").get<bool>());
+  EXPECT_FALSE(j.at("constraints").empty());
+  EXPECT_TRUE(j.at("chosen_route").is_number());
+  const auto contradiction = test::run_slgp("match \"red then red, but avoid red\"");
+  EXPECT_EQ(contradiction.exit_code, 3) << contradiction.output;
+  EXPECT_NE(contradiction.output.find("contradiction"), std::string::npos) << contradiction.output;
+  const auto from = test::run_slgp("match --json --from 3 3 \"the nearest door, then the blue door\"");
+  ASSERT_EQ(from.exit_code, 0) << from.output;
+  EXPECT_EQ(nlohmann::json::parse(from.output).at("routes"), nlohmann::json::parse("[1]"));
+  EXPECT_NE(test::run_slgp("match --from 3 \"the nearest door\"").exit_code, 0);
+  EXPECT_NE(test::run_slgp("match --from 0 0 \"the nearest door\"").exit_code, 0);  // inside the border wall
+}
+
+}  // namespace
+}  // namespace slgp::language

@@ -613,6 +613,8 @@ void ExplorerSession::set_instruction(const std::string& text, CommandResult& re
   language::ReadingContext context;
   context.x = state_.x;
   context.y = state_.y;
+  context.goal_x = goal_x_;
+  context.goal_y = goal_y_;
   for (const maze::Wall& wall : models_.maze.walls()) context.next_wall += state_.y >= static_cast<float>(wall.row + 1);
   match_ = aligner_->match(text, context);
   instruction_ = match_->instruction;

@@ -12,6 +12,7 @@
 #include "slgp/engine/nn/checkpoint.h"
 #include "slgp/engine/json_number.h"
 #include "slgp/engine/models/model_map.h"
+#include "slgp/engine/planner/route_field.h"
 
 namespace slgp::language {
 namespace {
@@ -507,21 +508,19 @@ Match Aligner::match_constrained(std::string_view instruction, Analysis analysis
   if (set.rejection != Rejection::kNone) return refuse(set.rejection, std::move(set.reason));
   m.routes = std::move(set.routes);
   m.accepted = true;
-  // The route followed: the least sideways travel from the agent through
-  // the doors to the goal (the planner's own choice among them is the route
-  // field's; this is what the lateral targets name when walls differ).
-  const float start_x = context.x.value_or(maze_.start().x_center()), goal_x = maze_.goal().x_center();
+  // The route followed: the shortest to the goal through its doors, by the
+  // planner's route field (planner/route_field.h) from where the agent is, on
+  // a grid of whole cells (16 times fewer nodes than the planner's; the choice
+  // needs only which route is shortest, and a match stays within milliseconds).
+  planner::FieldParams coarse;
+  coarse.resolution = 1;
+  const float x = context.x.value_or(maze_.start().x_center()), y = context.y.value_or(maze_.start().y_center());
+  const float goal_x = context.goal_x.value_or(maze_.goal().x_center());
+  const float goal_y = context.goal_y.value_or(maze_.goal().y_center());
   float best = std::numeric_limits<float>::infinity();
   for (const int r : m.routes) {
-    const std::vector<int> slots = maze_.route_slots(r);
-    float x = start_x, travel = 0;
-    for (int w = std::clamp(context.next_wall, 0, walls()); w < walls(); ++w) {
-      const float door = maze_.door(w, slots[static_cast<size_t>(w)]).x_center();
-      travel += std::abs(door - x);
-      x = door;
-    }
-    travel += std::abs(goal_x - x);
-    if (travel < best) best = travel, m.chosen_route = r;
+    const planner::RouteField field(maze_, goal_x, goal_y, maze_.route_slots(r), coarse);
+    if (const float cost = field(x, y); cost < best) best = cost, m.chosen_route = r;
   }
   // Lateral targets: a wall whose doors the set fixes gets that door, a wall
   // it leaves entirely free (every door with every choice of the others) NaN;

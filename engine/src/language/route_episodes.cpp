@@ -10,7 +10,16 @@
 namespace slgp::language {
 namespace {
 
-constexpr uint64_t kRouteEpisodeSalt = 0x726F757465ull;
+constexpr uint64_t kRouteEpisodeSalt = 0x726F757465ull, kConstraintEpisodeSalt = 0x636F6E7374ull;
+
+// A start at rest in the start region and a goal in the goal region, drawn in that order.
+void draw_start_and_goal(const maze::Maze& maze, Rng& rng, planner::EpisodeSpec& spec) {
+  const maze::Region& start = maze.start();
+  const maze::Region& goal = maze.goal();
+  spec.start = {rng.uniform(start.x_min, start.x_max), rng.uniform(start.y_min, start.y_max), 0.0f, 0.0f};
+  spec.goal_x = rng.uniform(goal.x_min, goal.x_max);
+  spec.goal_y = rng.uniform(goal.y_min, goal.y_max);
+}
 
 }  // namespace
 
@@ -34,11 +43,7 @@ std::vector<RouteEpisode> route_episodes(Aligner& aligner, int per_route, uint64
       const uint64_t i = static_cast<uint64_t>(route * per_route + k);
       Rng rng = Rng::stream(seed ^ kRouteEpisodeSalt, i);
       RouteEpisode e;
-      const maze::Region& start = maze.start();
-      const maze::Region& goal = maze.goal();
-      e.spec.start = {rng.uniform(start.x_min, start.x_max), rng.uniform(start.y_min, start.y_max), 0.0f, 0.0f};
-      e.spec.goal_x = rng.uniform(goal.x_min, goal.x_max);
-      e.spec.goal_y = rng.uniform(goal.y_min, goal.y_max);
+      draw_start_and_goal(maze, rng, e.spec);
       e.spec.instructed_route = route;
       const Template& t = *heldout[rng.uniform_int(heldout.size())];
       const Instruction in =
@@ -58,6 +63,54 @@ std::vector<RouteEpisode> route_episodes(Aligner& aligner, int per_route, uint64
     }
   }
   return episodes;
+}
+
+std::vector<RouteEpisode> constraint_episodes(Aligner& aligner, int count, uint64_t seed) {
+  if (count < 1) throw Error(fmt::format("--constraint-episodes must be positive (got {})", count));
+  const maze::Maze& maze = aligner.maze();
+  // Instructions that mean a set (refusals are the text evaluation's), drawn
+  // round the templates so every kind appears.
+  std::vector<ConstraintInstruction> pool;
+  for (const ConstraintInstruction& c : constraint_instructions(maze, (count + 7) / 8, seed ^ kConstraintEpisodeSalt)) {
+    if (c.expected == Rejection::kNone) pool.push_back(c);
+  }
+  if (pool.empty()) throw Error(fmt::format("no held-out constraint instruction means a set of routes on '{}'", maze.name()));
+  std::vector<RouteEpisode> episodes;
+  for (int i = 0; i < count; ++i) {
+    Rng rng = Rng::stream(seed ^ kConstraintEpisodeSalt, static_cast<uint64_t>(i));
+    const ConstraintInstruction& c = pool[static_cast<size_t>(i) * pool.size() / static_cast<size_t>(count)];
+    RouteEpisode e;
+    draw_start_and_goal(maze, rng, e.spec);
+    e.instruction = c.text;
+    ReadingContext context;
+    context.x = e.spec.start.x;
+    context.y = e.spec.start.y;
+    context.goal_x = e.spec.goal_x;
+    context.goal_y = e.spec.goal_y;
+    const Match m = aligner.match(c.text, context);
+    e.allowed_routes = c.routes;
+    if (!m.accepted || m.routes != c.routes) {
+      e.spec.instruction_refused = true;
+      e.refusal = m.accepted ? "read as another set of routes" : m.reason;
+      episodes.push_back(std::move(e));
+      continue;
+    }
+    e.spec.instructed_route = m.chosen_route >= 0 ? m.chosen_route : m.routes.front();
+    e.spec.lateral_targets = m.lateral_targets;
+    episodes.push_back(std::move(e));
+  }
+  return episodes;
+}
+
+int forbidden_crossings(const std::vector<RouteEpisode>& episodes, const std::vector<planner::EpisodeResult>& results) {
+  int crossings = 0;
+  for (size_t i = 0; i < episodes.size() && i < results.size(); ++i) {
+    const std::vector<int>& allowed = episodes[i].allowed_routes;
+    const int route = results[i].route;
+    if (allowed.empty() || route < 0 || results[i].instruction_refused) continue;
+    crossings += std::find(allowed.begin(), allowed.end(), route) == allowed.end();
+  }
+  return crossings;
 }
 
 std::vector<planner::EpisodeSpec> specs_for_method(const std::vector<RouteEpisode>& episodes, bool uses_language) {

@@ -97,7 +97,7 @@ struct Match {
   // `routes` is every route it allows; `constraints` says each in words.
   bool constrained = false;
   std::vector<std::string> constraints;
-  int chosen_route = -1;  // the route of the set followed: the shortest sideways travel from the agent to the goal
+  int chosen_route = -1;  // the route of the set followed: the shortest to the goal (route field) from the agent
 
   // Routes sorted by distance, nearest first (the candidates shown on rejection).
   std::vector<RouteScore> nearest(size_t count) const;

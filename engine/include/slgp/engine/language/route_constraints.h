@@ -73,6 +73,9 @@ ConstraintReading read_constraints(const Analysis& analysis, const Lexicon& lexi
 struct ReadingContext {
   std::optional<float> x, y;
   int next_wall = 0;
+  // The goal, for the route a set of routes follows (the shortest to it
+  // through the route field); the map's goal centre when unknown.
+  std::optional<float> goal_x, goal_y;
 };
 
 // The routes a reading allows, intersected with the aligner's routes when it

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "slgp/engine/language/aligner.h"
+#include "slgp/engine/language/route_constraints.h"
 #include "slgp/engine/planner/episode.h"
 
 namespace slgp::language {
@@ -22,6 +23,7 @@ struct RouteEpisode {
   std::string instruction;
   int template_id = -1;
   std::string refusal;  // why the aligner did not match the instruction to its route (spec.instruction_refused)
+  std::vector<int> allowed_routes;  // constraint episodes: the instruction's set (the route followed is instructed_route)
 };
 
 // per_route episodes for each route of the aligner's maze, route-major
@@ -32,6 +34,18 @@ struct RouteEpisode {
 // methods and runs as usual for the others. Throws slgp::Error when the aligner
 // has no corpus or the corpus has no held-out whole-route template for the maze.
 std::vector<RouteEpisode> route_episodes(Aligner& aligner, int per_route, uint64_t seed);
+
+// `count` episodes with held-out constraint instructions (route_constraints.h:
+// "avoid the red door", "the left door then ..."), each drawn with its start
+// and goal from Rng::stream(seed, i): the instruction matched from the start
+// towards the goal, instructed_route the route of its set the matcher chose,
+// allowed_routes the set. An instruction whose set the matcher gets wrong
+// marks the episode refused (counted as failed for the instruction followers).
+std::vector<RouteEpisode> constraint_episodes(Aligner& aligner, int count, uint64_t seed);
+
+// Of finished episodes, those whose route lies outside their instruction's
+// set: each crossed a door the instruction forbids (or left its set).
+int forbidden_crossings(const std::vector<RouteEpisode>& episodes, const std::vector<planner::EpisodeResult>& results);
 
 // The specs as a method sees them: with lateral targets when it follows
 // instructions, without them otherwise.
