@@ -299,3 +299,97 @@ TEST(ConstraintEpisodes, MatchCommandPrintsTheSet) {
 
 }  // namespace
 }  // namespace slgp::language
+
+namespace slgp::language {
+namespace {
+
+// Phrasings written after the grammar, none of them in its held-out set:
+// typos, capitals and punctuation, "anything but", ellipsis ("but not at the
+// second"), alternatives, exactly once, determiners ("any red doors").
+TEST(RouteConstraints, PhrasingsBeyondTheHeldOutSet) {
+  struct Case {
+    std::string text;
+    std::vector<int> routes;
+    std::string rejection;  // expected refusal code, or empty
+  };
+  const std::vector<Case> cases = {
+      {"avoid the red door", {0, 1, 3, 4}, ""},
+      {"go anywhere but through red", {0, 1, 3, 4}, ""},
+      {"don't go through any red doors", {0, 1, 3, 4}, ""},
+      {"never use red", {0, 1, 3, 4}, ""},
+      {"no blue doors please", {0, 2, 6, 8}, ""},
+      {"take any route that does not include green", {4, 5, 7, 8}, ""},
+      {"i want to avoid green and blue", {8}, ""},
+      {"the first door must not be red", {0, 1, 2, 3, 4, 5}, ""},
+      {"the second door should not be green", {1, 2, 4, 5, 7, 8}, ""},
+      {"go through red at the first wall but not at the second", {6, 7}, ""},
+      {"go through blue twice", {4}, ""},
+      {"take the green door both times", {0}, ""},
+      {"use the same colour for both doors", {0, 4, 8}, ""},
+      {"the same door twice", {0, 4, 8}, ""},
+      {"use two different colours", {1, 2, 3, 5, 6, 7}, ""},
+      {"don't use the same colour twice", {1, 2, 3, 5, 6, 7}, ""},
+      {"take the left door", {0, 1, 2}, ""},
+      {"take the leftmost door then the rightmost door", {1}, ""},
+      {"go through the middle door of each wall", {3}, ""},
+      {"the right door at the second wall", {1, 4, 7}, ""},
+      {"go through the door closest to you", {3, 4, 5}, ""},
+      {"red first, then avoid blue", {6, 8}, ""},
+      {"red, then any door except green", {7, 8}, ""},
+      {"blue then not red", {3, 4}, ""},
+      {"go through the red door, then through whichever door you like except blue", {6, 8}, ""},
+      {"green or red first, then blue", {1, 7}, ""},
+      {"either the blue or the green door first", {0, 1, 2, 3, 4, 5}, ""},
+      {"skip red entirely", {0, 1, 3, 4}, ""},
+      {"avoid both red doors", {0, 1, 3, 4}, ""},
+      {"stay clear of blue", {0, 2, 6, 8}, ""},
+      {"go through red twice, but avoid red", {}, "contradiction"},
+      {"take green then blue but never blue", {}, "contradiction"},
+      {"avoid all the doors", {}, "empty_set"},
+      {"avoid red, green and blue", {}, "empty_set"},
+      {"go red then green", {6}, ""},
+      {"not red", {0, 1, 3, 4}, ""},
+      {"anything except the blue door at the second wall", {0, 2, 3, 5, 6, 8}, ""},
+      {"red at the first wall, and avoid the left door at the second wall", {6, 7}, ""},
+      {"go through the left door and then the red one", {2}, ""},
+      {"avoid the rde door", {0, 1, 3, 4}, ""},
+      {"dont take the bleu door", {0, 2, 6, 8}, ""},
+      {"go throught any door exept green", {4, 5, 7, 8}, ""},
+      {"Avoid RED!", {0, 1, 3, 4}, ""},
+      {"please, no green.", {4, 5, 7, 8}, ""},
+      {"first the green door, then anything but green", {1, 2}, ""},
+      {"any door at the first wall, then the red door", {2, 5, 8}, ""},
+      {"take the red door twice", {8}, ""},
+      {"red both times", {8}, ""},
+      {"always take blue", {4}, ""},
+      {"the same colour at every wall, but not green", {4, 8}, ""},
+      {"different doors each time, and never red", {1, 3}, ""},
+      {"through the leftmost opening at the second wall", {2, 5, 8}, ""},
+      {"the rightmost door first and then the leftmost", {8}, ""},
+      {"not the left door", {3, 4, 6, 7}, ""},
+      {"avoid the left doors", {3, 4, 6, 7}, ""},
+      {"green or blue at the second wall", {0, 1, 3, 4, 6, 7}, ""},
+      {"take the blue door after the red one, avoiding green", {7}, ""},
+      {"avoid red at the second wall", {0, 1, 3, 4, 6, 7}, ""},
+      {"at the first wall avoid blue, at the second avoid green", {1, 2, 7, 8}, ""},
+      {"go through green but don't go through green twice", {1, 2}, ""},
+      {"green then green again", {0}, ""},
+      {"red or blue, then green or blue", {3, 4, 6, 7}, ""},
+      {"neither red nor blue", {0}, ""},
+      {"nothing red", {0, 1, 3, 4}, ""},
+      {"go through the red door then the green door", {6}, ""},
+      {"first blue then red", {5}, ""},
+  };
+  int right = 0;
+  for (const Case& c : cases) {
+    const Match m = bundled().match(c.text);
+    const bool ok = c.rejection.empty() ? m.accepted && m.routes == c.routes
+                                        : !m.accepted && rejection_code(m.rejection) == c.rejection;
+    EXPECT_TRUE(ok) << c.text << ": " << (m.accepted ? "accepted" : m.reason);
+    right += ok;
+  }
+  EXPECT_EQ(right, static_cast<int>(cases.size()));
+}
+
+}  // namespace
+}  // namespace slgp::language

@@ -25,6 +25,7 @@ enum class Role {
   kTwice,      // "twice", "two_times"
   kEvery,      // "both_times", "always", "every_wall", ...
   kTwo,        // "two", "2": "two red doors"
+  kOnce,       // "only once", "just once": a colour at exactly one wall
   kOr,         // "or", "nor"
   kSequence,   // "then", "after_that", "but", ...: a clause boundary in route order
   kAfter,      // "after", "before_that", "following": the clause after it comes first
@@ -49,7 +50,11 @@ const Vocabulary& vocabulary() {
                  {"instead of", "instead_of"},
                  {"rather than", "rather_than"},   {"stay away from", "stay_away_from"},
                  {"keep away from", "stay_away_from"}, {"steer clear of", "stay_away_from"},
-                 {"keep clear of", "stay_away_from"}, {"do not", "dont"},
+                 {"keep clear of", "stay_away_from"}, {"stay clear of", "stay_away_from"},
+                 {"stay off", "stay_away_from"},    {"keep off", "stay_away_from"},
+                 {"keep out of", "stay_away_from"}, {"only once", "only_once"},
+                 {"just once", "only_once"},        {"a single time", "only_once"},
+                 {"do not", "dont"},
                  {"does not", "dont"},              {"must not", "dont"},
                  {"should not", "dont"},            {"but not", "but_not"},
                  {"two times", "twice"},            {"2 times", "twice"},
@@ -78,6 +83,8 @@ const Vocabulary& vocabulary() {
         {"but_not", Role::kNegation},   {"besides", Role::kNegation},    {"forbidden", Role::kNegation},
         {"any", Role::kAny},            {"anything", Role::kAny},        {"whichever", Role::kAny},
         {"whatever", Role::kAny},       {"only", Role::kEvery},          {"same", Role::kSame},
+        {"anywhere", Role::kAny},       {"every", Role::kAny},           {"all", Role::kAny},
+        {"nothing", Role::kNegation},   {"only_once", Role::kOnce},
         {"isnt", Role::kNegation},      {"arent", Role::kNegation},      {"wont", Role::kNegation},
         {"cant", Role::kNegation},      {"cannot", Role::kNegation},
         {"identical", Role::kSame},     {"different", Role::kDifferent}, {"distinct", Role::kDifferent},
@@ -109,6 +116,16 @@ const Vocabulary& vocabulary() {
     for (const auto& [word, kind] : places) {
       v.places[word] = kind;
       v.roles[word] = Role::kPlace;
+    }
+    // Every word of a phrase is a known word, or the spelling corrector
+    // would change it before the phrase is joined ("each" into "reach").
+    for (const auto& [phrase, token] : v.phrases) {
+      size_t start = 0;
+      while (start < phrase.size()) {
+        const size_t end = std::min(phrase.find(' ', start), phrase.size());
+        v.words.push_back(phrase.substr(start, end - start));
+        start = end + 1;
+      }
     }
     for (const auto& [word, role] : v.roles) {
       if (role == Role::kNegation) {
@@ -239,6 +256,18 @@ class Reader {
         if (token(k).word_class != WordClass::kDoor) break;
       }
     }
+    // "any", "every", "all" before a colour or a place are determiners ("any
+    // red doors", "all the left doors"); "every" and "all" name doors only
+    // before a door noun ("avoid all the doors").
+    for (int i = 0; i < n_; ++i) {
+      if (role(i) != Role::kAny) continue;
+      int k = i + 1;
+      while (k < n_ && (token(k).text == "the" || token(k).text == "of")) ++k;
+      const bool before_door = k < n_ && (is_color(k) || role(k) == Role::kPlace);
+      const bool before_noun = k < n_ && token(k).word_class == WordClass::kDoor;
+      const std::string& w = token(i).text;
+      if (before_door || ((w == "every" || w == "all") && !before_noun)) roles_[static_cast<size_t>(i)] = Role::kNone;
+    }
     // "middle" names a wall when a wall noun follows it, a door otherwise.
     for (int i = 0; i + 1 < n_; ++i) {
       if (token(i).text == "middle" && (token(i + 1).text == "wall" || token(i + 1).text == "walls")) {
@@ -253,7 +282,8 @@ class Reader {
     for (int i = 0; i < n_; ++i) {
       const Role r = role(i);
       if (r == Role::kNegation || r == Role::kPlace || r == Role::kAny || r == Role::kSame || r == Role::kDifferent ||
-          r == Role::kTwice || r == Role::kEvery || r == Role::kTwo || (r == Role::kOr && i > 0 && i + 1 < n_)) {
+          r == Role::kTwice || r == Role::kEvery || r == Role::kTwo || r == Role::kOnce ||
+          (r == Role::kOr && i > 0 && i + 1 < n_)) {
         reading_.constrained = true;
       }
     }
@@ -343,9 +373,9 @@ class Reader {
         markers.emplace_back(i, wall);
         continue;
       }
-      if (r == Role::kTwice || r == Role::kEvery || r == Role::kTwo) {
-        // Repetition: the nearest door of the clause ("red twice", "two red doors", "always red").
-        markers.emplace_back(i, r == Role::kEvery ? kEveryMark : kTwiceMark);
+      if (r == Role::kTwice || r == Role::kEvery || r == Role::kTwo || r == Role::kOnce) {
+        // Repetition: the nearest door of the clause ("red twice", "two red doors", "always red", "red only once").
+        markers.emplace_back(i, r == Role::kEvery ? kEveryMark : r == Role::kOnce ? kOnceMark : kTwiceMark);
         continue;
       }
       DoorReference d;
@@ -363,9 +393,58 @@ class Reader {
       doors.push_back(d);
     }
     negating_carry_ = negating;
+    forbid_again(c, negation_start, doors, markers);
     bind_exceptions(clause, doors);
     attach_markers(doors, markers);
     return true;
+  }
+
+  // An "or" between tokens `previous` and i with nothing but articles and
+  // door nouns beside it ("red or blue", "the blue or the green door").
+  bool or_before(int i, int previous) const {
+    bool seen = false;
+    for (int k = previous + 1; k < i; ++k) {
+      if (role(k) == Role::kOr) {
+        seen = true;
+      } else if (token(k).text != "the" && token(k).text != "a" && token(k).word_class != WordClass::kDoor) {
+        return false;
+      }
+    }
+    return seen;
+  }
+
+  // "red at the first wall but not at the second": a negation followed by
+  // walls and no door forbids, at those walls, the door named before it (in
+  // its clause, else the clause before).
+  void forbid_again(size_t c, int negation_start, std::vector<DoorReference>& doors,
+                    std::vector<std::pair<int, int>>& markers) {
+    if (negation_start < 0) return;
+    for (const DoorReference& d : doors) {
+      if (d.token > negation_start) return;
+    }
+    const DoorReference* source = nullptr;
+    for (const DoorReference& d : doors) {
+      if (!d.forbidden && d.token < negation_start) source = &d;
+    }
+    if (source == nullptr && c > 0 && !clause_doors_[c - 1].empty()) source = &clause_doors_[c - 1].back();
+    if (source == nullptr) return;
+    const DoorReference copy = *source;
+    std::vector<std::pair<int, int>> kept;
+    for (const auto& [at, wall] : markers) {
+      if (at > negation_start && wall >= 0) {
+        DoorReference again = copy;
+        again.forbidden = true;
+        again.wall = wall;
+        again.times = 1;
+        again.by_aligner = false;
+        again.token = at;
+        doors.push_back(again);
+        for (int k = negation_start; k <= at; ++k) aligner_keep_[static_cast<size_t>(k)] = false;
+      } else {
+        kept.emplace_back(at, wall);
+      }
+    }
+    markers = std::move(kept);
   }
 
   // The kind of the door at token i; false when it is no door, or when it
@@ -375,7 +454,7 @@ class Reader {
     if (is_color(i)) {
       d.kind = DoorReference::Kind::kColor;
       d.color = lexicon_.color_index(token(i).text);
-      if (!d.forbidden && !doors.empty() && role(i - 1) == Role::kOr &&
+      if (!d.forbidden && !doors.empty() && or_before(i, doors.back().token) &&
           doors.back().kind == DoorReference::Kind::kColor && !doors.back().forbidden) {
         doors.back().alternatives.push_back(d.color);
         return false;
@@ -449,6 +528,8 @@ class Reader {
     for (const auto& [at, wall] : markers) {
       if (doors.empty()) {
         if (wall >= 0) pending_wall_ = wall;
+      } else if (wall == kOnceMark) {
+        nearest(at)->exactly_once = true;
       } else if (wall == kTwiceMark || wall == kEveryMark) {
         nearest(at)->times = wall == kTwiceMark ? 2 : DoorReference::kEveryWall;
       } else if (wall_markers == 1 && all_forbidden) {
@@ -482,12 +563,15 @@ class Reader {
     bool plain = true, any_positive_color = false;
     for (const DoorReference& d : reading_.doors) {
       if (d.forbidden) continue;
-      if (d.kind != DoorReference::Kind::kColor || d.alternatives.size() != 1 || d.times != 1) plain = false;
+      if (d.kind != DoorReference::Kind::kColor || d.alternatives.size() != 1 || d.times != 1 || d.exactly_once) {
+        plain = false;
+      }
       if (d.kind == DoorReference::Kind::kColor) any_positive_color = true;
     }
     for (int i = 0; i < n_; ++i) {
       const Role r = role(i);
-      if (r == Role::kNegation || r == Role::kTwice || r == Role::kEvery || r == Role::kTwo || r == Role::kOr) {
+      if (r == Role::kNegation || r == Role::kTwice || r == Role::kEvery || r == Role::kTwo || r == Role::kOr ||
+          r == Role::kOnce || token(i).text == "either") {
         aligner_keep_[static_cast<size_t>(i)] = false;
       }
     }
@@ -497,7 +581,7 @@ class Reader {
     }
   }
 
-  static constexpr int kTwiceMark = -10, kEveryMark = -11;
+  static constexpr int kTwiceMark = -10, kEveryMark = -11, kOnceMark = -12;
   const std::vector<Token>& tokens_;
   const Lexicon& lexicon_;
   const maze::Maze& maze_;
@@ -641,6 +725,10 @@ class SetBuilder {
         same_ = true;
       } else if (d.kind == DoorReference::Kind::kDifferent) {
         different_ = true;
+      } else if (d.kind == DoorReference::Kind::kColor && d.exactly_once && d.wall < 0) {
+        exactly_once_.push_back(d.color);  // "use red only once": at one wall, whichever
+        result_.constraints.push_back(
+            fmt::format("the {} door at exactly one wall", maze_.palette()[static_cast<size_t>(d.color)]));
       } else {
         if (d.wall >= 0) taken_[static_cast<size_t>(d.wall)] = true;
         in_order_.push_back(&d);
@@ -736,6 +824,9 @@ class SetBuilder {
     for (const int c : at_most_once_) {
       if (std::count(colors.begin(), colors.end(), c) >= 2) return false;
     }
+    for (const int c : exactly_once_) {
+      if (std::count(colors.begin(), colors.end(), c) != 1) return false;
+    }
     if (same_ && std::adjacent_find(colors.begin(), colors.end(), std::not_equal_to<>()) != colors.end()) return false;
     if (different_) {
       std::vector<int> sorted = colors;
@@ -763,7 +854,7 @@ class SetBuilder {
     for (const int r : routes) positive_exists = positive_exists || satisfies(r, true);
     std::string listed;
     for (size_t i = 0; i < result_.constraints.size(); ++i) listed += (i ? "; " : "") + result_.constraints[i];
-    const bool asked = aligner_routes_.has_value() || !in_order_.empty() || same_;
+    const bool asked = aligner_routes_.has_value() || !in_order_.empty() || same_ || !exactly_once_.empty();
     if (asked && positive_exists) {
       refuse(Rejection::kContradiction,
              fmt::format("the doors asked for are also forbidden ({}); drop one of the two", listed));
@@ -781,6 +872,7 @@ class SetBuilder {
   RouteSetResult result_;
   std::vector<WallTest> tests_;
   std::vector<int> at_most_once_;  // colours forbidden twice ("don't take red twice")
+  std::vector<int> exactly_once_;  // colours asked for once ("use red only once")
   bool same_ = false, different_ = false;
   std::vector<bool> taken_;
   int next_ = 0;

@@ -48,6 +48,7 @@ struct DoorReference {
   int wall = -1;           // named by an ordinal or a wall's name; -1: by its place among the doors named
   bool forbidden = false;  // inside a negation's scope
   int times = 1;           // 2: "twice"; kEveryWall: "both times", "always", "at every wall"
+  bool exactly_once = false;  // "red only once": the colour at exactly one wall, whichever
   int token = 0;           // index of the token it was read at
   int excepted = -1;       // forbidden: the token of the "any" door it is excepted from ("any door but red")
   bool implicit = false;   // kAny: not typed, the next door of a clause like "then not green"
