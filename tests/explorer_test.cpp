@@ -303,6 +303,30 @@ TEST_F(ExplorerSessionTest, WithoutAnInstructionTheShortestRouteIsFollowedAndSho
   EXPECT_EQ(*session->planner().route(), (planner::DoorChoice{2, 2}));
 }
 
+// A constraint instruction: the panel lists the set ("+") and the route
+// followed (">"), chosen from where the agent stands, and the planner gets
+// that route's doors.
+TEST_F(ExplorerSessionTest, AConstraintInstructionShowsItsSetAndTheRouteFollowed) {
+  fast();
+  ASSERT_TRUE(session->execute("start 3.5,3").ok);
+  const CommandResult r = session->execute("avoid the red door");
+  ASSERT_TRUE(r.ok) << joined(r);
+  ASSERT_TRUE(session->match() && session->match()->accepted);
+  EXPECT_EQ(session->match()->routes, (std::vector<int>{0, 1, 3, 4}));
+  const int followed = session->match()->chosen_route;
+  EXPECT_EQ(followed, 0) << "from x 3.5 the green doors are nearest";  // green then green
+  const std::string text = compose_screen(*session, {"", 0, ""}, {120, 40, true}).text();
+  EXPECT_NE(text.find("allowed: 4 routes (+), following route 0"), std::string::npos) << text;
+  // The route rows: ">" the route followed, "+" the others of the set, nothing before the rest.
+  for (const char* row : {">0 ", "+1 ", "+3 ", "+4 ", " 2 ", " 5 ", " 8 "}) {
+    EXPECT_NE(text.find(row), std::string::npos) << row << "\n" << text;
+  }
+  for (const char* row : {"+2 ", "+5 ", "+8 ", ">3 "}) EXPECT_EQ(text.find(row), std::string::npos) << row;
+  ASSERT_TRUE(session->execute("step").ok);
+  ASSERT_TRUE(session->planner().route().has_value());
+  EXPECT_EQ(*session->planner().route(), (planner::DoorChoice{0, 1}));  // green at A (slot 0), green at B (slot 1)
+}
+
 TEST_F(ExplorerSessionTest, ScreenShowsEveryPanel) {
   session->execute("go through the red door then the green door");
   session->execute("step");
