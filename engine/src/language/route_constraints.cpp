@@ -747,6 +747,9 @@ class SetBuilder {
                false;
       }
       const std::vector<int> on = walls_of(*d);
+      // An implicit next door past the last wall ("white, and after that
+      // avoid red" on one wall): none; its exception holds at every wall.
+      if (on.empty() && d->implicit) continue;
       if (on.empty()) {
         return refuse(Rejection::kTooManyDoors,
                       fmt::format("more doors are asked for than {} has walls ({}): a route crosses one door at "
@@ -788,8 +791,10 @@ class SetBuilder {
       if (!d.forbidden) continue;
       if (d.kind == DoorReference::Kind::kSame) {
         different_ = true;
+        different_forbidden_ = true;
       } else if (d.kind == DoorReference::Kind::kDifferent) {
         same_ = true;
+        same_forbidden_ = true;
       } else if (d.kind == DoorReference::Kind::kAny) {
         return refuse(Rejection::kEmptySet, "the instruction forbids every door; a route crosses one door at each wall"),
                false;
@@ -820,15 +825,20 @@ class SetBuilder {
                                         : std::find(t.colors.begin(), t.colors.end(), colors[w]) != t.colors.end();
       if (hit == t.forbidden) return false;
     }
-    if (positive_only) return true;
-    for (const int c : at_most_once_) {
-      if (std::count(colors.begin(), colors.end(), c) >= 2) return false;
+    // The positive part alone ("the doors asked for") keeps what was asked
+    // for, "the same colour" included, and drops what was forbidden.
+    if (!positive_only) {
+      for (const int c : at_most_once_) {
+        if (std::count(colors.begin(), colors.end(), c) >= 2) return false;
+      }
     }
     for (const int c : exactly_once_) {
       if (std::count(colors.begin(), colors.end(), c) != 1) return false;
     }
-    if (same_ && std::adjacent_find(colors.begin(), colors.end(), std::not_equal_to<>()) != colors.end()) return false;
-    if (different_) {
+    const bool same = same_ && !(positive_only && same_forbidden_);
+    const bool different = different_ && !(positive_only && different_forbidden_);
+    if (same && std::adjacent_find(colors.begin(), colors.end(), std::not_equal_to<>()) != colors.end()) return false;
+    if (different) {
       std::vector<int> sorted = colors;
       std::sort(sorted.begin(), sorted.end());
       if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return false;
@@ -874,6 +884,7 @@ class SetBuilder {
   std::vector<int> at_most_once_;  // colours forbidden twice ("don't take red twice")
   std::vector<int> exactly_once_;  // colours asked for once ("use red only once")
   bool same_ = false, different_ = false;
+  bool same_forbidden_ = false, different_forbidden_ = false;  // from "not different", "never the same"
   std::vector<bool> taken_;
   int next_ = 0;
   std::vector<const DoorReference*> in_order_;
