@@ -33,10 +33,13 @@ if ((${#missing[@]})); then
 fi
 
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-# The explorer needs the program alone; the tests and benchmarks are built by
-# `./setup.sh test` and `./setup.sh build`.
+# The explorer needs the program alone, the tests the program and the test
+# executables (target slgp_tests); `./setup.sh build` builds everything,
+# the benchmarks too.
 if [[ "$mode" == run ]]; then
   cmake --build "$build_dir" -j "$jobs" --target slgp
+elif [[ "$mode" == test ]]; then
+  cmake --build "$build_dir" -j "$jobs" --target slgp_tests
 else
   cmake --build "$build_dir" -j "$jobs"
 fi

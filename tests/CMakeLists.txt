@@ -88,3 +88,9 @@ add_test(NAME CodeShape.NoFunctionLongerThan120Lines
 slgp_add_test(explorer_features_test explorer_features_test.cpp)
 target_link_libraries(explorer_features_test PRIVATE slgp_explorer)
 add_dependencies(explorer_features_test slgp)
+
+# Everything `ctest` runs, for `./setup.sh test` (which builds this target
+# and the program, not the benchmarks; .ci/run builds those after it).
+get_property(slgp_test_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
+add_custom_target(slgp_tests)
+add_dependencies(slgp_tests slgp ${slgp_test_targets})
