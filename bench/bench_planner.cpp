@@ -58,29 +58,10 @@ void rate_counters(benchmark::State& state, double flops_per_iteration) {
   state.counters["peak%"] = benchmark::Counter(rate * 1e-7 / bench::fma_peak().fp32_gflops, benchmark::Counter::kIsRate);
 }
 
-void BM_CemIteration(benchmark::State& state) {
+// CEM iterations of the slgp objective with `params` from a fixed start,
+// a new plan whenever one is done.
+void run_cem_iterations(benchmark::State& state, const planner::CemParams& params) {
   const planner::PlanningModels models = random_models();
-  planner::CemPlanner planner("slgp", planner::CemParams{}, models);
-  Rng rng(2);
-  const planner::PlanningProblem problem{{9.5f, 3.0f, 0.0f, 0.0f}, 9.5f, 15.5f, std::nullopt};
-  planner.begin(problem, rng);
-  for (auto _ : state) {
-    if (planner.iterations_done() == planner.iterations_per_plan()) planner.begin(problem, rng);
-    benchmark::DoNotOptimize(planner.iterate(rng).best_cost);
-  }
-  rate_counters(state, iteration_flops(models, 200, 30));
-}
-BENCHMARK(BM_CemIteration)->Unit(benchmark::kMillisecond);
-
-// The same iteration with precision=bf16 (the hidden layers in bf16; AVX512-BF16 only).
-void BM_CemIterationBf16(benchmark::State& state) {
-  if (!nn::bf16_available()) {
-    state.SkipWithError("this CPU has no AVX512-BF16");
-    return;
-  }
-  const planner::PlanningModels models = random_models();
-  planner::CemParams params;
-  params.precision = planner::Precision::kBf16;
   planner::CemPlanner planner("slgp", params, models);
   Rng rng(2);
   const planner::PlanningProblem problem{{9.5f, 3.0f, 0.0f, 0.0f}, 9.5f, 15.5f, std::nullopt};
@@ -90,6 +71,20 @@ void BM_CemIterationBf16(benchmark::State& state) {
     benchmark::DoNotOptimize(planner.iterate(rng).best_cost);
   }
   rate_counters(state, iteration_flops(models, 200, 30));
+}
+
+void BM_CemIteration(benchmark::State& state) { run_cem_iterations(state, planner::CemParams{}); }
+BENCHMARK(BM_CemIteration)->Unit(benchmark::kMillisecond);
+
+// The same iteration with precision=bf16 (the hidden layers in bf16; AVX512-BF16 only).
+void BM_CemIterationBf16(benchmark::State& state) {
+  if (!nn::bf16_available()) {
+    state.SkipWithError("this CPU has no AVX512-BF16");
+    return;
+  }
+  planner::CemParams params;
+  params.precision = planner::Precision::kBf16;
+  run_cem_iterations(state, params);
 }
 BENCHMARK(BM_CemIterationBf16)->Unit(benchmark::kMillisecond);
 
