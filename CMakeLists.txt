@@ -1,6 +1,7 @@
 # SLGP Explorer: Safe Language-Guided Planning in C++.
 # Libraries: engine (simulator, neural-net core, utilities), data (datasets),
-# render (figures and text maps); the `slgp` program lives in app/.
+# render (figures and text maps); the `slgp` program lives in app/, the
+# Python module in python/.
 cmake_minimum_required(VERSION 3.25)
 project(slgp_explorer VERSION 0.1.0 LANGUAGES CXX)
 
@@ -21,6 +22,7 @@ set(SLGP_ARCH "x86-64-v3" CACHE STRING "-march= for the whole build but the per-
 option(SLGP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SLGP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SLGP_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(SLGP_BUILD_PYTHON "Build the Python module `slgp` (python/, pybind11)" ON)
 # Unity builds: the sources of a target compiled eight to a translation unit,
 # so the heavy headers (CLI11, nlohmann-json, fmt, Eigen) are parsed and their
 # templates instantiated once per eight files, not once per file (a fresh
@@ -42,6 +44,11 @@ if(SLGP_SANITIZE)
   set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -g")
 else()
   set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG")
+endif()
+
+# The Python module is a shared library that links the static ones.
+if(SLGP_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
 
 add_library(slgp_options INTERFACE)
@@ -67,13 +74,19 @@ find_package(Threads REQUIRED)
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
 
+if(SLGP_BUILD_TESTS)
+  enable_testing()  # before python/, which registers its pytest files
+endif()
+
 add_subdirectory(engine)
 add_subdirectory(data)
 add_subdirectory(render)
 add_subdirectory(app)
+if(SLGP_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(SLGP_BUILD_TESTS)
-  enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()

@@ -18,6 +18,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 libncurses-dev tmux libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libstb-dev zlib1g-dev
   libgif-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 
 missing=()
@@ -37,7 +38,7 @@ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 # executables (target slgp_tests); `./setup.sh build` builds everything,
 # the benchmarks too.
 if [[ "$mode" == run ]]; then
-  cmake --build "$build_dir" -j "$jobs" --target slgp
+  cmake --build "$build_dir" -j "$jobs" --target slgp slgp_python
 elif [[ "$mode" == test ]]; then
   cmake --build "$build_dir" -j "$jobs" --target slgp_tests
 else

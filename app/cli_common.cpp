@@ -153,7 +153,20 @@ bool stdout_is_terminal() { return ::isatty(STDOUT_FILENO) == 1; }
 
 bool use_color() { return stdout_is_terminal() && std::getenv("NO_COLOR") == nullptr; }
 
-void print_json(const nlohmann::ordered_json& j) { std::cout << j.dump(2) << std::endl; }
+namespace {
+thread_local JsonCapture* json_capture = nullptr;
+}  // namespace
+
+JsonCapture::JsonCapture() : previous_(json_capture) { json_capture = this; }
+JsonCapture::~JsonCapture() { json_capture = previous_; }
+
+void print_json(const nlohmann::ordered_json& j) {
+  if (json_capture) {
+    json_capture->printed.push_back(j);
+    return;
+  }
+  std::cout << j.dump(2) << std::endl;
+}
 
 void write_json_file(const std::string& path, const nlohmann::ordered_json& j) {
   const std::string text = j.dump(2) + "\n";

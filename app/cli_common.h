@@ -45,6 +45,18 @@ bool stdout_is_terminal();
 bool use_color();
 
 void print_json(const nlohmann::ordered_json& j);
+// While one lives on a thread, print_json on that thread appends to `printed`
+// instead of writing to stdout (cli_app.h: the Python module's commands).
+struct JsonCapture {
+  JsonCapture();
+  ~JsonCapture();
+  JsonCapture(const JsonCapture&) = delete;
+  JsonCapture& operator=(const JsonCapture&) = delete;
+  std::vector<nlohmann::ordered_json> printed;
+
+ private:
+  JsonCapture* previous_;
+};
 // Writes JSON (indented) atomically: temporary file, then rename.
 void write_json_file(const std::string& path, const nlohmann::ordered_json& j);
 // `text` single-quoted for the shell (emitted job files).

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "cli_app.h"
 #include "cli_common.h"
 #include "commands.h"
 #include "slgp/engine/error.h"
@@ -15,20 +16,7 @@ int main(int argc, char** argv) {
   CLI::App app{"SLGP Explorer: safe language-guided planning in a learned latent action space", "slgp"};
   app.set_version_flag("--version", "slgp 0.1.0");
   app.require_subcommand(0, 1);
-  register_env_command(app);
-  register_maps_command(app);
-  register_prepare_command(app);
-  register_train_general_command(app);
-  register_collect_command(app);
-  register_data_command(app);
-  register_train_commands(app);
-  register_plan_commands(app);
-  register_render_demo_command(app);
-  register_lang_commands(app);
-  register_calibrate_commands(app);
-  register_dagger_command(app);
-  register_reproduce_commands(app);
-  register_explore_command(app);
+  register_commands(app);
   std::string explorer_run;
   app.add_option("--run", explorer_run, "Without a subcommand: open the explorer on this run folder's models");
   check_numeric_options(app);

@@ -94,3 +94,6 @@ add_dependencies(explorer_features_test slgp)
 get_property(slgp_test_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
 add_custom_target(slgp_tests)
 add_dependencies(slgp_tests slgp ${slgp_test_targets})
+if(TARGET slgp_python)
+  add_dependencies(slgp_tests slgp_python)  # the pytest files import it
+endif()

@@ -60,18 +60,20 @@ EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, i
   return result;
 }
 
+EpisodeSpec random_goal_episode(uint64_t seed, int index, const maze::Maze& maze) {
+  Rng rng = Rng::stream(seed ^ 0x5EEDE915ull, static_cast<uint64_t>(index));
+  EpisodeSpec s;
+  const maze::Region& start = maze.start();
+  const maze::Region& goal = maze.goal();
+  s.start = {rng.uniform(start.x_min, start.x_max), rng.uniform(start.y_min, start.y_max), 0.0f, 0.0f};
+  s.goal_x = rng.uniform(goal.x_min, goal.x_max);
+  s.goal_y = rng.uniform(goal.y_min, goal.y_max);
+  return s;
+}
+
 std::vector<EpisodeSpec> random_goal_episodes(int count, uint64_t seed, const maze::Maze& maze) {
   std::vector<EpisodeSpec> specs;
-  for (int i = 0; i < count; ++i) {
-    Rng rng = Rng::stream(seed ^ 0x5EEDE915ull, static_cast<uint64_t>(i));
-    EpisodeSpec s;
-    const maze::Region& start = maze.start();
-    const maze::Region& goal = maze.goal();
-    s.start = {rng.uniform(start.x_min, start.x_max), rng.uniform(start.y_min, start.y_max), 0.0f, 0.0f};
-    s.goal_x = rng.uniform(goal.x_min, goal.x_max);
-    s.goal_y = rng.uniform(goal.y_min, goal.y_max);
-    specs.push_back(s);
-  }
+  for (int i = 0; i < count; ++i) specs.push_back(random_goal_episode(seed, i, maze));
   return specs;
 }
 

@@ -68,6 +68,8 @@ EpisodeResult run_episode(Planner& planner, const EpisodeSpec& spec, Rng& rng, i
 // uniform in its goal region, drawn from Rng::stream(seed, i) (method-independent).
 std::vector<EpisodeSpec> random_goal_episodes(int count, uint64_t seed,
                                               const maze::Maze& maze = maze::bundled_colordoor());
+// Episode `index` of random_goal_episodes(·, seed, maze) alone (the Python Env's resets).
+EpisodeSpec random_goal_episode(uint64_t seed, int index, const maze::Maze& maze = maze::bundled_colordoor());
 
 // Runs every spec with a clone of `prototype` per thread. `progress` counts episodes.
 std::vector<EpisodeResult> evaluate_episodes(const Planner& prototype, const std::vector<EpisodeSpec>& specs,

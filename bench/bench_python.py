@@ -1,0 +1,174 @@
+"""The Python binding's overhead, each figure a ratio measured in one run
+(docs/BENCHMARKS.md, "The Python binding"):
+
+  act        planner.act() against the same planning call in C++ alone
+  step_many  env.step_many(actions) against the C++ simulator loop on the same actions
+  step loop  a Python loop over env.step(), steps per second
+  threads    two Python threads running episodes against one thread running both
+  interrupt  Ctrl-C during a planning call: seconds to KeyboardInterrupt
+
+    PYTHONPATH=build/python python3 bench/bench_python.py [--json]
+"""
+
+import argparse
+import json
+import os
+import signal
+import statistics
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import numpy as np
+
+import slgp
+
+START = (12.5, 2.5, 0.0, 0.0)
+
+
+def best_of(rounds, fn):
+    return min(fn() for _ in range(rounds))
+
+
+def bench_act(models, repeats, rounds):
+    planner = slgp.Planner("slgp", models, seed=0)
+    planner.act(START)  # sized buffers
+
+    def python():
+        t = time.perf_counter()
+        for _ in range(repeats):
+            planner.act(START)
+        return time.perf_counter() - t
+
+    def native():
+        return planner._native_act_seconds(START, None, repeats)
+
+    ratios = []
+    for _ in range(rounds):
+        ratios.append(python() / native())
+    return {"python_ms": best_of(1, python) / repeats * 1e3, "cpp_ms": native() / repeats * 1e3,
+            "ratio": statistics.median(ratios), "ratios": ratios,
+            "sizes": {k: planner.params[k] for k in ("samples", "horizon", "iterations")}}
+
+
+def bench_steps(steps, rounds):
+    """The same random actions three ways; an episode that ends (goal or step
+    limit) is reset, in every variant, so all three do the same steps."""
+    env = slgp.Env(max_steps=10**9)
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, size=(steps, 2)).astype(np.float32)
+
+    def many():
+        env.reset(seed=0)
+        done, elapsed = 0, 0.0
+        while done < steps:
+            t = time.perf_counter()
+            out = env.step_many(actions[done:])
+            elapsed += time.perf_counter() - t
+            done += len(out["obs"])
+            if env.ended:
+                env.reset()
+        return elapsed
+
+    def native():
+        env.reset(seed=0)
+        return env._native_step_seconds(actions)
+
+    loop_steps = 300_000
+    tuples = [tuple(map(float, a)) for a in actions[:loop_steps]]
+    arrays = list(actions[:loop_steps])
+
+    def loop(items):
+        def run():
+            env.reset(seed=0)
+            step, reset = env.step, env.reset
+            t = time.perf_counter()
+            for a in items:
+                if step(a)[2]:
+                    reset()
+            return time.perf_counter() - t
+        return run
+
+    m, n = best_of(rounds, many), best_of(rounds, native)
+    return {"step_many_steps_per_s": steps / m, "cpp_steps_per_s": steps / n, "step_many_ratio": n / m,
+            "step_loop_steps_per_s": loop_steps / best_of(rounds, loop(tuples)),
+            "step_loop_numpy_actions_steps_per_s": loop_steps / best_of(rounds, loop(arrays))}
+
+
+def bench_threads(models, episodes):
+    def run(indices):
+        planner = slgp.Planner("slgp", models, seed=0)
+        for i in indices:
+            planner.episode(seed=0, index=i)
+
+    t = time.perf_counter()
+    run(range(episodes))
+    one = time.perf_counter() - t
+    threads = [threading.Thread(target=run, args=(range(k, episodes, 2),)) for k in range(2)]
+    t = time.perf_counter()
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    two = time.perf_counter() - t
+    return {"episodes": episodes, "one_thread_s": one, "two_threads_s": two, "ratio": two / one}
+
+
+INTERRUPT = textwrap.dedent("""
+    import time, slgp
+    p = slgp.Planner("slgp", slgp.Models.bundled())
+    p.params.update({"samples": 100000, "horizon": 50, "iterations": 50})
+    print("ready", flush=True)
+    try:
+        p.act((12.5, 2.5, 0, 0))
+    except KeyboardInterrupt:
+        print(time.monotonic(), flush=True)
+""")
+
+
+def bench_interrupt(trials):
+    latencies = []
+    for _ in range(trials):
+        child = subprocess.Popen([sys.executable, "-c", INTERRUPT], stdout=subprocess.PIPE, text=True)
+        child.stdout.readline()
+        time.sleep(1.0)
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, _ = child.communicate(timeout=120)
+        latencies.append(float(out.strip()) - sent)
+    return {"seconds": latencies, "max_s": max(latencies)}
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--json", action="store_true")
+    parser.add_argument("--rounds", type=int, default=5)
+    args = parser.parse_args()
+    models = slgp.Models.bundled()
+    results = {
+        "kernels": slgp.kernels(),
+        "act": bench_act(models, repeats=50, rounds=args.rounds),
+        "steps": bench_steps(1_000_000, args.rounds),
+        "threads": bench_threads(models, episodes=6),
+        "interrupt": bench_interrupt(3),
+    }
+    if args.json:
+        print(json.dumps(results, indent=2))
+        return
+    a, s, t, i = results["act"], results["steps"], results["threads"], results["interrupt"]
+    print(f"kernels: {results['kernels']}")
+    print(f"act()        {a['python_ms']:.3f} ms vs C++ {a['cpp_ms']:.3f} ms: ratio {a['ratio']:.4f} (target <= 1.05) "
+          f"at {a['sizes']}")
+    print(f"step_many    {s['step_many_steps_per_s'] / 1e6:.2f} M steps/s vs C++ {s['cpp_steps_per_s'] / 1e6:.2f} M: "
+          f"{s['step_many_ratio']:.3f} (target >= 0.9)")
+    print(f"step() loop  {s['step_loop_steps_per_s'] / 1e3:.0f} k steps/s with tuple actions, "
+          f"{s['step_loop_numpy_actions_steps_per_s'] / 1e3:.0f} k with numpy actions (target >= 200 k)")
+    print(f"threads      {t['episodes']} episodes: one thread {t['one_thread_s']:.2f} s, two {t['two_threads_s']:.2f} s: "
+          f"{t['ratio']:.3f} (target <= 0.6)")
+    print(f"Ctrl-C       KeyboardInterrupt after {', '.join(f'{x:.3f}' for x in i['seconds'])} s (target <= 1 s)")
+
+
+if __name__ == "__main__":
+    main()
