@@ -60,21 +60,33 @@ def bench_steps(steps, rounds):
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, size=(steps, 2)).astype(np.float32)
 
-    def many():
-        env.reset(seed=0)
-        done, elapsed = 0, 0.0
-        while done < steps:
-            t = time.perf_counter()
-            out = env.step_many(actions[done:])
-            elapsed += time.perf_counter() - t
-            done += len(out["obs"])
-            if env.ended:
-                env.reset()
-        return elapsed
+    def many(batch):
+        def run():
+            env.reset(seed=0)
+            done, elapsed = 0, 0.0
+            while done < steps:
+                chunk = actions[done:done + batch]
+                t = time.perf_counter()
+                out = env.step_many(chunk)
+                elapsed += time.perf_counter() - t
+                done += len(out["obs"])
+                if env.ended:
+                    env.reset()
+            return elapsed
+        return run
 
-    def native():
-        env.reset(seed=0)
-        return env._native_step_seconds(actions)
+    def native(batch):
+        def run():
+            env.reset(seed=0)
+            done, elapsed = 0, 0.0
+            while done < steps:
+                seconds, taken = env._native_steps(actions[done:done + batch])
+                elapsed += seconds
+                done += taken
+                if env.ended:
+                    env.reset()
+            return elapsed
+        return run
 
     loop_steps = 300_000
     tuples = [tuple(map(float, a)) for a in actions[:loop_steps]]
@@ -91,8 +103,11 @@ def bench_steps(steps, rounds):
             return time.perf_counter() - t
         return run
 
-    m, n = best_of(rounds, many), best_of(rounds, native)
-    return {"step_many_steps_per_s": steps / m, "cpp_steps_per_s": steps / n, "step_many_ratio": n / m,
+    by_batch = {}
+    for batch in (1_000, 10_000, steps):
+        n, m = best_of(rounds, native(batch)), best_of(rounds, many(batch))
+        by_batch[batch] = {"steps_per_s": steps / m, "cpp_steps_per_s": steps / n, "ratio": n / m}
+    return {"step_many": by_batch,
             "step_loop_steps_per_s": loop_steps / best_of(rounds, loop(tuples)),
             "step_loop_numpy_actions_steps_per_s": loop_steps / best_of(rounds, loop(arrays))}
 
@@ -161,8 +176,9 @@ def main():
     print(f"kernels: {results['kernels']}")
     print(f"act()        {a['python_ms']:.3f} ms vs C++ {a['cpp_ms']:.3f} ms: ratio {a['ratio']:.4f} (target <= 1.05) "
           f"at {a['sizes']}")
-    print(f"step_many    {s['step_many_steps_per_s'] / 1e6:.2f} M steps/s vs C++ {s['cpp_steps_per_s'] / 1e6:.2f} M: "
-          f"{s['step_many_ratio']:.3f} (target >= 0.9)")
+    for batch, r in s["step_many"].items():
+        print(f"step_many    batches of {batch:>9,}: {r['steps_per_s'] / 1e6:.2f} M steps/s vs C++ "
+              f"{r['cpp_steps_per_s'] / 1e6:.2f} M: {r['ratio']:.3f} (target >= 0.9)")
     print(f"step() loop  {s['step_loop_steps_per_s'] / 1e3:.0f} k steps/s with tuple actions, "
           f"{s['step_loop_numpy_actions_steps_per_s'] / 1e3:.0f} k with numpy actions (target >= 200 k)")
     print(f"threads      {t['episodes']} episodes: one thread {t['one_thread_s']:.2f} s, two {t['two_threads_s']:.2f} s: "

@@ -57,8 +57,12 @@ def _arguments(positional, options):
             for k, v in value.items():
                 args += [flag, f"{k}={_value(v)}"]
         elif key == "set":
-            for assignment in ([value] if isinstance(value, str) else value):
-                args += [flag, str(assignment)]
+            if isinstance(value, str):
+                value = [value]
+            if not isinstance(value, (list, tuple)) or not all(isinstance(a, str) for a in value):
+                raise ValueError("set= takes {'key': value}, 'key=value' or a list of 'key=value'")
+            for assignment in value:
+                args += [flag, assignment]
         elif isinstance(value, (list, tuple)):
             args += [flag, ",".join(_value(v) for v in value)]
         else:

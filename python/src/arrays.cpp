@@ -29,6 +29,8 @@ void bind_errors(py::module_& m) {
       PyErr_SetString(error_type, e.what());
     } catch (const CLI::ParseError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const std::filesystem::filesystem_error& e) {
+      PyErr_SetString(PyExc_OSError, e.what());
     }
   });
 }

@@ -4,6 +4,7 @@
 // plus step_many for a batch of actions in one call (docs/PYTHON.md).
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include <fmt/format.h>
 #include <pybind11/stl.h>
@@ -106,6 +107,23 @@ maze::Action action_argument(const py::handle& value) {
   return {ax, ay};
 }
 
+// The index of the first NaN or infinity among n floats, or -1: one
+// vectorisable pass over the bits (all exponent bits set), then a search only
+// when there is one.
+py::ssize_t first_non_finite(const float* a, py::ssize_t n) {
+  uint32_t any = 0;
+  for (py::ssize_t i = 0; i < n; ++i) {
+    uint32_t bits;
+    std::memcpy(&bits, a + i, sizeof bits);
+    any |= static_cast<uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+  }
+  if (!any) return -1;
+  for (py::ssize_t i = 0; i < n; ++i) {
+    if (!std::isfinite(a[i])) return i;
+  }
+  return -1;
+}
+
 // The environment: one agent on one map, episodes as `slgp evaluate` draws them.
 class Env {
  public:
@@ -162,8 +180,8 @@ class Env {
     require_running();
     const py::ssize_t t_max = actions.shape(0);
     const float* a = actions.data();
-    for (py::ssize_t i = 0; i < 2 * t_max; ++i) {
-      if (!std::isfinite(a[i])) raise_value_error(fmt::format("action {} has a number that is not finite", i / 2));
+    if (const py::ssize_t bad = first_non_finite(a, 2 * t_max); bad >= 0) {
+      raise_value_error(fmt::format("action {} has a number that is not finite (nothing was stepped)", bad / 2));
     }
     py::array_t<float> obs({t_max, py::ssize_t{4}});
     py::array_t<float> reward(t_max);
@@ -200,13 +218,15 @@ class Env {
     }
     doors_ = py::none();
     py::dict out;
-    const py::slice taken(0, done, 1);
-    out["obs"] = obs[taken];
-    out["reward"] = reward[taken];
-    out["terminated"] = terminated[taken];
-    out["truncated"] = truncated[taken];
-    out["collision"] = collision[taken];
-    out["unsafe"] = unsafe[taken];
+    const auto taken = [&](const py::array& a) -> py::object {
+      return done == t_max ? py::object(a) : py::object(a[py::slice(0, done, 1)]);  // no view when every step ran
+    };
+    out["obs"] = taken(obs);
+    out["reward"] = taken(reward);
+    out["terminated"] = taken(terminated);
+    out["truncated"] = taken(truncated);
+    out["collision"] = taken(collision);
+    out["unsafe"] = taken(unsafe);
     out["info"] = info();
     return out;
   }
@@ -239,25 +259,29 @@ class Env {
     return d;
   }
 
-  // The same steps in C++ alone from the current state, nothing kept (bench/bench_python.py's reference).
-  double native_step_seconds(const py::array_t<float, py::array::c_style | py::array::forcecast>& actions) const {
+  // step_many's steps in C++ alone, nothing recorded: the env advances as
+  // step_many advances it (bench/bench_python.py's reference). (seconds, steps).
+  std::pair<double, int64_t> native_steps(const py::array_t<float, py::array::c_style | py::array::forcecast>& actions) {
     if (actions.ndim() != 2 || actions.shape(1) != 2) raise_value_error("actions must have shape (T, 2)");
+    require_running();
     const float* a = actions.data();
     const py::ssize_t t_max = actions.shape(0);
     py::gil_scoped_release release;
-    maze::State s = state_;
-    maze::RouteTracker tracker(maze_);
-    int reached = 0;
     const auto t0 = std::chrono::steady_clock::now();
-    for (py::ssize_t t = 0; t < t_max; ++t) {
-      const maze::State previous = s;
-      s = maze_.step(s, {a[2 * t], a[2 * t + 1]}).next;
-      tracker.observe(previous, s);
-      reached += maze_.reached_goal(s, goal_x_, goal_y_);
+    py::ssize_t done = 0;
+    while (done < t_max && !ended_) {
+      const maze::State previous = state_;
+      const maze::StepResult r = maze_.step(state_, {a[2 * done], a[2 * done + 1]});
+      state_ = r.next;
+      tracker_.observe(previous, state_);
+      ++steps_;
+      const bool reached = maze_.reached_goal(state_, goal_x_, goal_y_);
+      ended_ = reached || steps_ >= max_steps_;
+      last_collision_ = r.collision;
+      last_unsafe_ = !r.safe;
+      ++done;
     }
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    sink_ = reached + tracker.route();  // the loop's results are used, so it is not optimised away
-    return seconds;
+    return {std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), done};
   }
 
   const maze::Maze& maze() const { return maze_; }
@@ -307,7 +331,6 @@ class Env {
   int route_ = -1;
   std::vector<int> slots_;
   py::object goal_ = py::none(), doors_ = py::none();
-  mutable int sink_ = 0;
 };
 
 }  // namespace
@@ -424,7 +447,7 @@ until every wall is crossed).)")
       .def("step_many", &Env::step_many, py::arg("actions"),
            "Steps through actions (T, 2) until the episode ends: dict of arrays obs, reward, terminated, truncated, "
            "collision, unsafe over the steps taken, and the last info.")
-      .def("_native_step_seconds", &Env::native_step_seconds, py::arg("actions"))
+      .def("_native_steps", &Env::native_steps, py::arg("actions"))
       .def_property_readonly("maze", &Env::maze)
       .def_property_readonly("state", [](const Env& e) {
         const maze::State s = e.state();

@@ -283,8 +283,11 @@ nlohmann::json file_metadata(const std::string& path, const char* kind) {
 void save_models(const Holder& h, const std::string& run) {
   std::lock_guard lock(h->mutex);
   const app::RunFolder folder{run};
-  std::filesystem::create_directories(folder.world_model());
-  std::filesystem::create_directories(folder.classifier());
+  for (const std::string& dir : {folder.world_model(), folder.classifier()}) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw Error(fmt::format("cannot make the folder {}: {}", dir, ec.message()));
+  }
   nlohmann::json python = {{"saved_from_python", true}, {"weights_changed_in_python", h->modified}};
   const auto with = [&](nlohmann::json metadata) {
     metadata["python"] = python;

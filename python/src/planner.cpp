@@ -11,6 +11,7 @@
 
 #include "binding.h"
 #include "lang_options.h"
+#include "resource_budget.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/language/aligner.h"
 #include "slgp/engine/planner/episode.h"
@@ -193,21 +194,39 @@ py::object param_value(const planner::ParamEntry& e) {
       e.field);
 }
 
-void set_param(const ParamsView& v, const std::string& name, const py::handle& value) {
-  std::string text;
-  if (py::isinstance<py::bool_>(value)) text = value.cast<bool>() ? "true" : "false";
-  else if (py::isinstance<py::int_>(value) || py::isinstance<py::float_>(value) || py::isinstance<py::str>(value))
-    text = py::str(value);
-  else raise_value_error(fmt::format("parameter {}: a value is a number, a bool or a string", name));
+std::string param_text(const std::string& name, const py::handle& value) {
+  if (py::isinstance<py::bool_>(value)) return value.cast<bool>() ? "true" : "false";
+  if (py::isinstance<py::int_>(value) || py::isinstance<py::float_>(value) || py::isinstance<py::str>(value)) {
+    return py::str(value);
+  }
+  raise_value_error(fmt::format("parameter {}: a value is a number, a bool or a string", name));
+}
+
+// Sets every (name, value), then checks the combination and the memory it
+// needs; a refusal (ValueError) leaves every parameter as it was.
+void set_params(const ParamsView& v, const std::vector<std::pair<std::string, py::object>>& values) {
+  std::vector<std::pair<std::string, std::string>> texts;
+  for (const auto& [name, value] : values) texts.emplace_back(name, param_text(name, value));
   auto lock = lock_releasing_gil(v.owner->mutex);
+  planner::ParamTable& table = v.table();
+  // Every field's value before, exactly (the table's text form rounds floats).
+  using Value = std::variant<float, int, bool, planner::EliteMode, planner::Precision>;
+  std::vector<Value> before;
+  for (const planner::ParamEntry& e : table.entries()) before.push_back(std::visit([](auto* f) { return Value(*f); }, e.field));
   try {
-    v.table().set(name, text);
+    for (const auto& [name, text] : texts) table.set(name, text);
     v.owner->planner->validate();
+    app::check_planner_memory(*v.owner->planner, 1, "the planner's parameters");
   } catch (const Error& e) {
+    for (size_t i = 0; i < before.size(); ++i) {
+      std::visit([&](auto* f) { *f = std::get<std::remove_pointer_t<decltype(f)>>(before[i]); }, table.entries()[i].field);
+    }
     throw py::value_error(e.what());
   }
   v.owner->begun = false;
 }
+
+void set_param(const ParamsView& v, const std::string& name, const py::object& value) { set_params(v, {{name, value}}); }
 
 PlannerPtr make(const std::string& method, const py::object& models, uint64_t seed, const py::object& map) {
   auto p = std::make_shared<PyPlanner>();
@@ -417,8 +436,11 @@ void bind_planner(py::module_& m) {
            })
       .def("update",
            [](const ParamsView& v, const py::dict& values) {
-             for (const auto& [k, value] : values) set_param(v, py::str(k), value);
-           })
+             std::vector<std::pair<std::string, py::object>> items;
+             for (const auto& [k, value] : values) items.emplace_back(py::str(k), py::reinterpret_borrow<py::object>(value));
+             set_params(v, items);
+           },
+           "Sets several parameters at once, checked together (samples and elites in any order).")
       .def("help", [](const ParamsView& v, const std::string& name) {
         const planner::ParamEntry* e = v.table().find(name);
         if (!e) throw py::key_error(name);
