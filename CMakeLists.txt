@@ -22,7 +22,12 @@ set(SLGP_ARCH "x86-64-v3" CACHE STRING "-march= for the whole build but the per-
 option(SLGP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SLGP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SLGP_BUILD_BENCH "Build the benchmarks in bench/" ON)
-option(SLGP_BUILD_PYTHON "Build the Python module `slgp` (python/, pybind11)" ON)
+# Off by default under the sanitizers (an ASan module does not load into an ordinary interpreter).
+if(SLGP_SANITIZE)
+  option(SLGP_BUILD_PYTHON "Build the Python module `slgp` (python/, pybind11)" OFF)
+else()
+  option(SLGP_BUILD_PYTHON "Build the Python module `slgp` (python/, pybind11)" ON)
+endif()
 # Unity builds: the sources of a target compiled eight to a translation unit,
 # so the heavy headers (CLI11, nlohmann-json, fmt, Eigen) are parsed and their
 # templates instantiated once per eight files, not once per file (a fresh

@@ -103,32 +103,67 @@ def bench_steps(steps, rounds):
             return time.perf_counter() - t
         return run
 
+    # Each round runs both back to back, so a slow moment of the shared machine
+    # hits both; the figure is the median of the rounds' ratios.
     by_batch = {}
     for batch in (1_000, 10_000, steps):
-        n, m = best_of(rounds, native(batch)), best_of(rounds, many(batch))
-        by_batch[batch] = {"steps_per_s": steps / m, "cpp_steps_per_s": steps / n, "ratio": n / m}
+        pairs = [(native(batch)(), many(batch)()) for _ in range(rounds)]
+        n, m = min(p[0] for p in pairs), min(p[1] for p in pairs)
+        by_batch[batch] = {"steps_per_s": steps / m, "cpp_steps_per_s": steps / n,
+                           "ratio": statistics.median(p[0] / p[1] for p in pairs),
+                           "ratios": [p[0] / p[1] for p in pairs]}
     return {"step_many": by_batch,
             "step_loop_steps_per_s": loop_steps / best_of(rounds, loop(tuples)),
             "step_loop_numpy_actions_steps_per_s": loop_steps / best_of(rounds, loop(arrays))}
 
 
-def bench_threads(models, episodes):
-    def run(indices):
+def bench_threads(models, episodes, rounds):
+    """Episodes 0..E-1 of one seed by one thread, then by two threads taking the
+    next episode from a shared counter (each thread its own planner)."""
+    def run(next_index):
         planner = slgp.Planner("slgp", models, seed=0)
-        for i in indices:
+        while (i := next_index()) is not None:
             planner.episode(seed=0, index=i)
 
-    t = time.perf_counter()
-    run(range(episodes))
-    one = time.perf_counter() - t
-    threads = [threading.Thread(target=run, args=(range(k, episodes, 2),)) for k in range(2)]
-    t = time.perf_counter()
-    for th in threads:
-        th.start()
-    for th in threads:
-        th.join()
-    two = time.perf_counter() - t
-    return {"episodes": episodes, "one_thread_s": one, "two_threads_s": two, "ratio": two / one}
+    def counter():
+        lock, state = threading.Lock(), {"i": 0}
+
+        def next_index():
+            with lock:
+                i = state["i"]
+                state["i"] += 1
+            return i if i < episodes else None
+        return next_index
+
+    def one():
+        t = time.perf_counter()
+        run(counter())
+        return time.perf_counter() - t
+
+    def two():
+        next_index = counter()
+        threads = [threading.Thread(target=run, args=(next_index,)) for _ in range(2)]
+        t = time.perf_counter()
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join()
+        return time.perf_counter() - t
+
+    def program(threads):
+        t = time.perf_counter()
+        slgp.evaluate("slgp", episodes=episodes, seed=0, threads=threads)
+        return time.perf_counter() - t
+
+    ratios, ones, twos, cpp = [], [], [], []
+    for _ in range(rounds):
+        ones.append(one())
+        twos.append(two())
+        ratios.append(twos[-1] / ones[-1])
+        cpp.append(program(2) / program(1))  # the C++ pool of `slgp evaluate` on the same episodes
+    return {"episodes": episodes, "one_thread_s": min(ones), "two_threads_s": min(twos),
+            "ratio": statistics.median(ratios), "ratios": ratios,
+            "cpp_pool_ratio": statistics.median(cpp), "cpp_pool_ratios": cpp}
 
 
 INTERRUPT = textwrap.dedent("""
@@ -159,14 +194,14 @@ def bench_interrupt(trials):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--json", action="store_true")
-    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--rounds", type=int, default=7)
     args = parser.parse_args()
     models = slgp.Models.bundled()
     results = {
         "kernels": slgp.kernels(),
         "act": bench_act(models, repeats=50, rounds=args.rounds),
         "steps": bench_steps(1_000_000, args.rounds),
-        "threads": bench_threads(models, episodes=6),
+        "threads": bench_threads(models, episodes=8, rounds=3),
         "interrupt": bench_interrupt(3),
     }
     if args.json:
@@ -178,11 +213,12 @@ def main():
           f"at {a['sizes']}")
     for batch, r in s["step_many"].items():
         print(f"step_many    batches of {batch:>9,}: {r['steps_per_s'] / 1e6:.2f} M steps/s vs C++ "
-              f"{r['cpp_steps_per_s'] / 1e6:.2f} M: {r['ratio']:.3f} (target >= 0.9)")
+              f"{r['cpp_steps_per_s'] / 1e6:.2f} M: {r['ratio']:.3f} (median of {len(r['ratios'])}; target >= 0.9)")
     print(f"step() loop  {s['step_loop_steps_per_s'] / 1e3:.0f} k steps/s with tuple actions, "
           f"{s['step_loop_numpy_actions_steps_per_s'] / 1e3:.0f} k with numpy actions (target >= 200 k)")
     print(f"threads      {t['episodes']} episodes: one thread {t['one_thread_s']:.2f} s, two {t['two_threads_s']:.2f} s: "
-          f"{t['ratio']:.3f} (target <= 0.6)")
+          f"{t['ratio']:.3f} (median of {len(t['ratios'])}; target <= 0.6); the C++ pool of slgp evaluate: "
+          f"{t['cpp_pool_ratio']:.3f}")
     print(f"Ctrl-C       KeyboardInterrupt after {', '.join(f'{x:.3f}' for x in i['seconds'])} s (target <= 1 s)")
 
 

@@ -82,7 +82,7 @@ add_dependencies(cli_coverage_test slgp)
 # (tools/function_lengths.py --top 20 lists the longest).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME CodeShape.NoFunctionLongerThan120Lines
-         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/function_lengths.py --max 120 app engine render data
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/function_lengths.py --max 120 app engine render data python/src
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 # Issue 19: sessions, compare, mouse, log scroll, animations, and the TUI doing them.
 slgp_add_test(explorer_features_test explorer_features_test.cpp)

@@ -24,7 +24,7 @@ def run_episode(planner, env, seed):
             return np.array(path), info, terminated
 
 
-def plot(maze, path, report, out):
+def plot(maze, path, report, step, out):
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -41,14 +41,24 @@ def plot(maze, path, report, out):
         for door in wall["doors"]:
             ax.add_patch(plt.Rectangle((door["first_column"], wall["row"]), door["width"], 1,
                                        color=palette.get(door["color"], "purple")))
-    for sample in report.samples:
-        ax.plot(sample[:, 0], sample[:, 1], color="0.55", lw=0.4, alpha=0.5)
-    for elite in report.elites:
-        ax.plot(elite[:, 0], elite[:, 1], color="tab:orange", lw=0.9)
-    ax.plot(report.elite_mean[:, 0], report.elite_mean[:, 1], "--", color="black", lw=1.5, label="elite mean")
     ax.plot(path[:, 0], path[:, 1], color="tab:purple", lw=2.0, label="executed path")
     ax.set_xlim(0, maze.width), ax.set_ylim(0, maze.height), ax.set_aspect("equal")
-    ax.set_title(f"slgp_lang, 'red then green': CEM iteration {report.iteration}\n"
+    # The iteration's rollouts span about a cell: an inset shows them.
+    inset = ax.inset_axes([0.07, 0.07, 0.29, 0.29])
+    for a in (ax, inset):
+        for sample in report.samples:
+            a.plot(sample[:, 0], sample[:, 1], color="0.55", lw=0.4, alpha=0.5)
+        for elite in report.elites:
+            a.plot(elite[:, 0], elite[:, 1], color="tab:orange", lw=0.9)
+        a.plot(report.elite_mean[:, 0], report.elite_mean[:, 1], "--", color="black", lw=1.5,
+               label="elite mean" if a is ax else None)
+    inset.plot(path[:, 0], path[:, 1], color="tab:purple", lw=2.0)
+    lo, hi = report.samples.reshape(-1, 2).min(axis=0), report.samples.reshape(-1, 2).max(axis=0)
+    pad = 0.15 * max(hi - lo)
+    inset.set_xlim(lo[0] - pad, hi[0] + pad), inset.set_ylim(lo[1] - pad, hi[1] + pad)
+    inset.set_aspect("equal"), inset.set_xticks([]), inset.set_yticks([])
+    ax.indicate_inset_zoom(inset, edgecolor="0.3")
+    ax.set_title(f"slgp_lang, 'red then green': the episode and CEM iteration {report.iteration} at step {step}\n"
                  f"{len(report.samples)} samples (grey), {len(report.elites)} elites (orange)", fontsize=9)
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
@@ -73,12 +83,12 @@ def main():
     print(f"episode: {'reached the goal' if reached else 'did not reach the goal'} in {len(path) - 1} steps, "
           f"route {info['route']} ({models.maze.route_colors(info['route']) if info['route'] >= 0 else '-'})")
 
-    # One CEM iteration from the episode's start, for the figure.
-    planner.reset()
-    planner.begin(path[0], info["goal"])
+    # One CEM iteration from a state of the episode, for the figure.
+    step = len(path) // 3
+    planner.begin(path[step], info["goal"])
     report = planner.iterate()
     print(report)
-    plot(models.maze, path, report, args.out)
+    plot(models.maze, path, report, step, args.out)
 
 
 if __name__ == "__main__":

@@ -180,9 +180,6 @@ class Env {
     require_running();
     const py::ssize_t t_max = actions.shape(0);
     const float* a = actions.data();
-    if (const py::ssize_t bad = first_non_finite(a, 2 * t_max); bad >= 0) {
-      raise_value_error(fmt::format("action {} has a number that is not finite (nothing was stepped)", bad / 2));
-    }
     py::array_t<float> obs({t_max, py::ssize_t{4}});
     py::array_t<float> reward(t_max);
     py::array_t<bool> terminated(t_max), truncated(t_max), collision(t_max), unsafe(t_max);
@@ -190,31 +187,46 @@ class Env {
     float* rw = reward.mutable_data();
     bool *te = terminated.mutable_data(), *tr = truncated.mutable_data(), *co = collision.mutable_data(),
          *un = unsafe.mutable_data();
-    py::ssize_t done = 0;
+    // Actions are checked a block at a time, just before they are stepped (a
+    // batch the episode ends early in is not checked to its end); a bad one
+    // puts the episode back where the call found it.
+    constexpr py::ssize_t kBlock = 1024;
+    const Snapshot before = snapshot();
+    py::ssize_t done = 0, bad = -1;
     {
       py::gil_scoped_release release;
       while (done < t_max && !ended_) {
-        const maze::State previous = state_;
-        const maze::StepResult r = maze_.step(state_, {a[2 * done], a[2 * done + 1]});
-        state_ = r.next;
-        tracker_.observe(previous, state_);
-        ++steps_;
-        const bool reached = maze_.reached_goal(state_, goal_x_, goal_y_);
-        const bool out_of_time = !reached && steps_ >= max_steps_;
-        ended_ = reached || out_of_time;
-        o[4 * done] = state_.x;
-        o[4 * done + 1] = state_.y;
-        o[4 * done + 2] = state_.vx;
-        o[4 * done + 3] = state_.vy;
-        rw[done] = reached ? 1.0f : 0.0f;
-        te[done] = reached;
-        tr[done] = out_of_time;
-        co[done] = r.collision;
-        un[done] = !r.safe;
-        last_collision_ = r.collision;
-        last_unsafe_ = !r.safe;
-        ++done;
+        const py::ssize_t block_end = std::min(t_max, done + kBlock);
+        if (const py::ssize_t b = first_non_finite(a + 2 * done, 2 * (block_end - done)); b >= 0) {
+          bad = done + b / 2;
+          break;
+        }
+        for (; done < block_end && !ended_; ++done) {
+          const maze::State previous = state_;
+          const maze::StepResult r = maze_.step(state_, {a[2 * done], a[2 * done + 1]});
+          state_ = r.next;
+          tracker_.observe(previous, state_);
+          ++steps_;
+          const bool reached = maze_.reached_goal(state_, goal_x_, goal_y_);
+          const bool out_of_time = !reached && steps_ >= max_steps_;
+          ended_ = reached || out_of_time;
+          o[4 * done] = state_.x;
+          o[4 * done + 1] = state_.y;
+          o[4 * done + 2] = state_.vx;
+          o[4 * done + 3] = state_.vy;
+          rw[done] = reached ? 1.0f : 0.0f;
+          te[done] = reached;
+          tr[done] = out_of_time;
+          co[done] = r.collision;
+          un[done] = !r.safe;
+          last_collision_ = r.collision;
+          last_unsafe_ = !r.safe;
+        }
       }
+    }
+    if (bad >= 0) {
+      restore(before);
+      raise_value_error(fmt::format("action {} has a number that is not finite (nothing was stepped)", bad));
     }
     doors_ = py::none();
     py::dict out;
@@ -292,6 +304,23 @@ class Env {
   bool ended() const { return ended_; }
 
  private:
+  // What stepping changes, to put an episode back as it was.
+  struct Snapshot {
+    maze::State state;
+    maze::RouteTracker tracker;
+    int steps;
+    bool ended, collision, unsafe;
+  };
+  Snapshot snapshot() const { return {state_, tracker_, steps_, ended_, last_collision_, last_unsafe_}; }
+  void restore(const Snapshot& s) {
+    state_ = s.state;
+    tracker_ = s.tracker;
+    steps_ = s.steps;
+    ended_ = s.ended;
+    last_collision_ = s.collision;
+    last_unsafe_ = s.unsafe;
+  }
+
   void require_running() const {
     if (!started_) throw Error("call reset() before step(): the episode has not started");
     if (ended_) throw Error("the episode has ended (terminated or truncated): call reset() to start another");

@@ -339,9 +339,7 @@ planner::CalibrationUse calibration_use(const std::string& name) {
   raise_value_error(fmt::format("calibration must be 'required', 'if_present' or 'uncalibrated' (got '{}')", name));
 }
 
-}  // namespace
-
-void bind_models(py::module_& m) {
+void bind_network(py::module_& m) {
   py::class_<NetworkView>(m, "Network", "One network of a slgp.Models, callable on numpy batches (rows are samples).")
       .def_property_readonly("name", [](const NetworkView& v) { return std::string(v.title()); })
       .def_property_readonly("latent", &NetworkView::latent)
@@ -376,6 +374,12 @@ void bind_models(py::module_& m) {
            },
            "The configs the checkpoint records (the networks' sizes, the features).");
 
+}
+
+}  // namespace
+
+void bind_models(py::module_& m) {
+  bind_network(m);
   py::class_<ModelsHolder, Holder>(m, "Models", "The learned models a planner uses: world model, classifier, decoder, τ.")
       .def_static(
           "bundled",

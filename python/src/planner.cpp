@@ -376,11 +376,7 @@ void bind_match(py::module_& m) {
       "use); position and goal place the agent for 'the door nearest to me' and the route a set follows.");
 }
 
-}  // namespace
-
-void bind_planner(py::module_& m) {
-  bind_match(m);
-
+void bind_report(py::module_& m) {
   py::class_<ReportSnapshot, std::shared_ptr<ReportSnapshot>>(m, "IterationReport",
                                                               "One CEM iteration: numpy views of its samples and numbers.")
       .def_property_readonly("iteration", [](const ReportSnapshot& s) { return s.report.iteration; })
@@ -410,6 +406,9 @@ void bind_planner(py::module_& m) {
                            s.report.safe_mass, s.report.feasible, s.report.samples, s.report.best_cost);
       });
 
+}
+
+void bind_params(py::module_& m) {
   py::class_<ParamsView>(m, "Params", "A planner's parameters: params['samples'] = 500; bad values raise ValueError.")
       .def("__getitem__",
            [](const ParamsView& v, const std::string& name) {
@@ -449,6 +448,14 @@ void bind_planner(py::module_& m) {
       .def("describe", [](const ParamsView& v) { return v.table().describe(); })
       .def("__repr__", [](const ParamsView& v) { return fmt::format("<slgp.Params {}>", v.table().to_json().dump()); });
 
+}
+
+}  // namespace
+
+void bind_planner(py::module_& m) {
+  bind_match(m);
+  bind_report(m);
+  bind_params(m);
   py::class_<PyPlanner, PlannerPtr>(m, "Planner", "A planning method of the registry (slgp.methods()) on a Models.")
       .def(py::init(&make), py::arg("method") = "slgp", py::arg("models") = py::none(), py::arg("seed") = 0,
            py::arg("map") = py::none())
