@@ -33,7 +33,7 @@ def test_env_entry_points():
         slgp.Env(maze=42)
     with pytest.raises(FileNotFoundError):
         slgp.Env(maze="maps/nowhere.map")
-    env = slgp.Env()
+    env = slgp.Env(max_steps=10_000)
     with pytest.raises(ValueError):
         env.reset(options=[("start", (1, 2))])
     with pytest.raises(ValueError):
@@ -43,6 +43,11 @@ def test_env_entry_points():
     with pytest.raises(ValueError, match="nothing was stepped"):
         env.step_many(np.array([[0.0, 0.0], [NAN, 0.0]], np.float32))
     assert env.state == state and env.steps == 0
+    actions = np.zeros((3000, 2), np.float32)
+    actions[2500, 1] = np.inf  # past the first blocks, which are stepped before it is seen
+    with pytest.raises(ValueError, match="action 2500"):
+        env.step_many(actions)
+    assert env.state == state and env.steps == 0 and not env.ended
 
 
 def test_models_entry_points(models, tmp_path):

@@ -70,6 +70,11 @@ SCRIPT = textwrap.dedent("""
     p.params["samples"] = 50
     p.act((12.5, 2.5, 0, 0))  # the planner still works afterwards
     print("usable", flush=True)
+    try:
+        slgp.evaluate("slgp", episodes=500, threads=2)  # a command in-process
+        print("finished", flush=True)
+    except KeyboardInterrupt:
+        print("command interrupted", flush=True)
 """)
 
 
@@ -80,10 +85,12 @@ def test_ctrl_c_interrupts_a_planning_call():
     time.sleep(1.0)
     sent = time.perf_counter()
     child.send_signal(signal.SIGINT)
-    out, _ = child.communicate(timeout=120)
+    assert child.stdout.readline().startswith("interrupted")
     latency = time.perf_counter() - sent
-    lines = out.split("\n")
-    assert lines[0].startswith("interrupted"), out
-    assert "usable" in out
+    assert child.stdout.readline().strip() == "usable"
+    time.sleep(1.0)
+    child.send_signal(signal.SIGINT)
+    out, _ = child.communicate(timeout=120)
+    assert out.strip() == "command interrupted", out
     # Far below the minutes the call takes (the figure itself is measured in docs/BENCHMARKS.md).
     assert latency < 30, latency
