@@ -54,39 +54,44 @@ def bench_act(models, repeats, rounds):
 
 
 def bench_steps(steps, rounds):
-    """The same random actions three ways; an episode that ends (goal or step
-    limit) is reset, in every variant, so all three do the same steps."""
+    """The same random actions both ways, in batches: env.step_many and the
+    same steps in C++ alone (env._native_steps, which advances the env as
+    step_many does but records nothing). An episode that ends (the goal) is
+    reset in both, so call i of one pass steps the same states as call i of
+    the other. The machine is shared and noisy: each call's time is the
+    minimum over the rounds, and the ratio is of the sums of those minima."""
     env = slgp.Env(max_steps=10**9)
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, size=(steps, 2)).astype(np.float32)
 
-    def many(batch):
-        def run():
-            env.reset(seed=0)
-            done, elapsed = 0, 0.0
-            while done < steps:
-                chunk = actions[done:done + batch]
+    def one_pass(batch, native):
+        env.reset(seed=0)
+        done, calls = 0, []
+        while done < steps:
+            chunk = actions[done:done + batch]
+            if native:
+                seconds, taken = env._native_steps(chunk)
+            else:
                 t = time.perf_counter()
-                out = env.step_many(chunk)
-                elapsed += time.perf_counter() - t
-                done += len(out["obs"])
-                if env.ended:
-                    env.reset()
-            return elapsed
-        return run
+                taken = len(env.step_many(chunk)["obs"])
+                seconds = time.perf_counter() - t
+            calls.append((seconds, taken))
+            done += taken
+            if env.ended:
+                env.reset()
+        return calls
 
-    def native(batch):
-        def run():
-            env.reset(seed=0)
-            done, elapsed = 0, 0.0
-            while done < steps:
-                seconds, taken = env._native_steps(actions[done:done + batch])
-                elapsed += seconds
-                done += taken
-                if env.ended:
-                    env.reset()
-            return elapsed
-        return run
+    by_batch = {}
+    for batch in (1_000, 10_000, steps):
+        native, many = [], []
+        for _ in range(rounds):  # interleaved, so a slow spell of the machine falls on both
+            native.append(one_pass(batch, True))
+            many.append(one_pass(batch, False))
+        assert all([c[1] for c in p] == [c[1] for c in native[0]] for p in native + many)
+        n = sum(min(p[i][0] for p in native) for i in range(len(native[0])))
+        m = sum(min(p[i][0] for p in many) for i in range(len(many[0])))
+        by_batch[batch] = {"steps_per_s": steps / m, "cpp_steps_per_s": steps / n, "ratio": n / m,
+                           "calls": len(native[0])}
 
     loop_steps = 300_000
     tuples = [tuple(map(float, a)) for a in actions[:loop_steps]]
@@ -103,15 +108,6 @@ def bench_steps(steps, rounds):
             return time.perf_counter() - t
         return run
 
-    # Each round runs both back to back, so a slow moment of the shared machine
-    # hits both; the figure is the median of the rounds' ratios.
-    by_batch = {}
-    for batch in (1_000, 10_000, steps):
-        pairs = [(native(batch)(), many(batch)()) for _ in range(rounds)]
-        n, m = min(p[0] for p in pairs), min(p[1] for p in pairs)
-        by_batch[batch] = {"steps_per_s": steps / m, "cpp_steps_per_s": steps / n,
-                           "ratio": statistics.median(p[0] / p[1] for p in pairs),
-                           "ratios": [p[0] / p[1] for p in pairs]}
     return {"step_many": by_batch,
             "step_loop_steps_per_s": loop_steps / best_of(rounds, loop(tuples)),
             "step_loop_numpy_actions_steps_per_s": loop_steps / best_of(rounds, loop(arrays))}
@@ -213,7 +209,7 @@ def main():
           f"at {a['sizes']}")
     for batch, r in s["step_many"].items():
         print(f"step_many    batches of {batch:>9,}: {r['steps_per_s'] / 1e6:.2f} M steps/s vs C++ "
-              f"{r['cpp_steps_per_s'] / 1e6:.2f} M: {r['ratio']:.3f} (median of {len(r['ratios'])}; target >= 0.9)")
+              f"{r['cpp_steps_per_s'] / 1e6:.2f} M: {r['ratio']:.3f} ({r['calls']} calls; target >= 0.9)")
     print(f"step() loop  {s['step_loop_steps_per_s'] / 1e3:.0f} k steps/s with tuple actions, "
           f"{s['step_loop_numpy_actions_steps_per_s'] / 1e3:.0f} k with numpy actions (target >= 200 k)")
     print(f"threads      {t['episodes']} episodes: one thread {t['one_thread_s']:.2f} s, two {t['two_threads_s']:.2f} s: "

@@ -182,11 +182,11 @@ class Env {
     const float* a = actions.data();
     py::array_t<float> obs({t_max, py::ssize_t{4}});
     py::array_t<float> reward(t_max);
-    py::array_t<bool> terminated(t_max), truncated(t_max), collision(t_max), unsafe(t_max);
+    py::array_t<bool> collision(t_max), unsafe(t_max);
     float* o = obs.mutable_data();
     float* rw = reward.mutable_data();
-    bool *te = terminated.mutable_data(), *tr = truncated.mutable_data(), *co = collision.mutable_data(),
-         *un = unsafe.mutable_data();
+    bool *co = collision.mutable_data(), *un = unsafe.mutable_data();
+    bool terminated = false, truncated = false;  // only the last step taken can end the episode
     // Actions are checked a block at a time, just before they are stepped (a
     // batch the episode ends early in is not checked to its end); a bad one
     // puts the episode back where the call found it.
@@ -215,8 +215,8 @@ class Env {
           o[4 * done + 2] = state_.vx;
           o[4 * done + 3] = state_.vy;
           rw[done] = reached ? 1.0f : 0.0f;
-          te[done] = reached;
-          tr[done] = out_of_time;
+          terminated = reached;
+          truncated = out_of_time;
           co[done] = r.collision;
           un[done] = !r.safe;
           last_collision_ = r.collision;
@@ -228,15 +228,15 @@ class Env {
       restore(before);
       raise_value_error(fmt::format("action {} has a number that is not finite (nothing was stepped)", bad));
     }
-    doors_ = py::none();
+    if (previous_route_slots_changed()) doors_ = py::none();
     py::dict out;
     const auto taken = [&](const py::array& a) -> py::object {
       return done == t_max ? py::object(a) : py::object(a[py::slice(0, done, 1)]);  // no view when every step ran
     };
     out["obs"] = taken(obs);
     out["reward"] = taken(reward);
-    out["terminated"] = taken(terminated);
-    out["truncated"] = taken(truncated);
+    out["terminated"] = terminated;
+    out["truncated"] = truncated;
     out["collision"] = taken(collision);
     out["unsafe"] = taken(unsafe);
     out["info"] = info();
@@ -474,8 +474,9 @@ until every wall is crossed).)")
            "Starts an episode: (obs, info). options: {'start': (x, y[, vx, vy]), 'goal': (x, y)}.")
       .def("step", &Env::step, py::arg("action"), "(obs, reward, terminated, truncated, info)")
       .def("step_many", &Env::step_many, py::arg("actions"),
-           "Steps through actions (T, 2) until the episode ends: dict of arrays obs, reward, terminated, truncated, "
-           "collision, unsafe over the steps taken, and the last info.")
+           "Steps through actions (T, 2) until the episode ends: a dict of the arrays obs (n, 4), reward, collision "
+           "and unsafe (n,) over the n steps taken, terminated and truncated (whether the last step ended the "
+           "episode), and the last step's info. A non-finite action raises ValueError and steps nothing.")
       .def("_native_steps", &Env::native_steps, py::arg("actions"))
       .def_property_readonly("maze", &Env::maze)
       .def_property_readonly("state", [](const Env& e) {

@@ -113,3 +113,14 @@ def test_registered_with_gymnasium_when_it_is_installed(monkeypatch):
     env = gym.MazeEnv("four-doors")
     obs, info = env.reset(seed=1)
     assert env.env.maze.name == "four-doors" and obs.shape == (4,)
+
+
+def test_step_many_stops_where_the_episode_ends(colordoor):
+    goal = (colordoor.goal["x_min"] + 1.0, colordoor.goal["y_min"] + 1.0)
+    env = slgp.Env(colordoor, max_steps=50)
+    env.reset(options={"start": goal, "goal": goal})
+    out = env.step_many(np.zeros((10, 2), np.float32))
+    assert len(out["obs"]) == 1 and out["terminated"] and not out["truncated"] and list(out["reward"]) == [1.0]
+    env.reset(seed=0)
+    out = env.step_many(np.zeros((80, 2), np.float32))
+    assert len(out["obs"]) == 50 and out["truncated"] and not out["terminated"] and env.ended
