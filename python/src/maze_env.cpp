@@ -179,55 +179,16 @@ class Env {
     if (actions.ndim() != 2 || actions.shape(1) != 2) raise_value_error("step_many takes actions of shape (T, 2)");
     require_running();
     const py::ssize_t t_max = actions.shape(0);
-    const float* a = actions.data();
     py::array_t<float> obs({t_max, py::ssize_t{4}});
     py::array_t<float> reward(t_max);
     py::array_t<bool> collision(t_max), unsafe(t_max);
-    float* o = obs.mutable_data();
-    float* rw = reward.mutable_data();
-    bool *co = collision.mutable_data(), *un = unsafe.mutable_data();
-    bool terminated = false, truncated = false;  // only the last step taken can end the episode
-    // Actions are checked a block at a time, just before they are stepped (a
-    // batch the episode ends early in is not checked to its end); a bad one
-    // puts the episode back where the call found it.
-    constexpr py::ssize_t kBlock = 1024;
-    const Snapshot before = snapshot();
-    py::ssize_t done = 0, bad = -1;
+    Record record{obs.mutable_data(), reward.mutable_data(), collision.mutable_data(), unsafe.mutable_data()};
+    py::ssize_t done = 0;
     {
       py::gil_scoped_release release;
-      while (done < t_max && !ended_) {
-        const py::ssize_t block_end = std::min(t_max, done + kBlock);
-        if (const py::ssize_t b = first_non_finite(a + 2 * done, 2 * (block_end - done)); b >= 0) {
-          bad = done + b / 2;
-          break;
-        }
-        for (; done < block_end && !ended_; ++done) {
-          const maze::State previous = state_;
-          const maze::StepResult r = maze_.step(state_, {a[2 * done], a[2 * done + 1]});
-          state_ = r.next;
-          tracker_.observe(previous, state_);
-          ++steps_;
-          const bool reached = maze_.reached_goal(state_, goal_x_, goal_y_);
-          const bool out_of_time = !reached && steps_ >= max_steps_;
-          ended_ = reached || out_of_time;
-          o[4 * done] = state_.x;
-          o[4 * done + 1] = state_.y;
-          o[4 * done + 2] = state_.vx;
-          o[4 * done + 3] = state_.vy;
-          rw[done] = reached ? 1.0f : 0.0f;
-          terminated = reached;
-          truncated = out_of_time;
-          co[done] = r.collision;
-          un[done] = !r.safe;
-          last_collision_ = r.collision;
-          last_unsafe_ = !r.safe;
-        }
-      }
+      done = run_steps<true>(actions.data(), t_max, record);
     }
-    if (bad >= 0) {
-      restore(before);
-      raise_value_error(fmt::format("action {} has a number that is not finite (nothing was stepped)", bad));
-    }
+    if (done < 0) raise_value_error(fmt::format("action {} has a number that is not finite (nothing was stepped)", -done - 1));
     if (previous_route_slots_changed()) doors_ = py::none();
     py::dict out;
     const auto taken = [&](const py::array& a) -> py::object {
@@ -235,10 +196,10 @@ class Env {
     };
     out["obs"] = taken(obs);
     out["reward"] = taken(reward);
-    out["terminated"] = terminated;
-    out["truncated"] = truncated;
     out["collision"] = taken(collision);
     out["unsafe"] = taken(unsafe);
+    out["terminated"] = last_terminated_;  // only the last step taken can end the episode
+    out["truncated"] = last_truncated_;
     out["info"] = info();
     return out;
   }
@@ -276,23 +237,10 @@ class Env {
   std::pair<double, int64_t> native_steps(const py::array_t<float, py::array::c_style | py::array::forcecast>& actions) {
     if (actions.ndim() != 2 || actions.shape(1) != 2) raise_value_error("actions must have shape (T, 2)");
     require_running();
-    const float* a = actions.data();
-    const py::ssize_t t_max = actions.shape(0);
     py::gil_scoped_release release;
     const auto t0 = std::chrono::steady_clock::now();
-    py::ssize_t done = 0;
-    while (done < t_max && !ended_) {
-      const maze::State previous = state_;
-      const maze::StepResult r = maze_.step(state_, {a[2 * done], a[2 * done + 1]});
-      state_ = r.next;
-      tracker_.observe(previous, state_);
-      ++steps_;
-      const bool reached = maze_.reached_goal(state_, goal_x_, goal_y_);
-      ended_ = reached || steps_ >= max_steps_;
-      last_collision_ = r.collision;
-      last_unsafe_ = !r.safe;
-      ++done;
-    }
+    Record none{};
+    const py::ssize_t done = run_steps<false>(actions.data(), actions.shape(0), none);
     return {std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), done};
   }
 
@@ -304,6 +252,64 @@ class Env {
   bool ended() const { return ended_; }
 
  private:
+  // Where step_many writes each step (row i of each array).
+  struct Record {
+    float* obs = nullptr;
+    float* reward = nullptr;
+    bool* collision = nullptr;
+    bool* unsafe = nullptr;
+  };
+
+  // Up to n steps of actions a (n, 2) until the episode ends, each recorded
+  // when kRecord; the steps taken, or -(i + 1) when action i is not finite
+  // (the episode then is as the call found it). Actions are checked a block
+  // at a time just before they are stepped, so a batch the episode ends
+  // early in is not read to its end. The state lives in locals while
+  // stepping (the output stores could otherwise alias it).
+  template <bool kRecord>
+  py::ssize_t run_steps(const float* a, py::ssize_t n, const Record& out) {
+    constexpr py::ssize_t kBlock = 1024;
+    const Snapshot before = snapshot();
+    maze::State s = state_;
+    int steps = steps_;
+    bool ended = false, reached = false, out_of_time = false, collision = false, unsafe = false;
+    py::ssize_t done = 0;
+    while (done < n && !ended) {
+      const py::ssize_t block_end = std::min(n, done + kBlock);
+      if (const py::ssize_t bad = first_non_finite(a + 2 * done, 2 * (block_end - done)); bad >= 0) {
+        restore(before);
+        return -(done + bad / 2) - 1;
+      }
+      for (; done < block_end && !ended; ++done) {
+        const maze::State previous = s;
+        const maze::StepResult r = maze_.step(s, {a[2 * done], a[2 * done + 1]});
+        s = r.next;
+        tracker_.observe(previous, s);
+        ++steps;
+        reached = maze_.reached_goal(s, goal_x_, goal_y_);
+        out_of_time = !reached && steps >= max_steps_;
+        ended = reached || out_of_time;
+        collision = r.collision;
+        unsafe = !r.safe;
+        if constexpr (kRecord) {
+          float* o = out.obs + 4 * done;
+          o[0] = s.x, o[1] = s.y, o[2] = s.vx, o[3] = s.vy;
+          out.reward[done] = reached ? 1.0f : 0.0f;
+          out.collision[done] = collision;
+          out.unsafe[done] = unsafe;
+        }
+      }
+    }
+    state_ = s;
+    steps_ = steps;
+    ended_ = ended;
+    if (done > 0) {
+      last_collision_ = collision, last_unsafe_ = unsafe;
+      last_terminated_ = reached, last_truncated_ = out_of_time;
+    }
+    return done;
+  }
+
   // What stepping changes, to put an episode back as it was.
   struct Snapshot {
     maze::State state;
@@ -357,6 +363,7 @@ class Env {
   int steps_ = 0, max_steps_ = 800;
   bool started_ = false, ended_ = false;
   bool last_collision_ = false, last_unsafe_ = false;
+  bool last_terminated_ = false, last_truncated_ = false;  // step_many: whether its last step ended the episode
   int route_ = -1;
   std::vector<int> slots_;
   py::object goal_ = py::none(), doors_ = py::none();
