@@ -102,3 +102,14 @@ def test_simulator_planners_need_no_models():
         slgp.Planner("slgp", slgp.Models.bundled(), map=maze)
     with pytest.raises(ValueError):
         slgp.Planner("slgp", models="assets/models")
+
+
+def test_general_models_plan_on_a_generated_map():
+    maze = slgp.maps_generate(seed=303, count=1)[0]
+    p = small(slgp.Planner("slgp", map=maze, seed=0))
+    assert p.models.map_general and p.maze.name == maze.name
+    start = (maze.start["x_min"] + maze.start["x_max"]) / 2, (maze.start["y_min"] + maze.start["y_max"]) / 2
+    action = p.act(start)
+    assert np.isfinite(action).all() and np.abs(action).max() <= 1
+    p.begin(start)
+    assert p.iterate().samples.shape == (64, 10, 2)
