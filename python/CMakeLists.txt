@@ -47,6 +47,10 @@ if(SLGP_BUILD_TESTS)
              WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}")
     set_tests_properties("python.${test_name}" PROPERTIES
                          ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SLGP_BUILD_DIR=${CMAKE_BINARY_DIR};OMP_NUM_THREADS=1"
-                         LABELS python)
+                         LABELS python
+                         # pytest exits 5 when it collected nothing to run: a
+                         # module skipped whole (test_torch without torch) is
+                         # reported as skipped, not as a failure.
+                         SKIP_RETURN_CODE 5)
   endforeach()
 endif()
