@@ -48,6 +48,40 @@ std::string no_models_message(const maze::Maze& maze, const std::string& map_pat
       why, file, maze.name(), kPrepareTimeNote, maze.name());
 }
 
+namespace {
+// "--models general" or "models='general'" (BundledChoice's flag).
+std::string spelled(const std::string& flag, const std::string& value) {
+  return flag.starts_with("--") ? fmt::format("{} {}", flag, value) : fmt::format("{}='{}'", flag, value);
+}
+}  // namespace
+
+std::optional<BundledChoice> find_bundled_choice(const maze::Maze& maze, const std::string& choice,
+                                                 const std::string& flag) {
+  const render::BundledModelsLookup own = render::find_bundled_models(maze.name(), maze.hash());
+  if (own.models && choice != "general") return BundledChoice{own.models->root.string(), own.models->label, false};
+  if (choice == "map") return std::nullopt;
+  const render::BundledModelsLookup general = render::find_general_models();
+  if (!general.models) return std::nullopt;
+  return BundledChoice{general.models->root.string(),
+                       fmt::format("{}, on the map '{}'{}", general.models->label, maze.name(),
+                                   own.models ? fmt::format(" ({})", spelled(flag, "general"))
+                                              : std::string(", which has no models of its own")),
+                       true};
+}
+
+BundledChoice choose_bundled_models(const maze::Maze& maze, const std::string& choice, const std::string& flag,
+                                    const std::string& map_path) {
+  if (std::optional<BundledChoice> found = find_bundled_choice(maze, choice, flag)) return *std::move(found);
+  const render::BundledModelsLookup general = render::find_general_models();
+  if (choice == "general") throw Error(general.why_not);
+  const std::string why = render::find_bundled_models(maze.name(), maze.hash()).why_not;
+  throw Error(no_models_message(maze, map_path,
+                                choice == "map" && general.models
+                                    ? fmt::format("{} (drop {} to plan with the general models)", why,
+                                                  spelled(flag, "map"))
+                                    : why));
+}
+
 bool ModelOptions::general() const {
   if (!bundled() || choice == "map") return false;
   if (choice == "general") return true;
@@ -59,39 +93,15 @@ std::string ModelOptions::bundled_root() const {
   if (!bundled() && choice != "auto") {
     throw Error(fmt::format("--models {} chooses among the bundled models; drop it with --run, --wm or --clf", choice));
   }
-  if (general()) {
-    const render::BundledModelsLookup lookup = render::find_general_models();
-    if (!lookup.models) throw Error(lookup.why_not);
-    return lookup.models->root.string();
-  }
-  const maze::Maze m = maze();
-  const render::BundledModelsLookup lookup = render::find_bundled_models(m.name(), m.hash());
-  if (!lookup.models) {
-    const bool general_exist = render::find_general_models().models.has_value();
-    throw Error(no_models_message(
-        m, map,
-        choice == "map" && general_exist ? lookup.why_not + " (drop --models map to plan with the general models)"
-                                         : lookup.why_not));
-  }
-  return lookup.models->root.string();
+  return choose_bundled_models(maze(), choice, "--models", map).root;
 }
 
 std::string ModelOptions::label() const {
   if (!run.empty() && wm.empty() && clf.empty()) return fmt::format("run {}", run);
   if (!bundled()) return fmt::format("models in {}", wm_dir());
-  if (general()) {
-    const render::BundledModelsLookup lookup = render::find_general_models();
-    if (lookup.models) {
-      const maze::Maze m = maze();
-      return fmt::format("{}, on the map '{}'{}", lookup.models->label, m.name(),
-                         render::find_bundled_models(m.name(), m.hash()).models ? " (--models general)"
-                                                                                 : ", which has no models of its own");
-    }
-    return "no general models";
-  }
   const maze::Maze m = maze();
-  const render::BundledModelsLookup lookup = render::find_bundled_models(m.name(), m.hash());
-  return lookup.models ? lookup.models->label : fmt::format("no models for the map '{}'", m.name());
+  if (const std::optional<BundledChoice> found = find_bundled_choice(m, choice, "--models")) return found->label;
+  return general() ? "no general models" : fmt::format("no models for the map '{}'", m.name());
 }
 
 std::string ModelOptions::wm_dir() const {

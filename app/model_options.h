@@ -8,6 +8,7 @@
 // which need no learned model (load_for). Every output names the models.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,24 @@ struct ModelOptions {
 
 // The message for a map without models: what to run, and how long it takes.
 std::string no_models_message(const maze::Maze& maze, const std::string& map_path, const std::string& why);
+
+// The bundled models `choice` (auto: the map's own when it has them, else the
+// map-general ones; map; general) picks for `maze`: their folder, and what
+// every output calls them. `flag` is how the caller spells the choice in
+// messages ("--models" on the command line: "--models general"; "models" in
+// Python: "models='general'"); `map_path` names the map file in the message
+// for a map without models (empty: FILE).
+struct BundledChoice {
+  std::string root;
+  std::string label;
+  bool general = false;  // the map-general models
+};
+// nullopt when the choice finds no models.
+std::optional<BundledChoice> find_bundled_choice(const maze::Maze& maze, const std::string& choice,
+                                                 const std::string& flag);
+// As find_bundled_choice, throwing slgp::Error that says how to make models when it finds none.
+BundledChoice choose_bundled_models(const maze::Maze& maze, const std::string& choice, const std::string& flag,
+                                    const std::string& map_path);
 
 // "τ = 0.001 (assets/models/calib/threshold.json)", or the uncalibrated warning.
 std::string threshold_line(const planner::PlanningModels& models);

@@ -16,7 +16,6 @@
 #include "slgp/engine/binary_io.h"
 #include "slgp/engine/error.h"
 #include "slgp/engine/nn/checkpoint.h"
-#include "slgp/render/assets.h"
 
 namespace slgp::python {
 
@@ -313,22 +312,11 @@ planner::PlanningModels load_bundled(const maze::Maze& maze, const std::string& 
   if (choice != "auto" && choice != "map" && choice != "general") {
     raise_value_error(fmt::format("models must be 'auto', 'map' or 'general' (got '{}')", choice));
   }
-  const render::BundledModelsLookup own = render::find_bundled_models(maze.name(), maze.hash());
-  std::string label;
-  if (own.models && choice != "general") {
-    root = own.models->root.string();
-    label = own.models->label;
-  } else {
-    if (choice == "map") throw Error(app::no_models_message(maze, "", own.why_not));
-    const render::BundledModelsLookup general = render::find_general_models();
-    if (!general.models) throw Error(fmt::format("no bundled general models: {}", general.why_not));
-    root = general.models->root.string();
-    label = fmt::format("{}, on the map '{}'{}", general.models->label, maze.name(),
-                        own.models ? " (models='general')" : ", which has no models of its own");
-  }
+  app::BundledChoice chosen = app::choose_bundled_models(maze, choice, "models", "");
+  root = chosen.root;
   planner::PlanningModels models = planner::load_planning_models(root + "/wm", root + "/clf", root + "/calib",
                                                                  planner::CalibrationUse::kRequired, maze);
-  models.label = label;
+  models.label = std::move(chosen.label);
   return models;
 }
 
