@@ -223,9 +223,7 @@ void run_match(const MatchOptions& o, bool given) {
     if (const auto problem = maze.position_problem(o.from[0], o.from[1])) {
       throw Error(fmt::format("--from {} {}: {}", o.from[0], o.from[1], *problem));
     }
-    context.x = o.from[0];
-    context.y = o.from[1];
-    for (const maze::Wall& wall : maze.walls()) context.next_wall += o.from[1] >= static_cast<float>(wall.row + 1);
+    context = language::reading_context_at(maze, o.from[0], o.from[1]);
   }
   const language::Match m = aligner.match(read_instruction(o.instruction), context);
   if (o.json) {

@@ -610,12 +610,9 @@ const std::vector<ExplorerCommand>& ExplorerSession::commands() {
 void ExplorerSession::set_instruction(const std::string& text, CommandResult& result) {
   if (!aligner_) throw Error(aligner_error_);
   // "The door nearest to me" is measured from where the agent is now.
-  language::ReadingContext context;
-  context.x = state_.x;
-  context.y = state_.y;
+  language::ReadingContext context = language::reading_context_at(models_.maze, state_.x, state_.y);
   context.goal_x = goal_x_;
   context.goal_y = goal_y_;
-  for (const maze::Wall& wall : models_.maze.walls()) context.next_wall += state_.y >= static_cast<float>(wall.row + 1);
   match_ = aligner_->match(text, context);
   instruction_ = match_->instruction;
   comparison_.reset();

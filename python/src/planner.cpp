@@ -55,9 +55,7 @@ language::ReadingContext reading_context(const maze::Maze& maze, const py::objec
   if (!position.is_none()) {
     const maze::State s = state_argument(position, "position");
     if (const auto problem = maze.position_problem(s.x, s.y)) raise_value_error(fmt::format("position: {}", *problem));
-    context.x = s.x;
-    context.y = s.y;
-    for (const maze::Wall& wall : maze.walls()) context.next_wall += s.y >= static_cast<float>(wall.row + 1);
+    context = language::reading_context_at(maze, s.x, s.y);
   }
   if (!goal.is_none()) std::tie(context.goal_x, context.goal_y) = goal_argument(maze, goal);
   return context;

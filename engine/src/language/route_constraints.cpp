@@ -902,4 +902,12 @@ RouteSetResult allowed_routes(const ConstraintReading& reading, const maze::Maze
   return SetBuilder(reading, maze, aligner_routes, context).build();
 }
 
+ReadingContext reading_context_at(const maze::Maze& maze, float x, float y) {
+  ReadingContext context;
+  context.x = x;
+  context.y = y;
+  for (const maze::Wall& wall : maze.walls()) context.next_wall += y >= static_cast<float>(wall.row + 1);
+  return context;
+}
+
 }  // namespace slgp::language

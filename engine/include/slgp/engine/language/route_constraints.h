@@ -78,6 +78,8 @@ struct ReadingContext {
   // through the route field); the map's goal centre when unknown.
   std::optional<float> goal_x, goal_y;
 };
+// The context of an agent at (x, y): its position and the first wall above it.
+ReadingContext reading_context_at(const maze::Maze& maze, float x, float y);
 
 // The routes a reading allows, intersected with the aligner's routes when it
 // read the colour clauses (`aligner_routes`; nullopt: every route), sorted by
