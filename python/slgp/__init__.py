@@ -95,9 +95,10 @@ def command(name, *positional, json=True, **options):
         slgp.command("data info", run="runs/x")
     """
     path = name.split()
-    if " ".join(path) not in _slgp._command_names():
+    names = _slgp._command_names()
+    if " ".join(path) not in names:
         import difflib
-        near = difflib.get_close_matches(" ".join(path), _slgp._command_names(), n=3)
+        near = difflib.get_close_matches(" ".join(path), names, n=3)
         hint = f"; did you mean {', '.join(near)}?" if near else ""
         raise ValueError(f"no command 'slgp {name}'{hint} (slgp.command_names() lists them)")
     args = path + _arguments(positional, options)
